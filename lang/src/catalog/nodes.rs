@@ -1,0 +1,405 @@
+//! The built-in node kinds: composites, decorators and leaves (DESIGN §3).
+//!
+//! One `pub const` per kind; [`ALL`] lists them. They follow BehaviorTree.CPP 4.x, and where
+//! it is ambiguous the table in DESIGN §3 decides. A node *finishes* when it returns SUCCESS
+//! or FAILURE; a RUNNING node that its parent stops ticking is *halted* and returns to IDLE.
+//! Times are simulated time, never the wall clock.
+//!
+//! `repeat` and `retry` yield between attempts like BehaviorTree.CPP 4.x: when the child
+//! finished within this tick (it was IDLE before it), they return RUNNING and start the next
+//! attempt on the next tick, so `repeat(3) { succeed }` takes three ticks and never spins.
+//!
+//! The special forms `check`, `do`, `if`, `while`, `switch` and `for` are grammar, not
+//! catalog entries.
+
+use super::{Always, NodeSpec, PortSpec, PortType};
+
+/// Every built-in node kind.
+pub const ALL: &[&NodeSpec] = &[
+    &SEQUENCE,
+    &REACTIVE_SEQUENCE,
+    &SEQUENCE_WITH_MEMORY,
+    &FALLBACK,
+    &REACTIVE_FALLBACK,
+    &PARALLEL,
+    &INVERT,
+    &FORCE_SUCCESS,
+    &FORCE_FAILURE,
+    &REPEAT,
+    &RETRY,
+    &TIMEOUT,
+    &DELAY,
+    &ONCE,
+    &COOLDOWN,
+    &RATE,
+    &UNTIL_FAILURE,
+    &WAIT,
+    &SUCCEED,
+    &FAIL,
+    &RUNNING,
+    &LOG,
+];
+
+// ---------------------------------------------------------------------------------------
+// Composites
+// ---------------------------------------------------------------------------------------
+
+/// Ticks children in order until one fails (BehaviorTree.CPP `Sequence`).
+///
+/// - child SUCCESS: tick the next child in the same tick; after the last, SUCCESS
+/// - child RUNNING: RUNNING; the next tick resumes at this child
+/// - child FAILURE: halt the rest, FAILURE; the next tick starts from the first child
+pub const SEQUENCE: NodeSpec = NodeSpec {
+    description: "Ticks its children in order until one fails.\n\
+        - child SUCCESS: tick the next child in the same tick; after the last, SUCCESS\n\
+        - child RUNNING: RUNNING; the next tick resumes at this child (earlier children are not ticked again)\n\
+        - child FAILURE: halt the rest, FAILURE; the next tick starts from the first child",
+    example: r#"sequence "greet" { turn_to(target: "entrance") say(text: "Hello!") }"#,
+    ..NodeSpec::composite("sequence")
+};
+
+/// Ticks children in order from the first on every tick, so earlier children act as
+/// guards that must keep holding (BehaviorTree.CPP `ReactiveSequence`).
+///
+/// - child SUCCESS: tick the next child; after the last, SUCCESS
+/// - child RUNNING: halt any other running child, RUNNING; the next tick starts again from
+///   the first child
+/// - child FAILURE: halt the running children, FAILURE
+pub const REACTIVE_SEQUENCE: NodeSpec = NodeSpec {
+    description: "Ticks its children in order from the first on every tick: earlier children are guards that must keep holding while a later one runs.\n\
+        - child SUCCESS: tick the next child; after the last, SUCCESS\n\
+        - child RUNNING: halt any other running child, RUNNING; the next tick starts again from the first child\n\
+        - child FAILURE: halt the running children (the action under a guard that turned false), FAILURE",
+    example: r#"reactive_sequence { detect_face() approach(person: "Alice") }"#,
+    ..NodeSpec::composite("reactive_sequence")
+};
+
+/// A sequence that remembers its progress across failures (BehaviorTree.CPP
+/// `SequenceWithMemory`).
+///
+/// - child SUCCESS: tick the next child; after the last, SUCCESS
+/// - child RUNNING: RUNNING; the next tick resumes at this child
+/// - child FAILURE: FAILURE; the next tick ticks the failed child again, not the ones
+///   before it
+pub const SEQUENCE_WITH_MEMORY: NodeSpec = NodeSpec {
+    description: "Ticks its children in order, and a failure does not make it start over: done children stay done until the whole sequence succeeds or is halted.\n\
+        - child SUCCESS: tick the next child; after the last, SUCCESS\n\
+        - child RUNNING: RUNNING; the next tick resumes at this child\n\
+        - child FAILURE: FAILURE; the next tick ticks the failed child again, not the ones before it",
+    example: r#"sequence_with_memory { navigate(to: "platform 1") say(text: "This is platform 1.") }"#,
+    ..NodeSpec::composite("sequence_with_memory")
+};
+
+/// Tries children in order until one succeeds (BehaviorTree.CPP `Fallback`).
+///
+/// - child SUCCESS: halt the rest, SUCCESS
+/// - child RUNNING: RUNNING; the next tick resumes at this child
+/// - child FAILURE: tick the next child in the same tick; after the last, FAILURE
+pub const FALLBACK: NodeSpec = NodeSpec {
+    description: "Tries its children in order until one succeeds.\n\
+        - child SUCCESS: halt the rest, SUCCESS; the next tick starts from the first child\n\
+        - child RUNNING: RUNNING; the next tick resumes at this child (earlier children are not ticked again)\n\
+        - child FAILURE: tick the next child in the same tick; after the last, FAILURE",
+    example: r#"fallback { navigate(to: "cafe") say(text: "I cannot get to the cafe.") }"#,
+    ..NodeSpec::composite("fallback")
+};
+
+/// Tries children in order from the first on every tick, so a higher-priority child that
+/// becomes ready takes over (BehaviorTree.CPP `ReactiveFallback`).
+///
+/// - child SUCCESS: halt the running children, SUCCESS
+/// - child RUNNING: halt any other running child, RUNNING; the next tick starts again from
+///   the first child
+/// - child FAILURE: tick the next child; after the last, FAILURE
+pub const REACTIVE_FALLBACK: NodeSpec = NodeSpec {
+    description: "Tries its children in order from the first on every tick: a higher-priority child that becomes ready takes over from a lower one that runs.\n\
+        - child SUCCESS: halt the running children, SUCCESS\n\
+        - child RUNNING: halt any other running child (a lower-priority one that was running), RUNNING; the next tick starts again from the first child\n\
+        - child FAILURE: tick the next child; after the last, FAILURE",
+    example: r#"reactive_fallback { detect_face() turn_to(target: "entrance") }"#,
+    ..NodeSpec::composite("reactive_fallback")
+};
+
+/// Ticks all children on each tick and counts their results (BehaviorTree.CPP `Parallel`).
+///
+/// - child SUCCESS: not ticked again; once `success` children have succeeded, halt the
+///   running ones, SUCCESS
+/// - child RUNNING: ticked again next tick; RUNNING while neither threshold is reached
+/// - child FAILURE: not ticked again; once `failure` children have failed, or `success`
+///   can no longer be reached, halt the running ones, FAILURE
+pub const PARALLEL: NodeSpec = NodeSpec {
+    inputs: &[
+        PortSpec::optional(
+            "success",
+            PortType::Int,
+            "-1",
+            "how many children must succeed for SUCCESS; -1 = all of them",
+        ),
+        PortSpec::optional(
+            "failure",
+            PortType::Int,
+            "1",
+            "how many children must fail for FAILURE; -1 = all of them",
+        ),
+    ],
+    description: "Ticks all its children on every tick and counts their results; a child that finished is not ticked again until the parallel finishes.\n\
+        - child SUCCESS: once `success` children have succeeded, halt the running ones, SUCCESS\n\
+        - child RUNNING: ticked again next tick; RUNNING while neither threshold is reached\n\
+        - child FAILURE: once `failure` children have failed, or `success` successes can no longer be reached, halt the running ones, FAILURE",
+    example: r#"parallel(success: 1) { wait(2s) say(text: "Hello!") }"#,
+    ..NodeSpec::composite("parallel")
+};
+
+// ---------------------------------------------------------------------------------------
+// Decorators
+// ---------------------------------------------------------------------------------------
+
+/// Swaps its child's SUCCESS and FAILURE (BehaviorTree.CPP `Inverter`).
+///
+/// - child SUCCESS: FAILURE
+/// - child RUNNING: RUNNING
+/// - child FAILURE: SUCCESS
+pub const INVERT: NodeSpec = NodeSpec {
+    description: "Swaps its child's SUCCESS and FAILURE.\n\
+        - child SUCCESS: FAILURE\n\
+        - child RUNNING: RUNNING\n\
+        - child FAILURE: SUCCESS",
+    example: "invert { detect_face() }",
+    ..NodeSpec::decorator("invert")
+};
+
+/// Succeeds whenever its child finishes (BehaviorTree.CPP `ForceSuccess`).
+///
+/// - child SUCCESS: SUCCESS
+/// - child RUNNING: RUNNING
+/// - child FAILURE: SUCCESS
+pub const FORCE_SUCCESS: NodeSpec = NodeSpec {
+    description: "Succeeds whenever its child finishes: for optional steps.\n\
+        - child SUCCESS: SUCCESS\n\
+        - child RUNNING: RUNNING\n\
+        - child FAILURE: SUCCESS",
+    example: r#"force_success { say(text: "Welcome to the station!") }"#,
+    ..NodeSpec::decorator("force_success")
+};
+
+/// Fails whenever its child finishes (BehaviorTree.CPP `ForceFailure`).
+///
+/// - child SUCCESS: FAILURE
+/// - child RUNNING: RUNNING
+/// - child FAILURE: FAILURE
+pub const FORCE_FAILURE: NodeSpec = NodeSpec {
+    description: "Fails whenever its child finishes: to run a step and still try the next child of a fallback.\n\
+        - child SUCCESS: FAILURE\n\
+        - child RUNNING: RUNNING\n\
+        - child FAILURE: FAILURE",
+    example: r#"force_failure { log("tried the lift") }"#,
+    ..NodeSpec::decorator("force_failure")
+};
+
+/// Runs its child `times` times in a row, or forever (BehaviorTree.CPP `Repeat`).
+///
+/// - child SUCCESS: count it; after `times` successes, SUCCESS; otherwise start the child
+///   again — on the next tick, returning RUNNING, if it finished within this tick
+/// - child RUNNING: RUNNING
+/// - child FAILURE: FAILURE (the count starts over on the next activation)
+pub const REPEAT: NodeSpec = NodeSpec {
+    inputs: &[PortSpec::optional(
+        "times",
+        PortType::Int,
+        "-1",
+        "how many successes to run; -1 (or leaving it out) = forever",
+    )],
+    positional: Some("times"),
+    description: "Runs its child again each time it succeeds, `times` times in all, or forever when `times` is -1 or left out.\n\
+        - child SUCCESS: count it; after `times` successes, SUCCESS; otherwise start the child again: on the next tick (returning RUNNING) if it finished within this tick, so `repeat(3) { succeed }` takes three ticks\n\
+        - child RUNNING: RUNNING\n\
+        - child FAILURE: FAILURE; the count starts over on the next activation",
+    example: r#"repeat(3) { say(text: "Hello!") }"#,
+    ..NodeSpec::decorator("repeat")
+};
+
+/// Runs its child again after a failure, up to `attempts` tries (BehaviorTree.CPP
+/// `RetryUntilSuccessful`).
+///
+/// - child SUCCESS: SUCCESS
+/// - child RUNNING: RUNNING
+/// - child FAILURE: count it; after `attempts` failures, FAILURE; otherwise start the child
+///   again — on the next tick, returning RUNNING, if it finished within this tick
+pub const RETRY: NodeSpec = NodeSpec {
+    inputs: &[PortSpec::required(
+        "attempts",
+        PortType::Int,
+        "how many tries in all before giving up; -1 = until it succeeds",
+    )],
+    positional: Some("attempts"),
+    description: "Runs its child again when it fails, up to `attempts` tries in all.\n\
+        - child SUCCESS: SUCCESS\n\
+        - child RUNNING: RUNNING\n\
+        - child FAILURE: count it; after `attempts` failures, FAILURE; otherwise start the child again: on the next tick (returning RUNNING) if it finished within this tick",
+    example: r#"retry(3) { navigate(to: "kiosk") }"#,
+    ..NodeSpec::decorator("retry")
+};
+
+/// Gives its child a time limit (BehaviorTree.CPP `Timeout`).
+///
+/// - child SUCCESS: SUCCESS
+/// - child RUNNING: RUNNING until `after` has passed since the decorator started; then
+///   halt the child, FAILURE
+/// - child FAILURE: FAILURE
+pub const TIMEOUT: NodeSpec = NodeSpec {
+    inputs: &[PortSpec::required(
+        "after",
+        PortType::Duration,
+        "how long the child may run, from the decorator's first tick",
+    )],
+    positional: Some("after"),
+    description: "Gives its child a time limit, counted from the decorator's first tick.\n\
+        - child SUCCESS: SUCCESS\n\
+        - child RUNNING: RUNNING; once `after` has passed, halt the child, FAILURE\n\
+        - child FAILURE: FAILURE",
+    example: r#"timeout(5s) { navigate(to: "cafe") }"#,
+    ..NodeSpec::decorator("timeout")
+};
+
+/// Waits before starting its child (BehaviorTree.CPP `Delay`).
+///
+/// RUNNING without ticking the child until `by` has passed since the decorator started;
+/// then it ticks the child:
+///
+/// - child SUCCESS: SUCCESS
+/// - child RUNNING: RUNNING
+/// - child FAILURE: FAILURE
+///
+/// Halting it during the wait cancels the wait; each activation waits again.
+pub const DELAY: NodeSpec = NodeSpec {
+    inputs: &[PortSpec::required(
+        "by",
+        PortType::Duration,
+        "how long to wait before the child's first tick",
+    )],
+    positional: Some("by"),
+    description: "Waits `by` before starting its child: RUNNING without ticking the child until then; each activation waits again, and halting it cancels the wait.\n\
+        - child SUCCESS: SUCCESS\n\
+        - child RUNNING: RUNNING\n\
+        - child FAILURE: FAILURE",
+    example: r#"delay(500ms) { say(text: "Welcome!") }"#,
+    ..NodeSpec::decorator("delay")
+};
+
+/// Runs its child to completion once per run (BehaviorTree.CPP `RunOnce` with
+/// `then_skip="false"`).
+///
+/// - child SUCCESS: SUCCESS, and every later tick returns SUCCESS without ticking it
+/// - child RUNNING: RUNNING
+/// - child FAILURE: FAILURE, and every later tick returns FAILURE without ticking it
+pub const ONCE: NodeSpec = NodeSpec {
+    description: "Runs its child to completion once; afterwards it returns that result without ticking the child again, for the rest of the run.\n\
+        - child SUCCESS: SUCCESS, and SUCCESS on every later tick\n\
+        - child RUNNING: RUNNING (halting it before it finishes lets the next activation start over)\n\
+        - child FAILURE: FAILURE, and FAILURE on every later tick",
+    example: r#"once { say(text: "Good morning!") }"#,
+    ..NodeSpec::decorator("once")
+};
+
+/// Rests for `period` after its child finishes.
+///
+/// - child SUCCESS: SUCCESS; for `period` after, FAILURE without ticking the child
+/// - child RUNNING: RUNNING
+/// - child FAILURE: FAILURE; for `period` after, FAILURE without ticking the child
+pub const COOLDOWN: NodeSpec = NodeSpec {
+    inputs: &[PortSpec::required(
+        "period",
+        PortType::Duration,
+        "how long after the child finishes it may not start again",
+    )],
+    positional: Some("period"),
+    description: "Keeps its child from starting again within `period` after it finished: while cooling down it returns FAILURE without ticking the child.\n\
+        - child SUCCESS: SUCCESS; then FAILURE, child untouched, until `period` has passed\n\
+        - child RUNNING: RUNNING\n\
+        - child FAILURE: FAILURE; then FAILURE, child untouched, until `period` has passed",
+    example: r#"cooldown(30s) { say(text: "Please mind the gap.") }"#,
+    ..NodeSpec::decorator("cooldown")
+};
+
+/// Starts its child at most `hz` times a second (Nav2 `RateController`).
+///
+/// A child that finished is started again only when `1 / hz` has passed since it last
+/// started; until then the node returns RUNNING without ticking it.
+///
+/// - child SUCCESS: SUCCESS
+/// - child RUNNING: RUNNING; a running child is ticked on every tick
+/// - child FAILURE: FAILURE
+pub const RATE: NodeSpec = NodeSpec {
+    inputs: &[PortSpec::required(
+        "hz",
+        PortType::Float,
+        "how many times a second the child may start",
+    )],
+    positional: Some("hz"),
+    description: "Throttles its child: a finished child is started again only when 1/hz has passed since it last started; until then the node returns RUNNING without ticking it.\n\
+        - child SUCCESS: SUCCESS\n\
+        - child RUNNING: RUNNING; a running child is ticked on every tick\n\
+        - child FAILURE: FAILURE",
+    example: "rate(2.0) { detect_face() }",
+    ..NodeSpec::decorator("rate")
+};
+
+/// Keeps running its child until it fails (BehaviorTree.CPP `KeepRunningUntilFailure`).
+///
+/// - child SUCCESS: RUNNING; the child starts again on the next tick
+/// - child RUNNING: RUNNING
+/// - child FAILURE: FAILURE
+pub const UNTIL_FAILURE: NodeSpec = NodeSpec {
+    description: "Runs its child again and again until it fails.\n\
+        - child SUCCESS: RUNNING; the child starts again on the next tick\n\
+        - child RUNNING: RUNNING\n\
+        - child FAILURE: FAILURE",
+    example: "until_failure { detect_face() }",
+    ..NodeSpec::decorator("until_failure")
+};
+
+// ---------------------------------------------------------------------------------------
+// Leaves
+// ---------------------------------------------------------------------------------------
+
+/// Waits: RUNNING until `duration` has passed since it started, then SUCCESS.
+pub const WAIT: NodeSpec = NodeSpec {
+    inputs: &[PortSpec::required("duration", PortType::Duration, "how long to wait")],
+    positional: Some("duration"),
+    description: "Waits: RUNNING until `duration` of simulated time has passed since it started, then SUCCESS. Halting it resets the wait.",
+    example: "wait(2s)",
+    ..NodeSpec::leaf("wait")
+};
+
+/// Always SUCCESS (BehaviorTree.CPP `AlwaysSuccess`).
+pub const SUCCEED: NodeSpec = NodeSpec {
+    always: Some(Always::Success),
+    description: "Returns SUCCESS at once, every time.",
+    example: r#"fallback { navigate(to: "cafe") succeed }"#,
+    ..NodeSpec::leaf("succeed")
+};
+
+/// Always FAILURE (BehaviorTree.CPP `AlwaysFailure`).
+pub const FAIL: NodeSpec = NodeSpec {
+    always: Some(Always::Failure),
+    description: "Returns FAILURE at once, every time.",
+    example: r#"sequence { say(text: "I cannot help with that.") fail }"#,
+    ..NodeSpec::leaf("fail")
+};
+
+/// Always RUNNING: never finishes on its own, only when halted.
+pub const RUNNING: NodeSpec = NodeSpec {
+    always: Some(Always::Running),
+    description: "Returns RUNNING every time: it never finishes on its own, only when its parent halts it.",
+    example: "timeout(2s) { running }",
+    ..NodeSpec::leaf("running")
+};
+
+/// Writes a line to the trace, then SUCCESS.
+pub const LOG: NodeSpec = NodeSpec {
+    inputs: &[PortSpec::required("text", PortType::String, "what to write; `{expr}` interpolation is allowed")],
+    positional: Some("text"),
+    description: "Writes `text` to the trace as a `log` line, then returns SUCCESS in the same tick.",
+    example: r#"log("arrived at the cafe")"#,
+    ..NodeSpec::leaf("log")
+};

@@ -1,0 +1,688 @@
+//! pest pairs -> AST. pest's types stay in this file.
+//!
+//! pest stops at the first syntax error, so after one the file is cut at every
+//! line that starts an item (`tree` or `import` in the first column) and each
+//! piece is parsed alone: one mistake per tree is reported, and the trees that do
+//! parse still reach the checker.
+
+use pest::iterators::Pair;
+use pest::Parser as _;
+
+use crate::ast::*;
+use crate::diag::{Diagnostic, FileId};
+use crate::scan;
+
+#[derive(pest_derive::Parser)]
+#[grammar = "grammar.pest"]
+struct TreeParser;
+
+/// Parses one file. Diagnostics are syntax errors (and a few value errors such as
+/// an integer that does not fit); the AST holds whatever could be parsed.
+pub fn parse(file: FileId, text: &str) -> (File, Vec<Diagnostic>) {
+    let diags = scan::scan(file, text);
+    if !diags.is_empty() {
+        return (File::default(), diags);
+    }
+    let mut builder = Builder { file, base: 0, diags: Vec::new(), ast: File::default() };
+    match TreeParser::parse(Rule::file, text) {
+        Ok(pairs) => {
+            for pair in pairs {
+                builder.items(pair);
+            }
+        }
+        Err(_) => {
+            // Ask pest for the literal tokens it expected too; only errors pay for it.
+            pest::set_error_detail(true);
+            for (start, end) in item_chunks(text) {
+                builder.base = start;
+                match TreeParser::parse(Rule::item_alone, &text[start..end]) {
+                    Ok(pairs) => {
+                        for pair in pairs {
+                            builder.items(pair);
+                        }
+                    }
+                    Err(err) => {
+                        let diag = syntax_error(file, text, start, &err);
+                        builder.diags.push(diag);
+                    }
+                }
+            }
+        }
+    }
+    builder.attach_docs(text);
+    (builder.ast, builder.diags)
+}
+
+/// The byte ranges of the items of a file, cut where a line starts with `tree` or `import`.
+fn item_chunks(text: &str) -> Vec<(usize, usize)> {
+    let mut starts = Vec::new();
+    let mut offset = 0;
+    for line in text.split_inclusive('\n') {
+        if starts_item(line) {
+            starts.push(offset);
+        }
+        offset += line.len();
+    }
+    if starts.first() != Some(&0) {
+        starts.insert(0, 0);
+    }
+    let mut chunks = Vec::new();
+    for (i, &start) in starts.iter().enumerate() {
+        let end = starts.get(i + 1).copied().unwrap_or(text.len());
+        // a leading chunk of only blanks and comments is not an item
+        if text[start..end].trim().is_empty() {
+            continue;
+        }
+        chunks.push((start, end));
+    }
+    chunks
+}
+
+fn starts_item(line: &str) -> bool {
+    ["tree", "import"].iter().any(|kw| {
+        line.strip_prefix(kw).is_some_and(|rest| rest.starts_with([' ', '\t', '"', '\r', '\n']) || rest.is_empty())
+    })
+}
+
+fn syntax_error(file: FileId, text: &str, base: usize, err: &pest::error::Error<Rule>) -> Diagnostic {
+    let at = base
+        + match err.location {
+            pest::error::InputLocation::Pos(p) => p,
+            pest::error::InputLocation::Span((s, _)) => s,
+        };
+    let found = found_token(&text[at.min(text.len())..]);
+    let expected = match &err.variant {
+        pest::error::ErrorVariant::ParsingError { positives, .. } => {
+            let mut words: Vec<String> = Vec::new();
+            let tokens = err.parse_attempts().map(|a| a.expected_tokens()).unwrap_or_default();
+            for token in tokens {
+                // pest does not export the token type; its Display is the literal itself.
+                // Only punctuation is worth naming: the rest starts a rule named below.
+                let token = token.to_string();
+                if PUNCTUATION.contains(&token.as_str()) {
+                    let word = format!("`{token}`");
+                    if !words.contains(&word) {
+                        words.push(word);
+                    }
+                }
+            }
+            for rule in positives {
+                if matches!(rule, Rule::COMMENT | Rule::WHITESPACE | Rule::line_comment | Rule::block_comment) {
+                    continue;
+                }
+                let word = rule_word(*rule).to_owned();
+                if !words.contains(&word) {
+                    words.push(word);
+                }
+            }
+            words
+        }
+        pest::error::ErrorVariant::CustomError { .. } => Vec::new(),
+    };
+    let span_end = at + found.len().max(1);
+    let message = match (found.is_empty(), expected.is_empty()) {
+        (true, true) => "unexpected end of file".to_owned(),
+        (true, false) => format!("unexpected end of file, expected {}", join_or(&expected)),
+        (false, true) => format!("unexpected `{found}`"),
+        (false, false) => format!("unexpected `{found}`, expected {}", join_or(&expected)),
+    };
+    let mut diag = Diagnostic::error("syntax", file, Span::new(at, span_end.min(text.len().max(at))), message);
+    if let Some(hint) = syntax_hint(&expected, found) {
+        diag = diag.with_hint(hint);
+    }
+    diag
+}
+
+/// Literal tokens worth naming in "expected …".
+const PUNCTUATION: [&str; 11] = ["(", ")", "{", "}", "]", ",", ":", "=", "=>", "->", "|"];
+
+fn syntax_hint(expected: &[String], found: &str) -> Option<String> {
+    if found == "=" && expected.iter().any(|w| w == "`:`") {
+        return Some("arguments are written `name: value`".to_owned());
+    }
+    if expected.iter().any(|w| w == "an expression") {
+        return Some("write a rhai expression, e.g. `battery > 0.2`".to_owned());
+    }
+    if expected.iter().any(|w| w == "a node") && expected.len() <= 2 {
+        return Some("a block holds nodes such as `say(text: \"hi\")` or `check ready`".to_owned());
+    }
+    if matches!(found, "tree" | "import" | "check" | "do" | "if" | "else" | "while" | "switch" | "for" | "in")
+        && expected.iter().any(|w| w == "a name")
+    {
+        return Some(format!("`{found}` is a reserved word and cannot be used as a name"));
+    }
+    None
+}
+
+/// The token at the start of `rest`, for "unexpected `…`".
+fn found_token(rest: &str) -> &str {
+    let rest_trimmed = rest.trim_start();
+    let skipped = rest.len() - rest_trimmed.len();
+    let rest = &rest[skipped..];
+    let Some(first) = rest.chars().next() else {
+        return "";
+    };
+    if first.is_alphanumeric() || first == '_' {
+        let end = rest.find(|c: char| !(c.is_alphanumeric() || c == '_' || c == '.')).unwrap_or(rest.len());
+        &rest[..end.min(40)]
+    } else {
+        &rest[..first.len_utf8()]
+    }
+}
+
+fn join_or(words: &[String]) -> String {
+    match words {
+        [] => String::new(),
+        [one] => one.clone(),
+        [init @ .., last] => format!("{} or {last}", init.join(", ")),
+    }
+}
+
+/// Grammar rule names in words, for syntax errors.
+fn rule_word(rule: Rule) -> &'static str {
+    match rule {
+        Rule::EOI => "end of file",
+        Rule::file
+        | Rule::item_alone
+        | Rule::item
+        | Rule::import
+        | Rule::tree_def
+        | Rule::kw_import
+        | Rule::kw_tree => "`tree` or `import`",
+        Rule::params => "parameters `(…)`",
+        Rule::param => "a parameter",
+        Rule::type_name => "a type name",
+        Rule::block => "`{`",
+        Rule::node
+        | Rule::check_node
+        | Rule::do_node
+        | Rule::if_node
+        | Rule::while_node
+        | Rule::switch_node
+        | Rule::for_node
+        | Rule::call
+        | Rule::kw_check
+        | Rule::kw_do
+        | Rule::kw_if
+        | Rule::kw_while
+        | Rule::kw_switch
+        | Rule::kw_for => "a node",
+        Rule::kw_else => "`else`",
+        Rule::kw_in => "`in`",
+        Rule::arm => "a switch arm `\"value\" => node`",
+        Rule::pattern | Rule::wildcard => "a pattern",
+        Rule::args => "`(`",
+        Rule::arg | Rule::named_arg => "an argument",
+        Rule::label => "a label",
+        Rule::binding => "`->`",
+        Rule::value
+        | Rule::list
+        | Rule::map
+        | Rule::path
+        | Rule::expr_paren
+        | Rule::quantity
+        | Rule::number
+        | Rule::float
+        | Rule::int
+        | Rule::boolean
+        | Rule::exponent => "a value",
+        Rule::entry => "a map entry `key: value`",
+        Rule::unit => "a unit",
+        Rule::string | Rule::str_text | Rule::str_escape | Rule::interpolation => "a string",
+        Rule::expr_line
+        | Rule::expr_head
+        | Rule::expr_interp
+        | Rule::expr_inner
+        | Rule::expr_group
+        | Rule::brace_group
+        | Rule::rhai_string
+        | Rule::rhai_comment => "an expression",
+        Rule::script | Rule::script_body => "`{` and rhai statements",
+        Rule::ident | Rule::keyword | Rule::ident_start | Rule::ident_char => "a name",
+        Rule::WHITESPACE | Rule::COMMENT | Rule::line_comment | Rule::block_comment => "a comment",
+    }
+}
+
+struct Builder {
+    file: FileId,
+    /// Offset of the parsed piece in the file, after a syntax error.
+    base: usize,
+    diags: Vec<Diagnostic>,
+    ast: File,
+}
+
+/// The children of a pair, without the comments pest puts between tokens.
+fn inner(pair: Pair<'_, Rule>) -> impl Iterator<Item = Pair<'_, Rule>> {
+    pair.into_inner().filter(|p| p.as_rule() != Rule::COMMENT)
+}
+
+impl Builder {
+    fn span(&self, pair: &Pair<'_, Rule>) -> Span {
+        let s = pair.as_span();
+        Span::new(self.base + s.start(), self.base + s.end())
+    }
+
+    fn items(&mut self, pair: Pair<'_, Rule>) {
+        for comment in pair.clone().into_inner().flatten() {
+            if comment.as_rule() == Rule::COMMENT {
+                let span = self.span(&comment);
+                self.ast.comments.push(Comment { text: comment.as_str().trim_end().to_owned(), span });
+            }
+        }
+        for item in inner(pair) {
+            match item.as_rule() {
+                Rule::import => {
+                    let span = self.span(&item);
+                    let Some(string) = inner(item).find(|p| p.as_rule() == Rule::string) else {
+                        continue;
+                    };
+                    let path_span = self.span(&string);
+                    let lit = self.string(string);
+                    let path = match lit.as_plain() {
+                        Some(path) => path,
+                        None => {
+                            self.diags.push(Diagnostic::error(
+                                "syntax",
+                                self.file,
+                                path_span,
+                                "an import path cannot interpolate `{…}`",
+                            ));
+                            continue;
+                        }
+                    };
+                    self.ast.order.push(ItemRef::Import(self.ast.imports.len()));
+                    self.ast.imports.push(Import { path, path_span, span });
+                }
+                Rule::tree_def => {
+                    let tree = self.tree_def(item);
+                    self.ast.order.push(ItemRef::Tree(self.ast.trees.len()));
+                    self.ast.trees.push(tree);
+                }
+                Rule::EOI | Rule::item_alone | Rule::file => {}
+                other => self.unexpected(other, &item),
+            }
+        }
+    }
+
+    fn unexpected(&mut self, rule: Rule, pair: &Pair<'_, Rule>) {
+        // The grammar and this builder disagree: report it rather than panic.
+        let span = self.span(pair);
+        self.diags.push(Diagnostic::error(
+            "internal",
+            self.file,
+            span,
+            format!("internal parser error: unexpected {rule:?}"),
+        ));
+    }
+
+    fn ident(&self, pair: &Pair<'_, Rule>) -> Ident {
+        Ident { name: pair.as_str().to_owned(), span: self.span(pair) }
+    }
+
+    fn tree_def(&mut self, pair: Pair<'_, Rule>) -> TreeDef {
+        let span = self.span(&pair);
+        let mut name = Ident { name: String::new(), span };
+        let mut params = Vec::new();
+        let mut body = Block { nodes: Vec::new(), span };
+        for part in inner(pair) {
+            match part.as_rule() {
+                Rule::kw_tree => {}
+                Rule::ident => name = self.ident(&part),
+                Rule::params => {
+                    for param in inner(part) {
+                        params.push(self.param(param));
+                    }
+                }
+                Rule::block => body = self.block(part),
+                other => self.unexpected(other, &part),
+            }
+        }
+        TreeDef { doc: Vec::new(), name, params, body, span }
+    }
+
+    fn param(&mut self, pair: Pair<'_, Rule>) -> Param {
+        let span = self.span(&pair);
+        let mut name = Ident { name: String::new(), span };
+        let mut ty = None;
+        let mut default = None;
+        for part in inner(pair) {
+            match part.as_rule() {
+                Rule::ident => name = self.ident(&part),
+                Rule::type_name => ty = Some(self.ident(&part)),
+                Rule::value => default = Some(self.value(part)),
+                other => self.unexpected(other, &part),
+            }
+        }
+        Param { name, ty, default, span }
+    }
+
+    fn block(&mut self, pair: Pair<'_, Rule>) -> Block {
+        let span = self.span(&pair);
+        let nodes = inner(pair).filter_map(|p| self.node(p)).collect();
+        Block { nodes, span }
+    }
+
+    fn node(&mut self, pair: Pair<'_, Rule>) -> Option<Node> {
+        let span = self.span(&pair);
+        let kind = match pair.as_rule() {
+            Rule::call => NodeKind::Call(self.call(pair)),
+            Rule::check_node => NodeKind::Check(self.expr(inner(pair).find(|p| p.as_rule() == Rule::expr_line)?)),
+            Rule::do_node => {
+                let script = inner(pair).find(|p| p.as_rule() == Rule::script)?;
+                NodeKind::Do(self.expr(inner(script).next()?))
+            }
+            Rule::if_node => NodeKind::If(self.if_node(pair)?),
+            Rule::while_node => {
+                let mut parts = inner(pair).filter(|p| p.as_rule() != Rule::kw_while && p.as_rule() != Rule::kw_else);
+                let cond = self.expr(parts.next()?);
+                let body = self.block(parts.next()?);
+                let otherwise = parts.next().map(|p| self.block(p));
+                NodeKind::While(While { cond, body, otherwise })
+            }
+            Rule::switch_node => {
+                let mut parts = inner(pair).filter(|p| p.as_rule() != Rule::kw_switch);
+                let subject = self.expr(parts.next()?);
+                let arms = parts.map(|arm| self.arm(arm)).collect();
+                NodeKind::Switch(Switch { subject, arms })
+            }
+            Rule::for_node => {
+                let mut parts = inner(pair).filter(|p| !matches!(p.as_rule(), Rule::kw_for | Rule::kw_in));
+                let var = self.ident(&parts.next()?);
+                let iter = self.expr(parts.next()?);
+                let body = self.block(parts.next()?);
+                NodeKind::For(For { var, iter, body })
+            }
+            other => {
+                self.unexpected(other, &pair);
+                return None;
+            }
+        };
+        Some(Node { kind, span })
+    }
+
+    fn if_node(&mut self, pair: Pair<'_, Rule>) -> Option<If> {
+        let mut parts = inner(pair).filter(|p| !matches!(p.as_rule(), Rule::kw_if | Rule::kw_else));
+        let cond = self.expr(parts.next()?);
+        let then = self.block(parts.next()?);
+        let otherwise = match parts.next() {
+            None => None,
+            Some(p) if p.as_rule() == Rule::if_node => {
+                let span = self.span(&p);
+                let node = self.node(p)?;
+                Some(Block { nodes: vec![node], span })
+            }
+            Some(p) => Some(self.block(p)),
+        };
+        Some(If { cond, then, otherwise })
+    }
+
+    fn arm(&mut self, pair: Pair<'_, Rule>) -> Arm {
+        let span = self.span(&pair);
+        let mut patterns = Vec::new();
+        let mut body = Block { nodes: Vec::new(), span };
+        let mut braced = false;
+        for part in inner(pair) {
+            match part.as_rule() {
+                Rule::pattern => {
+                    let pspan = self.span(&part);
+                    let Some(lit) = inner(part).next() else { continue };
+                    let kind = if lit.as_rule() == Rule::wildcard {
+                        PatternKind::Wildcard
+                    } else {
+                        PatternKind::Literal(self.literal(lit))
+                    };
+                    patterns.push(Pattern { kind, span: pspan });
+                }
+                Rule::block => {
+                    braced = true;
+                    body = self.block(part);
+                }
+                _ => {
+                    let nspan = self.span(&part);
+                    if let Some(node) = self.node(part) {
+                        body = Block { nodes: vec![node], span: nspan };
+                    }
+                }
+            }
+        }
+        Arm { patterns, body, braced, span }
+    }
+
+    fn call(&mut self, pair: Pair<'_, Rule>) -> Call {
+        let span = self.span(&pair);
+        let mut call =
+            Call { name: Ident { name: String::new(), span }, args: None, label: None, children: None, output: None };
+        for part in inner(pair) {
+            match part.as_rule() {
+                Rule::ident => call.name = self.ident(&part),
+                Rule::args => {
+                    let args = inner(part).map(|arg| self.arg(arg)).collect();
+                    call.args = Some(args);
+                }
+                Rule::label => {
+                    if let Some(string) = inner(part).next() {
+                        call.label = Some(self.string(string));
+                    }
+                }
+                Rule::block => call.children = Some(self.block(part)),
+                Rule::binding => {
+                    if let Some(name) = inner(part).next() {
+                        call.output = Some(self.ident(&name));
+                    }
+                }
+                other => self.unexpected(other, &part),
+            }
+        }
+        call
+    }
+
+    fn arg(&mut self, pair: Pair<'_, Rule>) -> Arg {
+        let span = self.span(&pair);
+        let part = inner(pair).next();
+        match part {
+            Some(p) if p.as_rule() == Rule::named_arg => {
+                let mut parts = inner(p);
+                let name = parts.next().map(|n| self.ident(&n));
+                let value = match parts.next() {
+                    Some(v) => self.value(v),
+                    None => self.missing_value(span),
+                };
+                Arg { name, value, span }
+            }
+            Some(p) => Arg { name: None, value: self.value(p), span },
+            None => Arg { name: None, value: self.missing_value(span), span },
+        }
+    }
+
+    fn missing_value(&self, span: Span) -> Value {
+        Value { kind: ValueKind::Bool(false), span }
+    }
+
+    fn value(&mut self, pair: Pair<'_, Rule>) -> Value {
+        let span = self.span(&pair);
+        match inner(pair).next() {
+            Some(lit) => self.literal(lit),
+            None => self.missing_value(span),
+        }
+    }
+
+    /// One concrete value rule: `int`, `string`, `list`, …
+    fn literal(&mut self, pair: Pair<'_, Rule>) -> Value {
+        let span = self.span(&pair);
+        let kind = match pair.as_rule() {
+            Rule::value => return self.value(pair),
+            Rule::int => match pair.as_str().parse::<i64>() {
+                Ok(n) => ValueKind::Int(n),
+                Err(_) => {
+                    self.diags.push(
+                        Diagnostic::error("bad-number", self.file, span, "integer too large").with_hint(format!(
+                            "integers lie between {} and {}",
+                            i64::MIN,
+                            i64::MAX
+                        )),
+                    );
+                    ValueKind::Int(0)
+                }
+            },
+            Rule::float => ValueKind::Float(self.float(&pair, span)),
+            Rule::boolean => ValueKind::Bool(pair.as_str() == "true"),
+            Rule::quantity => {
+                let mut parts = inner(pair);
+                let number = parts.next().map_or(0.0, |n| self.float(&n, span));
+                let unit = parts.next().and_then(|u| Unit::from_suffix(u.as_str())).unwrap_or(Unit::Seconds);
+                ValueKind::Quantity(number, unit)
+            }
+            Rule::string => ValueKind::Str(self.string(pair)),
+            Rule::list => ValueKind::List(inner(pair).map(|v| self.value(v)).collect()),
+            Rule::map => {
+                let mut entries = Vec::new();
+                for entry in inner(pair) {
+                    let mut parts = inner(entry);
+                    let (Some(key), Some(value)) = (parts.next(), parts.next()) else {
+                        continue;
+                    };
+                    let key_span = self.span(&key);
+                    let (key, quoted) = if key.as_rule() == Rule::string {
+                        let lit = self.string(key);
+                        (lit.as_plain().unwrap_or_default(), true)
+                    } else {
+                        (key.as_str().to_owned(), false)
+                    };
+                    let value = self.value(value);
+                    entries.push(MapEntry { key, quoted, key_span, value });
+                }
+                ValueKind::Map(entries)
+            }
+            Rule::path => ValueKind::Path(inner(pair).map(|p| self.ident(&p)).collect()),
+            Rule::expr_paren => match inner(pair).next() {
+                Some(text) => ValueKind::Expr(self.expr(text)),
+                None => ValueKind::Expr(Expr { text: String::new(), span }),
+            },
+            other => {
+                self.unexpected(other, &pair);
+                ValueKind::Bool(false)
+            }
+        };
+        Value { kind, span }
+    }
+
+    fn float(&mut self, pair: &Pair<'_, Rule>, span: Span) -> f64 {
+        match pair.as_str().parse::<f64>() {
+            Ok(x) if x.is_finite() => x,
+            Ok(_) | Err(_) => {
+                self.diags.push(Diagnostic::error("bad-number", self.file, span, "number out of range"));
+                0.0
+            }
+        }
+    }
+
+    fn string(&mut self, pair: Pair<'_, Rule>) -> StringLit {
+        let span = self.span(&pair);
+        let mut parts: Vec<StrPart> = Vec::new();
+        let mut text = String::new();
+        for part in inner(pair) {
+            match part.as_rule() {
+                Rule::str_text => text.push_str(part.as_str()),
+                Rule::str_escape => {
+                    let escape_span = self.span(&part);
+                    match unescape(part.as_str()) {
+                        Some(c) => text.push(c),
+                        None => self.diags.push(
+                            Diagnostic::error(
+                                "bad-escape",
+                                self.file,
+                                escape_span,
+                                format!("unknown escape `{}`", part.as_str()),
+                            )
+                            .with_hint(r#"escapes are \n \t \r \\ \" \{ \} \0 and \u{…}"#),
+                        ),
+                    }
+                }
+                Rule::interpolation => {
+                    if !text.is_empty() {
+                        parts.push(StrPart::Text(std::mem::take(&mut text)));
+                    }
+                    let expr = match inner(part.clone()).next() {
+                        Some(e) => self.expr(e),
+                        None => {
+                            let s = self.span(&part);
+                            self.diags.push(
+                                Diagnostic::error("syntax", self.file, s, "empty interpolation `{}`")
+                                    .with_hint(r#"write an expression inside, or `\{` for a brace"#),
+                            );
+                            Expr { text: String::new(), span: s }
+                        }
+                    };
+                    parts.push(StrPart::Interp(expr));
+                }
+                other => self.unexpected(other, &part),
+            }
+        }
+        if !text.is_empty() {
+            parts.push(StrPart::Text(text));
+        }
+        StringLit { parts, span }
+    }
+
+    /// An expression's text without surrounding blanks, and its exact span.
+    fn expr(&self, pair: Pair<'_, Rule>) -> Expr {
+        let raw = pair.as_str();
+        let span = self.span(&pair);
+        let lead = raw.len() - raw.trim_start().len();
+        let text = raw.trim();
+        Expr { text: text.to_owned(), span: Span::new(span.start + lead, span.start + lead + text.len()) }
+    }
+
+    /// Moves `///` comments right above a tree into its doc, and the leading `//!` lines into the file's.
+    fn attach_docs(&mut self, text: &str) {
+        let comments = &self.ast.comments;
+        let first_item = self
+            .ast
+            .trees
+            .iter()
+            .map(|t| t.span.start)
+            .chain(self.ast.imports.iter().map(|i| i.span.start))
+            .min()
+            .unwrap_or(usize::MAX);
+        self.ast.doc = comments
+            .iter()
+            .filter(|c| c.span.start < first_item)
+            .filter_map(|c| c.text.strip_prefix("//!"))
+            .map(|t| t.strip_prefix(' ').unwrap_or(t).to_owned())
+            .collect();
+        for tree in &mut self.ast.trees {
+            let mut doc = Vec::new();
+            let mut end = tree.span.start;
+            for comment in comments.iter().rev().filter(|c| c.span.end <= tree.span.start) {
+                let only_blanks = text.get(comment.span.end..end).is_some_and(|gap| gap.trim().is_empty());
+                match comment.text.strip_prefix("///") {
+                    Some(line) if only_blanks && !line.starts_with('/') => {
+                        doc.push(line.strip_prefix(' ').unwrap_or(line).to_owned());
+                        end = comment.span.start;
+                    }
+                    Some(_) | None => break,
+                }
+            }
+            doc.reverse();
+            tree.doc = doc;
+        }
+    }
+}
+
+fn unescape(escape: &str) -> Option<char> {
+    let body = escape.strip_prefix('\\')?;
+    if let Some(hex) = body.strip_prefix("u{").and_then(|h| h.strip_suffix('}')) {
+        return u32::from_str_radix(hex, 16).ok().and_then(char::from_u32);
+    }
+    match body {
+        "n" => Some('\n'),
+        "t" => Some('\t'),
+        "r" => Some('\r'),
+        "0" => Some('\0'),
+        "\\" => Some('\\'),
+        "\"" => Some('"'),
+        "{" => Some('{'),
+        "}" => Some('}'),
+        _ => None,
+    }
+}
