@@ -8,6 +8,7 @@
 pub mod ast;
 pub mod catalog;
 pub mod diag;
+pub mod expr;
 pub mod parser;
 pub mod project;
 pub mod scan;

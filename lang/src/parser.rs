@@ -63,8 +63,10 @@ fn item_chunks(text: &str) -> Vec<(usize, usize)> {
         }
         offset += line.len();
     }
-    if starts.first() != Some(&0) {
-        starts.insert(0, 0);
+    // blanks and comments before the first item belong to it
+    match starts.first_mut() {
+        Some(first) => *first = 0,
+        None => starts.push(0),
     }
     let mut chunks = Vec::new();
     for (i, &start) in starts.iter().enumerate() {

@@ -228,7 +228,7 @@ mod tests {
 
     #[test]
     fn balanced_text_passes() {
-        assert!(codes(r#"tree main { say(text: "hi {name ?? "x"} }") // }"#).is_empty());
+        assert!(codes("tree main { say(text: \"hi {name ?? \"x\"} }\") // }\n}").is_empty());
         assert!(codes("tree main { do { let s = `{`; let c = '}'; } }").is_empty());
     }
 

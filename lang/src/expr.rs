@@ -1,0 +1,219 @@
+//! rhai expressions and scripts at check time: compile them once to find syntax
+//! errors at their exact place, names read that nothing binds, and the names they
+//! read (which the runtime resolves to blackboard slots).
+
+use rhai::{ASTNode, Engine, Expr as RhaiExpr, ParseErrorType, Position, Scope};
+
+/// Names every expression may read without binding them.
+pub const AMBIENT: [&str; 2] = ["global", "clock"];
+
+/// Whether the text is one expression (`check`, conditions, interpolations) or
+/// statements (`do { … }`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ExprKind {
+    Expression,
+    Statements,
+}
+
+/// A problem in an expression, at a byte offset in its text.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum ExprProblem {
+    /// `name` is read (or assigned) but not bound.
+    Unbound { name: String, offset: usize },
+    /// rhai could not parse the text.
+    Syntax { message: String, offset: usize },
+}
+
+/// What compiling one expression found.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct ExprReport {
+    /// Bound names the expression reads, each once, in order of first use.
+    pub reads: Vec<String>,
+    /// `face.name`: a field read directly from a bound name, with the field's offset.
+    pub fields: Vec<FieldRead>,
+    pub problems: Vec<ExprProblem>,
+}
+
+/// A field read from a bound name: `face.name`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct FieldRead {
+    pub name: String,
+    pub field: String,
+    /// Byte offset of the field in the expression's text.
+    pub offset: usize,
+}
+
+/// Compiles expressions with a rhai engine that has no packages and strict
+/// variables, so that reading an unbound name is a compile-time error.
+pub struct ExprChecker {
+    engine: Engine,
+}
+
+impl Default for ExprChecker {
+    fn default() -> Self {
+        ExprChecker::new()
+    }
+}
+
+impl ExprChecker {
+    pub fn new() -> ExprChecker {
+        let mut engine = Engine::new_raw();
+        engine.set_strict_variables(true);
+        // Deep expressions are refused by rhai itself instead of overflowing the stack.
+        engine.set_max_expr_depths(64, 32);
+        ExprChecker { engine }
+    }
+
+    /// Compiles `text` where `bound` names are in scope.
+    pub fn check(&self, text: &str, kind: ExprKind, bound: &[&str]) -> ExprReport {
+        let mut scope = Scope::new();
+        for name in AMBIENT.iter().chain(bound) {
+            scope.push_dynamic(*name, rhai::Dynamic::UNIT);
+        }
+        let mut report = ExprReport::default();
+        let mut unbound: Vec<String> = Vec::new();
+        // Each compile stops at its first error: bind what was unbound and compile
+        // again, so that every unbound name and a later syntax error are all found.
+        loop {
+            let result = match kind {
+                ExprKind::Expression => self.engine.compile_expression_with_scope(&scope, text),
+                ExprKind::Statements => self.engine.compile_with_scope(&scope, text),
+            };
+            match result {
+                Ok(ast) => {
+                    collect_reads(&ast, text, bound, &mut report);
+                    break;
+                }
+                Err(err) => {
+                    let offset = offset_of(text, err.position());
+                    match err.err_type() {
+                        ParseErrorType::VariableUndefined(name) if !unbound.contains(name) => {
+                            unbound.push(name.clone());
+                            report.problems.push(ExprProblem::Unbound { name: name.clone(), offset });
+                            scope.push_dynamic(name.clone(), rhai::Dynamic::UNIT);
+                        }
+                        other => {
+                            report.problems.push(ExprProblem::Syntax { message: describe(other), offset });
+                            // No AST to walk: count the bound names the text mentions as read,
+                            // so a typo does not also make a binding look unused.
+                            for name in bound.iter().chain(&AMBIENT) {
+                                if mentions(text, name) && !report.reads.iter().any(|r| r == name) {
+                                    report.reads.push((*name).to_owned());
+                                }
+                            }
+                            break;
+                        }
+                    }
+                }
+            }
+        }
+        report
+    }
+}
+
+/// The bound names an AST reads, and the fields it reads from them.
+fn collect_reads(ast: &rhai::AST, text: &str, bound: &[&str], report: &mut ExprReport) {
+    let is_bound = |name: &str| bound.contains(&name) || AMBIENT.contains(&name);
+    ast.walk(&mut |path: &[ASTNode]| {
+        match path.last() {
+            Some(ASTNode::Expr(RhaiExpr::Variable(var, ..))) => {
+                let name = var.1.as_str();
+                if var.2.is_empty() && is_bound(name) && !report.reads.iter().any(|r| r == name) {
+                    report.reads.push(name.to_owned());
+                }
+            }
+            Some(ASTNode::Expr(RhaiExpr::Dot(dot, ..))) => {
+                let RhaiExpr::Variable(var, ..) = &dot.lhs else { return true };
+                let property = match &dot.rhs {
+                    RhaiExpr::Dot(inner, ..) | RhaiExpr::Index(inner, ..) => &inner.lhs,
+                    other => other,
+                };
+                if let RhaiExpr::Property(prop, pos) = property {
+                    let name = var.1.as_str();
+                    if var.2.is_empty() && is_bound(name) {
+                        report.fields.push(FieldRead {
+                            name: name.to_owned(),
+                            field: prop.2.to_string(),
+                            offset: offset_of(text, *pos),
+                        });
+                    }
+                }
+            }
+            Some(_) | None => {}
+        }
+        true
+    });
+}
+
+/// Whether `name` occurs in `text` as a whole word.
+fn mentions(text: &str, name: &str) -> bool {
+    let is_word = |c: char| c.is_alphanumeric() || c == '_';
+    text.match_indices(name).any(|(at, _)| {
+        let before = text[..at].chars().next_back();
+        let after = text[at + name.len()..].chars().next();
+        !before.is_some_and(is_word) && !after.is_some_and(is_word)
+    })
+}
+
+/// A rhai parse error in our words: lower-case, no full stop.
+fn describe(err: &ParseErrorType) -> String {
+    if matches!(err, ParseErrorType::UnexpectedEOF) {
+        return "incomplete expression".to_owned();
+    }
+    let text = err.to_string();
+    let text = text.trim_end_matches('.');
+    let mut chars = text.chars();
+    match chars.next() {
+        Some(first) => first.to_lowercase().chain(chars).collect(),
+        None => "invalid expression".to_owned(),
+    }
+}
+
+/// The byte offset in `text` of a rhai position (1-based line and character column).
+fn offset_of(text: &str, pos: Position) -> usize {
+    let (Some(line), Some(col)) = (pos.line(), pos.position()) else {
+        return text.len();
+    };
+    let mut offset = 0;
+    for (i, line_text) in text.split_inclusive('\n').enumerate() {
+        if i + 1 == line {
+            let within: usize = line_text.chars().take(col.saturating_sub(1)).map(char::len_utf8).sum();
+            return (offset + within).min(text.len());
+        }
+        offset += line_text.len();
+    }
+    text.len()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn finds_unbound_names_and_reads() {
+        let checker = ExprChecker::new();
+        let report = checker.check("face.name == \"x\" && y > global.limit", ExprKind::Expression, &["face"]);
+        assert_eq!(report.reads, ["face", "global"]);
+        let fields: Vec<_> = report.fields.iter().map(|f| (f.name.as_str(), f.field.as_str(), f.offset)).collect();
+        assert_eq!(fields, [("face", "name", 5), ("global", "limit", 31)]);
+        assert_eq!(report.problems, [ExprProblem::Unbound { name: "y".to_owned(), offset: 20 }]);
+    }
+
+    #[test]
+    fn reports_syntax_errors_at_their_place() {
+        let checker = ExprChecker::new();
+        let report = checker.check("risk.max >\n  * 2", ExprKind::Expression, &["risk"]);
+        let [ExprProblem::Syntax { offset, .. }] = report.problems.as_slice() else {
+            panic!("expected one syntax error, got {:?}", report.problems);
+        };
+        assert_eq!(*offset, 13);
+    }
+
+    #[test]
+    fn scripts_may_declare_locals() {
+        let checker = ExprChecker::new();
+        let report = checker.check("let a = count + 1; count = a;", ExprKind::Statements, &["count"]);
+        assert!(report.problems.is_empty(), "{:?}", report.problems);
+        assert_eq!(report.reads, ["count"]);
+    }
+}
