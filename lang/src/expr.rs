@@ -2,6 +2,8 @@
 //! errors at their exact place, names read that nothing binds, and the names they
 //! read (which the runtime resolves to blackboard slots).
 
+#![allow(clippy::wildcard_enum_match_arm, reason = "rhai owns these enums; only a few variants matter here")]
+
 use rhai::{ASTNode, Engine, Expr as RhaiExpr, ParseErrorType, Position, Scope};
 
 /// Names every expression may read without binding them.

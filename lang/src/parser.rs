@@ -5,6 +5,8 @@
 //! piece is parsed alone: one mistake per tree is reported, and the trees that do
 //! parse still reach the checker.
 
+#![allow(clippy::wildcard_enum_match_arm, reason = "pest generates `Rule`: the builder matches the rules each pair can hold, the rest are grammar bugs reported as internal errors")]
+
 use pest::iterators::Pair;
 use pest::Parser as _;
 
