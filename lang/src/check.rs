@@ -176,48 +176,63 @@ fn visit_imports(
     done.push(file_id);
 }
 
-/// Reports trees that call themselves, directly or through others, once per cycle.
+/// Reports trees that call themselves, directly or through others: one depth-first
+/// search over the call graph, one diagnostic per call that closes a loop.
 fn recursive_trees(trees: &HashMap<&str, TreeInfo>, calls: &[TreeCall], diags: &mut Vec<Diagnostic>) {
     let mut names: Vec<&str> = trees.keys().copied().collect();
     names.sort_unstable();
-    let mut reported: Vec<Vec<String>> = Vec::new();
-    for start in names {
-        // depth-first search for a path from `start` back to `start`
-        let mut stack: Vec<(&str, usize)> = vec![(start, 0)];
-        let mut path: Vec<&TreeCall> = Vec::new();
-        let mut seen: Vec<&str> = vec![start];
-        while let Some(&mut (node, ref mut next)) = stack.last_mut() {
-            let out: Vec<&TreeCall> = calls.iter().filter(|c| c.caller == node).collect();
-            if let Some(call) = out.get(*next) {
-                *next += 1;
-                if call.callee == start {
-                    let mut cycle: Vec<String> = path.iter().map(|c| c.caller.clone()).collect();
-                    cycle.push(call.caller.clone());
-                    let mut key = cycle.clone();
-                    key.sort();
-                    if !reported.contains(&key) {
-                        reported.push(key);
-                        let first = path.first().copied().unwrap_or(call);
-                        let message = if cycle.len() == 1 {
-                            format!("tree `{start}` calls itself")
-                        } else {
-                            let chain: Vec<String> =
-                                cycle.iter().chain(std::iter::once(&cycle[0])).map(|n| format!("`{n}`")).collect();
-                            format!("trees call each other in a loop: {}", chain.join(" → "))
-                        };
-                        diags
-                            .push(Diagnostic::error("recursive-tree", first.file, first.span, message).with_hint(
-                                "a tree cannot call itself; loop with `repeat`, `while` or `retry` instead",
-                            ));
-                    }
-                } else if !seen.contains(&call.callee.as_str()) && trees.contains_key(call.callee.as_str()) {
-                    seen.push(call.callee.as_str());
-                    path.push(call);
-                    stack.push((call.callee.as_str(), 0));
-                }
-            } else {
+    let index: HashMap<&str, usize> = names.iter().enumerate().map(|(i, n)| (*n, i)).collect();
+    let mut out: Vec<Vec<&TreeCall>> = vec![Vec::new(); names.len()];
+    for call in calls {
+        if let (Some(&from), true) = (index.get(call.caller.as_str()), index.contains_key(call.callee.as_str())) {
+            out[from].push(call);
+        }
+    }
+    #[derive(Clone, Copy, PartialEq)]
+    enum Mark {
+        New,
+        OnPath,
+        Done,
+    }
+    let mut mark = vec![Mark::New; names.len()];
+    for root in 0..names.len() {
+        if mark[root] != Mark::New {
+            continue;
+        }
+        // (tree, next outgoing call to follow)
+        let mut stack: Vec<(usize, usize)> = vec![(root, 0)];
+        mark[root] = Mark::OnPath;
+        while let Some(top) = stack.last_mut() {
+            let (node, next) = *top;
+            let Some(call) = out[node].get(next) else {
+                mark[node] = Mark::Done;
                 stack.pop();
-                path.pop();
+                continue;
+            };
+            top.1 += 1;
+            let Some(&callee) = index.get(call.callee.as_str()) else { continue };
+            match mark[callee] {
+                Mark::New => {
+                    mark[callee] = Mark::OnPath;
+                    stack.push((callee, 0));
+                }
+                Mark::OnPath => {
+                    let from = stack.iter().position(|&(n, _)| n == callee).unwrap_or(0);
+                    let cycle: Vec<&str> = stack[from..].iter().map(|&(n, _)| names[n]).collect();
+                    let message = match cycle.as_slice() {
+                        [only] => format!("tree `{only}` calls itself"),
+                        more => {
+                            let chain: Vec<String> =
+                                more.iter().chain(std::iter::once(&more[0])).map(|n| format!("`{n}`")).collect();
+                            format!("trees call each other in a loop: {}", chain.join(" → "))
+                        }
+                    };
+                    diags.push(
+                        Diagnostic::error("recursive-tree", call.file, call.span, message)
+                            .with_hint("a tree cannot call itself; loop with `repeat`, `while` or `retry` instead"),
+                    );
+                }
+                Mark::Done => {}
             }
         }
     }
@@ -460,7 +475,7 @@ impl<'a> TreeChecker<'a, '_> {
     }
 
     fn check_arms(&mut self, switch: &Switch) {
-        let mut seen: Vec<(&ValueKind, Span)> = Vec::new();
+        let mut seen: Vec<(String, Span)> = Vec::new();
         let mut wildcard: Option<Span> = None;
         for arm in &switch.arms {
             if let Some(at) = wildcard {
@@ -473,14 +488,15 @@ impl<'a> TreeChecker<'a, '_> {
                 match &pattern.kind {
                     PatternKind::Wildcard => wildcard = wildcard.or(Some(pattern.span)),
                     PatternKind::Literal(value) => {
-                        if let Some((_, first)) = seen.iter().find(|(v, _)| **v == value.kind) {
+                        let key = pattern_key(value);
+                        if let Some((_, first)) = seen.iter().find(|(k, _)| *k == key) {
                             let first = *first;
                             let file = self.file;
                             self.warning("unreachable-child", pattern.span, "this pattern is matched by an arm above")
                                 .notes
                                 .push((file, first, "first matched here".to_owned()));
                         } else {
-                            seen.push((&value.kind, pattern.span));
+                            seen.push((key, pattern.span));
                         }
                         self.check_value(value);
                     }
@@ -596,11 +612,21 @@ impl<'a> TreeChecker<'a, '_> {
                 (format!("`{name}` takes exactly one child, found none"), format!("write `{name} {{ node }}`"))
             }
             Children::Exactly(n) => (
-                format!("`{name}` takes exactly {} child{}, found {count}", words(n), if n == 1 { "" } else { "ren" }),
+                format!(
+                    "`{name}` takes exactly {} child{}, found {}",
+                    words(n),
+                    if n == 1 { "" } else { "ren" },
+                    count_words(count)
+                ),
                 "wrap several nodes in a `sequence` or `fallback`".to_owned(),
             ),
             Children::AtLeast(n) => (
-                format!("`{name}` needs at least {} child{}, found {count}", words(n), if n == 1 { "" } else { "ren" }),
+                format!(
+                    "`{name}` needs at least {} child{}, found {}",
+                    words(n),
+                    if n == 1 { "" } else { "ren" },
+                    count_words(count)
+                ),
                 format!("write `{name} {{ node node … }}`"),
             ),
         };
@@ -697,13 +723,20 @@ impl<'a> TreeChecker<'a, '_> {
                 } else {
                     format!("{}({}: …)", spec.name, port.name)
                 };
+                let hint = match (&call.label, spec.positional == Some(port.name)) {
+                    (Some(_), true) if call.args.is_none() => format!(
+                        "the string after `{0}` is read as a label; pass it in parentheses: `{0}(\"…\")`",
+                        spec.name
+                    ),
+                    (Some(_) | None, true | false) => format!("write `{example}`: {}", port.description),
+                };
                 self.error(
                     "missing-argument",
                     call.name.span,
                     format!("`{}` needs the argument `{}`", spec.name, port.name),
                 )
                 .hints
-                .push(format!("write `{example}`: {}", port.description));
+                .push(hint);
             }
         }
     }
@@ -853,9 +886,15 @@ impl<'a> TreeChecker<'a, '_> {
                 }
                 ExprProblem::Syntax { message, offset } => {
                     let at = (expr.span.start + offset).min(expr.span.end);
+                    let before = expr.text.get(..offset).unwrap_or_default();
+                    let hint = if kind == ExprKind::Expression && before.ends_with(' ') {
+                        "an expression runs to the end of its line (or its `{`): start the next node on a new line"
+                    } else {
+                        "expressions are rhai: https://rhai.rs/book/"
+                    };
                     self.error("rhai-syntax", Span::new(at, (at + 1).min(expr.span.end.max(at + 1))), message)
                         .hints
-                        .push("expressions are rhai: https://rhai.rs/book/".to_owned());
+                        .push(hint.to_owned());
                 }
             }
         }
@@ -996,6 +1035,18 @@ impl<'a> TreeChecker<'a, '_> {
     }
 }
 
+/// What a switch pattern matches, spans aside: `"a"`, `3`, `2s` as `2 s`.
+fn pattern_key(value: &Value) -> String {
+    match &value.kind {
+        ValueKind::Str(string) => format!("{:?}", string.as_plain().unwrap_or_default()),
+        ValueKind::Int(n) => format!("{n}"),
+        ValueKind::Float(x) => format!("{x:?}"),
+        ValueKind::Bool(b) => format!("{b}"),
+        ValueKind::Quantity(x, unit) => format!("{:?} {:?}", x * unit.to_base(), unit.dimension()),
+        ValueKind::List(_) | ValueKind::Map(_) | ValueKind::Path(_) | ValueKind::Expr(_) => format!("{:?}", value.span),
+    }
+}
+
 /// The name a node is shown by in messages.
 fn node_name(node: &Node) -> String {
     match &node.kind {
@@ -1032,6 +1083,15 @@ fn type_hint(ty: PortType) -> String {
         PortType::Place => "write a place name (`\"cafe\"`), a point (`[2.0, 3.5]`) or a pose map".to_owned(),
         PortType::Person => "pass a person or face bound by a skill, or a name in quotes".to_owned(),
         PortType::Record(name) => format!("pass a `{name}` bound by a skill with `-> name`"),
+    }
+}
+
+/// "none", "2".
+fn count_words(n: usize) -> String {
+    if n == 0 {
+        "none".to_owned()
+    } else {
+        n.to_string()
     }
 }
 

@@ -8,10 +8,14 @@
 pub mod ast;
 pub mod catalog;
 pub mod diag;
+pub mod draw;
 pub mod expr;
+pub mod fmt;
 pub mod parser;
 pub mod project;
 pub mod scan;
+#[cfg(any(test, feature = "testgen"))]
+pub mod testgen;
 
 pub use ast::Span;
 pub use diag::{Diagnostic, FileId, Severity, Sources};

@@ -5,9 +5,15 @@
 //! piece is parsed alone: one mistake per tree is reported, and the trees that do
 //! parse still reach the checker.
 
-#![allow(clippy::wildcard_enum_match_arm, reason = "pest generates `Rule`: the builder matches the rules each pair can hold, the rest are grammar bugs reported as internal errors")]
+#![allow(
+    clippy::wildcard_enum_match_arm,
+    reason = "pest generates `Rule`: the builder matches the rules each pair can hold, the rest are grammar bugs reported as internal errors"
+)]
 
 use pest::iterators::Pair;
+use std::cell::RefCell;
+use std::rc::Rc;
+
 use pest::Parser as _;
 
 use crate::ast::*;
@@ -25,7 +31,7 @@ pub fn parse(file: FileId, text: &str) -> (File, Vec<Diagnostic>) {
     if !diags.is_empty() {
         return (File::default(), diags);
     }
-    let mut builder = Builder { file, base: 0, diags: Vec::new(), ast: File::default() };
+    let mut builder = Builder { file, base: 0, diags: Vec::new(), ast: File::default(), comments: Rc::default() };
     match TreeParser::parse(Rule::file, text) {
         Ok(pairs) => {
             for pair in pairs {
@@ -33,17 +39,22 @@ pub fn parse(file: FileId, text: &str) -> (File, Vec<Diagnostic>) {
             }
         }
         Err(_) => {
-            // Ask pest for the literal tokens it expected too; only errors pay for it.
-            pest::set_error_detail(true);
             for (start, end) in item_chunks(text) {
                 builder.base = start;
-                match TreeParser::parse(Rule::item_alone, &text[start..end]) {
-                    Ok(pairs) => {
+                match TreeParser::parse(Rule::item_alone, &text[start..end]).map_err(|_| {
+                    // Again, asking pest for the literal tokens it expected: only a
+                    // failing piece pays for that.
+                    pest::set_error_detail(true);
+                    let detailed = TreeParser::parse(Rule::item_alone, &text[start..end]);
+                    pest::set_error_detail(false);
+                    detailed
+                }) {
+                    Ok(pairs) | Err(Ok(pairs)) => {
                         for pair in pairs {
                             builder.items(pair);
                         }
                     }
-                    Err(err) => {
+                    Err(Err(err)) => {
                         let diag = syntax_error(file, text, start, &err);
                         builder.diags.push(diag);
                     }
@@ -51,6 +62,15 @@ pub fn parse(file: FileId, text: &str) -> (File, Vec<Diagnostic>) {
             }
         }
     }
+    if builder.diags.is_empty() && builder.ast.trees.is_empty() && builder.ast.imports.is_empty() {
+        builder.diags.push(
+            Diagnostic::error("empty-file", file, Span::new(0, 0), "the file defines no trees")
+                .with_hint("write `tree main { … }`; see docs/LANGUAGE.md"),
+        );
+    }
+    let mut comments = builder.comments.take();
+    comments.sort_by_key(|c| c.span.start);
+    builder.ast.comments = comments;
     builder.attach_docs(text);
     (builder.ast, builder.diags)
 }
@@ -137,10 +157,17 @@ fn syntax_error(file: FileId, text: &str, base: usize, err: &pest::error::Error<
     diag
 }
 
+/// The characters the grammar skips as WHITESPACE.
+const BLANKS: [char; 6] = [' ', '\t', '\n', '\r', '\u{c}', '\u{feff}'];
+
 /// Literal tokens worth naming in "expected …".
 const PUNCTUATION: [&str; 11] = ["(", ")", "{", "}", "]", ",", ":", "=", "=>", "->", "|"];
 
 fn syntax_hint(expected: &[String], found: &str) -> Option<String> {
+    let operator = found.starts_with(['+', '-', '*', '/', '%', '<', '>', '!', '&', '|', '[', '.', '?']);
+    if operator && expected.iter().any(|w| w == "`)`" || w == "`,`") {
+        return Some("to compute an argument, put the expression in parentheses: `text: (name + \"!\")`".to_owned());
+    }
     if found == "=" && expected.iter().any(|w| w == "`:`") {
         return Some("arguments are written `name: value`".to_owned());
     }
@@ -160,7 +187,7 @@ fn syntax_hint(expected: &[String], found: &str) -> Option<String> {
 
 /// The token at the start of `rest`, for "unexpected `…`".
 fn found_token(rest: &str) -> &str {
-    let rest_trimmed = rest.trim_start();
+    let rest_trimmed = rest.trim_start_matches(BLANKS);
     let skipped = rest.len() - rest_trimmed.len();
     let rest = &rest[skipped..];
     let Some(first) = rest.chars().next() else {
@@ -168,7 +195,11 @@ fn found_token(rest: &str) -> &str {
     };
     if first.is_alphanumeric() || first == '_' {
         let end = rest.find(|c: char| !(c.is_alphanumeric() || c == '_' || c == '.')).unwrap_or(rest.len());
-        &rest[..end.min(40)]
+        let mut end = end.min(40);
+        while !rest.is_char_boundary(end) {
+            end -= 1;
+        }
+        &rest[..end]
     } else {
         &rest[..first.len_utf8()]
     }
@@ -237,6 +268,8 @@ fn rule_word(rule: Rule) -> &'static str {
         | Rule::expr_head
         | Rule::expr_interp
         | Rule::expr_inner
+        | Rule::expr_char
+        | Rule::group_char
         | Rule::expr_group
         | Rule::brace_group
         | Rule::rhai_string
@@ -253,31 +286,44 @@ struct Builder {
     base: usize,
     diags: Vec<Diagnostic>,
     ast: File,
-}
-
-/// The children of a pair, without the comments pest puts between tokens.
-fn inner(pair: Pair<'_, Rule>) -> impl Iterator<Item = Pair<'_, Rule>> {
-    pair.into_inner().filter(|p| p.as_rule() != Rule::COMMENT)
+    /// Filled while walking down the pairs; sorted into `ast.comments` at the end.
+    comments: Rc<RefCell<Vec<Comment>>>,
 }
 
 impl Builder {
+    /// The children of a pair. The comments pest puts between them are taken out
+    /// and kept, so every comment is collected on the way down.
+    fn inner<'i>(&self, pair: Pair<'i, Rule>) -> impl Iterator<Item = Pair<'i, Rule>> + use<'i> {
+        let comments = Rc::clone(&self.comments);
+        let base = self.base;
+        pair.into_inner().filter(move |p| {
+            if p.as_rule() != Rule::COMMENT {
+                return true;
+            }
+            let s = p.as_span();
+            comments.borrow_mut().push(Comment {
+                text: p.as_str().trim_end().to_owned(),
+                span: Span::new(base + s.start(), base + s.end()),
+            });
+            false
+        })
+    }
+
+    /// The span of a pair, without the blanks pest skipped at its end while
+    /// trying optional parts that were not there.
     fn span(&self, pair: &Pair<'_, Rule>) -> Span {
         let s = pair.as_span();
-        Span::new(self.base + s.start(), self.base + s.end())
+        let text = pair.as_str();
+        let trailing = text.len() - text.trim_end_matches(BLANKS).len();
+        Span::new(self.base + s.start(), self.base + s.end() - trailing)
     }
 
     fn items(&mut self, pair: Pair<'_, Rule>) {
-        for comment in pair.clone().into_inner().flatten() {
-            if comment.as_rule() == Rule::COMMENT {
-                let span = self.span(&comment);
-                self.ast.comments.push(Comment { text: comment.as_str().trim_end().to_owned(), span });
-            }
-        }
-        for item in inner(pair) {
+        for item in self.inner(pair) {
             match item.as_rule() {
                 Rule::import => {
                     let span = self.span(&item);
-                    let Some(string) = inner(item).find(|p| p.as_rule() == Rule::string) else {
+                    let Some(string) = self.inner(item).find(|p| p.as_rule() == Rule::string) else {
                         continue;
                     };
                     let path_span = self.span(&string);
@@ -328,12 +374,12 @@ impl Builder {
         let mut name = Ident { name: String::new(), span };
         let mut params = Vec::new();
         let mut body = Block { nodes: Vec::new(), span };
-        for part in inner(pair) {
+        for part in self.inner(pair) {
             match part.as_rule() {
                 Rule::kw_tree => {}
                 Rule::ident => name = self.ident(&part),
                 Rule::params => {
-                    for param in inner(part) {
+                    for param in self.inner(part) {
                         params.push(self.param(param));
                     }
                 }
@@ -349,7 +395,7 @@ impl Builder {
         let mut name = Ident { name: String::new(), span };
         let mut ty = None;
         let mut default = None;
-        for part in inner(pair) {
+        for part in self.inner(pair) {
             match part.as_rule() {
                 Rule::ident => name = self.ident(&part),
                 Rule::type_name => ty = Some(self.ident(&part)),
@@ -362,7 +408,7 @@ impl Builder {
 
     fn block(&mut self, pair: Pair<'_, Rule>) -> Block {
         let span = self.span(&pair);
-        let nodes = inner(pair).filter_map(|p| self.node(p)).collect();
+        let nodes = self.inner(pair).filter_map(|p| self.node(p)).collect();
         Block { nodes, span }
     }
 
@@ -370,27 +416,28 @@ impl Builder {
         let span = self.span(&pair);
         let kind = match pair.as_rule() {
             Rule::call => NodeKind::Call(self.call(pair)),
-            Rule::check_node => NodeKind::Check(self.expr(inner(pair).find(|p| p.as_rule() == Rule::expr_line)?)),
+            Rule::check_node => NodeKind::Check(self.expr(self.inner(pair).find(|p| p.as_rule() == Rule::expr_line)?)),
             Rule::do_node => {
-                let script = inner(pair).find(|p| p.as_rule() == Rule::script)?;
-                NodeKind::Do(self.expr(inner(script).next()?))
+                let script = self.inner(pair).find(|p| p.as_rule() == Rule::script)?;
+                NodeKind::Do(self.expr(self.inner(script).next()?))
             }
             Rule::if_node => NodeKind::If(self.if_node(pair)?),
             Rule::while_node => {
-                let mut parts = inner(pair).filter(|p| p.as_rule() != Rule::kw_while && p.as_rule() != Rule::kw_else);
+                let mut parts =
+                    self.inner(pair).filter(|p| p.as_rule() != Rule::kw_while && p.as_rule() != Rule::kw_else);
                 let cond = self.expr(parts.next()?);
                 let body = self.block(parts.next()?);
                 let otherwise = parts.next().map(|p| self.block(p));
                 NodeKind::While(While { cond, body, otherwise })
             }
             Rule::switch_node => {
-                let mut parts = inner(pair).filter(|p| p.as_rule() != Rule::kw_switch);
+                let mut parts = self.inner(pair).filter(|p| p.as_rule() != Rule::kw_switch);
                 let subject = self.expr(parts.next()?);
                 let arms = parts.map(|arm| self.arm(arm)).collect();
                 NodeKind::Switch(Switch { subject, arms })
             }
             Rule::for_node => {
-                let mut parts = inner(pair).filter(|p| !matches!(p.as_rule(), Rule::kw_for | Rule::kw_in));
+                let mut parts = self.inner(pair).filter(|p| !matches!(p.as_rule(), Rule::kw_for | Rule::kw_in));
                 let var = self.ident(&parts.next()?);
                 let iter = self.expr(parts.next()?);
                 let body = self.block(parts.next()?);
@@ -405,7 +452,7 @@ impl Builder {
     }
 
     fn if_node(&mut self, pair: Pair<'_, Rule>) -> Option<If> {
-        let mut parts = inner(pair).filter(|p| !matches!(p.as_rule(), Rule::kw_if | Rule::kw_else));
+        let mut parts = self.inner(pair).filter(|p| !matches!(p.as_rule(), Rule::kw_if | Rule::kw_else));
         let cond = self.expr(parts.next()?);
         let then = self.block(parts.next()?);
         let otherwise = match parts.next() {
@@ -425,11 +472,11 @@ impl Builder {
         let mut patterns = Vec::new();
         let mut body = Block { nodes: Vec::new(), span };
         let mut braced = false;
-        for part in inner(pair) {
+        for part in self.inner(pair) {
             match part.as_rule() {
                 Rule::pattern => {
                     let pspan = self.span(&part);
-                    let Some(lit) = inner(part).next() else { continue };
+                    let Some(lit) = self.inner(part).next() else { continue };
                     let kind = if lit.as_rule() == Rule::wildcard {
                         PatternKind::Wildcard
                     } else {
@@ -456,21 +503,21 @@ impl Builder {
         let span = self.span(&pair);
         let mut call =
             Call { name: Ident { name: String::new(), span }, args: None, label: None, children: None, output: None };
-        for part in inner(pair) {
+        for part in self.inner(pair) {
             match part.as_rule() {
                 Rule::ident => call.name = self.ident(&part),
                 Rule::args => {
-                    let args = inner(part).map(|arg| self.arg(arg)).collect();
+                    let args = self.inner(part).map(|arg| self.arg(arg)).collect();
                     call.args = Some(args);
                 }
                 Rule::label => {
-                    if let Some(string) = inner(part).next() {
+                    if let Some(string) = self.inner(part).next() {
                         call.label = Some(self.string(string));
                     }
                 }
                 Rule::block => call.children = Some(self.block(part)),
                 Rule::binding => {
-                    if let Some(name) = inner(part).next() {
+                    if let Some(name) = self.inner(part).next() {
                         call.output = Some(self.ident(&name));
                     }
                 }
@@ -482,10 +529,10 @@ impl Builder {
 
     fn arg(&mut self, pair: Pair<'_, Rule>) -> Arg {
         let span = self.span(&pair);
-        let part = inner(pair).next();
+        let part = self.inner(pair).next();
         match part {
             Some(p) if p.as_rule() == Rule::named_arg => {
-                let mut parts = inner(p);
+                let mut parts = self.inner(p);
                 let name = parts.next().map(|n| self.ident(&n));
                 let value = match parts.next() {
                     Some(v) => self.value(v),
@@ -504,7 +551,7 @@ impl Builder {
 
     fn value(&mut self, pair: Pair<'_, Rule>) -> Value {
         let span = self.span(&pair);
-        match inner(pair).next() {
+        match self.inner(pair).next() {
             Some(lit) => self.literal(lit),
             None => self.missing_value(span),
         }
@@ -531,17 +578,17 @@ impl Builder {
             Rule::float => ValueKind::Float(self.float(&pair, span)),
             Rule::boolean => ValueKind::Bool(pair.as_str() == "true"),
             Rule::quantity => {
-                let mut parts = inner(pair);
+                let mut parts = self.inner(pair);
                 let number = parts.next().map_or(0.0, |n| self.float(&n, span));
                 let unit = parts.next().and_then(|u| Unit::from_suffix(u.as_str())).unwrap_or(Unit::Seconds);
                 ValueKind::Quantity(number, unit)
             }
             Rule::string => ValueKind::Str(self.string(pair)),
-            Rule::list => ValueKind::List(inner(pair).map(|v| self.value(v)).collect()),
+            Rule::list => ValueKind::List(self.inner(pair).map(|v| self.value(v)).collect()),
             Rule::map => {
                 let mut entries = Vec::new();
-                for entry in inner(pair) {
-                    let mut parts = inner(entry);
+                for entry in self.inner(pair) {
+                    let mut parts = self.inner(entry);
                     let (Some(key), Some(value)) = (parts.next(), parts.next()) else {
                         continue;
                     };
@@ -557,8 +604,8 @@ impl Builder {
                 }
                 ValueKind::Map(entries)
             }
-            Rule::path => ValueKind::Path(inner(pair).map(|p| self.ident(&p)).collect()),
-            Rule::expr_paren => match inner(pair).next() {
+            Rule::path => ValueKind::Path(self.inner(pair).map(|p| self.ident(&p)).collect()),
+            Rule::expr_paren => match self.inner(pair).next() {
                 Some(text) => ValueKind::Expr(self.expr(text)),
                 None => ValueKind::Expr(Expr { text: String::new(), span }),
             },
@@ -584,7 +631,7 @@ impl Builder {
         let span = self.span(&pair);
         let mut parts: Vec<StrPart> = Vec::new();
         let mut text = String::new();
-        for part in inner(pair) {
+        for part in self.inner(pair) {
             match part.as_rule() {
                 Rule::str_text => text.push_str(part.as_str()),
                 Rule::str_escape => {
@@ -606,7 +653,7 @@ impl Builder {
                     if !text.is_empty() {
                         parts.push(StrPart::Text(std::mem::take(&mut text)));
                     }
-                    let expr = match inner(part.clone()).next() {
+                    let expr = match self.inner(part.clone()).next() {
                         Some(e) => self.expr(e),
                         None => {
                             let s = self.span(&part);
@@ -657,7 +704,9 @@ impl Builder {
         for tree in &mut self.ast.trees {
             let mut doc = Vec::new();
             let mut end = tree.span.start;
-            for comment in comments.iter().rev().filter(|c| c.span.end <= tree.span.start) {
+            // comments are sorted: walk back from the last one before the tree
+            let before = comments.partition_point(|c| c.span.end <= tree.span.start);
+            for comment in comments[..before].iter().rev() {
                 let only_blanks = text.get(comment.span.end..end).is_some_and(|gap| gap.trim().is_empty());
                 match comment.text.strip_prefix("///") {
                     Some(line) if only_blanks && !line.starts_with('/') => {

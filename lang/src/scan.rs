@@ -17,9 +17,13 @@ pub fn decode(file: FileId, bytes: &[u8]) -> (String, Option<Diagnostic>) {
         Err(err) => {
             let at = err.valid_up_to();
             let text = String::from_utf8_lossy(bytes).into_owned();
-            let diag =
-                Diagnostic::error("invalid-utf8", file, Span::new(at, at + 1), format!("invalid UTF-8 at byte {at}"))
-                    .with_hint("`.tree` files must be UTF-8 text; is this a binary file or another encoding?");
+            let diag = Diagnostic::error(
+                "invalid-utf8",
+                file,
+                Span::new(at, at + char::REPLACEMENT_CHARACTER.len_utf8()),
+                format!("invalid UTF-8 at byte {at}"),
+            )
+            .with_hint("`.tree` files must be UTF-8 text; is this a binary file or another encoding?");
             (text, Some(diag))
         }
     }
@@ -77,6 +81,8 @@ pub fn scan(file: FileId, text: &str) -> Vec<Diagnostic> {
                 b'"' => {
                     stack.pop();
                 }
+                // `"{"` is a rhai string holding a brace (`check c == "{"`), not an interpolation
+                b'{' if bytes.get(i + 1) == Some(&b'"') => {}
                 b'{' => {
                     if let Some(d) = push(&mut stack, Open::Brace, i, file) {
                         diags.push(d);

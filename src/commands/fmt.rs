@@ -1,0 +1,117 @@
+//! `arbor fmt [--check] FILE|DIR...`: rewrites `.tree` files in their canonical layout.
+//!
+//! A file is replaced atomically (a temporary file in the same folder, fsync, rename), and a
+//! file with errors is never touched: its diagnostics are reported instead.
+
+use std::fs;
+use std::io::{self, Write as _};
+use std::path::{Path, PathBuf};
+
+use lang::{FileId, Sources};
+
+use super::{all_files, collect_inputs, eprint_str, print_str, report_io_error, shown, Outcome};
+use crate::fs_loader::describe_io_error;
+use crate::report::{self, Style};
+
+pub use lang::fmt::format_source;
+
+/// Rewrite `.tree` files in the canonical layout, comments kept.
+#[derive(Debug, Clone, clap::Args)]
+pub struct Args {
+    /// Write nothing; list the files that would change and exit with 1 if there are any
+    #[arg(long)]
+    pub check: bool,
+
+    /// Files to format, or folders to search for `*.tree` files
+    #[arg(required = true, value_name = "FILE|DIR")]
+    pub paths: Vec<PathBuf>,
+}
+
+pub fn run(args: &Args) -> Outcome {
+    let (inputs, mut outcome) = collect_inputs(&args.paths);
+    let style = Style::for_stderr();
+    for path in all_files(&inputs) {
+        outcome = outcome.and(format_file(&path, args.check, style));
+    }
+    outcome
+}
+
+fn format_file(path: &Path, check: bool, style: Style) -> Outcome {
+    let bytes = match fs::read(path) {
+        Ok(bytes) => bytes,
+        Err(err) => {
+            report_io_error(path, &describe_io_error(&err));
+            return Outcome::Failed;
+        }
+    };
+    let (text, bad_utf8) = lang::scan::decode(FileId(0), &bytes);
+    let result = match bad_utf8 {
+        Some(diag) => Err(vec![diag]),
+        None => format_source(&text),
+    };
+    match result {
+        Err(mut diags) => {
+            let mut sources = Sources::new();
+            let file = sources.add(shown(path), text);
+            for diag in &mut diags {
+                diag.file = file;
+                diag.notes.iter_mut().for_each(|note| note.0 = file);
+            }
+            diags.sort_by_key(|d| (d.span.start, d.span.end));
+            eprint_str(&report::render(&sources, &diags, style));
+            eprint_str(&format!("error: `{}` has errors; it was not formatted\n", shown(path)));
+            Outcome::Errors
+        }
+        Ok(formatted) if formatted == text => Outcome::Clean,
+        Ok(_) if check => {
+            print_str(&format!("would reformat: {}\n", shown(path)));
+            Outcome::Errors
+        }
+        Ok(formatted) => match write_atomically(path, formatted.as_bytes()) {
+            Ok(()) => {
+                print_str(&format!("reformatted: {}\n", shown(path)));
+                Outcome::Clean
+            }
+            Err(err) => {
+                eprint_str(&format!("error: cannot write `{}`: {}\n", shown(path), describe_io_error(&err)));
+                Outcome::Failed
+            }
+        },
+    }
+}
+
+/// Replaces the file at `path` (a symlink's target, if it is one) with `contents`: written to
+/// a temporary file in the same folder, synced, then renamed over it, so that a crash leaves
+/// either the old file or the new one. The file keeps its permissions.
+pub fn write_atomically(path: &Path, contents: &[u8]) -> io::Result<()> {
+    let real = fs::canonicalize(path)?;
+    let dir = real.parent().ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "no parent folder"))?;
+    let name = real.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let permissions = fs::metadata(&real)?.permissions();
+    let mut attempt = 0;
+    let (tmp, mut file) = loop {
+        let tmp = dir.join(format!(".{name}.arbor-fmt-{}-{attempt}.tmp", std::process::id()));
+        match fs::OpenOptions::new().write(true).create_new(true).open(&tmp) {
+            Ok(file) => break (tmp, file),
+            Err(err) if err.kind() == io::ErrorKind::AlreadyExists && attempt < 100 => attempt += 1,
+            Err(err) => return Err(err),
+        }
+    };
+    let written = file
+        .write_all(contents)
+        .and_then(|()| file.set_permissions(permissions))
+        .and_then(|()| file.sync_all())
+        .and_then(|()| {
+            drop(file);
+            fs::rename(&tmp, &real)
+        });
+    if let Err(err) = written {
+        let _ = fs::remove_file(&tmp);
+        return Err(err);
+    }
+    // Make the rename itself durable; not every platform can open a folder, so this is best effort.
+    if let Ok(dir) = fs::File::open(dir) {
+        let _ = dir.sync_all();
+    }
+    Ok(())
+}

@@ -1,0 +1,8 @@
+//! The `arbor` command line as a library: the subcommands, the diagnostic renderer and the
+//! file-system loader, so that integration and snapshot tests can call them directly.
+
+#![warn(clippy::unwrap_used, clippy::expect_used, clippy::wildcard_enum_match_arm)]
+
+pub mod commands;
+pub mod fs_loader;
+pub mod report;
