@@ -1,11 +1,12 @@
 //! Pictures of trees for `arbor tree`: a `tree(1)`-style outline, Graphviz dot, or
 //! a Mermaid flowchart.
 //!
-//! Each tree is first turned into a [`Vertex`] outline, one line of text per node
+//! Each tree is first turned into an outline of `Vertex`es, one line of text per node
 //! (printed by [`crate::fmt`], so values look as they do in source), and the
 //! outline is then drawn in the chosen style. Special forms get helper vertices:
-//! an `if` has `then` and `else` children, a `while` with an `else` has `body` and
-//! `else`, and a switch has one child per arm, labelled with its patterns.
+//! an `if` has `then`, `else if …` and `else` children, a `while` with an `else`
+//! has `body` and `else`, and a switch has one child per arm, labelled with its
+//! patterns.
 
 use crate::ast::{Block, File, Node, NodeKind, TreeDef};
 use crate::fmt;
@@ -75,9 +76,21 @@ fn node_vertex(node: &Node) -> Vertex {
         NodeKind::Check(expr) => Vertex::leaf(format!("check {}", one_line(&expr.text))),
         NodeKind::Do(expr) => Vertex::leaf(script_label(&expr.text)),
         NodeKind::If(if_node) => {
+            // An `else if` chain hangs flat below the first `if`, however long it is.
             let mut children = vec![Vertex::branch("then", &if_node.then)];
-            if let Some(otherwise) = &if_node.otherwise {
-                children.push(Vertex::branch("else", otherwise));
+            let mut otherwise = if_node.otherwise.as_ref();
+            while let Some(block) = otherwise {
+                match block.nodes.as_slice() {
+                    [Node { kind: NodeKind::If(chained), .. }] => {
+                        let label = format!("else if {}", one_line(&chained.cond.text));
+                        children.push(Vertex::branch(label, &chained.then));
+                        otherwise = chained.otherwise.as_ref();
+                    }
+                    _ => {
+                        children.push(Vertex::branch("else", block));
+                        otherwise = None;
+                    }
+                }
             }
             Vertex { label: format!("if {}", one_line(&if_node.cond.text)), children }
         }
@@ -252,7 +265,7 @@ tree main {
       retract_arm()
     }
     sequence "serve" {
-      if battery > 0.2 { say(text: "Hello {face.name ?? "there"}!") } else { dock }
+      if battery > 0.2 { say(text: "Hello {face.name ?? "there"}!") } else if charging { wait } else { dock }
       switch intent.label {
         "greeting" => say(text: "hi")
         "tour" | "walk" => { tour(stops: ["ticket office", "cafe"]) wave }
@@ -289,6 +302,8 @@ tree tour(stops: list) {
       ├─ if battery > 0.2
       │  ├─ then
       │  │  └─ say(text: "Hello {face.name ?? "there"}!")
+      │  ├─ else if charging
+      │  │  └─ wait
       │  └─ else
       │     └─ dock
       ├─ switch intent.label
@@ -349,7 +364,7 @@ tour(stops: list)
         assert!(lines.contains(&"  n0 --> n1"));
         assert!(lines.contains(&r#"  n9["say(text: #quot;Hello {face.name ?? #quot;there#quot;}!#quot;)"]"#));
         // ids run on across trees
-        assert!(lines.contains(&r#"  n19["tour(stops: list)"]"#));
+        assert!(lines.contains(&r#"  n21["tour(stops: list)"]"#));
     }
 
     #[test]

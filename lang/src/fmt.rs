@@ -6,12 +6,15 @@
 //! node, item or closing brace that follows it, except a comment written on the
 //! same line after a node (or after an opening `{`), which stays there. A comment
 //! inside a node's header (in an argument list, say) moves above the node; one
-//! inside a tree's header moves to the top of the tree's body, so that it cannot
-//! join or split the tree's `///` doc.
+//! inside a tree's header moves to the top of the tree's body, and one between
+//! `import` and its path stays there, so that no comment can join or split a
+//! `///` or `//!` doc. Items keep the order they were written in
+//! ([`File::order`]); expressions and comments are kept verbatim.
 //!
 //! The result re-parses to the same AST (spans aside) and formatting it again
 //! changes nothing. The one deliberate change is the indentation of the lines of a
-//! multi-line `do { … }` script, which is re-indented to its new depth.
+//! multi-line `do { … }` script, which is re-indented to its new depth (unless it
+//! may hold a multi-line rhai string).
 //!
 //! The value, argument and header printers are public so that `draw`, the XML
 //! export and the REPL print values the same way.
@@ -394,28 +397,30 @@ impl<'a> Printer<'a> {
     }
 
     /// Where a node's text ends. A node's span may run on over the blanks and
-    /// comments after it, so this is worked out from its last part.
+    /// comments after it, so this is worked out from its last part. An `else if`
+    /// chain is walked in a loop, so a long one cannot overflow the stack.
     fn node_end(&self, node: &Node) -> usize {
-        match &node.kind {
-            NodeKind::Call(call) => self.call_end(call, node),
-            NodeKind::Check(expr) => expr.span.end,
-            NodeKind::Do(_) | NodeKind::Switch(_) | NodeKind::For(_) => node.span.end,
-            NodeKind::If(if_node) => match &if_node.otherwise {
-                None => if_node.then.span.end,
-                Some(block) => self.else_end(block),
-            },
-            NodeKind::While(while_node) => match &while_node.otherwise {
-                None => while_node.body.span.end,
-                Some(block) => block.span.end,
-            },
-        }
-    }
-
-    /// Where an `else` ends: its `}`, or the end of the `if` of an `else if`.
-    fn else_end(&self, block: &Block) -> usize {
-        match block.nodes.as_slice() {
-            [inner] if inner.span.start == block.span.start => self.node_end(inner),
-            _ => block.span.end,
+        let mut node = node;
+        loop {
+            match &node.kind {
+                NodeKind::Call(call) => return self.call_end(call, node),
+                NodeKind::Check(expr) => return expr.span.end,
+                NodeKind::Do(_) | NodeKind::Switch(_) | NodeKind::For(_) => return node.span.end,
+                NodeKind::If(if_node) => match &if_node.otherwise {
+                    None => return if_node.then.span.end,
+                    Some(block) => match block.nodes.as_slice() {
+                        // written `else if`: the block is the `if` itself
+                        [inner] if inner.span.start == block.span.start => node = inner,
+                        _ => return block.span.end,
+                    },
+                },
+                NodeKind::While(while_node) => {
+                    return match &while_node.otherwise {
+                        None => while_node.body.span.end,
+                        Some(block) => block.span.end,
+                    }
+                }
+            }
         }
     }
 
@@ -644,25 +649,32 @@ impl<'a> Printer<'a> {
     }
 
     /// `if c { … } else if d { … } else { … }`. An else block that holds a single
-    /// `if` prints as `else if`, unless comments sit in it around that `if`.
+    /// `if` prints as `else if`, unless comments sit in it around that `if`. The
+    /// chain is written in a loop, so a long one cannot overflow the stack.
     fn if_node(&mut self, if_node: &If, level: usize) {
-        self.out.push_str("if ");
-        self.out.push_str(&if_node.cond.text);
-        self.out.push(' ');
-        self.braced(&if_node.then, level);
-        let Some(otherwise) = &if_node.otherwise else {
-            return;
-        };
-        self.out.push_str(" else ");
-        match otherwise.nodes.as_slice() {
-            [inner @ Node { kind: NodeKind::If(chained), .. }]
-                if inner.span.start == otherwise.span.start
-                    || !(self.comment_within(otherwise.span.start, inner.span.start)
-                        || self.comment_within(self.node_end(inner), otherwise.span.end)) =>
-            {
-                self.if_node(chained, level);
+        let mut current = if_node;
+        loop {
+            self.out.push_str("if ");
+            self.out.push_str(&current.cond.text);
+            self.out.push(' ');
+            self.braced(&current.then, level);
+            let Some(otherwise) = &current.otherwise else {
+                return;
+            };
+            self.out.push_str(" else ");
+            match otherwise.nodes.as_slice() {
+                [inner @ Node { kind: NodeKind::If(chained), .. }]
+                    if inner.span.start == otherwise.span.start
+                        || !(self.comment_within(otherwise.span.start, inner.span.start)
+                            || self.comment_within(self.node_end(inner), otherwise.span.end)) =>
+                {
+                    current = chained;
+                }
+                _ => {
+                    self.braced(otherwise, level);
+                    return;
+                }
             }
-            _ => self.braced(otherwise, level),
         }
     }
 

@@ -12,7 +12,6 @@
 
 use pest::iterators::Pair;
 use std::cell::RefCell;
-use std::rc::Rc;
 
 use pest::Parser as _;
 
@@ -31,7 +30,7 @@ pub fn parse(file: FileId, text: &str) -> (File, Vec<Diagnostic>) {
     if !diags.is_empty() {
         return (File::default(), diags);
     }
-    let mut builder = Builder { file, base: 0, diags: Vec::new(), ast: File::default(), comments: Rc::default() };
+    let mut builder = Builder { file, base: 0, diags: Vec::new(), ast: File::default(), comments: RefCell::default() };
     match TreeParser::parse(Rule::file, text) {
         Ok(pairs) => {
             for pair in pairs {
@@ -242,7 +241,7 @@ fn rule_word(rule: Rule) -> &'static str {
         | Rule::kw_while
         | Rule::kw_switch
         | Rule::kw_for => "a node",
-        Rule::kw_else => "`else`",
+        Rule::kw_else | Rule::else_if => "`else`",
         Rule::kw_in => "`in`",
         Rule::arm => "a switch arm `\"value\" => node`",
         Rule::pattern | Rule::wildcard => "a pattern",
@@ -287,26 +286,31 @@ struct Builder {
     diags: Vec<Diagnostic>,
     ast: File,
     /// Filled while walking down the pairs; sorted into `ast.comments` at the end.
-    comments: Rc<RefCell<Vec<Comment>>>,
+    comments: RefCell<Vec<Comment>>,
 }
 
 impl Builder {
     /// The children of a pair. The comments pest puts between them are taken out
     /// and kept, so every comment is collected on the way down.
-    fn inner<'i>(&self, pair: Pair<'i, Rule>) -> impl Iterator<Item = Pair<'i, Rule>> + use<'i> {
-        let comments = Rc::clone(&self.comments);
-        let base = self.base;
-        pair.into_inner().filter(move |p| {
-            if p.as_rule() != Rule::COMMENT {
-                return true;
-            }
-            let s = p.as_span();
-            comments.borrow_mut().push(Comment {
-                text: p.as_str().trim_end().to_owned(),
-                span: Span::new(base + s.start(), base + s.end()),
-            });
-            false
-        })
+    /// Collected at once, so that a caller that takes only the first child still
+    /// keeps the comments after it.
+    fn inner<'i>(&self, pair: Pair<'i, Rule>) -> std::vec::IntoIter<Pair<'i, Rule>> {
+        let mut comments = self.comments.borrow_mut();
+        let children: Vec<Pair<'i, Rule>> = pair
+            .into_inner()
+            .filter(|p| {
+                if p.as_rule() != Rule::COMMENT {
+                    return true;
+                }
+                let s = p.as_span();
+                comments.push(Comment {
+                    text: p.as_str().trim_end().to_owned(),
+                    span: Span::new(self.base + s.start(), self.base + s.end()),
+                });
+                false
+            })
+            .collect();
+        children.into_iter()
     }
 
     /// The span of a pair, without the blanks pest skipped at its end while
@@ -413,7 +417,7 @@ impl Builder {
     }
 
     fn node(&mut self, pair: Pair<'_, Rule>) -> Option<Node> {
-        let span = self.span(&pair);
+        let span = self.node_span(&pair);
         let kind = match pair.as_rule() {
             Rule::call => NodeKind::Call(self.call(pair)),
             Rule::check_node => NodeKind::Check(self.expr(self.inner(pair).find(|p| p.as_rule() == Rule::expr_line)?)),
@@ -452,19 +456,64 @@ impl Builder {
     }
 
     fn if_node(&mut self, pair: Pair<'_, Rule>) -> Option<If> {
+        let end = self.node_span(&pair).end;
         let mut parts = self.inner(pair).filter(|p| !matches!(p.as_rule(), Rule::kw_if | Rule::kw_else));
         let cond = self.expr(parts.next()?);
         let then = self.block(parts.next()?);
-        let otherwise = match parts.next() {
-            None => None,
-            Some(p) if p.as_rule() == Rule::if_node => {
-                let span = self.span(&p);
-                let node = self.node(p)?;
-                Some(Block { nodes: vec![node], span })
+        let mut branches: Vec<(Span, Expr, Block)> = Vec::new();
+        let mut otherwise = None;
+        for part in parts {
+            if part.as_rule() == Rule::else_if {
+                let mut inner = self.inner(part).filter(|p| p.as_rule() != Rule::kw_else);
+                let (Some(kw_if), Some(cond), Some(block)) = (inner.next(), inner.next(), inner.next()) else {
+                    continue;
+                };
+                let start = self.span(&kw_if).start;
+                branches.push((Span::new(start, end), self.expr(cond), self.block(block)));
+            } else {
+                otherwise = Some(self.block(part));
             }
-            Some(p) => Some(self.block(p)),
-        };
+        }
+        // An `else if` nests in the AST; a chain longer than the nesting limit would
+        // make every recursive pass over the AST deep, so it is refused like deep braces.
+        if let Some((span, ..)) = branches.get(scan::MAX_NESTING) {
+            self.diags.push(
+                Diagnostic::error(
+                    "too-deep",
+                    self.file,
+                    Span::new(span.start, span.start + 2),
+                    "too many `else if` branches",
+                )
+                .with_hint(format!("at most {} `else if` may follow an `if`; use `switch` instead", scan::MAX_NESTING)),
+            );
+            branches.truncate(scan::MAX_NESTING);
+        }
+        for (span, cond, then) in branches.into_iter().rev() {
+            let node = Node { kind: NodeKind::If(If { cond, then, otherwise }), span };
+            otherwise = Some(Block { nodes: vec![node], span });
+        }
         Some(If { cond, then, otherwise })
+    }
+
+    /// A node's span without the comments after it that pest skipped while trying
+    /// optional parts (`a // note` ends at `a`).
+    fn node_span(&self, pair: &Pair<'_, Rule>) -> Span {
+        let span = self.span(pair);
+        let start = pair.as_span().start();
+        let mut cut = None;
+        for child in pair.clone().into_inner().rev() {
+            if child.as_rule() != Rule::COMMENT {
+                break;
+            }
+            cut = Some(child.as_span().start());
+        }
+        match cut {
+            None => span,
+            Some(cut) => {
+                let kept = pair.as_str()[..cut - start].trim_end_matches(BLANKS);
+                Span::new(span.start, self.base + start + kept.len())
+            }
+        }
     }
 
     fn arm(&mut self, pair: Pair<'_, Rule>) -> Arm {

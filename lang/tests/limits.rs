@@ -141,12 +141,13 @@ fn value_parens(depth: usize) -> String {
     format!("tree main {{ log({}1{}) }}\n", "(".repeat(depth - 2), ")".repeat(depth - 2))
 }
 
-/// `tree main { say(text: "a{"a{…}"}") }`: strings interpolating strings; each level is
+/// `tree main { say(text: "a{ "a{ …}"}") }`: strings interpolating strings; each level is
 /// a `"` and a `{`.
 fn interpolations(depth: usize) -> String {
     let mut s = "x".to_owned();
     for _ in 0..(depth - 2) / 2 {
-        s = format!("\"a{{{s}}}\"");
+        // a blank after `{`: the scanner reads `{"` in a string as a rhai `"{"`, not a level
+        s = format!("\"a{{ {s}}}\"");
     }
     // an odd depth nests one more `{…}` block inside the innermost interpolation
     if depth % 2 == 1 {
