@@ -63,6 +63,8 @@ impl ExprChecker {
         engine.set_strict_variables(true);
         // Deep expressions are refused by rhai itself instead of overflowing the stack.
         engine.set_max_expr_depths(64, 32);
+        // Only errors and names are wanted here: optimising the AST is wasted work.
+        engine.set_optimization_level(rhai::OptimizationLevel::None);
         ExprChecker { engine }
     }
 
