@@ -30,7 +30,77 @@ pub fn parse(file: FileId, text: &str) -> (File, Vec<Diagnostic>) {
     if !diags.is_empty() {
         return (File::default(), diags);
     }
-    let mut builder = Builder { file, base: 0, diags: Vec::new(), ast: File::default(), comments: RefCell::default() };
+    let mut builder = Builder::new(file);
+    let chunks = item_chunks(text);
+    if let Some(pieces) = parse_in_parallel(file, text, &chunks) {
+        for piece in pieces {
+            builder.absorb(piece);
+        }
+    } else {
+        parse_whole(&mut builder, text, &chunks);
+    }
+    if builder.diags.is_empty() && builder.ast.trees.is_empty() && builder.ast.imports.is_empty() {
+        builder.diags.push(
+            Diagnostic::error("empty-file", file, Span::new(0, 0), "the file defines no trees")
+                .with_hint("write `tree main { … }`; see docs/LANGUAGE.md"),
+        );
+    }
+    let mut comments = builder.comments.take();
+    comments.sort_by_key(|c| c.span.start);
+    builder.ast.comments = comments;
+    builder.attach_docs(text);
+    (builder.ast, builder.diags)
+}
+
+/// Files smaller than this are parsed on one thread: starting threads costs more.
+const PARALLEL_FROM_BYTES: usize = 64 * 1024;
+
+/// Parses large files item by item on every core. Each item alone parses exactly as
+/// it does inside the whole file, because an item always ends at its own `}` or
+/// string. `None` when the file is small, or any piece fails to parse — a syntax
+/// error, or a cut that fell inside a comment or script — and the whole file must be
+/// parsed the ordinary way.
+fn parse_in_parallel(file: FileId, text: &str, chunks: &[(usize, usize)]) -> Option<Vec<Piece>> {
+    let threads = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get).min(8);
+    if threads < 2 || chunks.len() < 2 || text.len() < PARALLEL_FROM_BYTES {
+        return None;
+    }
+    // contiguous groups of chunks of about equal size, one per thread
+    let per_thread = text.len() / threads + 1;
+    let mut groups: Vec<&[(usize, usize)]> = Vec::new();
+    let mut first = 0;
+    for (i, &(_, end)) in chunks.iter().enumerate() {
+        let group_start = chunks[first].0;
+        if end - group_start >= per_thread || i + 1 == chunks.len() {
+            groups.push(&chunks[first..=i]);
+            first = i + 1;
+        }
+    }
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = groups
+            .into_iter()
+            .map(|group| {
+                scope.spawn(move || {
+                    let mut builder = Builder::new(file);
+                    for &(start, end) in group {
+                        builder.base = start;
+                        let pairs = TreeParser::parse(Rule::item_alone, &text[start..end]).ok()?;
+                        for pair in pairs {
+                            builder.items(pair);
+                        }
+                    }
+                    Some(builder.into_piece())
+                })
+            })
+            .collect();
+        // a panicking piece is a parser bug; the ordinary parse then reports it
+        handles.into_iter().map(|h| h.join().ok().flatten()).collect()
+    })
+}
+
+/// The ordinary parse: the whole file at once, and after a syntax error, each item alone.
+fn parse_whole(builder: &mut Builder, text: &str, chunks: &[(usize, usize)]) {
+    let file = builder.file;
     match TreeParser::parse(Rule::file, text) {
         Ok(pairs) => {
             for pair in pairs {
@@ -38,7 +108,7 @@ pub fn parse(file: FileId, text: &str) -> (File, Vec<Diagnostic>) {
             }
         }
         Err(_) => {
-            for (start, end) in item_chunks(text) {
+            for &(start, end) in chunks {
                 builder.base = start;
                 match TreeParser::parse(Rule::item_alone, &text[start..end]).map_err(|_| {
                     // Again, asking pest for the literal tokens it expected: only a
@@ -61,17 +131,13 @@ pub fn parse(file: FileId, text: &str) -> (File, Vec<Diagnostic>) {
             }
         }
     }
-    if builder.diags.is_empty() && builder.ast.trees.is_empty() && builder.ast.imports.is_empty() {
-        builder.diags.push(
-            Diagnostic::error("empty-file", file, Span::new(0, 0), "the file defines no trees")
-                .with_hint("write `tree main { … }`; see docs/LANGUAGE.md"),
-        );
-    }
-    let mut comments = builder.comments.take();
-    comments.sort_by_key(|c| c.span.start);
-    builder.ast.comments = comments;
-    builder.attach_docs(text);
-    (builder.ast, builder.diags)
+}
+
+/// What one thread parsed: items, their comments, value errors.
+struct Piece {
+    ast: File,
+    comments: Vec<Comment>,
+    diags: Vec<Diagnostic>,
 }
 
 /// The byte ranges of the items of a file, cut where a line starts with `tree` or `import`.
@@ -290,6 +356,27 @@ struct Builder {
 }
 
 impl Builder {
+    fn new(file: FileId) -> Builder {
+        Builder { file, base: 0, diags: Vec::new(), ast: File::default(), comments: RefCell::default() }
+    }
+
+    fn into_piece(self) -> Piece {
+        Piece { ast: self.ast, comments: self.comments.into_inner(), diags: self.diags }
+    }
+
+    /// Appends a piece parsed on another thread, after what is here.
+    fn absorb(&mut self, piece: Piece) {
+        let (imports, trees) = (self.ast.imports.len(), self.ast.trees.len());
+        self.ast.order.extend(piece.ast.order.into_iter().map(|item| match item {
+            ItemRef::Import(i) => ItemRef::Import(i + imports),
+            ItemRef::Tree(i) => ItemRef::Tree(i + trees),
+        }));
+        self.ast.imports.extend(piece.ast.imports);
+        self.ast.trees.extend(piece.ast.trees);
+        self.comments.get_mut().extend(piece.comments);
+        self.diags.extend(piece.diags);
+    }
+
     /// The children of a pair. The comments pest puts between them are taken out
     /// and kept, so every comment is collected on the way down.
     /// Collected at once, so that a caller that takes only the first child still
@@ -786,5 +873,54 @@ fn unescape(escape: &str) -> Option<char> {
         "{" => Some('{'),
         "}" => Some('}'),
         _ => None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The AST the ordinary one-thread parse gives.
+    fn parse_on_one_thread(text: &str) -> (File, Vec<Diagnostic>) {
+        let mut builder = Builder::new(FileId(0));
+        parse_whole(&mut builder, text, &item_chunks(text));
+        let mut comments = builder.comments.take();
+        comments.sort_by_key(|c| c.span.start);
+        builder.ast.comments = comments;
+        builder.attach_docs(text);
+        (builder.ast, builder.diags)
+    }
+
+    fn big_program(extra: &str) -> String {
+        let mut text = String::from("//! many trees\nimport \"lib.tree\"\n");
+        let mut i = 0;
+        while text.len() < 3 * PARALLEL_FROM_BYTES {
+            text.push_str(&format!(
+                "/// tree {i}\ntree t{i}(x: int = {i}) {{\n  sequence \"s{i}\" {{ // note {i}\n    check x > {i}\n    say(text: \"n {{x}}\") -> _said\n  }}\n}}\n\n"
+            ));
+            i += 1;
+        }
+        text.push_str(extra);
+        text
+    }
+
+    #[test]
+    fn parsing_in_parallel_gives_the_same_ast_as_one_thread() {
+        let text = big_program("");
+        assert!(
+            parse_in_parallel(FileId(0), &text, &item_chunks(&text)).is_some()
+                || std::thread::available_parallelism().map_or(true, |n| n.get() < 2)
+        );
+        assert_eq!(parse(FileId(0), &text), parse_on_one_thread(&text));
+    }
+
+    #[test]
+    fn a_cut_inside_a_script_or_comment_falls_back_to_the_whole_file() {
+        let text =
+            big_program("tree last {\n  do {\n    let x = 1;\ntree = x;\n  }\n}\n/*\ntree hidden { succeed }\n*/\n");
+        assert!(parse_in_parallel(FileId(0), &text, &item_chunks(&text)).is_none());
+        let (ast, diags) = parse(FileId(0), &text);
+        assert_eq!((ast.clone(), diags.clone()), parse_on_one_thread(&text));
+        assert!(!ast.trees.iter().any(|t| t.name.name == "hidden"));
     }
 }
