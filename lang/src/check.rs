@@ -975,21 +975,8 @@ impl<'a> TreeChecker<'a, '_> {
     }
 
     fn fields_of(&self, ty: PortType) -> Option<&'static [Field]> {
-        match ty {
-            PortType::Record(name) => self.record_fields.get(name).copied(),
-            PortType::Int
-            | PortType::Float
-            | PortType::Bool
-            | PortType::String
-            | PortType::Duration
-            | PortType::Angle
-            | PortType::Distance
-            | PortType::List
-            | PortType::Map
-            | PortType::Any
-            | PortType::Place
-            | PortType::Person => None,
-        }
+        let PortType::Record(name) = ty else { return None };
+        self.record_fields.get(name).copied()
     }
 
     /// "did you mean `utterance.text`?" when a record is passed whole and one of its
