@@ -458,8 +458,7 @@ impl<'a> TreeChecker<'a, '_> {
                 });
                 self.check_block(&node.body, "for");
                 // bindings made inside the loop stay visible after it; the loop variable does not
-                let var = self.scope.remove(depth);
-                let _ = var;
+                self.scope.remove(depth);
             }
         }
     }
@@ -850,10 +849,6 @@ impl<'a> TreeChecker<'a, '_> {
         self.scope.push(Binding { name: name.name.clone(), ty, span: name.span, warn_unused: true, used: false });
     }
 
-    fn lookup(&mut self, name: &str) -> Option<&mut Binding> {
-        self.scope.iter_mut().rev().find(|b| b.name == name)
-    }
-
     fn mark_used(&mut self, name: &str) {
         // every binding of the name counts as read: a later read may see any of them
         for binding in self.scope.iter_mut().filter(|b| b.name == name) {
@@ -935,18 +930,11 @@ impl<'a> TreeChecker<'a, '_> {
         if AMBIENT.contains(&root.name.as_str()) {
             return;
         }
-        let ty = match self.lookup(&root.name) {
-            Some(binding) => {
-                binding.used = true;
-                binding.ty
-            }
-            None => {
-                self.unbound(&root.name, root.span);
-                return;
-            }
-        };
+        if !self.scope.iter().any(|b| b.name == root.name) {
+            self.unbound(&root.name, root.span);
+            return;
+        }
         self.mark_used(&root.name);
-        let _ = ty;
         if let Some(field) = parts.get(1) {
             self.check_field(root, field);
         }
