@@ -41,7 +41,6 @@ pub fn check(project: &Project, entry: FileId, catalog: &dyn Catalog, options: &
         }
     }
 
-    let expr_checker = ExprChecker::new();
     let mut record_fields: HashMap<&'static str, &'static [Field]> = HashMap::new();
     for name in catalog.names() {
         if let Some(NodeSpec { output: Some(PortType::Record(record)), output_fields, .. }) = catalog.lookup(name) {
@@ -50,29 +49,86 @@ pub fn check(project: &Project, entry: FileId, catalog: &dyn Catalog, options: &
             }
         }
     }
+    // A file sees its own trees and those of the files it imports.
+    let visible: HashMap<FileId, Vec<FileId>> = files.iter().map(|&f| (f, project.reachable(f))).collect();
+    let jobs: Vec<(FileId, &TreeDef)> = files
+        .iter()
+        .filter_map(|&f| project.file(f).map(|file| (f, file)))
+        .flat_map(|(f, file)| file.ast.trees.iter().map(move |tree| (f, tree)))
+        .collect();
+    let shared = Shared { catalog, trees: &trees, visible: &visible, record_fields: &record_fields };
     let mut calls: Vec<TreeCall> = Vec::new();
-    for &file_id in &files {
-        let Some(file) = project.file(file_id) else { continue };
-        // A file sees its own trees and those of the files it imports.
-        let visible: Vec<FileId> = project.reachable(file_id);
-        for tree in &file.ast.trees {
-            let mut checker = TreeChecker {
-                file: file_id,
-                tree: &tree.name.name,
-                catalog,
-                trees: &trees,
-                visible: &visible,
-                exprs: &expr_checker,
-                record_fields: &record_fields,
-                scope: Vec::new(),
-                diags: &mut diags,
-                calls: &mut calls,
-            };
-            checker.check_tree(tree);
-        }
+    let threads = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get).min(8);
+    for (part_diags, part_calls) in check_trees_on_cores(&shared, &jobs, threads) {
+        diags.extend(part_diags);
+        calls.extend(part_calls);
     }
     recursive_trees(&trees, &calls, &mut diags);
     diags
+}
+
+/// What every tree check reads, the same for all of them.
+struct Shared<'a> {
+    catalog: &'a dyn Catalog,
+    trees: &'a HashMap<&'a str, TreeInfo<'a>>,
+    visible: &'a HashMap<FileId, Vec<FileId>>,
+    record_fields: &'a HashMap<&'static str, &'static [Field]>,
+}
+
+/// Programs smaller than this (in bytes of tree source) are checked on one thread:
+/// starting threads costs more than it saves.
+const PARALLEL_FROM_BYTES: usize = 64 * 1024;
+
+/// Checks each tree on its own; a large program is cut into contiguous runs of trees
+/// of about equal size, one per thread. Returns the diagnostics and tree calls of each
+/// run in source order, so the result does not depend on the number of cores.
+fn check_trees_on_cores(
+    shared: &Shared,
+    jobs: &[(FileId, &TreeDef)],
+    threads: usize,
+) -> Vec<(Vec<Diagnostic>, Vec<TreeCall>)> {
+    let total: usize = jobs.iter().map(|(_, t)| t.span.end - t.span.start).sum();
+    if threads < 2 || jobs.len() < 2 || total < PARALLEL_FROM_BYTES {
+        return vec![check_trees(shared, jobs)];
+    }
+    let per_thread = total / threads + 1;
+    let mut groups: Vec<&[(FileId, &TreeDef)]> = Vec::new();
+    let (mut first, mut size) = (0, 0);
+    for (i, (_, tree)) in jobs.iter().enumerate() {
+        size += tree.span.end - tree.span.start;
+        if size >= per_thread || i + 1 == jobs.len() {
+            groups.push(&jobs[first..=i]);
+            first = i + 1;
+            size = 0;
+        }
+    }
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = groups.iter().map(|group| scope.spawn(|| check_trees(shared, group))).collect();
+        // a panic in a check is a checker bug: pass it on to the caller as it is
+        handles.into_iter().map(|h| h.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic))).collect()
+    })
+}
+
+/// Checks trees one after the other with one rhai engine.
+fn check_trees(shared: &Shared, jobs: &[(FileId, &TreeDef)]) -> (Vec<Diagnostic>, Vec<TreeCall>) {
+    let exprs = ExprChecker::new();
+    let (mut diags, mut calls) = (Vec::new(), Vec::new());
+    for &(file, tree) in jobs {
+        let mut checker = TreeChecker {
+            file,
+            tree: &tree.name.name,
+            catalog: shared.catalog,
+            trees: shared.trees,
+            visible: shared.visible.get(&file).map_or(&[], Vec::as_slice),
+            exprs: &exprs,
+            record_fields: shared.record_fields,
+            scope: Vec::new(),
+            diags: &mut diags,
+            calls: &mut calls,
+        };
+        checker.check_tree(tree);
+    }
+    (diags, calls)
 }
 
 /// A tree as the checker knows it: where it is and what it declares.
@@ -861,9 +917,10 @@ impl<'a> TreeChecker<'a, '_> {
             self.error("rhai-syntax", expr.span, "empty expression");
             return;
         }
-        let bound: Vec<String> = self.scope.iter().map(|b| b.name.clone()).collect();
-        let bound: Vec<&str> = bound.iter().map(String::as_str).collect();
-        let report = self.exprs.check(&expr.text, kind, &bound);
+        let report = {
+            let bound: Vec<&str> = self.scope.iter().map(|b| b.name.as_str()).collect();
+            self.exprs.check(&expr.text, kind, &bound)
+        };
         for name in &report.reads {
             self.mark_used(name);
         }
@@ -1082,4 +1139,51 @@ fn words(n: usize) -> String {
 fn list_names<'a>(names: impl Iterator<Item = &'a str>) -> String {
     let names: Vec<String> = names.map(|n| format!("`{n}`")).collect();
     names.join(", ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{catalog, testgen, MemoryLoader};
+
+    /// A large program with mistakes in many trees gives the same diagnostics, in the
+    /// same order, whether its trees are checked on one thread or on several.
+    #[test]
+    fn checking_on_several_threads_changes_nothing() {
+        let mut text = testgen::large_program(300 * 1024, 7);
+        // misspelt node kinds, and arguments of the wrong type
+        text = text.replace("say(", "sya(").replace("wait(2s)", "wait(\"soon\")");
+        let loader = MemoryLoader::new([("big.tree", text.as_str())]);
+        let mut project = Project::new("");
+        let entry = project.add_text(&loader, "big.tree", &text);
+        assert!(project.diagnostics.is_empty(), "{:?}", project.diagnostics.first());
+        let files = project.reachable(entry);
+        let trees = collect_trees(&project, &files, catalog::builtin(), &mut Vec::new());
+        let visible: HashMap<FileId, Vec<FileId>> = files.iter().map(|&f| (f, project.reachable(f))).collect();
+        let record_fields = HashMap::new();
+        let shared =
+            Shared { catalog: catalog::builtin(), trees: &trees, visible: &visible, record_fields: &record_fields };
+        let file = project.file(entry).expect("the file was added");
+        let jobs: Vec<(FileId, &TreeDef)> = file.ast.trees.iter().map(|t| (entry, t)).collect();
+
+        let flatten = |parts: Vec<(Vec<Diagnostic>, Vec<TreeCall>)>| {
+            let mut diags = Vec::new();
+            let mut calls = Vec::new();
+            for (d, c) in parts {
+                diags.extend(d);
+                calls.extend(c.into_iter().map(|c| (c.caller, c.callee, c.span)));
+            }
+            (diags, calls)
+        };
+        let one = check_trees_on_cores(&shared, &jobs, 1);
+        assert_eq!(one.len(), 1);
+        let (one_diags, one_calls) = flatten(one);
+        let several = check_trees_on_cores(&shared, &jobs, 3);
+        assert_eq!(several.len(), 3, "300 KiB of trees is cut into one run per thread");
+        let (several_diags, several_calls) = flatten(several);
+        assert!(one_diags.iter().filter(|d| d.code == "unknown-node").count() > 50);
+        assert!(one_diags.iter().filter(|d| d.code == "type-mismatch").count() > 5);
+        assert_eq!(one_diags, several_diags);
+        assert_eq!(one_calls, several_calls);
+    }
 }

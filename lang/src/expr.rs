@@ -4,6 +4,9 @@
 
 #![allow(clippy::wildcard_enum_match_arm, reason = "rhai owns these enums; only a few variants matter here")]
 
+use std::cell::RefCell;
+use std::collections::HashMap;
+
 use rhai::{ASTNode, Engine, Expr as RhaiExpr, ParseErrorType, Position, Scope};
 
 /// Names every expression may read without binding them.
@@ -11,7 +14,7 @@ pub const AMBIENT: [&str; 2] = ["global", "clock"];
 
 /// Whether the text is one expression (`check`, conditions, interpolations) or
 /// statements (`do { … }`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum ExprKind {
     Expression,
     Statements,
@@ -49,6 +52,9 @@ pub struct FieldRead {
 /// variables, so that reading an unbound name is a compile-time error.
 pub struct ExprChecker {
     engine: Engine,
+    /// Reports by kind, text and the bound names the text mentions: programs repeat
+    /// their conditions (`face.known`, `retries < 3`) and each is compiled once.
+    cache: RefCell<HashMap<(ExprKind, String, String), ExprReport>>,
 }
 
 impl Default for ExprChecker {
@@ -65,11 +71,29 @@ impl ExprChecker {
         engine.set_max_expr_depths(64, 32);
         // Only errors and names are wanted here: optimising the AST is wasted work.
         engine.set_optimization_level(rhai::OptimizationLevel::None);
-        ExprChecker { engine }
+        ExprChecker { engine, cache: RefCell::default() }
     }
 
     /// Compiles `text` where `bound` names are in scope.
     pub fn check(&self, text: &str, kind: ExprKind, bound: &[&str]) -> ExprReport {
+        // A name the text never mentions cannot change what compiling it finds.
+        let words: Vec<&str> = text.split(|c: char| !is_word_char(c)).filter(|w| !w.is_empty()).collect();
+        let mut mentioned: Vec<&str> = Vec::new();
+        for &name in bound {
+            if !mentioned.contains(&name) && words.contains(&name) {
+                mentioned.push(name);
+            }
+        }
+        let key = (kind, text.to_owned(), mentioned.join(" "));
+        if let Some(report) = self.cache.borrow().get(&key) {
+            return report.clone();
+        }
+        let report = self.compile(text, kind, &mentioned);
+        self.cache.borrow_mut().insert(key, report.clone());
+        report
+    }
+
+    fn compile(&self, text: &str, kind: ExprKind, bound: &[&str]) -> ExprReport {
         let mut scope = Scope::new();
         for name in AMBIENT.iter().chain(bound) {
             scope.push_dynamic(*name, rhai::Dynamic::UNIT);
@@ -151,12 +175,16 @@ fn collect_reads(ast: &rhai::AST, text: &str, bound: &[&str], report: &mut ExprR
 
 /// Whether `name` occurs in `text` as a whole word.
 fn mentions(text: &str, name: &str) -> bool {
-    let is_word = |c: char| c.is_alphanumeric() || c == '_';
     text.match_indices(name).any(|(at, _)| {
         let before = text[..at].chars().next_back();
         let after = text[at + name.len()..].chars().next();
-        !before.is_some_and(is_word) && !after.is_some_and(is_word)
+        !before.is_some_and(is_word_char) && !after.is_some_and(is_word_char)
     })
+}
+
+/// A character of a name: what rhai identifiers are made of.
+fn is_word_char(c: char) -> bool {
+    c.is_alphanumeric() || c == '_'
 }
 
 /// A rhai parse error in our words: lower-case, no full stop.
@@ -219,5 +247,18 @@ mod tests {
         let report = checker.check("let a = count + 1; count = a;", ExprKind::Statements, &["count"]);
         assert!(report.problems.is_empty(), "{:?}", report.problems);
         assert_eq!(report.reads, ["count"]);
+    }
+
+    #[test]
+    fn a_remembered_report_depends_on_the_names_in_scope() {
+        let checker = ExprChecker::new();
+        let unbound = checker.check("count + 1", ExprKind::Expression, &["face"]);
+        assert_eq!(unbound.problems, [ExprProblem::Unbound { name: "count".to_owned(), offset: 0 }]);
+        let bound = checker.check("count + 1", ExprKind::Expression, &["face", "count"]);
+        assert!(bound.problems.is_empty(), "{:?}", bound.problems);
+        assert_eq!(bound.reads, ["count"]);
+        // names the text does not mention do not matter
+        assert_eq!(checker.check("count + 1", ExprKind::Expression, &["count", "risk"]), bound);
+        assert_eq!(checker.check("count + 1", ExprKind::Statements, &[]), unbound);
     }
 }

@@ -370,7 +370,7 @@ impl NodeSpec {
 }
 
 /// Where the checker learns node kinds and skill signatures.
-pub trait Catalog {
+pub trait Catalog: Sync {
     fn lookup(&self, name: &str) -> Option<&NodeSpec>;
     /// every name, for "did you mean" and completion
     fn names(&self) -> Vec<&str>;
