@@ -1,0 +1,615 @@
+//! Compiles a checked program into a [`Tree`]: the flat arena, every name resolved to a
+//! blackboard slot, every expression compiled once.
+//!
+//! Tree calls are inlined: each call site gets its own copy of the called tree's nodes
+//! and its own range of slots, which is what gives a subtree its own scope. Recursion is
+//! refused by the checker, so inlining ends; [`MAX_NODES`] bounds the result.
+
+use std::collections::HashMap;
+
+use lang::ast::{self, NodeKind, StrPart, ValueKind};
+use lang::catalog::{Catalog, NodeCategory, NodeSpec};
+use lang::expr::{ExprChecker, ExprKind};
+use lang::{Diagnostic, FileId, Project, Span};
+use rhai::Dynamic;
+
+use crate::blackboard::{Blackboard, SlotRef};
+use crate::clock::Time;
+use crate::expr::{sandboxed_engine, Form, Limits, Script};
+use crate::registry::Registry;
+use crate::status::Status;
+use crate::tree::{ArgSrc, Frame, Loop, Node, Op, Part, Site, SkillNode, Switch, Tree, NONE};
+
+/// Most nodes a program may have once its tree calls are inlined.
+pub const MAX_NODES: usize = 2_000_000;
+
+/// How to compile.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct CompileOptions {
+    /// Evaluate simple expressions natively (the default); off, everything goes through
+    /// rhai, for measuring one path against the other.
+    pub native_fast_path: bool,
+    pub limits: Limits,
+}
+
+impl Default for CompileOptions {
+    fn default() -> Self {
+        CompileOptions { native_fast_path: true, limits: Limits::default() }
+    }
+}
+
+/// Compiles tree `main` of `entry`. The program must have passed `lang::check` (with
+/// `require_main`); what only the runtime can know — a skill with no implementation
+/// here, a `main` parameter without a default — comes back as diagnostics.
+pub fn compile(
+    project: &Project,
+    entry: FileId,
+    registry: &Registry,
+    options: &CompileOptions,
+) -> Result<Tree, Vec<Diagnostic>> {
+    let mut trees = HashMap::new();
+    for file_id in project.reachable(entry) {
+        let Some(file) = project.file(file_id) else { continue };
+        for def in &file.ast.trees {
+            trees.entry(def.name.name.as_str()).or_insert((file_id, def));
+        }
+    }
+    let Some(&(main_file, main)) = trees.get("main") else {
+        let path = project.file(entry).map_or("", |f| f.path.as_str());
+        return Err(vec![Diagnostic::error("no-main", entry, Span::new(0, 0), format!("`{path}` has no `tree main` to run"))
+            .with_hint("add `tree main { … }`: it is where a run starts")]);
+    };
+    let mut compiler = Compiler {
+        project,
+        registry,
+        trees,
+        options: *options,
+        engine: sandboxed_engine(&options.limits),
+        names: ExprChecker::new(),
+        nodes: Vec::new(),
+        kids: Vec::new(),
+        sites: Vec::new(),
+        args: Vec::new(),
+        scripts: Vec::new(),
+        skills: Vec::new(),
+        frames: Vec::new(),
+        switches: Vec::new(),
+        loops: Vec::new(),
+        slots: 0,
+        diags: Vec::new(),
+        too_large: false,
+    };
+    for param in &main.params {
+        if param.default.is_none() {
+            compiler.diags.push(
+                Diagnostic::error(
+                    "main-parameter",
+                    main_file,
+                    param.name.span,
+                    format!("`main` parameter `{}` has no default, and a run has nobody to pass it", param.name.name),
+                )
+                .with_hint(format!("give it a default: `{}: … = …`", param.name.name)),
+            );
+        }
+    }
+    let root = compiler.tree_call(main_file, main, None, NONE, main.span, Vec::new());
+    if !compiler.diags.is_empty() {
+        return Err(compiler.diags);
+    }
+    let Compiler { nodes, kids, sites, args, scripts, skills, frames, switches, loops, slots, engine, .. } = compiler;
+    Ok(Tree {
+        nodes,
+        kids,
+        sites,
+        args,
+        scripts,
+        skills,
+        frames,
+        switches,
+        loops,
+        root,
+        bb: Blackboard::new(slots as usize),
+        engine,
+        scope: rhai::Scope::new(),
+        now: Time::ZERO,
+        tracing: false,
+        events: Vec::new(),
+        faults: 0,
+        input_buf: Vec::new(),
+        native_writes: Vec::new(),
+        said: Vec::new(),
+        output: None,
+    })
+}
+
+struct Compiler<'a> {
+    project: &'a Project,
+    registry: &'a Registry,
+    trees: HashMap<&'a str, (FileId, &'a ast::TreeDef)>,
+    options: CompileOptions,
+    engine: rhai::Engine,
+    names: ExprChecker,
+    nodes: Vec<Node>,
+    kids: Vec<u32>,
+    sites: Vec<Site>,
+    args: Vec<ArgSrc>,
+    scripts: Vec<Script>,
+    skills: Vec<SkillNode>,
+    frames: Vec<Frame>,
+    switches: Vec<Switch>,
+    loops: Vec<Loop>,
+    slots: u32,
+    diags: Vec<Diagnostic>,
+    too_large: bool,
+}
+
+/// The names visible while compiling one tree call.
+struct Scope {
+    file: FileId,
+    /// Parameters and `-> name` bindings of the call: one slot each.
+    names: Vec<(String, u32)>,
+    /// Enclosing `for` variables, innermost last.
+    loop_vars: Vec<(String, u32)>,
+    /// Slots for this call's `for` variables, taken in order.
+    next_loop_slot: u32,
+}
+
+impl Scope {
+    fn resolve(&self, name: &str) -> Option<SlotRef> {
+        if let Some((_, slot)) = self.loop_vars.iter().rev().find(|(n, _)| n == name) {
+            return Some(SlotRef::Local(*slot));
+        }
+        if let Some((_, slot)) = self.names.iter().find(|(n, _)| n == name) {
+            return Some(SlotRef::Local(*slot));
+        }
+        match name {
+            "global" => Some(SlotRef::Global),
+            "clock" => Some(SlotRef::Clock),
+            _ => None,
+        }
+    }
+
+    fn bound(&self) -> Vec<&str> {
+        self.names.iter().chain(&self.loop_vars).map(|(n, _)| n.as_str()).collect()
+    }
+}
+
+impl<'a> Compiler<'a> {
+    fn location(&self, file: FileId, span: Span) -> String {
+        let (line, col) = self.project.sources.line_col(file, span.start);
+        let path = self.project.sources.get(file).map_or("", |f| f.path.as_str());
+        format!("{path}:{line}:{col}")
+    }
+
+    /// Adds a node with no children yet; returns its id.
+    fn push(&mut self, op: Op, parent: u32, segment: String, file: FileId, span: Span, traced: bool) -> u32 {
+        if self.nodes.len() >= MAX_NODES {
+            if !self.too_large {
+                self.too_large = true;
+                self.diags.push(
+                    Diagnostic::error(
+                        "too-large",
+                        file,
+                        span,
+                        format!("the program has more than {MAX_NODES} nodes once its tree calls are inlined"),
+                    )
+                    .with_hint("call big trees from fewer places, or loop with `for` or `repeat`"),
+                );
+            }
+            return 0;
+        }
+        let id = self.nodes.len() as u32;
+        self.nodes.push(Node {
+            op,
+            status: Status::Idle,
+            traced,
+            first: 0,
+            len: 0,
+            parent,
+            cursor: 0,
+            count: 0,
+            limit: 0,
+            since: Time::ZERO,
+        });
+        let location = self.location(file, span);
+        self.sites.push(Site { segment, location });
+        id
+    }
+
+    fn set_kids(&mut self, id: u32, kids: &[u32]) {
+        if self.too_large {
+            return;
+        }
+        let first = self.kids.len() as u32;
+        self.kids.extend_from_slice(kids);
+        if let Some(node) = self.nodes.get_mut(id as usize) {
+            node.first = first;
+            node.len = kids.len() as u32;
+        }
+    }
+
+    /// Compiles one call of `def`: a [`Op::Call`] node over its inlined body, with a
+    /// fresh range of slots. `args` are the parameter sources, in the caller's scope.
+    fn tree_call(
+        &mut self,
+        file: FileId,
+        def: &'a ast::TreeDef,
+        caller: Option<&Scope>,
+        parent: u32,
+        span: Span,
+        given: Vec<(String, ArgSrc)>,
+    ) -> u32 {
+        // every name the tree binds, then one slot per `for`
+        let mut names: Vec<String> = def.params.iter().map(|p| p.name.name.clone()).collect();
+        let mut loops = 0;
+        collect_bindings(&def.body.nodes, &mut names, &mut loops);
+        let start = self.slots;
+        let mut scope = Scope { file, names: Vec::new(), loop_vars: Vec::new(), next_loop_slot: 0 };
+        for name in names {
+            if !scope.names.iter().any(|(n, _)| *n == name) {
+                scope.names.push((name, self.slots));
+                self.slots += 1;
+            }
+        }
+        scope.next_loop_slot = self.slots;
+        self.slots += loops;
+        let mut params = Vec::new();
+        for param in &def.params {
+            let slot = scope.names.iter().find(|(n, _)| *n == param.name.name).map_or(0, |(_, s)| *s);
+            let src = match given.iter().find(|(n, _)| *n == param.name.name) {
+                Some((_, src)) => src.clone(),
+                None => match &param.default {
+                    // defaults are literals, the same in every scope
+                    Some(value) => self.value(value, caller.unwrap_or(&scope)),
+                    None => ArgSrc::Const(Dynamic::UNIT),
+                },
+            };
+            params.push((slot, param.name.name.clone(), src));
+        }
+        let frame = self.frames.len() as u32;
+        self.frames.push(Frame { start, len: self.slots - start, params });
+        let id = self.push(Op::Call { frame }, parent, def.name.name.clone(), file, span, true);
+        let body = self.block(&def.body, id, &mut scope);
+        self.set_kids(id, &[body]);
+        id
+    }
+
+    /// One node, or an implicit sequence of several.
+    fn block(&mut self, block: &'a ast::Block, parent: u32, scope: &mut Scope) -> u32 {
+        if let [only] = block.nodes.as_slice() {
+            return self.node(only, parent, scope);
+        }
+        let id = self.push(Op::Sequence, parent, "sequence".to_owned(), scope.file, block.span, false);
+        let kids: Vec<u32> = block.nodes.iter().map(|n| self.node(n, id, scope)).collect();
+        if block.nodes.is_empty() {
+            // an empty block is a checker error; an empty sequence succeeds
+        }
+        self.set_kids(id, &kids);
+        id
+    }
+
+    fn node(&mut self, node: &'a ast::Node, parent: u32, scope: &mut Scope) -> u32 {
+        if self.too_large {
+            return 0;
+        }
+        let file = scope.file;
+        match &node.kind {
+            NodeKind::Call(call) => self.call(call, node.span, parent, scope),
+            NodeKind::Check(expr) => {
+                let expr = self.script(&expr.text, Form::Expression, scope, expr.span);
+                self.push(Op::Check { expr }, parent, "check".to_owned(), file, node.span, true)
+            }
+            NodeKind::Do(expr) => {
+                let script = self.script(&expr.text, Form::Statements, scope, expr.span);
+                self.push(Op::Do { script }, parent, "do".to_owned(), file, node.span, true)
+            }
+            NodeKind::If(if_node) => {
+                let cond = self.script(&if_node.cond.text, Form::Expression, scope, if_node.cond.span);
+                let has_else = if_node.otherwise.is_some();
+                let id = self.push(Op::If { cond, has_else }, parent, "if".to_owned(), file, node.span, true);
+                let mut kids = vec![self.block(&if_node.then, id, scope)];
+                if let Some(otherwise) = &if_node.otherwise {
+                    kids.push(self.block(otherwise, id, scope));
+                }
+                self.set_kids(id, &kids);
+                id
+            }
+            NodeKind::While(while_node) => {
+                let cond = self.script(&while_node.cond.text, Form::Expression, scope, while_node.cond.span);
+                let has_else = while_node.otherwise.is_some();
+                let id = self.push(Op::While { cond, has_else }, parent, "while".to_owned(), file, node.span, true);
+                let mut kids = vec![self.block(&while_node.body, id, scope)];
+                if let Some(otherwise) = &while_node.otherwise {
+                    kids.push(self.block(otherwise, id, scope));
+                }
+                self.set_kids(id, &kids);
+                id
+            }
+            NodeKind::Switch(switch) => {
+                let subject = self.script(&switch.subject.text, Form::Expression, scope, switch.subject.span);
+                let arms = self.switches.len() as u32;
+                self.switches.push(Switch { patterns: Vec::new() });
+                let id = self.push(Op::Switch { subject, arms }, parent, "switch".to_owned(), file, node.span, true);
+                let mut kids = Vec::new();
+                for (index, arm) in switch.arms.iter().enumerate() {
+                    for pattern in &arm.patterns {
+                        let value = match &pattern.kind {
+                            ast::PatternKind::Wildcard => None,
+                            ast::PatternKind::Literal(value) => match self.value(value, scope) {
+                                ArgSrc::Const(v) => Some(v),
+                                other => {
+                                    let _ = other;
+                                    Some(Dynamic::UNIT)
+                                }
+                            },
+                        };
+                        self.switches[arms as usize].patterns.push((value, index as u32));
+                    }
+                    kids.push(self.block(&arm.body, id, scope));
+                }
+                self.set_kids(id, &kids);
+                id
+            }
+            NodeKind::For(for_node) => {
+                let iter = self.script(&for_node.iter.text, Form::Expression, scope, for_node.iter.span);
+                let var = scope.next_loop_slot;
+                scope.next_loop_slot += 1;
+                let state = self.loops.len() as u32;
+                self.loops.push(Loop { var, var_name: for_node.var.name.clone(), items: Vec::new() });
+                let id = self.push(Op::For { iter, state }, parent, "for".to_owned(), file, node.span, true);
+                scope.loop_vars.push((for_node.var.name.clone(), var));
+                let body = self.block(&for_node.body, id, scope);
+                scope.loop_vars.pop();
+                self.set_kids(id, &[body]);
+                id
+            }
+        }
+    }
+
+    fn call(&mut self, call: &'a ast::Call, span: Span, parent: u32, scope: &mut Scope) -> u32 {
+        let file = scope.file;
+        let name = call.name.name.as_str();
+        let segment = call.label.as_ref().and_then(ast::StringLit::as_plain).unwrap_or_else(|| name.to_owned());
+        if let Some(&(tree_file, def)) = self.trees.get(name) {
+            let mut given = Vec::new();
+            for (i, arg) in call.args.iter().flatten().enumerate() {
+                let param = match &arg.name {
+                    Some(n) => n.name.clone(),
+                    None => def.params.get(i).map_or_else(String::new, |p| p.name.name.clone()),
+                };
+                given.push((param, self.value(&arg.value, scope)));
+            }
+            return self.tree_call(tree_file, def, Some(scope), parent, span, given);
+        }
+        if self.registry.lookup(name).is_none() {
+            self.diags.push(Diagnostic::error("unknown-node", file, call.name.span, format!("unknown node `{name}`")));
+            return 0;
+        }
+        let spec: &'static NodeSpec = match lang::catalog::builtin().lookup(name) {
+            Some(builtin) if builtin.category != NodeCategory::Skill => builtin,
+            Some(_) | None => match self.registry.instantiate(name) {
+                Some((spec, _)) => spec,
+                None => {
+                    self.diags.push(
+                        Diagnostic::error(
+                            "needs-simulator",
+                            file,
+                            call.name.span,
+                            format!("skill `{name}` needs the simulator, and this run has none attached"),
+                        )
+                        .with_hint("`arbor run` runs trees with the built-in leaves only, for now; replace this skill, or run the mission against the simulator once it lands"),
+                    );
+                    return 0;
+                }
+            },
+        };
+        // arguments by port: named, or the one positional argument
+        let mut given: HashMap<&str, &'a ast::Value> = HashMap::new();
+        for arg in call.args.iter().flatten() {
+            let port = match &arg.name {
+                Some(n) => n.name.as_str(),
+                None => spec.positional.unwrap_or(""),
+            };
+            given.insert(port, &arg.value);
+        }
+        let arg = |this: &mut Self, port: &str| -> u32 {
+            let src = match given.get(port) {
+                Some(value) => this.value(value, scope),
+                None => match spec.input(port).and_then(|p| p.default) {
+                    Some(default) => this.default_value(default, scope),
+                    None => return NONE,
+                },
+            };
+            this.args.push(src);
+            (this.args.len() - 1) as u32
+        };
+        let op = match spec.name {
+            "sequence" => Op::Sequence,
+            "reactive_sequence" => Op::ReactiveSequence,
+            "sequence_with_memory" => Op::SequenceWithMemory,
+            "fallback" => Op::Fallback,
+            "reactive_fallback" => Op::ReactiveFallback,
+            "parallel" => Op::Parallel { success: arg(self, "success"), failure: arg(self, "failure") },
+            "invert" => Op::Invert,
+            "force_success" => Op::ForceSuccess,
+            "force_failure" => Op::ForceFailure,
+            "repeat" => Op::Repeat { times: arg(self, "times") },
+            "retry" => Op::Retry { attempts: arg(self, "attempts") },
+            "timeout" => Op::Timeout { after: arg(self, "after") },
+            "delay" => Op::Delay { by: arg(self, "by") },
+            "once" => Op::Once,
+            "cooldown" => Op::Cooldown { period: arg(self, "period") },
+            "rate" => Op::Rate { hz: arg(self, "hz") },
+            "until_failure" => Op::UntilFailure,
+            "wait" => Op::Wait { duration: arg(self, "duration") },
+            "succeed" => Op::Succeed,
+            "fail" => Op::Fail,
+            "running" => Op::Running,
+            "log" => Op::Log { text: arg(self, "text") },
+            _ => {
+                let Some((spec, skill)) = self.registry.instantiate(name) else { return 0 };
+                let inputs: Vec<ArgSrc> = spec
+                    .inputs
+                    .iter()
+                    .map(|port| match given.get(port.name) {
+                        Some(value) => self.value(value, scope),
+                        None => match port.default {
+                            Some(default) => self.default_value(default, scope),
+                            None => ArgSrc::Const(Dynamic::UNIT),
+                        },
+                    })
+                    .collect();
+                let output = call.output.as_ref().and_then(|out| match scope.resolve(&out.name) {
+                    Some(SlotRef::Local(slot)) => Some((slot, out.name.clone())),
+                    Some(SlotRef::Global | SlotRef::Clock) | None => None,
+                });
+                let index = self.skills.len() as u32;
+                self.skills.push(SkillNode { spec, skill, inputs, output });
+                Op::Skill { index }
+            }
+        };
+        let id = self.push(op, parent, segment, file, span, true);
+        if let Some(children) = &call.children {
+            let kids: Vec<u32> = children.nodes.iter().map(|n| self.node(n, id, scope)).collect();
+            self.set_kids(id, &kids);
+        }
+        id
+    }
+
+    /// A default from a port spec, such as `-1`, `2m` or `""`.
+    fn default_value(&mut self, default: &str, scope: &Scope) -> ArgSrc {
+        let text = format!("tree t {{ x(a: {default}) }}");
+        let (file, _) = lang::parse(FileId(u32::MAX), &text);
+        let value = file.trees.first().and_then(|t| t.body.nodes.first()).and_then(|n| match &n.kind {
+            NodeKind::Call(call) => call.args.as_ref().and_then(|a| a.first()).map(|a| a.value.clone()),
+            NodeKind::Check(_)
+            | NodeKind::Do(_)
+            | NodeKind::If(_)
+            | NodeKind::While(_)
+            | NodeKind::Switch(_)
+            | NodeKind::For(_) => None,
+        });
+        match value {
+            Some(value) => self.value(&value, scope),
+            None => ArgSrc::Const(Dynamic::from(default.to_owned())),
+        }
+    }
+
+    fn value(&mut self, value: &ast::Value, scope: &Scope) -> ArgSrc {
+        match &value.kind {
+            ValueKind::Int(i) => ArgSrc::Const(Dynamic::from_int(*i)),
+            ValueKind::Float(f) => ArgSrc::Const(Dynamic::from_float(*f)),
+            ValueKind::Bool(b) => ArgSrc::Const(Dynamic::from_bool(*b)),
+            ValueKind::Quantity(amount, unit) => ArgSrc::Const(Dynamic::from_float(amount * unit.to_base())),
+            ValueKind::Str(string) => self.string(string, scope),
+            ValueKind::List(items) => {
+                let items: Vec<ArgSrc> = items.iter().map(|v| self.value(v, scope)).collect();
+                if items.iter().all(|i| matches!(i, ArgSrc::Const(_))) {
+                    let list = items.into_iter().filter_map(|i| if let ArgSrc::Const(v) = i { Some(v) } else { None });
+                    ArgSrc::Const(Dynamic::from_array(list.collect()))
+                } else {
+                    ArgSrc::List(items)
+                }
+            }
+            ValueKind::Map(entries) => {
+                let entries: Vec<(String, ArgSrc)> =
+                    entries.iter().map(|e| (e.key.clone(), self.value(&e.value, scope))).collect();
+                if entries.iter().all(|(_, v)| matches!(v, ArgSrc::Const(_))) {
+                    let mut map = rhai::Map::new();
+                    for (key, value) in entries {
+                        if let ArgSrc::Const(v) = value {
+                            map.insert(key.as_str().into(), v);
+                        }
+                    }
+                    ArgSrc::Const(Dynamic::from_map(map))
+                } else {
+                    ArgSrc::Map(entries)
+                }
+            }
+            ValueKind::Path(parts) => {
+                let Some((first, fields)) = parts.split_first() else { return ArgSrc::Const(Dynamic::UNIT) };
+                let slot = scope.resolve(&first.name).unwrap_or(SlotRef::Global);
+                if fields.is_empty() {
+                    ArgSrc::Name(slot, first.name.clone())
+                } else {
+                    ArgSrc::Field(slot, first.name.clone(), fields.iter().map(|f| f.name.clone()).collect())
+                }
+            }
+            ValueKind::Expr(expr) => ArgSrc::Expr(self.script(&expr.text, Form::Expression, scope, expr.span)),
+        }
+    }
+
+    fn string(&mut self, string: &ast::StringLit, scope: &Scope) -> ArgSrc {
+        if let Some(plain) = string.as_plain() {
+            return ArgSrc::Const(Dynamic::from(plain));
+        }
+        let parts = string
+            .parts
+            .iter()
+            .map(|part| match part {
+                StrPart::Text(text) => Part::Text(text.clone()),
+                StrPart::Interp(expr) => Part::Expr(self.script(&expr.text, Form::Expression, scope, expr.span)),
+            })
+            .collect();
+        ArgSrc::Interp(parts)
+    }
+
+    /// Compiles an expression or script once; returns its index.
+    fn script(&mut self, text: &str, form: Form, scope: &Scope, span: Span) -> u32 {
+        let kind = match form {
+            Form::Expression => ExprKind::Expression,
+            Form::Statements => ExprKind::Statements,
+        };
+        let report = self.names.check(text, kind, &scope.bound());
+        let names: Vec<(String, SlotRef)> =
+            report.reads.iter().filter_map(|name| scope.resolve(name).map(|slot| (name.clone(), slot))).collect();
+        match Script::compile(&self.engine, text, form, names, self.options.native_fast_path) {
+            Ok(script) => {
+                self.scripts.push(script);
+                (self.scripts.len() - 1) as u32
+            }
+            Err(message) => {
+                self.diags.push(Diagnostic::error("rhai-syntax", scope.file, span, message));
+                0
+            }
+        }
+    }
+}
+
+/// Every name a tree binds (`-> name`), and how many `for` loops it has.
+fn collect_bindings(nodes: &[ast::Node], names: &mut Vec<String>, loops: &mut u32) {
+    for node in nodes {
+        match &node.kind {
+            NodeKind::Call(call) => {
+                if let Some(out) = &call.output {
+                    names.push(out.name.clone());
+                }
+                if let Some(children) = &call.children {
+                    collect_bindings(&children.nodes, names, loops);
+                }
+            }
+            NodeKind::Check(_) | NodeKind::Do(_) => {}
+            NodeKind::If(n) => {
+                collect_bindings(&n.then.nodes, names, loops);
+                if let Some(b) = &n.otherwise {
+                    collect_bindings(&b.nodes, names, loops);
+                }
+            }
+            NodeKind::While(n) => {
+                collect_bindings(&n.body.nodes, names, loops);
+                if let Some(b) = &n.otherwise {
+                    collect_bindings(&b.nodes, names, loops);
+                }
+            }
+            NodeKind::Switch(n) => {
+                for arm in &n.arms {
+                    collect_bindings(&arm.body.nodes, names, loops);
+                }
+            }
+            NodeKind::For(n) => {
+                *loops += 1;
+                collect_bindings(&n.body.nodes, names, loops);
+            }
+        }
+    }
+}

@@ -1,0 +1,213 @@
+//! Composites: sequences, fallbacks and `parallel`.
+
+use crate::status::Status;
+use crate::tree::Tree;
+
+impl Tree {
+    /// Ticks children in order until one fails (BehaviorTree.CPP `Sequence`).
+    ///
+    /// - child SUCCESS: tick the next child in the same tick; after the last, SUCCESS
+    /// - child RUNNING: RUNNING; the next tick resumes at this child
+    /// - child FAILURE: halt the rest, FAILURE; the next tick starts at the first child
+    pub(crate) fn sequence(&mut self, id: u32, fresh: bool) -> Status {
+        if fresh {
+            self.node_mut(id).cursor = 0;
+        }
+        let len = self.nodes[id as usize].len;
+        let mut i = self.nodes[id as usize].cursor;
+        while i < len {
+            let kid = self.kid(id, i);
+            match self.tick_node(kid) {
+                Status::Success => i += 1,
+                Status::Running => {
+                    self.node_mut(id).cursor = i;
+                    return Status::Running;
+                }
+                Status::Failure | Status::Idle => {
+                    self.halt_kids_from(id, i + 1);
+                    self.node_mut(id).cursor = 0;
+                    return Status::Failure;
+                }
+            }
+        }
+        self.node_mut(id).cursor = 0;
+        Status::Success
+    }
+
+    /// Ticks children from the first on every tick (BehaviorTree.CPP `ReactiveSequence`).
+    ///
+    /// - child SUCCESS: tick the next child; after the last, SUCCESS
+    /// - child RUNNING: halt the other running children, RUNNING
+    /// - child FAILURE: halt the running children, FAILURE
+    pub(crate) fn reactive_sequence(&mut self, id: u32) -> Status {
+        let len = self.nodes[id as usize].len;
+        for i in 0..len {
+            let kid = self.kid(id, i);
+            match self.tick_node(kid) {
+                Status::Success => {}
+                Status::Running => {
+                    self.halt_kids_except(id, Some(i));
+                    return Status::Running;
+                }
+                Status::Failure | Status::Idle => {
+                    self.halt_kids_except(id, None);
+                    return Status::Failure;
+                }
+            }
+        }
+        Status::Success
+    }
+
+    /// A sequence that keeps its place across failures (BehaviorTree.CPP
+    /// `SequenceWithMemory`).
+    ///
+    /// - child SUCCESS: tick the next child; after the last, SUCCESS and start over
+    /// - child RUNNING: RUNNING; resume here
+    /// - child FAILURE: FAILURE; the next tick ticks the failed child again
+    pub(crate) fn sequence_with_memory(&mut self, id: u32) -> Status {
+        let len = self.nodes[id as usize].len;
+        let mut i = self.nodes[id as usize].cursor;
+        while i < len {
+            let kid = self.kid(id, i);
+            match self.tick_node(kid) {
+                Status::Success => i += 1,
+                Status::Running => {
+                    self.node_mut(id).cursor = i;
+                    return Status::Running;
+                }
+                Status::Failure | Status::Idle => {
+                    self.halt_kids_from(id, i + 1);
+                    self.node_mut(id).cursor = i;
+                    return Status::Failure;
+                }
+            }
+        }
+        self.node_mut(id).cursor = 0;
+        Status::Success
+    }
+
+    /// Tries children in order until one succeeds (BehaviorTree.CPP `Fallback`).
+    ///
+    /// - child SUCCESS: halt the rest, SUCCESS
+    /// - child RUNNING: RUNNING; resume here
+    /// - child FAILURE: tick the next child in the same tick; after the last, FAILURE
+    pub(crate) fn fallback(&mut self, id: u32, fresh: bool) -> Status {
+        if fresh {
+            self.node_mut(id).cursor = 0;
+        }
+        let len = self.nodes[id as usize].len;
+        let mut i = self.nodes[id as usize].cursor;
+        while i < len {
+            let kid = self.kid(id, i);
+            match self.tick_node(kid) {
+                Status::Failure | Status::Idle => i += 1,
+                Status::Running => {
+                    self.node_mut(id).cursor = i;
+                    return Status::Running;
+                }
+                Status::Success => {
+                    self.halt_kids_from(id, i + 1);
+                    self.node_mut(id).cursor = 0;
+                    return Status::Success;
+                }
+            }
+        }
+        self.node_mut(id).cursor = 0;
+        Status::Failure
+    }
+
+    /// Tries children from the first on every tick (BehaviorTree.CPP `ReactiveFallback`).
+    ///
+    /// - child SUCCESS: halt the running children, SUCCESS
+    /// - child RUNNING: halt the other running children, RUNNING
+    /// - child FAILURE: tick the next child; after the last, FAILURE
+    pub(crate) fn reactive_fallback(&mut self, id: u32) -> Status {
+        let len = self.nodes[id as usize].len;
+        for i in 0..len {
+            let kid = self.kid(id, i);
+            match self.tick_node(kid) {
+                Status::Failure | Status::Idle => {}
+                Status::Running => {
+                    self.halt_kids_except(id, Some(i));
+                    return Status::Running;
+                }
+                Status::Success => {
+                    self.halt_kids_except(id, None);
+                    return Status::Success;
+                }
+            }
+        }
+        Status::Failure
+    }
+
+    /// Ticks every unfinished child each tick and counts results (BehaviorTree.CPP
+    /// `Parallel`). `success`/`failure` are thresholds, -1 meaning all children.
+    ///
+    /// - child SUCCESS: not ticked again; `success` of them → halt the running, SUCCESS
+    /// - child RUNNING: ticked again next tick
+    /// - child FAILURE: not ticked again; `failure` of them, or `success` out of reach →
+    ///   halt the running, FAILURE
+    pub(crate) fn parallel(&mut self, id: u32, fresh: bool, success: u32, failure: u32) -> Status {
+        let len = self.nodes[id as usize].len;
+        if fresh {
+            let need_success = match self.int_arg(success, -1) {
+                Ok(n) => n,
+                Err(err) => return self.failed(id, err),
+            };
+            let need_failure = match self.int_arg(failure, 1) {
+                Ok(n) => n,
+                Err(err) => return self.failed(id, err),
+            };
+            let all = i64::from(len);
+            let node = self.node_mut(id);
+            node.limit = if need_success < 0 { all } else { need_success };
+            node.count = if need_failure < 0 { all } else { need_failure };
+            // children finished in an earlier run of the parallel start again
+            for i in 0..len {
+                let kid = self.kid(id, i);
+                if self.status_of(kid).is_finished() {
+                    self.node_mut(kid).status = Status::Idle;
+                }
+            }
+        }
+        let (need_success, need_failure) = (self.nodes[id as usize].limit, self.nodes[id as usize].count);
+        let (mut successes, mut failures) = (0_i64, 0_i64);
+        for i in 0..len {
+            match self.status_of(self.kid(id, i)) {
+                Status::Success => successes += 1,
+                Status::Failure => failures += 1,
+                Status::Running | Status::Idle => {}
+            }
+        }
+        let all = i64::from(len);
+        let decided = |s: i64, f: i64| {
+            if s >= need_success {
+                Some(Status::Success)
+            } else if f >= need_failure.max(1) || all - f < need_success {
+                Some(Status::Failure)
+            } else {
+                None
+            }
+        };
+        if let Some(status) = decided(successes, failures) {
+            self.halt_kids_except(id, None);
+            return status;
+        }
+        for i in 0..len {
+            let kid = self.kid(id, i);
+            if self.status_of(kid).is_finished() {
+                continue;
+            }
+            match self.tick_node(kid) {
+                Status::Success => successes += 1,
+                Status::Failure | Status::Idle => failures += 1,
+                Status::Running => {}
+            }
+            if let Some(status) = decided(successes, failures) {
+                self.halt_kids_except(id, None);
+                return status;
+            }
+        }
+        Status::Running
+    }
+}

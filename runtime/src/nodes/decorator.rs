@@ -1,0 +1,243 @@
+//! Decorators: one child, whose result they change, repeat, limit or delay.
+
+use crate::status::Status;
+use crate::tree::Tree;
+
+/// `once`'s stored result in `Node::count`.
+const NOT_DONE: i64 = 0;
+const DONE_SUCCESS: i64 = 1;
+const DONE_FAILURE: i64 = 2;
+
+impl Tree {
+    fn child(&self, id: u32) -> u32 {
+        self.kid(id, 0)
+    }
+
+    /// SUCCESS ↔ FAILURE; RUNNING stays.
+    pub(crate) fn invert(&mut self, id: u32) -> Status {
+        match self.tick_node(self.child(id)) {
+            Status::Success => Status::Failure,
+            Status::Failure | Status::Idle => Status::Success,
+            Status::Running => Status::Running,
+        }
+    }
+
+    /// `force_success` / `force_failure`: a finished child gives `forced`.
+    pub(crate) fn force(&mut self, id: u32, forced: Status) -> Status {
+        match self.tick_node(self.child(id)) {
+            Status::Success | Status::Failure | Status::Idle => forced,
+            Status::Running => Status::Running,
+        }
+    }
+
+    /// Runs the child `times` times (-1: forever). A child that finished within this tick
+    /// is started again on the next one, so `repeat` over an instant child never spins.
+    ///
+    /// - child SUCCESS: count it; after `times`, SUCCESS; else again
+    /// - child RUNNING: RUNNING
+    /// - child FAILURE: FAILURE
+    pub(crate) fn repeat(&mut self, id: u32, fresh: bool, times: u32) -> Status {
+        if fresh {
+            let limit = match self.int_arg(times, -1) {
+                Ok(n) => n,
+                Err(err) => return self.failed(id, err),
+            };
+            let node = self.node_mut(id);
+            node.limit = limit;
+            node.count = 0;
+        }
+        loop {
+            let limit = self.nodes[id as usize].limit;
+            if limit >= 0 && self.nodes[id as usize].count >= limit {
+                self.node_mut(id).count = 0;
+                return Status::Success;
+            }
+            let child = self.child(id);
+            let was_running = self.status_of(child) == Status::Running;
+            match self.tick_node(child) {
+                Status::Running => return Status::Running,
+                Status::Failure | Status::Idle => {
+                    self.node_mut(id).count = 0;
+                    return Status::Failure;
+                }
+                Status::Success => {
+                    let node = self.node_mut(id);
+                    node.count += 1;
+                    if node.limit >= 0 && node.count >= node.limit {
+                        node.count = 0;
+                        return Status::Success;
+                    }
+                    if !was_running {
+                        return Status::Running;
+                    }
+                }
+            }
+        }
+    }
+
+    /// Runs the child again after a failure, `attempts` tries in all (-1: until it
+    /// succeeds). Yields between attempts like `repeat`.
+    ///
+    /// - child SUCCESS: SUCCESS
+    /// - child RUNNING: RUNNING
+    /// - child FAILURE: count it; after `attempts`, FAILURE; else again
+    pub(crate) fn retry(&mut self, id: u32, fresh: bool, attempts: u32) -> Status {
+        if fresh {
+            let limit = match self.int_arg(attempts, -1) {
+                Ok(n) => n,
+                Err(err) => return self.failed(id, err),
+            };
+            let node = self.node_mut(id);
+            node.limit = limit;
+            node.count = 0;
+        }
+        loop {
+            let limit = self.nodes[id as usize].limit;
+            if limit >= 0 && self.nodes[id as usize].count >= limit {
+                self.node_mut(id).count = 0;
+                return Status::Failure;
+            }
+            let child = self.child(id);
+            let was_running = self.status_of(child) == Status::Running;
+            match self.tick_node(child) {
+                Status::Running => return Status::Running,
+                Status::Success => {
+                    self.node_mut(id).count = 0;
+                    return Status::Success;
+                }
+                Status::Failure | Status::Idle => {
+                    let node = self.node_mut(id);
+                    node.count += 1;
+                    if node.limit >= 0 && node.count >= node.limit {
+                        node.count = 0;
+                        return Status::Failure;
+                    }
+                    if !was_running {
+                        return Status::Running;
+                    }
+                }
+            }
+        }
+    }
+
+    /// Gives the child until `after` has passed since this node started; then halts it
+    /// and fails.
+    pub(crate) fn timeout(&mut self, id: u32, fresh: bool, after: u32) -> Status {
+        if fresh {
+            let limit = match self.duration_arg(after) {
+                Ok(n) => n,
+                Err(err) => return self.failed(id, err),
+            };
+            let now = self.now;
+            let node = self.node_mut(id);
+            node.limit = limit;
+            node.since = now;
+        }
+        if self.elapsed(id) >= self.nodes[id as usize].limit {
+            let child = self.child(id);
+            self.halt_node(child);
+            return Status::Failure;
+        }
+        self.tick_node(self.child(id))
+    }
+
+    /// RUNNING without ticking the child until `by` has passed since this node started;
+    /// then the child's result.
+    pub(crate) fn delay(&mut self, id: u32, fresh: bool, by: u32) -> Status {
+        if fresh {
+            let limit = match self.duration_arg(by) {
+                Ok(n) => n,
+                Err(err) => return self.failed(id, err),
+            };
+            let now = self.now;
+            let node = self.node_mut(id);
+            node.limit = limit;
+            node.since = now;
+            node.count = 0;
+        }
+        if self.nodes[id as usize].count == 0 {
+            if self.elapsed(id) < self.nodes[id as usize].limit {
+                return Status::Running;
+            }
+            self.node_mut(id).count = 1;
+        }
+        self.tick_node(self.child(id))
+    }
+
+    /// Runs the child to completion once; later ticks give the same result untouched.
+    pub(crate) fn once(&mut self, id: u32) -> Status {
+        match self.nodes[id as usize].count {
+            DONE_SUCCESS => return Status::Success,
+            DONE_FAILURE => return Status::Failure,
+            _ => {}
+        }
+        let status = self.tick_node(self.child(id));
+        let node = self.node_mut(id);
+        node.count = match status {
+            Status::Success => DONE_SUCCESS,
+            Status::Failure => DONE_FAILURE,
+            Status::Running | Status::Idle => NOT_DONE,
+        };
+        status
+    }
+
+    /// After the child finishes, FAILURE without ticking it until `period` has passed.
+    /// `count` is 1 once the child has finished, `since` when it did.
+    pub(crate) fn cooldown(&mut self, id: u32, period: u32) -> Status {
+        let child = self.child(id);
+        if self.status_of(child) != Status::Running {
+            let limit = match self.duration_arg(period) {
+                Ok(n) => n,
+                Err(err) => return self.failed(id, err),
+            };
+            self.node_mut(id).limit = limit;
+            if self.nodes[id as usize].count == 1 && self.elapsed(id) < limit {
+                return Status::Failure;
+            }
+        }
+        let status = self.tick_node(child);
+        if status.is_finished() {
+            let now = self.now;
+            let node = self.node_mut(id);
+            node.count = 1;
+            node.since = now;
+        }
+        status
+    }
+
+    /// Starts the child at most `hz` times a second: a finished child starts again only
+    /// when `1/hz` has passed since its last start; RUNNING meanwhile. `count` is 1 once
+    /// the child has started, `since` when it last did.
+    pub(crate) fn rate(&mut self, id: u32, hz: u32) -> Status {
+        let child = self.child(id);
+        if self.status_of(child) != Status::Running {
+            let hz_value = match self.eval_arg(hz) {
+                Ok(v) => v,
+                Err(err) => return self.failed(id, err),
+            };
+            let Some(hz_value) = crate::tree::number(&hz_value).filter(|h| *h > 0.0) else {
+                return self.failed(
+                    id,
+                    crate::expr::EvalError::Runtime("`hz` should be a number above 0".to_owned()),
+                );
+            };
+            let period = i64::try_from(crate::clock::nanos_of(1.0 / hz_value)).unwrap_or(i64::MAX);
+            if self.nodes[id as usize].count == 1 && self.elapsed(id) < period {
+                return Status::Running;
+            }
+            let now = self.now;
+            let node = self.node_mut(id);
+            node.count = 1;
+            node.since = now;
+        }
+        self.tick_node(child)
+    }
+
+    /// RUNNING while the child succeeds (it starts again next tick); FAILURE when it fails.
+    pub(crate) fn until_failure(&mut self, id: u32) -> Status {
+        match self.tick_node(self.child(id)) {
+            Status::Success | Status::Running => Status::Running,
+            Status::Failure | Status::Idle => Status::Failure,
+        }
+    }
+}

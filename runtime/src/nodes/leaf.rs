@@ -1,0 +1,136 @@
+//! Leaves: `wait`, `log`, `check`, `do` and skill calls. (`succeed`, `fail` and `running`
+//! are answered in `Tree::tick_node` itself.)
+
+use crate::skill::{Inputs, SkillContext};
+use crate::status::Status;
+use crate::trace::EventKind;
+use crate::tree::Tree;
+
+impl Tree {
+    /// RUNNING until `duration` has passed since the node started, then SUCCESS.
+    pub(crate) fn wait(&mut self, id: u32, fresh: bool, duration: u32) -> Status {
+        if fresh {
+            let limit = match self.duration_arg(duration) {
+                Ok(n) => n,
+                Err(err) => return self.failed(id, err),
+            };
+            let now = self.now;
+            let node = self.node_mut(id);
+            node.limit = limit;
+            node.since = now;
+        }
+        if self.elapsed(id) >= self.nodes[id as usize].limit {
+            Status::Success
+        } else {
+            Status::Running
+        }
+    }
+
+    /// Writes its text to the trace; SUCCESS.
+    pub(crate) fn log(&mut self, id: u32, text: u32) -> Status {
+        if !self.tracing {
+            return Status::Success;
+        }
+        match self.eval_arg(text) {
+            Ok(value) => {
+                self.event(id, EventKind::Log(value.to_string()));
+                Status::Success
+            }
+            Err(err) => self.failed(id, err),
+        }
+    }
+
+    /// SUCCESS when the expression is `true`; FAILURE otherwise.
+    pub(crate) fn check(&mut self, id: u32, expr: u32) -> Status {
+        match self.eval_script(expr) {
+            Ok(value) => match value.as_bool() {
+                Ok(true) => Status::Success,
+                Ok(false) => Status::Failure,
+                Err(found) => self
+                    .failed(id, crate::expr::EvalError::Runtime(format!("the condition gave {found}, not a bool"))),
+            },
+            Err(err) => self.failed(id, err),
+        }
+    }
+
+    /// Runs the script; SUCCESS, or FAILURE on a run-time error.
+    pub(crate) fn run_script(&mut self, id: u32, script: u32) -> Status {
+        match self.exec_script(id, script) {
+            Ok(()) => Status::Success,
+            Err(err) => self.failed(id, err),
+        }
+    }
+
+    /// A skill: `on_start` with its inputs when ticked from IDLE, `on_running` after.
+    pub(crate) fn skill(&mut self, id: u32, fresh: bool, index: u32) -> Status {
+        let index = index as usize;
+        self.output = None;
+        let result = if fresh {
+            let count = self.skills[index].inputs.len();
+            let mut values = std::mem::take(&mut self.input_buf);
+            values.clear();
+            for i in 0..count {
+                let src = self.skills[index].inputs[i].clone();
+                match self.eval_src(&src) {
+                    Ok(value) => values.push(value),
+                    Err(err) => {
+                        self.input_buf = values;
+                        return self.failed(id, err);
+                    }
+                }
+            }
+            let node = &mut self.skills[index];
+            let inputs = Inputs { spec: node.spec, values: &values };
+            let mut ctx = SkillContext { now: self.now, output: &mut self.output, said: &mut self.said };
+            let result = node.skill.on_start(&inputs, &mut ctx);
+            self.input_buf = values;
+            result
+        } else {
+            let node = &mut self.skills[index];
+            let mut ctx = SkillContext { now: self.now, output: &mut self.output, said: &mut self.said };
+            node.skill.on_running(&mut ctx)
+        };
+        self.flush_said(id);
+        let status = match result {
+            Ok(Status::Idle) => {
+                return self.fault(id, format!("skill `{}` answered IDLE", self.skills[index].spec.name));
+            }
+            Ok(status) => status,
+            Err(err) => return self.fault(id, err.0),
+        };
+        if let Some((slot, name)) = self.skills[index].output.clone() {
+            match status {
+                Status::Success => match self.output.take() {
+                    Some(value) => self.bind(id, slot, &name, value),
+                    None => {
+                        return self.fault(
+                            id,
+                            format!("skill `{}` succeeded without an output for `{name}`", self.skills[index].spec.name),
+                        );
+                    }
+                },
+                // a name bound by a skill that failed holds nothing
+                Status::Failure => self.bb.clear_local(slot),
+                Status::Running | Status::Idle => {}
+            }
+        }
+        status
+    }
+
+    pub(crate) fn halt_skill(&mut self, index: u32) {
+        let Some(node) = self.skills.get_mut(index as usize) else { return };
+        let mut ctx = SkillContext { now: self.now, output: &mut self.output, said: &mut self.said };
+        node.skill.on_halted(&mut ctx);
+        self.output = None;
+    }
+
+    fn flush_said(&mut self, id: u32) {
+        if self.said.is_empty() {
+            return;
+        }
+        let said = std::mem::take(&mut self.said);
+        for text in said {
+            self.event(id, EventKind::Say(text));
+        }
+    }
+}

@@ -1,0 +1,84 @@
+//! The run loop: tick at a fixed rate of simulated time until the root finishes or a limit.
+
+use crate::clock::{Clock, SimClock, Time};
+use crate::status::Status;
+use crate::trace::Event;
+use crate::tree::Tree;
+
+/// Without `--ticks` or `--until`, a run stops after this many ticks, so a tree that never
+/// finishes cannot hang the command.
+pub const DEFAULT_MAX_TICKS: u64 = 100_000;
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunOptions {
+    pub max_ticks: Option<u64>,
+    /// Stop once simulated time reaches this.
+    pub until: Option<Time>,
+    /// Ticks per simulated second.
+    pub hz: f64,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        RunOptions { max_ticks: None, until: None, hz: 10.0 }
+    }
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RunSummary {
+    /// The root's last answer; RUNNING when a limit stopped the run.
+    pub status: Status,
+    pub ticks: u64,
+    /// Simulated time of the last tick.
+    pub time: Time,
+    pub faults: u32,
+}
+
+impl RunSummary {
+    /// `ticks=12 status=SUCCESS time=1.10s faults=0`
+    pub fn line(&self) -> String {
+        format!("ticks={} status={} time={} faults={}", self.ticks, self.status, self.time, self.faults)
+    }
+}
+
+/// Ticks `tree` from time zero. After each tick, `on_events` gets what happened. When a
+/// limit stops a tree that still runs, everything running is halted (and the halts are
+/// reported too), so skills stop cleanly.
+pub fn run(tree: &mut Tree, options: &RunOptions, mut on_events: impl FnMut(&Tree, Vec<Event>)) -> RunSummary {
+    let mut clock = SimClock::at_rate(options.hz);
+    let max_ticks = match (options.max_ticks, options.until) {
+        (Some(n), _) => n,
+        (None, Some(_)) => u64::MAX,
+        (None, None) => DEFAULT_MAX_TICKS,
+    };
+    let mut ticks = 0;
+    let mut status = Status::Idle;
+    let mut time = clock.now();
+    while ticks < max_ticks && options.until.is_none_or(|until| clock.now() <= until) {
+        time = clock.now();
+        status = tree.tick(&clock);
+        ticks += 1;
+        let events = tree.take_events();
+        on_events(tree, events);
+        if status.is_finished() {
+            break;
+        }
+        clock.advance();
+    }
+    if status == Status::Running {
+        tree.halt(&FixedClock(time));
+        let events = tree.take_events();
+        on_events(tree, events);
+    }
+    RunSummary { status, ticks, time, faults: tree.faults() }
+}
+
+/// A clock stopped at one time.
+pub struct FixedClock(pub Time);
+
+impl Clock for FixedClock {
+    fn now(&self) -> Time {
+        self.0
+    }
+}
