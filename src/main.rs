@@ -1,4 +1,4 @@
-//! `arbor`: check, format and draw `.tree` behaviour trees for social robots.
+//! `arbor`: check, format, draw, run and benchmark `.tree` behaviour trees for social robots.
 
 #![warn(clippy::unwrap_used, clippy::expect_used, clippy::wildcard_enum_match_arm)]
 
@@ -32,6 +32,17 @@ enum Command {
     Fmt(commands::fmt::Args),
     /// Draw the trees of a file as text, Graphviz dot or a Mermaid flowchart
     Tree(commands::tree::Args),
+    /// Run a program's `tree main` and print its trace
+    ///
+    /// Ticks `main` at `--hz` (default 10) of simulated time until it finishes or a limit.
+    /// Exits with 0 when `main` succeeded, 1 when it failed, 3 when it was still RUNNING
+    /// at the limit, and 2 on errors in the program or faults during the run.
+    Run(commands::run::Args),
+    /// Tick the benchmark workloads W1–W5 and print a RESULT line for each
+    ///
+    /// The method of shared/bench/WORKLOADS.md: a warm-up, then BENCH_RUNS runs (default 7)
+    /// of at least BENCH_SECS seconds (default 1.0); the median run is reported.
+    Bench(commands::bench::Args),
 }
 
 fn main() -> ExitCode {
@@ -40,6 +51,8 @@ fn main() -> ExitCode {
         Command::Check(args) => commands::check::run(args),
         Command::Fmt(args) => commands::fmt::run(args),
         Command::Tree(args) => commands::tree::run(args),
+        Command::Run(args) => return commands::run::run(args),
+        Command::Bench(args) => commands::bench::run(args),
     };
     outcome.into()
 }

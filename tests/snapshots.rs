@@ -3,7 +3,8 @@
 //!
 //! - `parse`: the AST without spans, or the syntax errors and what survived them;
 //! - `check`: the diagnostics of checking the file with the built-in catalog;
-//! - `fmt`: the formatted text (which must format to itself), or why it was refused.
+//! - `fmt`: the formatted text (which must format to itself), or why it was refused;
+//! - `run`: the trace of `arbor run` on the file (10 Hz, at most 1,000 ticks) and its summary.
 //!
 //! Diagnostics are rendered by `arbor::report` without colour, exactly as `arbor check`
 //! prints them. Review changes with `cargo insta review`.
@@ -127,4 +128,32 @@ fn fmt() {
         snapshot("fmt", &input, &output);
     });
     assert!(not_fixed_points.is_empty(), "fmt(fmt(x)) != fmt(x) for {not_fixed_points:?}");
+}
+
+#[test]
+fn run() {
+    if !has_cases("run") {
+        return;
+    }
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/cases/run");
+    insta::glob!("cases/run/*.tree", |path| {
+        let (input, name) = read_case("run", path);
+        let rel = name.trim_start_matches("run/");
+        let output = match arbor::commands::run::prepare_in(&root, "run", rel, arbor::report::Style::PLAIN) {
+            Err(not_ready) => format!("not run:\n{}", not_ready.report),
+            Ok(mut tree) => {
+                tree.set_trace(runtime::TraceMode::On);
+                let options = runtime::run::RunOptions { max_ticks: Some(1000), ..Default::default() };
+                let mut lines = String::new();
+                let summary = runtime::run::run(&mut tree, &options, |tree, events| {
+                    for event in &events {
+                        lines.push_str(&tree.format_event(event));
+                        lines.push('\n');
+                    }
+                });
+                format!("{lines}{}\n", summary.line())
+            }
+        };
+        snapshot("run", &input, &output);
+    });
 }

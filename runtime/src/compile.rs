@@ -56,8 +56,13 @@ pub fn compile(
     }
     let Some(&(main_file, main)) = trees.get("main") else {
         let path = project.file(entry).map_or("", |f| f.path.as_str());
-        return Err(vec![Diagnostic::error("no-main", entry, Span::new(0, 0), format!("`{path}` has no `tree main` to run"))
-            .with_hint("add `tree main { … }`: it is where a run starts")]);
+        return Err(vec![Diagnostic::error(
+            "no-main",
+            entry,
+            Span::new(0, 0),
+            format!("`{path}` has no `tree main` to run"),
+        )
+        .with_hint("add `tree main { … }`: it is where a run starts")]);
     };
     let mut compiler = Compiler {
         project,
@@ -335,12 +340,15 @@ impl<'a> Compiler<'a> {
                     for pattern in &arm.patterns {
                         let value = match &pattern.kind {
                             ast::PatternKind::Wildcard => None,
+                            // patterns are literals, so their values are constants
                             ast::PatternKind::Literal(value) => match self.value(value, scope) {
                                 ArgSrc::Const(v) => Some(v),
-                                other => {
-                                    let _ = other;
-                                    Some(Dynamic::UNIT)
-                                }
+                                ArgSrc::Name(..)
+                                | ArgSrc::Field(..)
+                                | ArgSrc::Expr(_)
+                                | ArgSrc::Interp(_)
+                                | ArgSrc::List(_)
+                                | ArgSrc::Map(_) => Some(Dynamic::UNIT),
                             },
                         };
                         self.switches[arms as usize].patterns.push((value, index as u32));

@@ -150,6 +150,7 @@ impl Script {
 
     /// Runs statements, then writes back the names they may have assigned. Calls
     /// `written` with each local slot whose value changed.
+    #[allow(clippy::too_many_arguments, reason = "the tree's parts it needs, borrowed one by one")]
     pub(crate) fn run(
         &self,
         engine: &Engine,
@@ -157,14 +158,17 @@ impl Script {
         bb: &mut Blackboard,
         now: Time,
         writes: &mut Vec<(u32, native::Value)>,
+        tracing: bool,
         mut written: impl FnMut(&str, u32, &Dynamic),
     ) -> Result<(), EvalError> {
         if let Some(native) = &self.native {
             if native.run(&BlackboardSlots(bb), writes).is_some() {
                 for &(slot, value) in writes.iter() {
                     let value = to_dynamic(value);
-                    if let Some((name, _)) = self.names.iter().find(|(_, s)| *s == SlotRef::Local(slot)) {
-                        written(name, slot, &value);
+                    if tracing {
+                        if let Some((name, _)) = self.names.iter().find(|(_, s)| *s == SlotRef::Local(slot)) {
+                            written(name, slot, &value);
+                        }
                     }
                     bb.set_local(slot, value);
                 }
@@ -246,9 +250,7 @@ fn classify(err: Box<EvalAltResult>) -> EvalError {
         EvalAltResult::ErrorDataTooLarge(what, _) => {
             EvalError::Limit(format!("the script built a value too large: {}", what.to_lowercase()))
         }
-        EvalAltResult::ErrorTooManyModules(_) | EvalAltResult::ErrorTooManyVariables(_) => {
-            EvalError::Limit(message)
-        }
+        EvalAltResult::ErrorTooManyModules(_) | EvalAltResult::ErrorTooManyVariables(_) => EvalError::Limit(message),
         _ => EvalError::Runtime(message),
     }
 }

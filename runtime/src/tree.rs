@@ -27,35 +27,74 @@ pub(crate) enum Op {
     Fallback,
     ReactiveFallback,
     /// Argument indices, or [`NONE`] for the default.
-    Parallel { success: u32, failure: u32 },
+    Parallel {
+        success: u32,
+        failure: u32,
+    },
     Invert,
     ForceSuccess,
     ForceFailure,
-    Repeat { times: u32 },
-    Retry { attempts: u32 },
-    Timeout { after: u32 },
-    Delay { by: u32 },
+    Repeat {
+        times: u32,
+    },
+    Retry {
+        attempts: u32,
+    },
+    Timeout {
+        after: u32,
+    },
+    Delay {
+        by: u32,
+    },
     Once,
-    Cooldown { period: u32 },
-    Rate { hz: u32 },
+    Cooldown {
+        period: u32,
+    },
+    Rate {
+        hz: u32,
+    },
     UntilFailure,
-    Wait { duration: u32 },
+    Wait {
+        duration: u32,
+    },
     Succeed,
     Fail,
     Running,
-    Log { text: u32 },
-    Check { expr: u32 },
-    Do { script: u32 },
+    Log {
+        text: u32,
+    },
+    Check {
+        expr: u32,
+    },
+    Do {
+        script: u32,
+    },
     /// Children: the then-branch, and the else-branch when `has_else`.
-    If { cond: u32, has_else: bool },
-    While { cond: u32, has_else: bool },
+    If {
+        cond: u32,
+        has_else: bool,
+    },
+    While {
+        cond: u32,
+        has_else: bool,
+    },
     /// Children: one per arm; `arms` indexes [`Tree::switches`].
-    Switch { subject: u32, arms: u32 },
+    Switch {
+        subject: u32,
+        arms: u32,
+    },
     /// Child: the body; `state` indexes [`Tree::loops`].
-    For { iter: u32, state: u32 },
-    Skill { index: u32 },
+    For {
+        iter: u32,
+        state: u32,
+    },
+    Skill {
+        index: u32,
+    },
     /// Child: the called tree's body; `frame` indexes [`Tree::frames`].
-    Call { frame: u32 },
+    Call {
+        frame: u32,
+    },
 }
 
 /// One node of the arena, with its state inline.
@@ -282,7 +321,9 @@ impl Tree {
             "path": self.path(event.node),
         });
         let extra = match &event.kind {
-            EventKind::Status { from, to } => serde_json::json!({"event": "status", "from": from.name(), "to": to.name()}),
+            EventKind::Status { from, to } => {
+                serde_json::json!({"event": "status", "from": from.name(), "to": to.name()})
+            }
             EventKind::Write { name, value } => {
                 serde_json::json!({"event": "write", "name": name, "value": trace::json_value(value)})
             }
@@ -433,15 +474,23 @@ impl Tree {
             return Err(EvalError::Runtime("no such script".to_owned()));
         };
         let (tracing, now, events) = (self.tracing, self.now, &mut self.events);
-        script.run(&self.engine, &mut self.scope, &mut self.bb, self.now, &mut self.native_writes, |name, _, value| {
-            if tracing {
-                events.push(Event {
-                    time: now,
-                    node: NodeId(id),
-                    kind: EventKind::Write { name: name.to_owned(), value: value.clone() },
-                });
-            }
-        })
+        script.run(
+            &self.engine,
+            &mut self.scope,
+            &mut self.bb,
+            now,
+            &mut self.native_writes,
+            tracing,
+            |name, _, value| {
+                if tracing {
+                    events.push(Event {
+                        time: now,
+                        node: NodeId(id),
+                        kind: EventKind::Write { name: name.to_owned(), value: value.clone() },
+                    });
+                }
+            },
+        )
     }
 
     /// The value of an argument.
@@ -510,9 +559,9 @@ impl Tree {
     /// Reports why a node could not evaluate what it needs, and answers FAILURE.
     pub(crate) fn failed(&mut self, id: u32, err: EvalError) -> Status {
         let kind = match err {
-            EvalError::Unset(name) => {
-                EventKind::Failed(format!("reads `{name}`, which is not set (the skill that binds it failed or has not run)"))
-            }
+            EvalError::Unset(name) => EventKind::Failed(format!(
+                "reads `{name}`, which is not set (the skill that binds it failed or has not run)"
+            )),
             EvalError::Runtime(message) => EventKind::Failed(message),
             EvalError::Limit(message) => {
                 self.faults += 1;

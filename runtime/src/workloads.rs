@@ -39,7 +39,7 @@ pub fn deep() -> Workload {
             let _ = writeln!(out, "{indent}{leaf}");
             return;
         }
-        let is_sequence = level % 2 == 0;
+        let is_sequence = level.is_multiple_of(2);
         let _ = writeln!(out, "{indent}{} {{", if is_sequence { "sequence" } else { "fallback" });
         build(level + 1, if is_sequence { Status::Success } else { Status::Failure }, out);
         build(level + 1, required, out);

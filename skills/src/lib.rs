@@ -5,7 +5,17 @@
 //! the root crate plugs in as a `Robot`. Signatures are declared once, in
 //! `lang::catalog::skills`.
 //!
-//! What lands here, in issues 5 and 6: `trait Robot`, one file per skill under
-//! `<area>/` (motion, faces, dialogue, intention, contact) registered by
-//! `register_all()`, and the learned models they load — trained by `arbor train` from
-//! simulator data and shipped as safetensors under `skills/models/`.
+//! Today: `say` (`dialogue/say.rs`), which needs no world. Issues 5 and 6 add `trait
+//! Robot` and one file per skill under `<area>/` (motion, faces, dialogue, intention,
+//! contact), with the learned models they load — trained by `arbor train` from simulator
+//! data and shipped as safetensors under `skills/models/`.
+
+pub mod dialogue;
+
+use lang::catalog::skills as specs;
+use runtime::Registry;
+
+/// Registers every skill that runs without a simulator.
+pub fn register_all(registry: &mut Registry) {
+    registry.register(&specs::SAY, Box::new(|| Box::new(dialogue::say::Say::new())));
+}

@@ -1,8 +1,10 @@
 //! The subcommands of `arbor`, one file each, and what they share: finding `.tree` files,
 //! exit codes, and writing to stdout and stderr without panicking on a closed pipe.
 
+pub mod bench;
 pub mod check;
 pub mod fmt;
+pub mod run;
 pub mod tree;
 
 use std::fs;

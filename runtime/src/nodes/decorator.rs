@@ -216,10 +216,7 @@ impl Tree {
                 Err(err) => return self.failed(id, err),
             };
             let Some(hz_value) = crate::tree::number(&hz_value).filter(|h| *h > 0.0) else {
-                return self.failed(
-                    id,
-                    crate::expr::EvalError::Runtime("`hz` should be a number above 0".to_owned()),
-                );
+                return self.failed(id, crate::expr::EvalError::Runtime("`hz` should be a number above 0".to_owned()));
             };
             let period = i64::try_from(crate::clock::nanos_of(1.0 / hz_value)).unwrap_or(i64::MAX);
             if self.nodes[id as usize].count == 1 && self.elapsed(id) < period {

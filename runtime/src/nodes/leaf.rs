@@ -46,8 +46,9 @@ impl Tree {
             Ok(value) => match value.as_bool() {
                 Ok(true) => Status::Success,
                 Ok(false) => Status::Failure,
-                Err(found) => self
-                    .failed(id, crate::expr::EvalError::Runtime(format!("the condition gave {found}, not a bool"))),
+                Err(found) => {
+                    self.failed(id, crate::expr::EvalError::Runtime(format!("the condition gave {found}, not a bool")))
+                }
             },
             Err(err) => self.failed(id, err),
         }
@@ -105,7 +106,10 @@ impl Tree {
                     None => {
                         return self.fault(
                             id,
-                            format!("skill `{}` succeeded without an output for `{name}`", self.skills[index].spec.name),
+                            format!(
+                                "skill `{}` succeeded without an output for `{name}`",
+                                self.skills[index].spec.name
+                            ),
                         );
                     }
                 },

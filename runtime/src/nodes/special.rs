@@ -106,7 +106,12 @@ impl Tree {
     /// A tree call: when it starts, evaluate the arguments in the caller's scope, clear
     /// the callee's names and set its parameters; then tick its body.
     pub(crate) fn call(&mut self, id: u32, fresh: bool, frame: u32) -> Status {
-        if fresh {
+        // `main`'s names are set once, when the run starts, and keep their values from
+        // one run of the root to the next, like a BehaviorTree.CPP root blackboard.
+        let is_root = id == self.root;
+        let initialise = if is_root { self.nodes[id as usize].count == 0 } else { fresh };
+        if initialise {
+            self.node_mut(id).count = 1;
             let count = self.frames[frame as usize].params.len();
             let mut values = Vec::with_capacity(count);
             for i in 0..count {

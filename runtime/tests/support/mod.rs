@@ -6,8 +6,8 @@
 use std::sync::{Arc, Mutex};
 
 use arbor_runtime::{
-    compile, CompileOptions, Inputs, Registry, SimClock, Skill, SkillContext, SkillError, SkillSpec, Status,
-    TraceMode, Tree,
+    compile, CompileOptions, Inputs, Registry, SimClock, Skill, SkillContext, SkillError, SkillSpec, Status, TraceMode,
+    Tree,
 };
 use lang::catalog::{NodeSpec, PortSpec, PortType};
 use lang::{CheckOptions, MemoryLoader, Project};

@@ -1,0 +1,3 @@
+//! Dialogue skills: what the robot says and hears.
+
+pub mod say;

@@ -1,0 +1,208 @@
+//! `arbor run FILE.tree`: checks and compiles a program, then ticks tree `main` with the
+//! built-in leaves and the skills that need no simulator, printing the trace.
+//!
+//! Exit codes: 0 the root succeeded, 1 it failed, 3 it was still RUNNING when a limit
+//! stopped it, 2 the program has errors, a file cannot be read, or a fault happened.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use lang::{CheckOptions, Project};
+use runtime::run::{RunOptions, RunSummary, DEFAULT_MAX_TICKS};
+use runtime::{CompileOptions, Registry, Status, Time, TraceMode};
+
+use super::{eprint_str, print_str};
+use crate::fs_loader::{describe_io_error, FsLoader};
+use crate::report::{self, Style, Tally};
+
+/// Run a program's `tree main` and print what happens.
+#[derive(Debug, Clone, clap::Args)]
+pub struct Args {
+    /// The program: a `.tree` file with a `tree main`
+    #[arg(value_name = "FILE.tree")]
+    pub file: PathBuf,
+
+    /// Stop after this many ticks [default: when the root finishes, at most 100000 ticks]
+    #[arg(long, value_name = "N", conflicts_with = "until")]
+    pub ticks: Option<u64>,
+
+    /// Stop once this much simulated time has passed: `30s`, `500ms`, `2min`
+    #[arg(long, value_name = "DURATION", value_parser = parse_duration)]
+    pub until: Option<f64>,
+
+    /// Ticks per simulated second
+    #[arg(long, default_value_t = 10.0, value_parser = parse_hz)]
+    pub hz: f64,
+
+    /// Seed for everything random in a run (the simulator's people, noise); the built-in
+    /// leaves use none, so it changes nothing yet
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+
+    /// What to print while running: `text` lines, `json` lines, or `none` (only what the
+    /// robot says and faults)
+    #[arg(long, value_enum, default_value_t = TraceFormat::Text)]
+    pub trace: TraceFormat,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum TraceFormat {
+    Text,
+    Json,
+    None,
+}
+
+fn parse_duration(text: &str) -> Result<f64, String> {
+    let split = text.find(|c: char| !(c.is_ascii_digit() || c == '.')).unwrap_or(text.len());
+    let (number, unit) = text.split_at(split);
+    let amount: f64 = number.parse().map_err(|_| format!("`{text}` is not a duration such as `30s`"))?;
+    let unit = lang::ast::Unit::from_suffix(unit)
+        .filter(|u| u.dimension() == lang::ast::Dimension::Time)
+        .ok_or_else(|| format!("`{text}` needs a unit of time: `ms`, `s`, `min` or `h`"))?;
+    Ok(amount * unit.to_base())
+}
+
+fn parse_hz(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(hz) if hz > 0.0 && hz <= 10_000.0 => Ok(hz),
+        Ok(_) => Err("the tick rate must be above 0 and at most 10000 Hz".to_owned()),
+        Err(_) => Err(format!("`{text}` is not a number")),
+    }
+}
+
+/// The skills `arbor run` can use.
+pub fn registry() -> Registry {
+    let mut registry = Registry::new();
+    skills::register_all(&mut registry);
+    registry
+}
+
+/// Why a program could not be made ready to run: the report to print (diagnostics
+/// rendered with `style`, or an I/O error).
+pub struct NotReady {
+    pub report: String,
+}
+
+/// Loads, checks and compiles the program `path` with the skills of [`registry`]; the
+/// folder it is in is the root its imports may not leave.
+pub fn prepare(path: &Path, style: Style) -> Result<runtime::Tree, NotReady> {
+    let root = match path.parent() {
+        Some(parent) if !parent.as_os_str().is_empty() => parent.to_owned(),
+        Some(_) | None => PathBuf::from("."),
+    };
+    let rel = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    prepare_in(&root, &super::shown(&root), &rel, style)
+}
+
+/// [`prepare`] for the file `rel` under `root`, shown in messages as `root_shown/rel`.
+pub fn prepare_in(root: &Path, root_shown: &str, rel: &str, style: Style) -> Result<runtime::Tree, NotReady> {
+    let io_error = |shown: &str, why: &str| NotReady { report: format!("error: cannot read `{shown}`: {why}\n") };
+    let loader = FsLoader::new(root).map_err(|err| io_error(root_shown, &describe_io_error(&err)))?;
+    let mut project = Project::new(root_shown);
+    let entry = project.load_entry(&loader, rel).map_err(|why| io_error(&project.display_path(rel), &why))?;
+    let registry = registry();
+    let mut diagnostics = project.diagnostics.clone();
+    diagnostics.extend(lang::check(&project, entry, &registry, &CheckOptions { require_main: true }));
+    lang::sort_diagnostics(&project, &mut diagnostics);
+    let mut tally = Tally { files_checked: project.files.len(), ..Tally::default() };
+    tally.add(&diagnostics);
+    let mut report = String::new();
+    if !diagnostics.is_empty() {
+        report.push_str(&report::render(&project.sources, &diagnostics, style));
+    }
+    if tally.errors > 0 {
+        report.push_str(&format!("{}\n", tally.summary()));
+        return Err(NotReady { report });
+    }
+    // warnings are shown, and the run goes on
+    if !report.is_empty() {
+        eprint_str(&report);
+    }
+    runtime::compile(&project, entry, &registry, &CompileOptions::default())
+        .map_err(|diags| NotReady { report: report::render(&project.sources, &diags, style) })
+}
+
+pub fn run(args: &Args) -> ExitCode {
+    let mut tree = match prepare(&args.file, Style::for_stderr()) {
+        Ok(tree) => tree,
+        Err(not_ready) => {
+            eprint_str(&not_ready.report);
+            return ExitCode::from(2);
+        }
+    };
+    tree.set_trace(if args.trace == TraceFormat::None { TraceMode::Off } else { TraceMode::On });
+    let options = RunOptions { max_ticks: args.ticks, until: args.until.map(Time::from_secs_f64), hz: args.hz };
+    let mut stdout_open = true;
+    let summary = runtime::run::run(&mut tree, &options, |tree, events| {
+        if !stdout_open || events.is_empty() {
+            return;
+        }
+        let mut out = String::new();
+        for event in &events {
+            match args.trace {
+                TraceFormat::Text => {
+                    out.push_str(&tree.format_event(event));
+                    out.push('\n');
+                }
+                TraceFormat::Json => {
+                    out.push_str(&tree.event_json(event).to_string());
+                    out.push('\n');
+                }
+                TraceFormat::None => match &event.kind {
+                    runtime::EventKind::Say(text) => out.push_str(&format!("robot: {text}\n")),
+                    runtime::EventKind::Fault(_) => eprint_str(&format!("{}\n", tree.format_event(event))),
+                    runtime::EventKind::Status { .. }
+                    | runtime::EventKind::Write { .. }
+                    | runtime::EventKind::Log(_)
+                    | runtime::EventKind::Failed(_) => {}
+                },
+            }
+        }
+        stdout_open = print_str(&out);
+    });
+    finish(args, &summary)
+}
+
+/// Prints the summary and says why a run that still runs stopped; the exit code.
+fn finish(args: &Args, summary: &RunSummary) -> ExitCode {
+    match args.trace {
+        TraceFormat::Json => {
+            let line = serde_json::json!({
+                "summary": {
+                    "ticks": summary.ticks,
+                    "status": summary.status.name(),
+                    "time": summary.time.as_secs_f64(),
+                    "faults": summary.faults,
+                }
+            });
+            print_str(&format!("{line}\n"));
+        }
+        TraceFormat::Text | TraceFormat::None => {
+            print_str(&format!("{}\n", summary.line()));
+        }
+    }
+    if summary.status == Status::Running {
+        let limit = match (args.ticks, args.until) {
+            (Some(n), _) => format!("--ticks {n}"),
+            (None, Some(_)) => "--until".to_owned(),
+            (None, None) => format!("the default limit of {DEFAULT_MAX_TICKS} ticks (set --ticks or --until)"),
+        };
+        eprint_str(&format!(
+            "note: `main` is still RUNNING after {} ticks ({}); stopped by {limit}, and everything running was halted\n",
+            summary.ticks, summary.time
+        ));
+    }
+    if summary.faults > 0 {
+        eprint_str(&format!(
+            "error: {} fault{} during the run (see the `fault:` lines)\n",
+            summary.faults,
+            if summary.faults == 1 { "" } else { "s" }
+        ));
+        return ExitCode::from(2);
+    }
+    ExitCode::from(match summary.status {
+        Status::Success => 0,
+        Status::Failure => 1,
+        Status::Running | Status::Idle => 3,
+    })
+}
