@@ -32,7 +32,9 @@ pub fn check(project: &Project, entry: FileId, catalog: &dyn Catalog, options: &
 
     if options.require_main {
         let has_main = project.file(entry).is_some_and(|f| f.ast.trees.iter().any(|t| t.name.name == "main"));
-        if !has_main {
+        // a file with syntax errors may well have a `main` that did not parse
+        let parsed = !project.diagnostics.iter().any(|d| d.file == entry && d.is_error());
+        if !has_main && parsed {
             let path = project.file(entry).map_or("", |f| f.path.as_str());
             diags.push(
                 Diagnostic::error("no-main", entry, Span::new(0, 0), format!("`{path}` has no `tree main` to run"))
@@ -482,7 +484,9 @@ impl<'a> TreeChecker<'a, '_> {
     fn check_node(&mut self, node: &Node) {
         match &node.kind {
             NodeKind::Call(call) => self.check_call(call, node.span),
-            NodeKind::Check(expr) => self.check_expr(expr, ExprKind::Expression),
+            // a condition may be a rhai block (`check { let n = 2; n > 1 }`): compiled as
+            // statements, whose last value is the result
+            NodeKind::Check(expr) => self.check_condition(expr),
             NodeKind::Do(expr) => self.check_expr(expr, ExprKind::Statements),
             NodeKind::If(node) => {
                 self.check_expr(&node.cond, ExprKind::Expression);
@@ -912,7 +916,17 @@ impl<'a> TreeChecker<'a, '_> {
         }
     }
 
+    fn check_condition(&mut self, expr: &Expr) {
+        self.check_text(expr, ExprKind::Condition, true);
+    }
+
     fn check_expr(&mut self, expr: &Expr, kind: ExprKind) {
+        self.check_text(expr, kind, kind == ExprKind::Expression);
+    }
+
+    /// `ends_at_line_end`: the text is an expression that runs to the end of its line,
+    /// which a hint may point out.
+    fn check_text(&mut self, expr: &Expr, kind: ExprKind, ends_at_line_end: bool) {
         if expr.text.trim().is_empty() {
             self.error("rhai-syntax", expr.span, "empty expression");
             return;
@@ -939,7 +953,7 @@ impl<'a> TreeChecker<'a, '_> {
                 ExprProblem::Syntax { message, offset } => {
                     let at = (expr.span.start + offset).min(expr.span.end);
                     let before = expr.text.get(..offset).unwrap_or_default();
-                    let hint = if kind == ExprKind::Expression && before.ends_with(' ') {
+                    let hint = if ends_at_line_end && before.ends_with(' ') {
                         "an expression runs to the end of its line (or its `{`): start the next node on a new line"
                     } else {
                         "expressions are rhai: https://rhai.rs/book/"

@@ -17,6 +17,9 @@ pub const AMBIENT: [&str; 2] = ["global", "clock"];
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum ExprKind {
     Expression,
+    /// A `check`: an expression, or else rhai statements whose last value is the result
+    /// (`check { let n = 2; n > 1 }`). Errors are reported as for an expression.
+    Condition,
     Statements,
 }
 
@@ -88,7 +91,23 @@ impl ExprChecker {
         if let Some(report) = self.cache.borrow().get(&key) {
             return report.clone();
         }
-        let report = self.compile(text, kind, &mentioned);
+        let report = match kind {
+            ExprKind::Expression | ExprKind::Statements => self.compile(text, kind, &mentioned),
+            ExprKind::Condition => {
+                let as_expression = self.compile(text, ExprKind::Expression, &mentioned);
+                let syntax = |r: &ExprReport| r.problems.iter().any(|p| matches!(p, ExprProblem::Syntax { .. }));
+                if syntax(&as_expression) {
+                    let as_statements = self.compile(text, ExprKind::Statements, &mentioned);
+                    if syntax(&as_statements) {
+                        as_expression
+                    } else {
+                        as_statements
+                    }
+                } else {
+                    as_expression
+                }
+            }
+        };
         self.cache.borrow_mut().insert(key, report.clone());
         report
     }
@@ -105,7 +124,7 @@ impl ExprChecker {
         loop {
             let result = match kind {
                 ExprKind::Expression => self.engine.compile_expression_with_scope(&scope, text),
-                ExprKind::Statements => self.engine.compile_with_scope(&scope, text),
+                ExprKind::Condition | ExprKind::Statements => self.engine.compile_with_scope(&scope, text),
             };
             match result {
                 Ok(ast) => {

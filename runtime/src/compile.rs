@@ -301,7 +301,7 @@ impl<'a> Compiler<'a> {
         match &node.kind {
             NodeKind::Call(call) => self.call(call, node.span, parent, scope),
             NodeKind::Check(expr) => {
-                let expr = self.script(&expr.text, Form::Expression, scope, expr.span);
+                let expr = self.script(&expr.text, Form::Condition, scope, expr.span);
                 self.push(Op::Check { expr }, parent, "check".to_owned(), file, node.span, true)
             }
             NodeKind::Do(expr) => {
@@ -566,6 +566,7 @@ impl<'a> Compiler<'a> {
     fn script(&mut self, text: &str, form: Form, scope: &Scope, span: Span) -> u32 {
         let kind = match form {
             Form::Expression => ExprKind::Expression,
+            Form::Condition => ExprKind::Condition,
             Form::Statements => ExprKind::Statements,
         };
         let report = self.names.check(text, kind, &scope.bound());

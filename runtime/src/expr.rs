@@ -36,7 +36,9 @@ impl Default for Limits {
             max_expr_depth: 64,
             max_function_expr_depth: 32,
             max_string_size: 1 << 20,
-            max_array_size: 100_000,
+            // rhai checks sizes on every change, so a script growing an array one element
+            // at a time costs the square of its length: 10,000 keeps a runaway under 0.1 s
+            max_array_size: 10_000,
             max_map_size: 10_000,
         }
     }
@@ -76,10 +78,13 @@ pub enum EvalError {
     Limit(String),
 }
 
-/// Whether the text is an expression or statements.
+/// Whether the text is an expression, a condition or statements.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Form {
     Expression,
+    /// A `check`: statements whose last value is the result, so that a rhai block
+    /// (`check { let n = 2; n > 1 }`) is a condition too.
+    Condition,
     Statements,
 }
 
@@ -106,7 +111,7 @@ impl Script {
         }
         let ast = match form {
             Form::Expression => engine.compile_expression_with_scope(&scope, text),
-            Form::Statements => engine.compile_with_scope(&scope, text),
+            Form::Condition | Form::Statements => engine.compile_with_scope(&scope, text),
         }
         .map_err(|err| err.to_string())?;
         let resolve = |name: &str| {
@@ -119,7 +124,7 @@ impl Script {
             None
         } else {
             match form {
-                Form::Expression => Native::expression(text, &resolve),
+                Form::Expression | Form::Condition => Native::expression(text, &resolve),
                 Form::Statements => Native::script(text, &resolve),
             }
         };
@@ -179,7 +184,9 @@ impl Script {
         engine.run_ast_with_scope(scope, &self.ast).map_err(classify)?;
         for (index, (name, slot)) in self.names.iter().enumerate() {
             let SlotRef::Local(slot) = *slot else { continue };
-            let Some((_, _, value)) = scope.iter_raw().nth(index) else { continue };
+            // `iter_raw` walks the scope from its end, where a script's own `let`s are
+            let Some(from_end) = scope.len().checked_sub(index + 1) else { continue };
+            let Some((_, _, value)) = scope.iter_raw().nth(from_end) else { continue };
             let changed = bb.local(slot).is_none_or(|old| !same(old, value));
             if changed {
                 written(name, slot, value);

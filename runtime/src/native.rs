@@ -360,6 +360,10 @@ fn tokenize(text: &str) -> Option<Vec<Token<'_>>> {
             if matches!(*op, "/" | "*") && matches!(bytes.get(i + 1), Some(b'/' | b'*')) {
                 return None;
             }
+            // `--` and `++` are operators rhai refuses; do not read them as two signs
+            if (*op == "-" && bytes.get(i + 1) == Some(&b'-')) || (*op == "+" && bytes.get(i + 1) == Some(&b'+')) {
+                return None;
+            }
             tokens.push(Token::Op(op));
             i += op.len();
         }
@@ -430,6 +434,11 @@ impl<'a, 'r> Parser<'a, 'r> {
                     }
                 }
             }
+            // rhai refuses a number literal as an operand of `&&` and `||` when it compiles
+            let number = |e: &Expr| matches!(e, Expr::Const(Value::Int(_) | Value::Float(_)));
+            if matches!(op, "&&" | "||") && (number(&lhs) || number(&rhs)) {
+                return None;
+            }
             lhs = match op {
                 "&&" => Expr::And(Box::new(lhs), Box::new(rhs)),
                 "||" => Expr::Or(Box::new(lhs), Box::new(rhs)),
@@ -449,7 +458,12 @@ impl<'a, 'r> Parser<'a, 'r> {
                     Token::Float(f) => Some(Expr::Const(Value::Float(-f))),
                     Token::Name(_) | Token::Op(_) => None,
                 },
-                _ => Some(Expr::Neg(Box::new(self.unary()?))),
+                // rhai folds the sign into a constant operand when it parses
+                _ => match self.unary()? {
+                    Expr::Const(Value::Int(i)) => Some(Expr::Const(Value::Int(i.checked_neg()?))),
+                    Expr::Const(Value::Float(f)) => Some(Expr::Const(Value::Float(-f))),
+                    other => Some(Expr::Neg(Box::new(other))),
+                },
             },
             Token::Op("(") => {
                 let inner = self.expr(0)?;

@@ -1,6 +1,6 @@
 mod support;
-use support::Harness;
 use arbor_runtime::Status;
+use support::Harness;
 
 #[test]
 fn a_sequence_runs_an_action_to_success() {
