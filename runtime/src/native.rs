@@ -462,7 +462,13 @@ impl<'a, 'r> Parser<'a, 'r> {
                 _ => match self.unary()? {
                     Expr::Const(Value::Int(i)) => Some(Expr::Const(Value::Int(i.checked_neg()?))),
                     Expr::Const(Value::Float(f)) => Some(Expr::Const(Value::Float(-f))),
-                    other => Some(Expr::Neg(Box::new(other))),
+                    other @ (Expr::Const(Value::Bool(_))
+                    | Expr::Slot(_)
+                    | Expr::Not(_)
+                    | Expr::Neg(_)
+                    | Expr::Bin(..)
+                    | Expr::And(..)
+                    | Expr::Or(..)) => Some(Expr::Neg(Box::new(other))),
                 },
             },
             Token::Op("(") => {
