@@ -58,6 +58,30 @@ impl Blackboard {
         }
     }
 
+    /// Sets a slot to a number or a bool from the native path, in place when it already
+    /// holds one of the same type (a fresh `Dynamic` moved into the slot stalls the CPU on
+    /// its partial stores, measured at half the time of a W4 leaf).
+    #[inline]
+    pub(crate) fn set_native(&mut self, slot: u32, value: crate::native::Value) {
+        use crate::native::Value;
+        let Some(cell) = self.slots.get_mut(slot as usize) else { return };
+        if let Some(current) = cell.as_mut() {
+            let written = match value {
+                Value::Int(i) => current.write_lock::<i64>().map(|mut v| *v = i).is_some(),
+                Value::Float(f) => current.write_lock::<f64>().map(|mut v| *v = f).is_some(),
+                Value::Bool(b) => current.write_lock::<bool>().map(|mut v| *v = b).is_some(),
+            };
+            if written {
+                return;
+            }
+        }
+        *cell = Some(match value {
+            Value::Int(i) => Dynamic::from_int(i),
+            Value::Float(f) => Dynamic::from_float(f),
+            Value::Bool(b) => Dynamic::from_bool(b),
+        });
+    }
+
     pub(crate) fn clear_local(&mut self, slot: u32) {
         if let Some(cell) = self.slots.get_mut(slot as usize) {
             *cell = None;

@@ -153,6 +153,27 @@ impl Script {
         engine.eval_ast_with_scope::<Dynamic>(scope, &self.ast).map_err(classify)
     }
 
+    /// Evaluates a condition: `Ok(Err(value))` when it gave something other than a bool.
+    /// The native path answers without building a `Dynamic`.
+    pub(crate) fn eval_bool(
+        &self,
+        engine: &Engine,
+        scope: &mut Scope<'static>,
+        bb: &mut Blackboard,
+        now: Time,
+    ) -> Result<Result<bool, Dynamic>, EvalError> {
+        if let Some(native) = &self.native {
+            match native.eval(&BlackboardSlots(bb)) {
+                Some(native::Value::Bool(b)) => return Ok(Ok(b)),
+                Some(other) => return Ok(Err(to_dynamic(other))),
+                None => {}
+            }
+        }
+        self.fill(scope, bb, now)?;
+        let value = engine.eval_ast_with_scope::<Dynamic>(scope, &self.ast).map_err(classify)?;
+        Ok(value.as_bool().map_err(|_| value))
+    }
+
     /// Runs statements, then writes back the names they may have assigned. Calls
     /// `written` with each local slot whose value changed.
     #[allow(clippy::too_many_arguments, reason = "the tree's parts it needs, borrowed one by one")]
@@ -169,13 +190,12 @@ impl Script {
         if let Some(native) = &self.native {
             if native.run(&BlackboardSlots(bb), writes).is_some() {
                 for &(slot, value) in writes.iter() {
-                    let value = to_dynamic(value);
                     if tracing {
                         if let Some((name, _)) = self.names.iter().find(|(_, s)| *s == SlotRef::Local(slot)) {
-                            written(name, slot, &value);
+                            written(name, slot, &to_dynamic(value));
                         }
                     }
-                    bb.set_local(slot, value);
+                    bb.set_native(slot, value);
                 }
                 return Ok(());
             }

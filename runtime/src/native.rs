@@ -52,27 +52,44 @@ enum Stmt {
     If(Expr, Vec<Stmt>, Vec<Stmt>),
 }
 
-/// A compiled expression or script.
+/// A compiled expression or script: flat code for a small stack machine, so evaluating
+/// it is a loop over one array, without recursion or pointer chasing.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Native(Form);
+pub struct Native {
+    code: Vec<Ins>,
+}
 
-#[derive(Debug, Clone, PartialEq)]
-enum Form {
-    Expr(Expr),
-    Script(Vec<Stmt>),
-    /// A script that makes at most one write, as the last thing it does on every path
-    /// (`if v >= 0 { v = v + 1; }`): it can run against the blackboard directly, because
-    /// nothing can fail after its write.
-    SingleWrite(Vec<Stmt>),
+/// One instruction. Jumps are absolute indices into the code.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Ins {
+    Const(Value),
+    Slot(u32),
+    Not,
+    Neg,
+    Bin(BinOp),
+    /// `&&`: the top must be a bool; `false` stays and jumps, `true` is popped.
+    AndJump(u32),
+    /// `||`: the top must be a bool; `true` stays and jumps, `false` is popped.
+    OrJump(u32),
+    /// The top must be a bool.
+    CheckBool,
+    /// Pops a bool; jumps when it is false.
+    JumpIfFalse(u32),
+    Jump(u32),
+    /// Pops a value and writes it to a slot.
+    Store(u32),
 }
 
 /// At most this many writes per script run; longer scripts go to rhai.
 const MAX_WRITES: usize = 8;
 
-/// Reads and writes of local slots during one evaluation.
+/// Reads of local slots during one evaluation.
 pub trait Slots {
     fn read(&self, slot: u32) -> Option<Value>;
 }
+
+/// Deepest stack the machine keeps; deeper expressions go to rhai.
+const STACK: usize = 16;
 
 impl Native {
     /// Compiles an expression; `None` when it is outside the fast path. `resolve` gives
@@ -80,7 +97,12 @@ impl Native {
     pub fn expression(text: &str, resolve: &dyn Fn(&str) -> Option<u32>) -> Option<Native> {
         let mut parser = Parser::new(text, resolve)?;
         let expr = parser.expr(0)?;
-        parser.at_end().then_some(Native(Form::Expr(expr)))
+        if !parser.at_end() {
+            return None;
+        }
+        let mut lower = Lower::default();
+        lower.expr(&expr);
+        lower.finish()
     }
 
     /// Compiles statements; `None` when they are outside the fast path.
@@ -90,80 +112,182 @@ impl Native {
         if !parser.at_end() || count_assignments(&stmts) > MAX_WRITES {
             return None;
         }
-        Some(Native(if single_write(&stmts) { Form::SingleWrite(stmts) } else { Form::Script(stmts) }))
+        let mut lower = Lower::default();
+        lower.stmts(&stmts);
+        lower.finish()
     }
 
     /// Evaluates an expression: `None` means "ask rhai".
     #[inline]
     pub fn eval<S: Slots>(&self, slots: &S) -> Option<Value> {
-        match &self.0 {
-            Form::Expr(expr) => eval(expr, &Pending { slots, writes: &[] }),
-            Form::Script(_) | Form::SingleWrite(_) => None,
-        }
+        let mut none = Vec::new();
+        execute(&self.code, slots, &mut none)
     }
 
     /// Runs a script; on success returns the writes to apply, in order. `None` means
     /// "ask rhai", and nothing was written.
     pub fn run<S: Slots>(&self, slots: &S, writes: &mut Vec<(u32, Value)>) -> Option<()> {
         writes.clear();
-        let stmts = match &self.0 {
-            Form::Script(stmts) => stmts,
-            Form::SingleWrite(stmts) => {
-                if let Some(write) = single(stmts, slots)? {
-                    writes.push(write);
+        execute(&self.code, slots, writes).map(|_| ())
+    }
+}
+
+/// Runs code; the value left on top of the stack, if any (`Bool(true)` for scripts that
+/// leave none).
+#[inline]
+fn execute<S: Slots>(code: &[Ins], slots: &S, writes: &mut Vec<(u32, Value)>) -> Option<Value> {
+    let mut stack = [Value::Bool(false); STACK];
+    let mut sp = 0_usize;
+    let mut pc = 0_usize;
+    while let Some(ins) = code.get(pc) {
+        pc += 1;
+        match *ins {
+            Ins::Const(value) => {
+                *stack.get_mut(sp)? = value;
+                sp += 1;
+            }
+            Ins::Slot(slot) => {
+                let value = match writes.iter().rev().find(|(s, _)| *s == slot) {
+                    Some((_, value)) => *value,
+                    None => slots.read(slot)?,
+                };
+                *stack.get_mut(sp)? = value;
+                sp += 1;
+            }
+            Ins::Not => {
+                let top = stack.get_mut(sp.checked_sub(1)?)?;
+                let Value::Bool(b) = *top else { return None };
+                *top = Value::Bool(!b);
+            }
+            Ins::Neg => {
+                let top = stack.get_mut(sp.checked_sub(1)?)?;
+                *top = match *top {
+                    Value::Int(i) => Value::Int(i.checked_neg()?),
+                    Value::Float(f) => Value::Float(-f),
+                    Value::Bool(_) => return None,
+                };
+            }
+            Ins::Bin(op) => {
+                sp = sp.checked_sub(1)?;
+                let b = *stack.get(sp)?;
+                let a = stack.get_mut(sp.checked_sub(1)?)?;
+                *a = binary(op, *a, b)?;
+            }
+            Ins::AndJump(target) | Ins::OrJump(target) => {
+                let Value::Bool(b) = *stack.get(sp.checked_sub(1)?)? else { return None };
+                let stop = if matches!(ins, Ins::AndJump(_)) { !b } else { b };
+                if stop {
+                    pc = target as usize;
+                } else {
+                    sp -= 1;
                 }
-                return Some(());
             }
-            Form::Expr(_) => return None,
-        };
+            Ins::CheckBool => {
+                let Value::Bool(_) = *stack.get(sp.checked_sub(1)?)? else { return None };
+            }
+            Ins::JumpIfFalse(target) => {
+                sp = sp.checked_sub(1)?;
+                let Value::Bool(b) = *stack.get(sp)? else { return None };
+                if !b {
+                    pc = target as usize;
+                }
+            }
+            Ins::Jump(target) => pc = target as usize,
+            Ins::Store(slot) => {
+                sp = sp.checked_sub(1)?;
+                let value = *stack.get(sp)?;
+                if writes.len() >= MAX_WRITES {
+                    return None;
+                }
+                writes.push((slot, value));
+            }
+        }
+    }
+    Some(if sp > 0 { *stack.get(sp - 1)? } else { Value::Bool(true) })
+}
+
+/// Turns the parsed form into code, tracking the stack depth.
+#[derive(Default)]
+struct Lower {
+    code: Vec<Ins>,
+    depth: usize,
+    deepest: usize,
+}
+
+impl Lower {
+    fn emit(&mut self, ins: Ins, depth_change: isize) {
+        self.code.push(ins);
+        self.depth = self.depth.saturating_add_signed(depth_change);
+        self.deepest = self.deepest.max(self.depth);
+    }
+
+    fn here(&self) -> u32 {
+        self.code.len() as u32
+    }
+
+    fn patch(&mut self, at: usize) {
+        let target = self.here();
+        if let Some(Ins::AndJump(t) | Ins::OrJump(t) | Ins::JumpIfFalse(t) | Ins::Jump(t)) = self.code.get_mut(at) {
+            *t = target;
+        }
+    }
+
+    fn expr(&mut self, expr: &Expr) {
+        match expr {
+            Expr::Const(value) => self.emit(Ins::Const(*value), 1),
+            Expr::Slot(slot) => self.emit(Ins::Slot(*slot), 1),
+            Expr::Not(inner) => {
+                self.expr(inner);
+                self.emit(Ins::Not, 0);
+            }
+            Expr::Neg(inner) => {
+                self.expr(inner);
+                self.emit(Ins::Neg, 0);
+            }
+            Expr::Bin(op, a, b) => {
+                self.expr(a);
+                self.expr(b);
+                self.emit(Ins::Bin(*op), -1);
+            }
+            Expr::And(a, b) | Expr::Or(a, b) => {
+                self.expr(a);
+                let jump = self.code.len();
+                self.emit(if matches!(expr, Expr::And(..)) { Ins::AndJump(0) } else { Ins::OrJump(0) }, -1);
+                self.expr(b);
+                self.emit(Ins::CheckBool, 0);
+                self.patch(jump);
+            }
+        }
+    }
+
+    fn stmts(&mut self, stmts: &[Stmt]) {
         for stmt in stmts {
-            exec(stmt, slots, writes)?;
-        }
-        Some(())
-    }
-}
-
-/// Whether `stmts` write at most once, as their last step on every path.
-fn single_write(stmts: &[Stmt]) -> bool {
-    let Some((last, before)) = stmts.split_last() else { return true };
-    before.iter().all(|s| count_assignments(std::slice::from_ref(s)) == 0)
-        && match last {
-            Stmt::Assign(..) => true,
-            Stmt::If(_, then, otherwise) => single_write(then) && single_write(otherwise),
-        }
-}
-
-/// Runs a [`single_write`] script: the write it makes, if any.
-fn single<S: Slots>(stmts: &[Stmt], slots: &S) -> Option<Option<(u32, Value)>> {
-    let pending = Pending { slots, writes: &[] };
-    let mut stmts = stmts;
-    loop {
-        let Some((last, before)) = stmts.split_last() else { return Some(None) };
-        // statements before the last hold no writes: only their conditions can fail
-        for stmt in before {
-            check_only(stmt, &pending)?;
-        }
-        match last {
-            Stmt::Assign(slot, expr) => return Some(Some((*slot, eval(expr, &pending)?))),
-            Stmt::If(cond, then, otherwise) => {
-                let Value::Bool(holds) = eval(cond, &pending)? else { return None };
-                stmts = if holds { then } else { otherwise };
+            match stmt {
+                Stmt::Assign(slot, value) => {
+                    self.expr(value);
+                    self.emit(Ins::Store(*slot), -1);
+                }
+                Stmt::If(cond, then, otherwise) => {
+                    self.expr(cond);
+                    let to_else = self.code.len();
+                    self.emit(Ins::JumpIfFalse(0), -1);
+                    self.stmts(then);
+                    if otherwise.is_empty() {
+                        self.patch(to_else);
+                    } else {
+                        let to_end = self.code.len();
+                        self.emit(Ins::Jump(0), 0);
+                        self.patch(to_else);
+                        self.stmts(otherwise);
+                        self.patch(to_end);
+                    }
+                }
             }
         }
     }
-}
 
-/// Evaluates the conditions of a statement without writes.
-fn check_only<S: Slots>(stmt: &Stmt, pending: &Pending<S>) -> Option<()> {
-    match stmt {
-        Stmt::Assign(..) => None,
-        Stmt::If(cond, then, otherwise) => {
-            let Value::Bool(holds) = eval(cond, pending)? else { return None };
-            for stmt in if holds { then } else { otherwise } {
-                check_only(stmt, pending)?;
-            }
-            Some(())
-        }
+    fn finish(self) -> Option<Native> {
+        (self.deepest <= STACK).then_some(Native { code: self.code })
     }
 }
 
@@ -175,74 +299,6 @@ fn count_assignments(stmts: &[Stmt]) -> usize {
             Stmt::If(_, a, b) => count_assignments(a) + count_assignments(b),
         })
         .sum()
-}
-
-/// Slots as seen during a script: writes made so far shadow the blackboard.
-struct Pending<'a, S> {
-    slots: &'a S,
-    writes: &'a [(u32, Value)],
-}
-
-impl<S: Slots> Pending<'_, S> {
-    #[inline]
-    fn read(&self, slot: u32) -> Option<Value> {
-        match self.writes.iter().rev().find(|(s, _)| *s == slot) {
-            Some((_, value)) => Some(*value),
-            None => self.slots.read(slot),
-        }
-    }
-}
-
-fn exec<S: Slots>(stmt: &Stmt, slots: &S, writes: &mut Vec<(u32, Value)>) -> Option<()> {
-    match stmt {
-        Stmt::Assign(slot, expr) => {
-            let value = eval(expr, &Pending { slots, writes })?;
-            if writes.len() >= MAX_WRITES {
-                return None;
-            }
-            writes.push((*slot, value));
-        }
-        Stmt::If(cond, then, otherwise) => {
-            let Value::Bool(holds) = eval(cond, &Pending { slots, writes })? else { return None };
-            for stmt in if holds { then } else { otherwise } {
-                exec(stmt, slots, writes)?;
-            }
-        }
-    }
-    Some(())
-}
-
-fn eval<S: Slots>(expr: &Expr, slots: &Pending<S>) -> Option<Value> {
-    Some(match expr {
-        Expr::Const(value) => *value,
-        Expr::Slot(slot) => slots.read(*slot)?,
-        Expr::Not(inner) => match eval(inner, slots)? {
-            Value::Bool(b) => Value::Bool(!b),
-            Value::Int(_) | Value::Float(_) => return None,
-        },
-        Expr::Neg(inner) => match eval(inner, slots)? {
-            Value::Int(i) => Value::Int(i.checked_neg()?),
-            Value::Float(f) => Value::Float(-f),
-            Value::Bool(_) => return None,
-        },
-        Expr::And(a, b) => match eval(a, slots)? {
-            Value::Bool(false) => Value::Bool(false),
-            Value::Bool(true) => match eval(b, slots)? {
-                Value::Bool(b) => Value::Bool(b),
-                Value::Int(_) | Value::Float(_) => return None,
-            },
-            Value::Int(_) | Value::Float(_) => return None,
-        },
-        Expr::Or(a, b) => match eval(a, slots)? {
-            Value::Bool(true) => Value::Bool(true),
-            Value::Bool(false) => match eval(b, slots)? {
-                Value::Bool(b) => Value::Bool(b),
-                Value::Int(_) | Value::Float(_) => return None,
-            },
-            Value::Int(_) | Value::Float(_) => return None,
-        },
-        Expr::Bin(op, a, b) => binary(*op, eval(a, slots)?, eval(b, slots)?)?,
-    })
 }
 
 #[inline]

@@ -468,6 +468,17 @@ impl Tree {
         script.eval(&self.engine, &mut self.scope, &mut self.bb, self.now)
     }
 
+    /// Evaluates a condition; a value that is not a bool is a run-time error.
+    pub(crate) fn eval_condition(&mut self, index: u32) -> Result<bool, EvalError> {
+        let Some(script) = self.scripts.get(index as usize) else {
+            return Err(EvalError::Runtime("no such expression".to_owned()));
+        };
+        match script.eval_bool(&self.engine, &mut self.scope, &mut self.bb, self.now)? {
+            Ok(b) => Ok(b),
+            Err(value) => Err(EvalError::Runtime(format!("the condition gave {}, not a bool", value.type_name()))),
+        }
+    }
+
     /// Runs a `do` script; returns the writes it made, for the trace.
     pub(crate) fn exec_script(&mut self, id: u32, index: u32) -> Result<(), EvalError> {
         let Some(script) = self.scripts.get(index as usize) else {

@@ -42,14 +42,9 @@ impl Tree {
 
     /// SUCCESS when the expression is `true`; FAILURE otherwise.
     pub(crate) fn check(&mut self, id: u32, expr: u32) -> Status {
-        match self.eval_script(expr) {
-            Ok(value) => match value.as_bool() {
-                Ok(true) => Status::Success,
-                Ok(false) => Status::Failure,
-                Err(found) => {
-                    self.failed(id, crate::expr::EvalError::Runtime(format!("the condition gave {found}, not a bool")))
-                }
-            },
+        match self.eval_condition(expr) {
+            Ok(true) => Status::Success,
+            Ok(false) => Status::Failure,
             Err(err) => self.failed(id, err),
         }
     }

@@ -133,8 +133,7 @@ impl Tree {
     }
 
     fn condition(&mut self, cond: u32) -> Result<bool, EvalError> {
-        let value = self.eval_script(cond)?;
-        value.as_bool().map_err(|found| EvalError::Runtime(format!("the condition gave {found}, not a bool")))
+        self.eval_condition(cond)
     }
 }
 
