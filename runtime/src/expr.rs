@@ -183,13 +183,14 @@ impl Script {
         scope: &mut Scope<'static>,
         bb: &mut Blackboard,
         now: Time,
-        writes: &mut Vec<(u32, native::Value)>,
+        writes: &mut Vec<native::Write>,
         tracing: bool,
         mut written: impl FnMut(&str, u32, &Dynamic),
     ) -> Result<(), EvalError> {
         if let Some(native) = &self.native {
             if native.run(&BlackboardSlots(bb), writes).is_some() {
-                for &(slot, value) in writes.iter() {
+                for write in writes.iter() {
+                    let (slot, value) = (write.slot, write.value());
                     if tracing {
                         if let Some((name, _)) = self.names.iter().find(|(_, s)| *s == SlotRef::Local(slot)) {
                             written(name, slot, &to_dynamic(value));

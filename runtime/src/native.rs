@@ -126,84 +126,152 @@ impl Native {
 
     /// Runs a script; on success returns the writes to apply, in order. `None` means
     /// "ask rhai", and nothing was written.
-    pub fn run<S: Slots>(&self, slots: &S, writes: &mut Vec<(u32, Value)>) -> Option<()> {
+    pub fn run<S: Slots>(&self, slots: &S, writes: &mut Vec<Write>) -> Option<()> {
         writes.clear();
         execute(&self.code, slots, writes).map(|_| ())
+    }
+}
+
+/// A write a script made: to which slot, and the value as a tag and its bits. Kept as
+/// scalars, like the stack below: values moved through memory as 16-byte blocks right
+/// after being stored in two halves stall the CPU (store forwarding), which measured as
+/// most of a W4 leaf.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Write {
+    pub slot: u32,
+    tag: u8,
+    bits: u64,
+}
+
+impl Write {
+    pub fn value(&self) -> Value {
+        from_parts(self.tag, self.bits)
+    }
+}
+
+const INT: u8 = 0;
+const FLOAT: u8 = 1;
+const BOOL: u8 = 2;
+
+#[inline]
+fn parts(value: Value) -> (u8, u64) {
+    match value {
+        Value::Int(i) => (INT, i as u64),
+        Value::Float(f) => (FLOAT, f.to_bits()),
+        Value::Bool(b) => (BOOL, u64::from(b)),
+    }
+}
+
+#[inline]
+fn from_parts(tag: u8, bits: u64) -> Value {
+    match tag {
+        INT => Value::Int(bits as i64),
+        FLOAT => Value::Float(f64::from_bits(bits)),
+        _ => Value::Bool(bits != 0),
+    }
+}
+
+/// The machine's stack, as tags and bits in two arrays.
+struct Stack {
+    tags: [u8; STACK],
+    bits: [u64; STACK],
+    len: usize,
+}
+
+impl Stack {
+    #[inline]
+    fn push(&mut self, value: Value) -> Option<()> {
+        let (tag, bits) = parts(value);
+        *self.tags.get_mut(self.len)? = tag;
+        *self.bits.get_mut(self.len)? = bits;
+        self.len += 1;
+        Some(())
+    }
+
+    #[inline]
+    fn pop(&mut self) -> Option<Value> {
+        self.len = self.len.checked_sub(1)?;
+        Some(from_parts(*self.tags.get(self.len)?, *self.bits.get(self.len)?))
+    }
+
+    #[inline]
+    fn top(&self) -> Option<Value> {
+        let at = self.len.checked_sub(1)?;
+        Some(from_parts(*self.tags.get(at)?, *self.bits.get(at)?))
+    }
+
+    #[inline]
+    fn bool_on_top(&self) -> Option<bool> {
+        let at = self.len.checked_sub(1)?;
+        (*self.tags.get(at)? == BOOL).then(|| self.bits.get(at).is_some_and(|b| *b != 0))
     }
 }
 
 /// Runs code; the value left on top of the stack, if any (`Bool(true)` for scripts that
 /// leave none).
 #[inline]
-fn execute<S: Slots>(code: &[Ins], slots: &S, writes: &mut Vec<(u32, Value)>) -> Option<Value> {
-    let mut stack = [Value::Bool(false); STACK];
-    let mut sp = 0_usize;
+fn execute<S: Slots>(code: &[Ins], slots: &S, writes: &mut Vec<Write>) -> Option<Value> {
+    let mut stack = Stack { tags: [0; STACK], bits: [0; STACK], len: 0 };
     let mut pc = 0_usize;
     while let Some(ins) = code.get(pc) {
         pc += 1;
         match *ins {
-            Ins::Const(value) => {
-                *stack.get_mut(sp)? = value;
-                sp += 1;
-            }
+            Ins::Const(value) => stack.push(value)?,
             Ins::Slot(slot) => {
-                let value = match writes.iter().rev().find(|(s, _)| *s == slot) {
-                    Some((_, value)) => *value,
+                let value = match writes.iter().rev().find(|w| w.slot == slot) {
+                    Some(write) => write.value(),
                     None => slots.read(slot)?,
                 };
-                *stack.get_mut(sp)? = value;
-                sp += 1;
+                stack.push(value)?;
             }
             Ins::Not => {
-                let top = stack.get_mut(sp.checked_sub(1)?)?;
-                let Value::Bool(b) = *top else { return None };
-                *top = Value::Bool(!b);
+                let b = stack.bool_on_top()?;
+                stack.pop()?;
+                stack.push(Value::Bool(!b))?;
             }
             Ins::Neg => {
-                let top = stack.get_mut(sp.checked_sub(1)?)?;
-                *top = match *top {
+                let value = match stack.pop()? {
                     Value::Int(i) => Value::Int(i.checked_neg()?),
                     Value::Float(f) => Value::Float(-f),
                     Value::Bool(_) => return None,
                 };
+                stack.push(value)?;
             }
             Ins::Bin(op) => {
-                sp = sp.checked_sub(1)?;
-                let b = *stack.get(sp)?;
-                let a = stack.get_mut(sp.checked_sub(1)?)?;
-                *a = binary(op, *a, b)?;
+                let b = stack.pop()?;
+                let a = stack.pop()?;
+                stack.push(binary(op, a, b)?)?;
             }
             Ins::AndJump(target) | Ins::OrJump(target) => {
-                let Value::Bool(b) = *stack.get(sp.checked_sub(1)?)? else { return None };
+                let b = stack.bool_on_top()?;
                 let stop = if matches!(ins, Ins::AndJump(_)) { !b } else { b };
                 if stop {
                     pc = target as usize;
                 } else {
-                    sp -= 1;
+                    stack.pop()?;
                 }
             }
             Ins::CheckBool => {
-                let Value::Bool(_) = *stack.get(sp.checked_sub(1)?)? else { return None };
+                stack.bool_on_top()?;
             }
             Ins::JumpIfFalse(target) => {
-                sp = sp.checked_sub(1)?;
-                let Value::Bool(b) = *stack.get(sp)? else { return None };
+                let b = stack.bool_on_top()?;
+                stack.pop()?;
                 if !b {
                     pc = target as usize;
                 }
             }
             Ins::Jump(target) => pc = target as usize,
             Ins::Store(slot) => {
-                sp = sp.checked_sub(1)?;
-                let value = *stack.get(sp)?;
+                let (tag, bits) = parts(stack.pop()?);
                 if writes.len() >= MAX_WRITES {
                     return None;
                 }
-                writes.push((slot, value));
+                writes.push(Write { slot, tag, bits });
             }
         }
     }
-    Some(if sp > 0 { *stack.get(sp - 1)? } else { Value::Bool(true) })
+    Some(if stack.len > 0 { stack.top()? } else { Value::Bool(true) })
 }
 
 /// Turns the parsed form into code, tracking the stack depth.

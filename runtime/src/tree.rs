@@ -195,7 +195,7 @@ pub struct Tree {
     pub(crate) faults: u32,
     /// Reused buffers, so a tick does not allocate.
     pub(crate) input_buf: Vec<Dynamic>,
-    pub(crate) native_writes: Vec<(u32, native::Value)>,
+    pub(crate) native_writes: Vec<native::Write>,
     pub(crate) said: Vec<String>,
     pub(crate) output: Option<Dynamic>,
 }
