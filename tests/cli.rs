@@ -411,3 +411,70 @@ fn tree_draws_a_good_file_and_reports_a_bad_one() {
     assert_reported(&run, "tree on a broken file", "syntax_equals.tree:2:12");
     assert!(run.stdout.is_empty(), "{}", run.stdout);
 }
+
+/// Writes `text` as `main.tree` in a fresh folder and runs `arbor run main.tree args…` there.
+fn run_tree(name: &str, text: &str, args: &[&str]) -> Run {
+    let dir = temp_dir(name);
+    fs::write(dir.join("main.tree"), text).expect("write main.tree");
+    let mut all = vec!["run", "main.tree"];
+    all.extend_from_slice(args);
+    arbor_in(&dir, &all)
+}
+
+#[test]
+fn run_exit_codes_say_how_main_ended() {
+    let success = run_tree("ok", "tree main { wait(200ms) }\n", &[]);
+    assert_eq!(success.code, Some(0), "{}", success.stderr);
+    assert_eq!(success.stdout.lines().last(), Some("ticks=3 status=SUCCESS time=0.20s faults=0"));
+
+    let failure = run_tree("fail", "tree main { fail }\n", &["--trace", "none"]);
+    assert_eq!((failure.code, failure.stdout.as_str()), (Some(1), "ticks=1 status=FAILURE time=0.00s faults=0\n"));
+
+    let running = run_tree("running", "tree main { running }\n", &["--ticks", "5"]);
+    assert_eq!(running.code, Some(3), "{}", running.stderr);
+    assert!(running.stdout.ends_with("t=0.40s #1 main/running RUNNING -> IDLE (halted)\nt=0.40s #0 main RUNNING -> IDLE (halted)\nticks=5 status=RUNNING time=0.40s faults=0\n"), "{}", running.stdout);
+    assert_eq!(
+        running.stderr,
+        "note: `main` is still RUNNING after 5 ticks (0.40s); stopped by --ticks 5, and everything running was halted\n"
+    );
+
+    let until = run_tree("until", "tree main { running }\n", &["--until", "1s", "--hz", "20", "--trace", "none"]);
+    assert_eq!((until.code, until.stdout.as_str()), (Some(3), "ticks=21 status=RUNNING time=1.00s faults=0\n"));
+
+    let fault = run_tree("fault", "tree main {\n  do { loop {} }\n}\n", &["--trace", "none"]);
+    assert_eq!(fault.code, Some(2));
+    assert!(fault.stderr.contains("fault: main/do at main.tree:2:3: the script ran too long"), "{}", fault.stderr);
+
+    let broken = run_tree("broken", "tree main { sequnce { succeed } }\n", &[]);
+    assert_eq!(broken.code, Some(2));
+    assert!(broken.stderr.contains("main.tree:1:13"), "{}", broken.stderr);
+}
+
+#[test]
+fn run_prints_json_lines() {
+    let run = run_tree("json", "tree main {\n  say(text: \"Hello!\", blocking: false)\n}\n", &["--trace", "json"]);
+    assert_eq!(run.code, Some(0), "{}", run.stderr);
+    let lines: Vec<serde_json::Value> =
+        run.stdout.lines().map(|l| serde_json::from_str(l).expect("each line is JSON")).collect();
+    assert_eq!(
+        lines[0],
+        serde_json::json!({"t": 0.0, "node": 1, "path": "main/say", "event": "say", "text": "Hello!"})
+    );
+    assert_eq!(
+        lines[1],
+        serde_json::json!({"t": 0.0, "node": 1, "path": "main/say", "event": "status", "from": "IDLE", "to": "SUCCESS"})
+    );
+    assert_eq!(
+        lines.last(),
+        Some(&serde_json::json!({"summary": {"ticks": 1, "status": "SUCCESS", "time": 0.0, "faults": 0}}))
+    );
+}
+
+#[test]
+fn run_of_trees_that_need_no_simulator() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let run = arbor_in(root, &["run", "trees/announcements.tree", "--trace", "none"]);
+    assert_eq!(run.code, Some(0), "{}", run.stderr);
+    assert_eq!(run.stdout.lines().next(), Some("robot: Good morning. It is 00:00."));
+    assert_eq!(run.stdout.lines().last(), Some("ticks=357 status=SUCCESS time=35.60s faults=0"));
+}
