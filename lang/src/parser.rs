@@ -338,7 +338,8 @@ fn rule_word(rule: Rule) -> &'static str {
         | Rule::expr_group
         | Rule::brace_group
         | Rule::rhai_string
-        | Rule::rhai_comment => "an expression",
+        | Rule::rhai_comment
+        | Rule::opener => "an expression",
         Rule::script | Rule::script_body => "`{` and rhai statements",
         Rule::ident | Rule::keyword | Rule::ident_start | Rule::ident_char => "a name",
         Rule::WHITESPACE | Rule::COMMENT | Rule::line_comment | Rule::block_comment => "a comment",

@@ -259,3 +259,28 @@ fn one_error_near_the_end_of_5_mb_is_reported_on_its_line() {
     assert_eq!(Some(line), expected);
     assert_eq!(column, "  say(text ".len() + 1);
 }
+
+/// Found by the fuzzer (issue 2): an import path whose interpolation opens dozens of `[`
+/// that never close. `expr_group` let an opener be read both as the start of a group and
+/// as a plain character, so pest tried 2^n ways (over 30 s for this input). Openers are
+/// now never plain characters inside rhai code (`opener` in the grammar).
+#[test]
+fn unclosed_openers_in_an_interpolation_do_not_backtrack() {
+    let bytes = include_bytes!("fixtures/backtracking_brackets.bin");
+    let (done, finished) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let (text, _) = lang::scan::decode(FileId(0), bytes);
+        let (_, diags) = lang::check_source("fuzz.tree", &text, &CheckOptions::default());
+        let _ = done.send(diags.iter().any(Diagnostic::is_error));
+    });
+    let had_errors = finished.recv_timeout(std::time::Duration::from_secs(10)).expect("checked within 10 s");
+    assert!(had_errors);
+}
+
+/// Openers that close are still groups, in scripts and in interpolations alike.
+#[test]
+fn balanced_groups_in_scripts_and_strings_still_parse() {
+    let text = "tree main {\n  do { let a = [1, (2 + 3), #{k: [4]}]; global.n = a.len(); }\n  log(\"{[1, (2)].len()} {\"x\"}\")\n}\n";
+    let (_, diags) = lang::check_source("ok.tree", text, &CheckOptions::default());
+    assert!(diags.is_empty(), "{diags:#?}");
+}

@@ -89,7 +89,7 @@ pub trait Slots {
 }
 
 /// Deepest stack the machine keeps; deeper expressions go to rhai.
-const STACK: usize = 16;
+const STACK: usize = 8;
 
 impl Native {
     /// Compiles an expression; `None` when it is outside the fast path. `resolve` gives
