@@ -201,8 +201,17 @@ impl Script {
                 return Ok(());
             }
         }
+        // with tracing on, what `global` held before, to report what the script changed
+        let global_before = (tracing && self.names.iter().any(|(_, s)| *s == SlotRef::Global)).then(|| bb.global());
         self.fill(scope, bb, now)?;
         engine.run_ast_with_scope(scope, &self.ast).map_err(classify)?;
+        if let Some(before) = global_before {
+            for (key, value) in bb.global() {
+                if before.get(&key).is_none_or(|old| !same(old, &value)) {
+                    written(&format!("global.{key}"), u32::MAX, &value);
+                }
+            }
+        }
         for (index, (name, slot)) in self.names.iter().enumerate() {
             let SlotRef::Local(slot) = *slot else { continue };
             // `iter_raw` walks the scope from its end, where a script's own `let`s are

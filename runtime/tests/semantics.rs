@@ -79,6 +79,7 @@ tree main {
         &mut h,
         Running,
         &[
+            "main/sequence/do global.n = 1",
             "main/sequence/do IDLE -> SUCCESS",
             "main/sequence/action IDLE -> RUNNING",
             "main/sequence IDLE -> RUNNING",
@@ -121,6 +122,7 @@ tree main {
         &mut h,
         Failure,
         &[
+            "main/sequence/do global.n = 1",
             "main/sequence/do IDLE -> SUCCESS",
             "log \"run 1\"",
             "main/sequence/log IDLE -> SUCCESS",
@@ -130,13 +132,14 @@ tree main {
         ],
     );
     // the next tick starts from the `do` again
-    step(&mut h, Failure, &["log \"run 2\""]);
+    step(&mut h, Failure, &["main/sequence/do global.n = 2", "log \"run 2\""]);
     assert_eq!(global_int(&h, "n"), Some(2));
     h.set("ok", true);
     step(
         &mut h,
         Running,
         &[
+            "main/sequence/do global.n = 3",
             "log \"run 3\"",
             "main/sequence/check FAILURE -> SUCCESS",
             "main/sequence/action IDLE -> RUNNING",
@@ -210,6 +213,7 @@ tree main {
         &mut h,
         Running,
         &[
+            "main/reactive_sequence/do global.n = 1",
             "main/reactive_sequence/do IDLE -> SUCCESS",
             "log \"guard 1\"",
             "main/reactive_sequence/log IDLE -> SUCCESS",
@@ -218,11 +222,12 @@ tree main {
             "main IDLE -> RUNNING",
         ],
     );
-    step(&mut h, Running, &["log \"guard 2\""]);
+    step(&mut h, Running, &["main/reactive_sequence/do global.n = 2", "log \"guard 2\""]);
     step(
         &mut h,
         Success,
         &[
+            "main/reactive_sequence/do global.n = 3",
             "log \"guard 3\"",
             "main/reactive_sequence/action RUNNING -> SUCCESS",
             "main/reactive_sequence RUNNING -> SUCCESS",
@@ -319,6 +324,7 @@ tree main {
         &mut h,
         Failure,
         &[
+            "main/sequence_with_memory/do global.n = 1",
             "main/sequence_with_memory/do IDLE -> SUCCESS",
             "log \"start 1\"",
             "main/sequence_with_memory/start IDLE -> SUCCESS",
@@ -344,7 +350,7 @@ tree main {
     );
     assert_eq!(global_int(&h, "n"), Some(1));
     // after a success it starts over from the first child
-    step(&mut h, Success, &["log \"start 2\"", "log \"done\""]);
+    step(&mut h, Success, &["main/sequence_with_memory/do global.n = 2", "log \"start 2\"", "log \"done\""]);
     assert_eq!(global_int(&h, "n"), Some(2));
 }
 
@@ -427,6 +433,7 @@ tree main {
         &mut h,
         Running,
         &[
+            "main/fallback/first/do global.n = 1",
             "main/fallback/first/do IDLE -> SUCCESS",
             "main/fallback/first/fail IDLE -> FAILURE",
             "main/fallback/first IDLE -> FAILURE",
@@ -869,6 +876,7 @@ tree main(count: int = 1) {
         &[
             "main/do count = 2",
             "main/do IDLE -> SUCCESS",
+            "main/do global.total = 20",
             "main/do IDLE -> SUCCESS",
             "log \"2 20\"",
             "main/log IDLE -> SUCCESS",
@@ -899,7 +907,13 @@ tree main(count: int = 1) {
     step(
         &mut h,
         Success,
-        &["main/do IDLE -> SUCCESS", "log \"1 10\"", "main/log IDLE -> SUCCESS", "main IDLE -> SUCCESS"],
+        &[
+            "main/do global.total = 10",
+            "main/do IDLE -> SUCCESS",
+            "log \"1 10\"",
+            "main/log IDLE -> SUCCESS",
+            "main IDLE -> SUCCESS",
+        ],
     );
 
     let mut h = Harness::new(
@@ -913,6 +927,7 @@ tree main(count: int = 1) {
         &mut h,
         Success,
         &[
+            "main/do global.total = 20",
             "main/do count = 2",
             "main/do IDLE -> SUCCESS",
             "log \"2 20\"",
@@ -933,6 +948,7 @@ tree main(count: int = 1) {
         &mut h,
         Success,
         &[
+            "main/do global.total = 1",
             "main/do count = 6",
             "main/do IDLE -> SUCCESS",
             "log \"6 1\"",
@@ -1496,6 +1512,7 @@ tree main {
         &mut h,
         Running,
         &[
+            "main/retry/sequence/do global.n = 1",
             "main/retry/sequence/do IDLE -> SUCCESS",
             "log \"attempt 1\"",
             "main/retry/sequence/log IDLE -> SUCCESS",
@@ -1505,11 +1522,12 @@ tree main {
             "main IDLE -> RUNNING",
         ],
     );
-    step(&mut h, Running, &["log \"attempt 2\""]);
+    step(&mut h, Running, &["main/retry/sequence/do global.n = 2", "log \"attempt 2\""]);
     step(
         &mut h,
         Success,
         &[
+            "main/retry/sequence/do global.n = 3",
             "log \"attempt 3\"",
             "main/retry/sequence/check FAILURE -> SUCCESS",
             "main/retry/sequence FAILURE -> SUCCESS",
@@ -1979,6 +1997,7 @@ tree main {
         &mut h,
         Running,
         &[
+            "main/until_failure/sequence/do global.n = 1",
             "main/until_failure/sequence/do IDLE -> SUCCESS",
             "log \"run 1\"",
             "main/until_failure/sequence/log IDLE -> SUCCESS",
@@ -1988,11 +2007,12 @@ tree main {
             "main IDLE -> RUNNING",
         ],
     );
-    step(&mut h, Running, &["log \"run 2\""]);
+    step(&mut h, Running, &["main/until_failure/sequence/do global.n = 2", "log \"run 2\""]);
     step(
         &mut h,
         Failure,
         &[
+            "main/until_failure/sequence/do global.n = 3",
             "log \"run 3\"",
             "main/until_failure/sequence/check SUCCESS -> FAILURE",
             "main/until_failure/sequence SUCCESS -> FAILURE",
