@@ -605,6 +605,16 @@ impl Tree {
         Ok(i64::try_from(crate::clock::nanos_of(seconds)).unwrap_or(i64::MAX))
     }
 
+    /// Starts a node's timer: `limit` the duration argument in nanoseconds, `since` now.
+    pub(crate) fn start_timer(&mut self, id: u32, duration: u32) -> Result<(), EvalError> {
+        let limit = self.duration_arg(duration)?;
+        let now = self.now;
+        let node = self.node_mut(id);
+        node.limit = limit;
+        node.since = now;
+        Ok(())
+    }
+
     /// An integer argument, or `default` when it is absent.
     pub(crate) fn int_arg(&mut self, index: u32, default: i64) -> Result<i64, EvalError> {
         if index == NONE {

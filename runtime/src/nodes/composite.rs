@@ -10,6 +10,13 @@ impl Tree {
     /// - child RUNNING: RUNNING; the next tick resumes at this child
     /// - child FAILURE: halt the rest, FAILURE; the next tick starts at the first child
     pub(crate) fn sequence(&mut self, id: u32, fresh: bool) -> Status {
+        self.in_order(id, fresh, Status::Success)
+    }
+
+    /// `sequence` (`go_on` = SUCCESS) and `fallback` (`go_on` = FAILURE): tick children
+    /// in order while they answer `go_on`; resume at a running child; the other result
+    /// halts the rest and ends the node with it.
+    fn in_order(&mut self, id: u32, fresh: bool, go_on: Status) -> Status {
         if fresh {
             self.node_mut(id).cursor = 0;
         }
@@ -18,20 +25,20 @@ impl Tree {
         while i < len {
             let kid = self.kid(id, i);
             match self.tick_node(kid) {
-                Status::Success => i += 1,
                 Status::Running => {
                     self.node_mut(id).cursor = i;
                     return Status::Running;
                 }
-                Status::Failure | Status::Idle => {
+                status @ (Status::Success | Status::Failure | Status::Idle) if status == go_on => i += 1,
+                status @ (Status::Success | Status::Failure | Status::Idle) => {
                     self.halt_kids_from(id, i + 1);
                     self.node_mut(id).cursor = 0;
-                    return Status::Failure;
+                    return if status == Status::Idle { Status::Failure } else { status };
                 }
             }
         }
         self.node_mut(id).cursor = 0;
-        Status::Success
+        go_on
     }
 
     /// Ticks children from the first on every tick (BehaviorTree.CPP `ReactiveSequence`).
@@ -92,28 +99,7 @@ impl Tree {
     /// - child RUNNING: RUNNING; resume here
     /// - child FAILURE: tick the next child in the same tick; after the last, FAILURE
     pub(crate) fn fallback(&mut self, id: u32, fresh: bool) -> Status {
-        if fresh {
-            self.node_mut(id).cursor = 0;
-        }
-        let len = self.nodes[id as usize].len;
-        let mut i = self.nodes[id as usize].cursor;
-        while i < len {
-            let kid = self.kid(id, i);
-            match self.tick_node(kid) {
-                Status::Failure | Status::Idle => i += 1,
-                Status::Running => {
-                    self.node_mut(id).cursor = i;
-                    return Status::Running;
-                }
-                Status::Success => {
-                    self.halt_kids_from(id, i + 1);
-                    self.node_mut(id).cursor = 0;
-                    return Status::Success;
-                }
-            }
-        }
-        self.node_mut(id).cursor = 0;
-        Status::Failure
+        self.in_order(id, fresh, Status::Failure)
     }
 
     /// Tries children from the first on every tick (BehaviorTree.CPP `ReactiveFallback`).

@@ -37,42 +37,7 @@ impl Tree {
     /// - child RUNNING: RUNNING
     /// - child FAILURE: FAILURE
     pub(crate) fn repeat(&mut self, id: u32, fresh: bool, times: u32) -> Status {
-        if fresh {
-            let limit = match self.int_arg(times, -1) {
-                Ok(n) => n,
-                Err(err) => return self.failed(id, err),
-            };
-            let node = self.node_mut(id);
-            node.limit = limit;
-            node.count = 0;
-        }
-        loop {
-            let limit = self.nodes[id as usize].limit;
-            if limit >= 0 && self.nodes[id as usize].count >= limit {
-                self.node_mut(id).count = 0;
-                return Status::Success;
-            }
-            let child = self.child(id);
-            let was_running = self.status_of(child) == Status::Running;
-            match self.tick_node(child) {
-                Status::Running => return Status::Running,
-                Status::Failure | Status::Idle => {
-                    self.node_mut(id).count = 0;
-                    return Status::Failure;
-                }
-                Status::Success => {
-                    let node = self.node_mut(id);
-                    node.count += 1;
-                    if node.limit >= 0 && node.count >= node.limit {
-                        node.count = 0;
-                        return Status::Success;
-                    }
-                    if !was_running {
-                        return Status::Running;
-                    }
-                }
-            }
-        }
+        self.again(id, fresh, times, Status::Success)
     }
 
     /// Runs the child again after a failure, `attempts` tries in all (-1: until it
@@ -82,8 +47,14 @@ impl Tree {
     /// - child RUNNING: RUNNING
     /// - child FAILURE: count it; after `attempts`, FAILURE; else again
     pub(crate) fn retry(&mut self, id: u32, fresh: bool, attempts: u32) -> Status {
+        self.again(id, fresh, attempts, Status::Failure)
+    }
+
+    /// `repeat` (`again` = SUCCESS) and `retry` (`again` = FAILURE): start the child again
+    /// each time it answers `again`, up to the limit; the other result ends it at once.
+    fn again(&mut self, id: u32, fresh: bool, limit_arg: u32, again: Status) -> Status {
         if fresh {
-            let limit = match self.int_arg(attempts, -1) {
+            let limit = match self.int_arg(limit_arg, -1) {
                 Ok(n) => n,
                 Err(err) => return self.failed(id, err),
             };
@@ -92,29 +63,29 @@ impl Tree {
             node.count = 0;
         }
         loop {
-            let limit = self.nodes[id as usize].limit;
-            if limit >= 0 && self.nodes[id as usize].count >= limit {
+            let node = &self.nodes[id as usize];
+            if node.limit >= 0 && node.count >= node.limit {
                 self.node_mut(id).count = 0;
-                return Status::Failure;
+                return again;
             }
             let child = self.child(id);
             let was_running = self.status_of(child) == Status::Running;
             match self.tick_node(child) {
                 Status::Running => return Status::Running,
-                Status::Success => {
-                    self.node_mut(id).count = 0;
-                    return Status::Success;
-                }
-                Status::Failure | Status::Idle => {
+                status @ (Status::Success | Status::Failure | Status::Idle) if status == again => {
                     let node = self.node_mut(id);
                     node.count += 1;
                     if node.limit >= 0 && node.count >= node.limit {
                         node.count = 0;
-                        return Status::Failure;
+                        return again;
                     }
                     if !was_running {
                         return Status::Running;
                     }
+                }
+                Status::Success | Status::Failure | Status::Idle => {
+                    self.node_mut(id).count = 0;
+                    return if again == Status::Success { Status::Failure } else { Status::Success };
                 }
             }
         }
@@ -124,14 +95,9 @@ impl Tree {
     /// and fails.
     pub(crate) fn timeout(&mut self, id: u32, fresh: bool, after: u32) -> Status {
         if fresh {
-            let limit = match self.duration_arg(after) {
-                Ok(n) => n,
-                Err(err) => return self.failed(id, err),
-            };
-            let now = self.now;
-            let node = self.node_mut(id);
-            node.limit = limit;
-            node.since = now;
+            if let Err(err) = self.start_timer(id, after) {
+                return self.failed(id, err);
+            }
         }
         if self.elapsed(id) >= self.nodes[id as usize].limit {
             let child = self.child(id);
@@ -145,15 +111,10 @@ impl Tree {
     /// then the child's result.
     pub(crate) fn delay(&mut self, id: u32, fresh: bool, by: u32) -> Status {
         if fresh {
-            let limit = match self.duration_arg(by) {
-                Ok(n) => n,
-                Err(err) => return self.failed(id, err),
-            };
-            let now = self.now;
-            let node = self.node_mut(id);
-            node.limit = limit;
-            node.since = now;
-            node.count = 0;
+            if let Err(err) = self.start_timer(id, by) {
+                return self.failed(id, err);
+            }
+            self.node_mut(id).count = 0;
         }
         if self.nodes[id as usize].count == 0 {
             if self.elapsed(id) < self.nodes[id as usize].limit {

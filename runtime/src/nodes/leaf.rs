@@ -10,14 +10,9 @@ impl Tree {
     /// RUNNING until `duration` has passed since the node started, then SUCCESS.
     pub(crate) fn wait(&mut self, id: u32, fresh: bool, duration: u32) -> Status {
         if fresh {
-            let limit = match self.duration_arg(duration) {
-                Ok(n) => n,
-                Err(err) => return self.failed(id, err),
-            };
-            let now = self.now;
-            let node = self.node_mut(id);
-            node.limit = limit;
-            node.since = now;
+            if let Err(err) = self.start_timer(id, duration) {
+                return self.failed(id, err);
+            }
         }
         if self.elapsed(id) >= self.nodes[id as usize].limit {
             Status::Success
