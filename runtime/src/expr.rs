@@ -149,6 +149,19 @@ impl Script {
                 return Ok(to_dynamic(value));
             }
         }
+        self.eval_rhai(engine, scope, bb, now)
+    }
+
+    /// The rhai path, out of line: its large stack frame would otherwise be set up on
+    /// every native evaluation too.
+    #[inline(never)]
+    fn eval_rhai(
+        &self,
+        engine: &Engine,
+        scope: &mut Scope<'static>,
+        bb: &mut Blackboard,
+        now: Time,
+    ) -> Result<Dynamic, EvalError> {
         self.fill(scope, bb, now)?;
         engine.eval_ast_with_scope::<Dynamic>(scope, &self.ast).map_err(classify)
     }
@@ -169,8 +182,7 @@ impl Script {
                 None => {}
             }
         }
-        self.fill(scope, bb, now)?;
-        let value = engine.eval_ast_with_scope::<Dynamic>(scope, &self.ast).map_err(classify)?;
+        let value = self.eval_rhai(engine, scope, bb, now)?;
         Ok(value.as_bool().map_err(|_| value))
     }
 
@@ -201,6 +213,21 @@ impl Script {
                 return Ok(());
             }
         }
+        self.run_rhai(engine, scope, bb, now, tracing, written)
+    }
+
+    /// The rhai path of [`Script::run`], out of line like [`Script::eval_rhai`].
+    #[inline(never)]
+    #[allow(clippy::too_many_arguments, reason = "the tree's parts it needs, borrowed one by one")]
+    fn run_rhai(
+        &self,
+        engine: &Engine,
+        scope: &mut Scope<'static>,
+        bb: &mut Blackboard,
+        now: Time,
+        tracing: bool,
+        mut written: impl FnMut(&str, u32, &Dynamic),
+    ) -> Result<(), EvalError> {
         // with tracing on, what `global` held before, to report what the script changed
         let global_before = (tracing && self.names.iter().any(|(_, s)| *s == SlotRef::Global)).then(|| bb.global());
         self.fill(scope, bb, now)?;
