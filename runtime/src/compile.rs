@@ -23,6 +23,11 @@ use crate::tree::{ArgSrc, Frame, Loop, Node, Op, Part, Site, SkillNode, Switch, 
 /// Most nodes a program may have once its tree calls are inlined.
 pub const MAX_NODES: usize = 2_000_000;
 
+/// Deepest a node may be once tree calls are inlined. Ticking and halting recurse once
+/// per level; files nest at most 100 levels, but a chain of trees calling trees has no
+/// such bound (8,000 trees in a chain overflowed the stack).
+pub const MAX_DEPTH: u32 = 1_000;
+
 /// How to compile.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct CompileOptions {
@@ -64,6 +69,16 @@ pub fn compile(
         )
         .with_hint("add `tree main { … }`: it is where a run starts")]);
     };
+    let depth = program_depth(&trees, "main");
+    if depth > MAX_DEPTH {
+        return Err(vec![Diagnostic::error(
+            "too-deep",
+            main_file,
+            main.name.span,
+            format!("the program nests {depth} levels deep once its tree calls are inlined; at most {MAX_DEPTH}"),
+        )
+        .with_hint("flatten a chain of trees calling trees")]);
+    }
     let mut compiler = Compiler {
         project,
         registry,
@@ -83,6 +98,8 @@ pub fn compile(
         slots: 0,
         diags: Vec::new(),
         too_large: false,
+        depths: Vec::new(),
+        too_deep: false,
     };
     for param in &main.params {
         if param.default.is_none() {
@@ -146,6 +163,9 @@ struct Compiler<'a> {
     slots: u32,
     diags: Vec<Diagnostic>,
     too_large: bool,
+    /// How deep each node is.
+    depths: Vec<u32>,
+    too_deep: bool,
 }
 
 /// The names visible while compiling one tree call.
@@ -204,6 +224,8 @@ impl<'a> Compiler<'a> {
             return 0;
         }
         let id = self.nodes.len() as u32;
+        let depth = self.depths.get(parent as usize).map_or(0, |d| d + 1);
+        self.depths.push(depth);
         self.nodes.push(Node {
             op,
             status: Status::Idle,
@@ -244,6 +266,22 @@ impl<'a> Compiler<'a> {
         span: Span,
         given: Vec<(String, ArgSrc)>,
     ) -> u32 {
+        if self.depths.get(parent as usize).is_some_and(|d| *d >= MAX_DEPTH) {
+            if !self.too_deep {
+                self.too_deep = true;
+                let file = caller.map_or(file, |c| c.file);
+                self.diags.push(
+                    Diagnostic::error(
+                        "too-deep",
+                        file,
+                        span,
+                        format!("tree calls nest more than {MAX_DEPTH} levels deep here"),
+                    )
+                    .with_hint("flatten the chain of trees calling trees"),
+                );
+            }
+            return 0;
+        }
         // every name the tree binds, then one slot per `for`
         let mut names: Vec<String> = def.params.iter().map(|p| p.name.name.clone()).collect();
         let mut loops = 0;
@@ -583,6 +621,87 @@ impl<'a> Compiler<'a> {
             }
         }
     }
+}
+
+/// How deep the program's nodes go once tree calls are inlined, worked out over the call
+/// graph without recursing along it (a chain of calls may be as long as the program).
+fn program_depth(trees: &HashMap<&str, (FileId, &ast::TreeDef)>, root: &str) -> u32 {
+    /// The deepest node of a block at `depth` (several nodes sit under an implicit
+    /// sequence), and each tree call with its depth.
+    fn block<'t>(nodes: &'t [ast::Node], depth: u32, deepest: &mut u32, calls: &mut Vec<(&'t str, u32)>) {
+        let depth = if nodes.len() == 1 { depth } else { depth + 1 };
+        walk(nodes, depth, deepest, calls);
+    }
+    fn walk<'t>(nodes: &'t [ast::Node], depth: u32, deepest: &mut u32, calls: &mut Vec<(&'t str, u32)>) {
+        for node in nodes {
+            *deepest = (*deepest).max(depth);
+            match &node.kind {
+                NodeKind::Call(call) => {
+                    calls.push((call.name.name.as_str(), depth));
+                    if let Some(children) = &call.children {
+                        walk(&children.nodes, depth + 1, deepest, calls);
+                    }
+                }
+                NodeKind::Check(_) | NodeKind::Do(_) => {}
+                NodeKind::If(n) => {
+                    block(&n.then.nodes, depth + 1, deepest, calls);
+                    if let Some(b) = &n.otherwise {
+                        block(&b.nodes, depth + 1, deepest, calls);
+                    }
+                }
+                NodeKind::While(n) => {
+                    block(&n.body.nodes, depth + 1, deepest, calls);
+                    if let Some(b) = &n.otherwise {
+                        block(&b.nodes, depth + 1, deepest, calls);
+                    }
+                }
+                NodeKind::Switch(n) => {
+                    for arm in &n.arms {
+                        block(&arm.body.nodes, depth + 1, deepest, calls);
+                    }
+                }
+                NodeKind::For(n) => block(&n.body.nodes, depth + 1, deepest, calls),
+            }
+        }
+    }
+    /// A tree's deepest node and its calls, with the depth of each.
+    type Own<'t> = (u32, Vec<(&'t str, u32)>);
+    let mut own: HashMap<&str, Own> = HashMap::new();
+    for (name, (_, def)) in trees {
+        let (mut deepest, mut calls) = (0, Vec::new());
+        // depths relative to the tree's call node, whose body is one level down
+        block(&def.body.nodes, 1, &mut deepest, &mut calls);
+        calls.retain(|(callee, _)| trees.contains_key(callee));
+        own.insert(name, (deepest, calls));
+    }
+    // post-order over the call graph with an explicit stack; a cycle (refused by the
+    // checker) counts as depth 0
+    let mut depth: HashMap<&str, u32> = HashMap::new();
+    let mut open: std::collections::HashSet<&str> = std::collections::HashSet::new();
+    let mut stack: Vec<(&str, bool)> = vec![(root, false)];
+    while let Some((name, expanded)) = stack.pop() {
+        if depth.contains_key(name) {
+            continue;
+        }
+        let Some((deepest, calls)) = own.get(name) else {
+            depth.insert(name, 0);
+            continue;
+        };
+        if expanded {
+            let through_calls = calls.iter().map(|(callee, at)| at + depth.get(callee).copied().unwrap_or(0));
+            depth.insert(name, through_calls.fold(*deepest, u32::max));
+            open.remove(name);
+        } else {
+            open.insert(name);
+            stack.push((name, true));
+            for (callee, _) in calls {
+                if !depth.contains_key(callee) && !open.contains(callee) {
+                    stack.push((callee, false));
+                }
+            }
+        }
+    }
+    depth.get(root).copied().unwrap_or(0)
 }
 
 /// Every name a tree binds (`-> name`), and how many `for` loops it has.

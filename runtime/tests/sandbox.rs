@@ -83,3 +83,37 @@ fn a_fault_does_not_stop_the_run() {
     assert_eq!((status, faults), (Status::Success, 1));
     assert!(lines.contains(&"log \"recovered\"".to_owned()), "{lines:#?}");
 }
+
+/// Trees calling trees in a chain are inlined one level each: past `MAX_DEPTH` the
+/// program is refused when it compiles, instead of overflowing the stack while ticking.
+/// Deep enough to matter, shallow enough for a test thread's 2 MiB stack in a debug build
+/// (`arbor run` ticks on the main thread, in release, where 1,000 levels are far from the
+/// limit: 6,000 were measured to be fine).
+const CHAIN: usize = 300;
+
+#[test]
+fn a_long_chain_of_tree_calls_is_refused_not_a_stack_overflow() {
+    let chain = |n: usize| {
+        let mut text = String::from("tree main { t0() }\n");
+        for i in 0..n - 1 {
+            text.push_str(&format!("tree t{i} {{ t{} () }}\n", i + 1).replace(" ()", "()"));
+        }
+        text.push_str(&format!("tree t{} {{ succeed }}\n", n - 1));
+        text
+    };
+    let registry = support::registry(&support::halts());
+    // a chain of 300: compiles and runs
+    let mut tree = support::build(&chain(CHAIN), &registry, &arbor_runtime::CompileOptions::default());
+    assert_eq!(tree.tick(&arbor_runtime::SimClock::at_rate(10.0)), Status::Success);
+    // far deeper: one error at the call that goes too deep
+    let text = chain(20_000);
+    let loader = lang::MemoryLoader::new([("main.tree", text.as_str())]);
+    let mut project = lang::Project::new("");
+    let entry = project.add_text(&loader, "main.tree", &text);
+    let Err(diags) = arbor_runtime::compile(&project, entry, &registry, &Default::default()) else {
+        panic!("a chain of 20,000 calls compiled");
+    };
+    let codes: Vec<&str> = diags.iter().map(|d| d.code).collect();
+    assert_eq!(codes, ["too-deep"]);
+    assert_eq!(diags[0].message, "the program nests 20001 levels deep once its tree calls are inlined; at most 1000");
+}
