@@ -117,3 +117,15 @@ fn a_long_chain_of_tree_calls_is_refused_not_a_stack_overflow() {
     assert_eq!(codes, ["too-deep"]);
     assert_eq!(diags[0].message, "the program nests 20001 levels deep once its tree calls are inlined; at most 1000");
 }
+
+/// A skill whose output does not have the type its spec declares is a fault, and the name
+/// stays unset.
+#[test]
+fn an_output_of_the_wrong_type_is_a_fault() {
+    let (status, lines, faults) = tick_once("tree main {\n  liar() -> text\n  log(\"{text}\")\n}\n");
+    assert_eq!((status, faults), (Status::Failure, 1));
+    assert_eq!(
+        lines[0],
+        "fault: main/liar at main.tree:2:3: skill `liar` output i64 for `text`, where its spec says string"
+    );
+}

@@ -92,7 +92,21 @@ impl Tree {
         if let Some((slot, name)) = self.skills[index].output.clone() {
             match status {
                 Status::Success => match self.output.take() {
-                    Some(value) => self.bind(id, slot, &name, value),
+                    Some(value) => {
+                        let spec = self.skills[index].spec;
+                        if let Some(ty) = spec.output.filter(|ty| !fits(*ty, &value)) {
+                            return self.fault(
+                                id,
+                                format!(
+                                    "skill `{}` output {} for `{name}`, where its spec says {}",
+                                    spec.name,
+                                    value.type_name(),
+                                    ty.name()
+                                ),
+                            );
+                        }
+                        self.bind(id, slot, &name, value);
+                    }
                     None => {
                         return self.fault(
                             id,
@@ -126,5 +140,24 @@ impl Tree {
         for text in said {
             self.event(id, EventKind::Say(text));
         }
+    }
+}
+
+/// Whether a value a skill output is of the type its spec declares: the blackboard is
+/// typed by the specs, and a skill that breaks its own is a fault, not a surprise later.
+fn fits(ty: lang::catalog::PortType, value: &rhai::Dynamic) -> bool {
+    use lang::catalog::PortType;
+    match ty {
+        PortType::Any => true,
+        PortType::Int => value.is_int(),
+        PortType::Bool => value.is_bool(),
+        PortType::String => value.is_string(),
+        PortType::Float | PortType::Duration | PortType::Angle | PortType::Distance => {
+            value.is_float() || value.is_int()
+        }
+        PortType::List => value.is_array(),
+        PortType::Map | PortType::Record(_) => value.is_map(),
+        PortType::Place => value.is_string() || value.is_array() || value.is_map(),
+        PortType::Person => value.is_string() || value.is_map(),
     }
 }

@@ -33,6 +33,27 @@ pub const BROKEN: SkillSpec = NodeSpec {
     ..NodeSpec::skill("broken")
 };
 
+/// `liar() -> text`: declares a string output and outputs an int.
+pub const LIAR: SkillSpec = NodeSpec {
+    output: Some(PortType::String),
+    description: "A test skill that breaks its own spec.",
+    example: "liar() -> text",
+    ..NodeSpec::skill("liar")
+};
+
+struct Liar;
+
+impl Skill for Liar {
+    fn on_start(&mut self, _: &Inputs, ctx: &mut SkillContext) -> Result<Status, SkillError> {
+        ctx.set_output(rhai::Dynamic::from_int(42));
+        Ok(Status::Success)
+    }
+    fn on_running(&mut self, _: &mut SkillContext) -> Result<Status, SkillError> {
+        Ok(Status::Running)
+    }
+    fn on_halted(&mut self, _: &mut SkillContext) {}
+}
+
 /// Names of the `action`s halted, in order.
 pub fn halts() -> Arc<Mutex<Vec<String>>> {
     Arc::new(Mutex::new(Vec::new()))
@@ -108,6 +129,7 @@ pub fn registry(halts: &Arc<Mutex<Vec<String>>>) -> Registry {
         }),
     );
     registry.register(&BROKEN, Box::new(|| Box::new(Broken)));
+    registry.register(&LIAR, Box::new(|| Box::new(Liar)));
     registry
 }
 
