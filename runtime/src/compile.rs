@@ -18,7 +18,7 @@ use crate::clock::Time;
 use crate::expr::{sandboxed_engine, Form, Limits, Script};
 use crate::registry::Registry;
 use crate::status::Status;
-use crate::tree::{ArgSrc, Frame, Loop, Node, Op, Part, Site, SkillNode, Switch, Tree, NONE};
+use crate::tree::{ArgSrc, Frame, Loop, Node, Op, Param, Part, Site, SkillNode, Switch, Tree, NONE};
 
 /// Most nodes a program may have once its tree calls are inlined.
 pub const MAX_NODES: usize = 2_000_000;
@@ -299,15 +299,15 @@ impl<'a> Compiler<'a> {
         let mut params = Vec::new();
         for param in &def.params {
             let slot = scope.names.iter().find(|(n, _)| *n == param.name.name).map_or(0, |(_, s)| *s);
-            let src = match given.iter().find(|(n, _)| *n == param.name.name) {
-                Some((_, src)) => src.clone(),
+            let (src, is_default) = match given.iter().find(|(n, _)| *n == param.name.name) {
+                Some((_, src)) => (src.clone(), false),
+                // a default may read the parameters before it: the callee's scope
                 None => match &param.default {
-                    // defaults are literals, the same in every scope
-                    Some(value) => self.value(value, caller.unwrap_or(&scope)),
-                    None => ArgSrc::Const(Dynamic::UNIT),
+                    Some(value) => (self.value(value, &scope), true),
+                    None => (ArgSrc::Const(Dynamic::UNIT), true),
                 },
             };
-            params.push((slot, param.name.name.clone(), src));
+            params.push(Param { slot, src, is_default });
         }
         let frame = self.frames.len() as u32;
         self.frames.push(Frame { start, len: self.slots - start, params });

@@ -162,7 +162,7 @@ impl Script {
         bb: &mut Blackboard,
         now: Time,
     ) -> Result<Dynamic, EvalError> {
-        self.fill(scope, bb, now)?;
+        self.fill(scope, bb, now, false)?;
         engine.eval_ast_with_scope::<Dynamic>(scope, &self.ast).map_err(classify)
     }
 
@@ -201,9 +201,11 @@ impl Script {
     ) -> Result<(), EvalError> {
         if let Some(native) = &self.native {
             if native.run(&BlackboardSlots(bb), writes).is_some() {
-                for write in writes.iter() {
+                for (i, write) in writes.iter().enumerate() {
                     let (slot, value) = (write.slot, write.value());
-                    if tracing {
+                    // traced as rhai's path traces: each name's final value, when it changed
+                    let last = !writes[i + 1..].iter().any(|w| w.slot == slot);
+                    if tracing && last && bb.local(slot).is_none_or(|old| !same(old, &to_dynamic(value))) {
                         if let Some((name, _)) = self.names.iter().find(|(_, s)| *s == SlotRef::Local(slot)) {
                             written(name, slot, &to_dynamic(value));
                         }
@@ -230,7 +232,7 @@ impl Script {
     ) -> Result<(), EvalError> {
         // with tracing on, what `global` held before, to report what the script changed
         let global_before = (tracing && self.names.iter().any(|(_, s)| *s == SlotRef::Global)).then(|| bb.global());
-        self.fill(scope, bb, now)?;
+        self.fill(scope, bb, now, true)?;
         engine.run_ast_with_scope(scope, &self.ast).map_err(classify)?;
         if let Some(before) = global_before {
             for (key, value) in bb.global() {
@@ -244,7 +246,11 @@ impl Script {
             // `iter_raw` walks the scope from its end, where a script's own `let`s are
             let Some(from_end) = scope.len().checked_sub(index + 1) else { continue };
             let Some((_, _, value)) = scope.iter_raw().nth(from_end) else { continue };
-            let changed = bb.local(slot).is_none_or(|old| !same(old, value));
+            // a name the script left unset stays unset
+            let changed = match bb.local(slot) {
+                None => !value.is_unit(),
+                Some(old) => !same(old, value),
+            };
             if changed {
                 written(name, slot, value);
                 bb.set_local(slot, value.clone());
@@ -253,10 +259,17 @@ impl Script {
         Ok(())
     }
 
-    fn fill(&self, scope: &mut Scope<'static>, bb: &mut Blackboard, now: Time) -> Result<(), EvalError> {
+    /// Puts the names into rhai's scope. An expression may not read a name that is not
+    /// set; a script may assign one, so for it such a name starts as `()` (and reading it
+    /// is rhai's run-time error), as on the native path.
+    fn fill(&self, scope: &mut Scope<'static>, bb: &mut Blackboard, now: Time, script: bool) -> Result<(), EvalError> {
         scope.clear();
         for (name, slot) in &self.names {
-            let Some(value) = bb.get(*slot, now) else { return Err(EvalError::Unset(name.to_string())) };
+            let value = match bb.get(*slot, now) {
+                Some(value) => value,
+                None if script => Dynamic::UNIT,
+                None => return Err(EvalError::Unset(name.to_string())),
+            };
             scope.push_dynamic(name.clone(), value);
         }
         Ok(())

@@ -154,12 +154,19 @@ pub(crate) struct SkillNode {
     pub output: Option<(u32, String)>,
 }
 
-/// A tree call: its range of slots, and where each parameter's value comes from (an
-/// argument, evaluated in the caller's scope, or the default).
+/// A tree call: its range of slots, and where each parameter's value comes from.
 pub(crate) struct Frame {
     pub start: u32,
     pub len: u32,
-    pub params: Vec<(u32, String, ArgSrc)>,
+    pub params: Vec<Param>,
+}
+
+/// One parameter of a tree call: its slot, and its argument (evaluated in the caller's
+/// scope) or its default (evaluated in the callee's, after the parameters before it).
+pub(crate) struct Param {
+    pub slot: u32,
+    pub src: ArgSrc,
+    pub is_default: bool,
 }
 
 /// A switch's patterns in order: the value (`None` for `_`) and the arm it selects.

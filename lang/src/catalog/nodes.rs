@@ -133,13 +133,13 @@ pub const PARALLEL: NodeSpec = NodeSpec {
             "success",
             PortType::Int,
             "-1",
-            "how many children must succeed for SUCCESS; -1 = all of them",
+            "how many children must succeed for SUCCESS; negative counts from the end: -1 = all of them, -2 = all but one",
         ),
         PortSpec::optional(
             "failure",
             PortType::Int,
             "1",
-            "how many children must fail for FAILURE; -1 = all of them",
+            "how many children must fail for FAILURE; negative counts from the end: -1 = all of them",
         ),
     ],
     description: "Ticks all its children on every tick and counts their results; a child that finished is not ticked again until the parallel finishes.\n\

@@ -144,10 +144,12 @@ impl Tree {
                 Ok(n) => n,
                 Err(err) => return self.failed(id, err),
             };
+            // as BehaviorTree.CPP: a negative threshold counts from the end, -1 = all children
             let all = i64::from(len);
+            let threshold = |n: i64| if n < 0 { (all + n + 1).max(0) } else { n };
             let node = self.node_mut(id);
-            node.limit = if need_success < 0 { all } else { need_success };
-            node.count = if need_failure < 0 { all } else { need_failure };
+            node.limit = threshold(need_success);
+            node.count = threshold(need_failure);
             // children finished in an earlier run of the parallel start again
             for i in 0..len {
                 let kid = self.kid(id, i);

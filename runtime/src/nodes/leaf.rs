@@ -22,13 +22,14 @@ impl Tree {
     }
 
     /// Writes its text to the trace; SUCCESS.
+    /// The text is evaluated even with tracing off, so that a run's result never depends
+    /// on whether it is traced.
     pub(crate) fn log(&mut self, id: u32, text: u32) -> Status {
-        if !self.tracing {
-            return Status::Success;
-        }
         match self.eval_arg(text) {
             Ok(value) => {
-                self.event(id, EventKind::Log(value.to_string()));
+                if self.tracing {
+                    self.event(id, EventKind::Log(value.to_string()));
+                }
                 Status::Success
             }
             Err(err) => self.failed(id, err),

@@ -104,32 +104,49 @@ impl Tree {
     }
 
     /// A tree call: when it starts, evaluate the arguments in the caller's scope, clear
-    /// the callee's names and set its parameters; then tick its body.
+    /// the callee's names, set the parameters in order (a default may read the ones
+    /// before it); then tick its body.
     pub(crate) fn call(&mut self, id: u32, fresh: bool, frame: u32) -> Status {
         // `main`'s names are set once, when the run starts, and keep their values from
         // one run of the root to the next, like a BehaviorTree.CPP root blackboard.
         let is_root = id == self.root;
         let initialise = if is_root { self.nodes[id as usize].count == 0 } else { fresh };
         if initialise {
+            if let Err(err) = self.set_parameters(frame) {
+                return self.failed(id, err);
+            }
             self.node_mut(id).count = 1;
-            let count = self.frames[frame as usize].params.len();
-            let mut values = Vec::with_capacity(count);
-            for i in 0..count {
-                let src = self.frames[frame as usize].params[i].2.clone();
-                match self.eval_src(&src) {
-                    Ok(value) => values.push(value),
-                    Err(err) => return self.failed(id, err),
-                }
-            }
-            let (start, len) = (self.frames[frame as usize].start, self.frames[frame as usize].len);
-            self.bb.clear_range(start, len);
-            for (i, value) in values.into_iter().enumerate() {
-                let slot = self.frames[frame as usize].params[i].0;
-                self.bb.set_local(slot, value);
-            }
         }
         let body = self.kid(id, 0);
         self.tick_node(body)
+    }
+
+    fn set_parameters(&mut self, frame: u32) -> Result<(), EvalError> {
+        let count = self.frames[frame as usize].params.len();
+        let mut given = Vec::with_capacity(count);
+        for i in 0..count {
+            let param = &self.frames[frame as usize].params[i];
+            given.push(if param.is_default {
+                None
+            } else {
+                let src = param.src.clone();
+                Some(self.eval_src(&src)?)
+            });
+        }
+        let (start, len) = (self.frames[frame as usize].start, self.frames[frame as usize].len);
+        self.bb.clear_range(start, len);
+        for (i, value) in given.into_iter().enumerate() {
+            let slot = self.frames[frame as usize].params[i].slot;
+            let value = match value {
+                Some(value) => value,
+                None => {
+                    let src = self.frames[frame as usize].params[i].src.clone();
+                    self.eval_src(&src)?
+                }
+            };
+            self.bb.set_local(slot, value);
+        }
+        Ok(())
     }
 
     fn condition(&mut self, cond: u32) -> Result<bool, EvalError> {
