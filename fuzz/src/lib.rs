@@ -50,17 +50,10 @@ pub fn token_soup(data: &[u8]) -> String {
 /// for up to 40 ticks at 10 Hz with the trace on, formatting every event, then halts it.
 /// Nothing may panic, hang or overflow the stack.
 pub fn run(text: &str) {
-    let loader = lang::MemoryLoader::new([("fuzz.tree", text)]);
-    let mut project = lang::Project::new("");
-    let entry = project.add_text(&loader, "fuzz.tree", text);
     let mut registry = runtime::Registry::new();
     skills::register_all(&mut registry);
-    let mut diags = project.diagnostics.clone();
-    diags.extend(lang::check(&project, entry, &registry, &CheckOptions { require_main: true }));
-    if diags.iter().any(|d| d.severity == Severity::Error) {
-        return;
-    }
-    let Ok(mut tree) = runtime::compile(&project, entry, &registry, &runtime::CompileOptions::default()) else {
+    let Ok(mut tree) = runtime::compile_source("fuzz.tree", text, &registry, &runtime::CompileOptions::default())
+    else {
         return;
     };
     tree.set_trace(runtime::TraceMode::On);

@@ -4,14 +4,10 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 
 use arbor_runtime::run::FixedClock;
-use arbor_runtime::{compile, workloads, CompileOptions, Registry, Time, Tree};
-use lang::{MemoryLoader, Project};
+use arbor_runtime::{compile_source, workloads, CompileOptions, Registry, Time, Tree};
 
 fn build(source: &str, options: &CompileOptions) -> Tree {
-    let loader = MemoryLoader::new([("bench.tree", source)]);
-    let mut project = Project::new("");
-    let entry = project.add_text(&loader, "bench.tree", source);
-    match compile(&project, entry, &Registry::new(), options) {
+    match compile_source("bench.tree", source, &Registry::new(), options) {
         Ok(tree) => tree,
         Err(diags) => panic!("{diags:#?}"),
     }

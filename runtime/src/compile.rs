@@ -144,6 +144,27 @@ pub fn compile(
     })
 }
 
+/// Checks `text` as the program `path` (it must define `tree main`) with `registry` as the
+/// catalog, then compiles it: for tests, benches and tools that hold a program in memory.
+/// The errors of checking, or else of compiling; warnings are not returned.
+pub fn compile_source(
+    path: &str,
+    text: &str,
+    registry: &Registry,
+    options: &CompileOptions,
+) -> Result<Tree, Vec<Diagnostic>> {
+    let loader = lang::MemoryLoader::new([(path, text)]);
+    let mut project = Project::new("");
+    let entry = project.add_text(&loader, path, text);
+    let mut diags = project.diagnostics.clone();
+    diags.extend(lang::check(&project, entry, registry, &lang::CheckOptions { require_main: true }));
+    diags.retain(Diagnostic::is_error);
+    if !diags.is_empty() {
+        return Err(diags);
+    }
+    compile(&project, entry, registry, options)
+}
+
 struct Compiler<'a> {
     project: &'a Project,
     registry: &'a Registry,

@@ -106,11 +106,7 @@ fn a_long_chain_of_tree_calls_is_refused_not_a_stack_overflow() {
     let mut tree = support::build(&chain(CHAIN), &registry, &arbor_runtime::CompileOptions::default());
     assert_eq!(tree.tick(&arbor_runtime::SimClock::at_rate(10.0)), Status::Success);
     // far deeper: one error at the call that goes too deep
-    let text = chain(20_000);
-    let loader = lang::MemoryLoader::new([("main.tree", text.as_str())]);
-    let mut project = lang::Project::new("");
-    let entry = project.add_text(&loader, "main.tree", &text);
-    let Err(diags) = arbor_runtime::compile(&project, entry, &registry, &Default::default()) else {
+    let Err(diags) = arbor_runtime::compile_source("main.tree", &chain(20_000), &registry, &Default::default()) else {
         panic!("a chain of 20,000 calls compiled");
     };
     let codes: Vec<&str> = diags.iter().map(|d| d.code).collect();

@@ -12,7 +12,6 @@
 
 use std::time::{Duration, Instant};
 
-use lang::{CheckOptions, MemoryLoader, Project};
 use runtime::run::FixedClock;
 use runtime::workloads::{self, Workload};
 use runtime::{CompileOptions, Time, Tree};
@@ -113,18 +112,9 @@ pub fn run(args: &Args) -> Outcome {
     outcome
 }
 
-/// Compiles a workload's source.
+/// Checks and compiles a workload's source.
 pub fn build(workload: &Workload, options: &CompileOptions) -> Result<Tree, String> {
-    let loader = MemoryLoader::new([("bench.tree", workload.source.as_str())]);
-    let mut project = Project::new("");
-    let entry = project.add_text(&loader, "bench.tree", &workload.source);
-    let registry = super::run::registry();
-    let mut diags = project.diagnostics.clone();
-    diags.extend(lang::check(&project, entry, &registry, &CheckOptions { require_main: true }));
-    if let Some(error) = diags.iter().find(|d| d.is_error()) {
-        return Err(error.message.clone());
-    }
-    runtime::compile(&project, entry, &registry, options)
+    runtime::compile_source("bench.tree", &workload.source, &super::run::registry(), options)
         .map_err(|diags| diags.first().map(|d| d.message.clone()).unwrap_or_default())
 }
 

@@ -6,11 +6,10 @@
 use std::sync::{Arc, Mutex};
 
 use arbor_runtime::{
-    compile, CompileOptions, Inputs, Registry, SimClock, Skill, SkillContext, SkillError, SkillSpec, Status, TraceMode,
-    Tree,
+    compile_source, CompileOptions, Inputs, Registry, SimClock, Skill, SkillContext, SkillError, SkillSpec, Status,
+    TraceMode, Tree,
 };
 use lang::catalog::{NodeSpec, PortSpec, PortType};
-use lang::{CheckOptions, MemoryLoader, Project};
 
 /// `action(ticks: int = 1)`: RUNNING for `ticks` ticks after it starts, then SUCCESS;
 /// `action(ticks: 0)` succeeds at once. Its halts are counted in [`halts`].
@@ -133,17 +132,10 @@ pub fn registry(halts: &Arc<Mutex<Vec<String>>>) -> Registry {
     registry
 }
 
-/// Checks and compiles `source` as `main.tree`; panics with the diagnostics if it does
-/// not check clean.
+/// Checks and compiles `source` as `main.tree`; panics with the errors if it does not
+/// check clean.
 pub fn build(source: &str, registry: &Registry, options: &CompileOptions) -> Tree {
-    let loader = MemoryLoader::new([("main.tree", source)]);
-    let mut project = Project::new("");
-    let entry = project.add_text(&loader, "main.tree", source);
-    let mut diags = project.diagnostics.clone();
-    diags.extend(lang::check(&project, entry, registry, &CheckOptions { require_main: true }));
-    let errors: Vec<_> = diags.iter().filter(|d| d.is_error()).collect();
-    assert!(errors.is_empty(), "{source}\n{errors:#?}");
-    match compile(&project, entry, registry, options) {
+    match compile_source("main.tree", source, registry, options) {
         Ok(tree) => tree,
         Err(diags) => panic!("{source}\n{diags:#?}"),
     }
