@@ -100,6 +100,7 @@ pub fn compile(
         too_large: false,
         depths: Vec::new(),
         too_deep: false,
+        defaults: HashMap::new(),
     };
     for param in &main.params {
         if param.default.is_none() {
@@ -187,6 +188,8 @@ struct Compiler<'a> {
     /// How deep each node is.
     depths: Vec<u32>,
     too_deep: bool,
+    /// Port defaults, parsed.
+    defaults: HashMap<&'static str, ast::Value>,
 }
 
 /// The names visible while compiling one tree call.
@@ -367,27 +370,13 @@ impl<'a> Compiler<'a> {
                 let script = self.script(&expr.text, Form::Statements, scope, expr.span);
                 self.push(Op::Do { script }, parent, "do".to_owned(), file, node.span, true)
             }
-            NodeKind::If(if_node) => {
-                let cond = self.script(&if_node.cond.text, Form::Expression, scope, if_node.cond.span);
-                let has_else = if_node.otherwise.is_some();
-                let id = self.push(Op::If { cond, has_else }, parent, "if".to_owned(), file, node.span, true);
-                let mut kids = vec![self.block(&if_node.then, id, scope)];
-                if let Some(otherwise) = &if_node.otherwise {
-                    kids.push(self.block(otherwise, id, scope));
-                }
-                self.set_kids(id, &kids);
-                id
+            NodeKind::If(n) => {
+                let op = |cond, has_else| Op::If { cond, has_else };
+                self.branches(op, "if", &n.cond, &n.then, n.otherwise.as_ref(), node.span, parent, scope)
             }
-            NodeKind::While(while_node) => {
-                let cond = self.script(&while_node.cond.text, Form::Expression, scope, while_node.cond.span);
-                let has_else = while_node.otherwise.is_some();
-                let id = self.push(Op::While { cond, has_else }, parent, "while".to_owned(), file, node.span, true);
-                let mut kids = vec![self.block(&while_node.body, id, scope)];
-                if let Some(otherwise) = &while_node.otherwise {
-                    kids.push(self.block(otherwise, id, scope));
-                }
-                self.set_kids(id, &kids);
-                id
+            NodeKind::While(n) => {
+                let op = |cond, has_else| Op::While { cond, has_else };
+                self.branches(op, "while", &n.cond, &n.body, n.otherwise.as_ref(), node.span, parent, scope)
             }
             NodeKind::Switch(switch) => {
                 let subject = self.script(&switch.subject.text, Form::Expression, scope, switch.subject.span);
@@ -433,6 +422,29 @@ impl<'a> Compiler<'a> {
         }
     }
 
+    /// `if` and `while`: a condition, a branch, and maybe an `else` branch.
+    #[allow(clippy::too_many_arguments, reason = "the parts of the node, each used once")]
+    fn branches(
+        &mut self,
+        op: impl FnOnce(u32, bool) -> Op,
+        segment: &str,
+        cond: &ast::Expr,
+        then: &'a ast::Block,
+        otherwise: Option<&'a ast::Block>,
+        span: Span,
+        parent: u32,
+        scope: &mut Scope,
+    ) -> u32 {
+        let cond = self.script(&cond.text, Form::Expression, scope, cond.span);
+        let id = self.push(op(cond, otherwise.is_some()), parent, segment.to_owned(), scope.file, span, true);
+        let mut kids = vec![self.block(then, id, scope)];
+        if let Some(otherwise) = otherwise {
+            kids.push(self.block(otherwise, id, scope));
+        }
+        self.set_kids(id, &kids);
+        id
+    }
+
     fn call(&mut self, call: &'a ast::Call, span: Span, parent: u32, scope: &mut Scope) -> u32 {
         let file = scope.file;
         let name = call.name.name.as_str();
@@ -454,8 +466,8 @@ impl<'a> Compiler<'a> {
         }
         let spec: &'static NodeSpec = match lang::catalog::builtin().lookup(name) {
             Some(builtin) if builtin.category != NodeCategory::Skill => builtin,
-            Some(_) | None => match self.registry.instantiate(name) {
-                Some((spec, _)) => spec,
+            Some(_) | None => match self.registry.spec(name) {
+                Some(spec) => spec,
                 None => {
                     self.diags.push(
                         Diagnostic::error(
@@ -479,14 +491,13 @@ impl<'a> Compiler<'a> {
             };
             given.insert(port, &arg.value);
         }
+        // where a port's value comes from: its argument, else its default
+        let source = |this: &mut Self, port: &lang::catalog::PortSpec| match given.get(port.name) {
+            Some(value) => Some(this.value(value, scope)),
+            None => port.default.map(|default| this.default_value(default, scope)),
+        };
         let arg = |this: &mut Self, port: &str| -> u32 {
-            let src = match given.get(port) {
-                Some(value) => this.value(value, scope),
-                None => match spec.input(port).and_then(|p| p.default) {
-                    Some(default) => this.default_value(default, scope),
-                    None => return NONE,
-                },
-            };
+            let Some(src) = spec.input(port).and_then(|port| source(this, port)) else { return NONE };
             this.args.push(src);
             (this.args.len() - 1) as u32
         };
@@ -515,17 +526,8 @@ impl<'a> Compiler<'a> {
             "log" => Op::Log { text: arg(self, "text") },
             _ => {
                 let Some((spec, skill)) = self.registry.instantiate(name) else { return 0 };
-                let inputs: Vec<ArgSrc> = spec
-                    .inputs
-                    .iter()
-                    .map(|port| match given.get(port.name) {
-                        Some(value) => self.value(value, scope),
-                        None => match port.default {
-                            Some(default) => self.default_value(default, scope),
-                            None => ArgSrc::Const(Dynamic::UNIT),
-                        },
-                    })
-                    .collect();
+                let inputs: Vec<ArgSrc> =
+                    spec.inputs.iter().map(|port| source(self, port).unwrap_or(ArgSrc::Const(Dynamic::UNIT))).collect();
                 let output = call.output.as_ref().and_then(|out| match scope.resolve(&out.name) {
                     Some(SlotRef::Local(slot)) => Some((slot, out.name.clone())),
                     Some(SlotRef::Global | SlotRef::Clock) | None => None,
@@ -543,8 +545,11 @@ impl<'a> Compiler<'a> {
         id
     }
 
-    /// A default from a port spec, such as `-1`, `2m` or `""`.
-    fn default_value(&mut self, default: &str, scope: &Scope) -> ArgSrc {
+    /// A default from a port spec, such as `-1`, `2m` or `""`, parsed once per program.
+    fn default_value(&mut self, default: &'static str, scope: &Scope) -> ArgSrc {
+        if let Some(value) = self.defaults.get(default).cloned() {
+            return self.value(&value, scope);
+        }
         let text = format!("tree t {{ x(a: {default}) }}");
         let (file, _) = lang::parse(FileId(u32::MAX), &text);
         let value = file.trees.first().and_then(|t| t.body.nodes.first()).and_then(|n| match &n.kind {
@@ -557,7 +562,10 @@ impl<'a> Compiler<'a> {
             | NodeKind::For(_) => None,
         });
         match value {
-            Some(value) => self.value(&value, scope),
+            Some(value) => {
+                self.defaults.insert(default, value.clone());
+                self.value(&value, scope)
+            }
             None => ArgSrc::Const(Dynamic::from(default.to_owned())),
         }
     }

@@ -33,6 +33,11 @@ impl Registry {
         self.skills.insert(spec.name, (spec, factory));
     }
 
+    /// The spec of a registered skill.
+    pub(crate) fn spec(&self, name: &str) -> Option<&'static SkillSpec> {
+        self.skills.get(name).map(|(spec, _)| *spec)
+    }
+
     pub(crate) fn instantiate(&self, name: &str) -> Option<(&'static SkillSpec, Box<dyn Skill>)> {
         self.skills.get(name).map(|(spec, make)| (*spec, make()))
     }
