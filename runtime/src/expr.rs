@@ -186,8 +186,8 @@ impl Script {
         Ok(value.as_bool().map_err(|_| value))
     }
 
-    /// Runs statements, then writes back the names they may have assigned. Calls
-    /// `written` with each local slot whose value changed.
+    /// Runs statements, then writes back the names they may have assigned. With `tracing`,
+    /// calls `written` with each name whose value changed (and each `global.*` entry).
     #[allow(clippy::too_many_arguments, reason = "the tree's parts it needs, borrowed one by one")]
     pub(crate) fn run(
         &self,
@@ -197,7 +197,7 @@ impl Script {
         now: Time,
         writes: &mut Vec<native::Write>,
         tracing: bool,
-        mut written: impl FnMut(&str, u32, &Dynamic),
+        mut written: impl FnMut(&str, &Dynamic),
     ) -> Result<(), EvalError> {
         if let Some(native) = &self.native {
             if native.run(&BlackboardSlots(bb), writes).is_some() {
@@ -207,7 +207,7 @@ impl Script {
                     let last = !writes[i + 1..].iter().any(|w| w.slot == slot);
                     if tracing && last && bb.local(slot).is_none_or(|old| !same(old, &to_dynamic(value))) {
                         if let Some((name, _)) = self.names.iter().find(|(_, s)| *s == SlotRef::Local(slot)) {
-                            written(name, slot, &to_dynamic(value));
+                            written(name, &to_dynamic(value));
                         }
                     }
                     bb.set_native(slot, value);
@@ -228,7 +228,7 @@ impl Script {
         bb: &mut Blackboard,
         now: Time,
         tracing: bool,
-        mut written: impl FnMut(&str, u32, &Dynamic),
+        mut written: impl FnMut(&str, &Dynamic),
     ) -> Result<(), EvalError> {
         // with tracing on, what `global` held before, to report what the script changed
         let global_before = (tracing && self.names.iter().any(|(_, s)| *s == SlotRef::Global)).then(|| bb.global());
@@ -237,7 +237,7 @@ impl Script {
         if let Some(before) = global_before {
             for (key, value) in bb.global() {
                 if before.get(&key).is_none_or(|old| !same(old, &value)) {
-                    written(&format!("global.{key}"), u32::MAX, &value);
+                    written(&format!("global.{key}"), &value);
                 }
             }
         }
@@ -252,7 +252,9 @@ impl Script {
                 Some(old) => !same(old, value),
             };
             if changed {
-                written(name, slot, value);
+                if tracing {
+                    written(name, value);
+                }
                 bb.set_local(slot, value.clone());
             }
         }

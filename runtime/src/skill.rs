@@ -53,10 +53,8 @@ impl Inputs<'_> {
 
     pub fn float(&self, name: &str) -> Result<f64, SkillError> {
         let value = self.need(name)?;
-        value
-            .as_float()
-            .or_else(|_| value.as_int().map(|i| i as f64))
-            .map_err(|found| SkillError::new(format!("input `{name}` should be a number, found {found}")))
+        crate::tree::number(value)
+            .ok_or_else(|| SkillError::new(format!("input `{name}` should be a number, found {}", value.type_name())))
     }
 
     pub fn int(&self, name: &str) -> Result<i64, SkillError> {

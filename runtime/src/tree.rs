@@ -486,27 +486,26 @@ impl Tree {
         }
     }
 
-    /// Runs a `do` script; returns the writes it made, for the trace.
+    /// Runs a `do` script; with tracing on, its writes go to the trace.
     pub(crate) fn exec_script(&mut self, id: u32, index: u32) -> Result<(), EvalError> {
         let Some(script) = self.scripts.get(index as usize) else {
             return Err(EvalError::Runtime("no such script".to_owned()));
         };
-        let (tracing, now, events) = (self.tracing, self.now, &mut self.events);
+        let (now, events) = (self.now, &mut self.events);
+        // `run` calls back only when tracing
         script.run(
             &self.engine,
             &mut self.scope,
             &mut self.bb,
             now,
             &mut self.native_writes,
-            tracing,
-            |name, _, value| {
-                if tracing {
-                    events.push(Event {
-                        time: now,
-                        node: NodeId(id),
-                        kind: EventKind::Write { name: name.to_owned(), value: value.clone() },
-                    });
-                }
+            self.tracing,
+            |name, value| {
+                events.push(Event {
+                    time: now,
+                    node: NodeId(id),
+                    kind: EventKind::Write { name: name.to_owned(), value: value.clone() },
+                });
             },
         )
     }
@@ -575,24 +574,22 @@ impl Tree {
     }
 
     /// Reports why a node could not evaluate what it needs, and answers FAILURE.
+    /// A sandbox limit is a fault; the rest are failures, with a line when tracing.
     pub(crate) fn failed(&mut self, id: u32, err: EvalError) -> Status {
-        let kind = match err {
-            EvalError::Unset(name) => EventKind::Failed(format!(
-                "reads `{name}`, which is not set (the skill that binds it failed or has not run)"
-            )),
-            EvalError::Runtime(message) => EventKind::Failed(message),
-            EvalError::Limit(message) => {
-                self.faults += 1;
-                EventKind::Fault(message)
+        let why = match err {
+            EvalError::Unset(name) => {
+                format!("reads `{name}`, which is not set (the skill that binds it failed or has not run)")
             }
+            EvalError::Runtime(message) => message,
+            EvalError::Limit(message) => return self.fault(id, message),
         };
-        if self.tracing || matches!(kind, EventKind::Fault(_)) {
-            self.events.push(Event { time: self.now, node: NodeId(id), kind });
+        if self.tracing {
+            self.event(id, EventKind::Failed(why));
         }
         Status::Failure
     }
 
-    /// Records a fault at a node: a skill error.
+    /// Records a fault at a node: a skill error or a sandbox limit.
     pub(crate) fn fault(&mut self, id: u32, message: String) -> Status {
         self.faults += 1;
         self.events.push(Event { time: self.now, node: NodeId(id), kind: EventKind::Fault(message) });

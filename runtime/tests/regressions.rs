@@ -75,3 +75,12 @@ fn a_negative_parallel_threshold_counts_from_the_end() {
     let mut h = Harness::new("tree main { parallel(success: -2) { succeed  succeed  running } }\n");
     assert_eq!(h.tick().0, Status::Success);
 }
+
+/// With tracing off, scripts on either path leave nothing in the trace.
+#[test]
+fn untraced_scripts_record_no_writes() {
+    let mut h = Harness::new("tree main(x: int = 0) {\n  do { x = 1; }\n  do { x = 2; let z = 0; global.n = 3; }\n}\n");
+    h.tree.set_trace(TraceMode::Off);
+    let (status, lines) = h.tick();
+    assert_eq!((status, lines), (Status::Success, Vec::<String>::new()));
+}
