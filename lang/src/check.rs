@@ -60,7 +60,7 @@ pub fn check(project: &Project, entry: FileId, catalog: &dyn Catalog, options: &
         .collect();
     let shared = Shared { catalog, trees: &trees, visible: &visible, record_fields: &record_fields };
     let mut calls: Vec<TreeCall> = Vec::new();
-    let threads = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get).min(8);
+    let threads = crate::cores::threads();
     for (part_diags, part_calls) in check_trees_on_cores(&shared, &jobs, threads) {
         diags.extend(part_diags);
         calls.extend(part_calls);
@@ -77,10 +77,6 @@ struct Shared<'a> {
     record_fields: &'a HashMap<&'static str, &'static [Field]>,
 }
 
-/// Programs smaller than this (in bytes of tree source) are checked on one thread:
-/// starting threads costs more than it saves.
-const PARALLEL_FROM_BYTES: usize = 64 * 1024;
-
 /// Checks each tree on its own; a large program is cut into contiguous runs of trees
 /// of about equal size, one per thread. Returns the diagnostics and tree calls of each
 /// run in source order, so the result does not depend on the number of cores.
@@ -89,21 +85,12 @@ fn check_trees_on_cores(
     jobs: &[(FileId, &TreeDef)],
     threads: usize,
 ) -> Vec<(Vec<Diagnostic>, Vec<TreeCall>)> {
-    let total: usize = jobs.iter().map(|(_, t)| t.span.end - t.span.start).sum();
-    if threads < 2 || jobs.len() < 2 || total < PARALLEL_FROM_BYTES {
+    let weight = |(_, tree): &(FileId, &TreeDef)| tree.span.end - tree.span.start;
+    let total: usize = jobs.iter().map(weight).sum();
+    if threads < 2 || jobs.len() < 2 || total < crate::cores::PARALLEL_FROM_BYTES {
         return vec![check_trees(shared, jobs)];
     }
-    let per_thread = total / threads + 1;
-    let mut groups: Vec<&[(FileId, &TreeDef)]> = Vec::new();
-    let (mut first, mut size) = (0, 0);
-    for (i, (_, tree)) in jobs.iter().enumerate() {
-        size += tree.span.end - tree.span.start;
-        if size >= per_thread || i + 1 == jobs.len() {
-            groups.push(&jobs[first..=i]);
-            first = i + 1;
-            size = 0;
-        }
-    }
+    let groups = crate::cores::balanced_runs(jobs, threads, weight);
     std::thread::scope(|scope| {
         let handles: Vec<_> = groups.iter().map(|group| scope.spawn(|| check_trees(shared, group))).collect();
         // a panic in a check is a checker bug: pass it on to the caller as it is

@@ -7,6 +7,7 @@
 
 pub mod ast;
 pub mod catalog;
+mod cores;
 pub mod diag;
 pub mod draw;
 pub mod expr;

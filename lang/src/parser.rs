@@ -17,7 +17,7 @@ use pest::Parser as _;
 
 use crate::ast::*;
 use crate::diag::{Diagnostic, FileId};
-use crate::scan;
+use crate::{cores, scan};
 
 #[derive(pest_derive::Parser)]
 #[grammar = "grammar.pest"]
@@ -52,30 +52,17 @@ pub fn parse(file: FileId, text: &str) -> (File, Vec<Diagnostic>) {
     (builder.ast, builder.diags)
 }
 
-/// Files smaller than this are parsed on one thread: starting threads costs more.
-const PARALLEL_FROM_BYTES: usize = 64 * 1024;
-
 /// Parses large files item by item on every core. Each item alone parses exactly as
 /// it does inside the whole file, because an item always ends at its own `}` or
 /// string. `None` when the file is small, or any piece fails to parse — a syntax
 /// error, or a cut that fell inside a comment or script — and the whole file must be
 /// parsed the ordinary way.
 fn parse_in_parallel(file: FileId, text: &str, chunks: &[(usize, usize)]) -> Option<Vec<Piece>> {
-    let threads = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get).min(8);
-    if threads < 2 || chunks.len() < 2 || text.len() < PARALLEL_FROM_BYTES {
+    let threads = cores::threads();
+    if threads < 2 || chunks.len() < 2 || text.len() < cores::PARALLEL_FROM_BYTES {
         return None;
     }
-    // contiguous groups of chunks of about equal size, one per thread
-    let per_thread = text.len() / threads + 1;
-    let mut groups: Vec<&[(usize, usize)]> = Vec::new();
-    let mut first = 0;
-    for (i, &(_, end)) in chunks.iter().enumerate() {
-        let group_start = chunks[first].0;
-        if end - group_start >= per_thread || i + 1 == chunks.len() {
-            groups.push(&chunks[first..=i]);
-            first = i + 1;
-        }
-    }
+    let groups = cores::balanced_runs(chunks, threads, |&(start, end)| end - start);
     std::thread::scope(|scope| {
         let handles: Vec<_> = groups
             .into_iter()
@@ -895,7 +882,7 @@ mod tests {
     fn big_program(extra: &str) -> String {
         let mut text = String::from("//! many trees\nimport \"lib.tree\"\n");
         let mut i = 0;
-        while text.len() < 3 * PARALLEL_FROM_BYTES {
+        while text.len() < 3 * crate::cores::PARALLEL_FROM_BYTES {
             text.push_str(&format!(
                 "/// tree {i}\ntree t{i}(x: int = {i}) {{\n  sequence \"s{i}\" {{ // note {i}\n    check x > {i}\n    say(text: \"n {{x}}\") -> _said\n  }}\n}}\n\n"
             ));

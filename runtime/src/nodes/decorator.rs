@@ -151,7 +151,6 @@ impl Tree {
                 Ok(n) => n,
                 Err(err) => return self.failed(id, err),
             };
-            self.node_mut(id).limit = limit;
             if self.nodes[id as usize].count == 1 && self.elapsed(id) < limit {
                 return Status::Failure;
             }
