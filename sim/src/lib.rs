@@ -2,12 +2,23 @@
 //! to act in.
 //!
 //! Its one job is physics and people, not trees: it never sees a `.tree` program or the
-//! runtime. Every run is a pure function of the world file, the seed and the actions it
+//! runtime. Every run is a pure function of the world file, the seed and the commands it
 //! is given.
 //!
-//! What lands here, in issue 4: the world file (`world.yaml`: size, walls, named places,
-//! the robot, people with their paths and what they say, the face database, the start
-//! time), rapier2d physics at a fixed step, people walking with a social-force model, a
-//! differential-drive robot, and the sensors — camera (face detections and body
-//! keypoints), range scan and depth grid, contact, clock and microphone — plus rendering
-//! runs to SVG or PNG.
+//! - [`load`] reads a world file into a [`Scenario`] (SI units, defaults applied);
+//! - [`World`] builds rapier2d physics from it and steps people and robot at a fixed rate;
+//! - [`sensors`] turn the world into what the robot perceives;
+//! - [`render`] draws a [`Recording`] of a run as SVG, PNG or ASCII.
+
+pub mod geometry;
+pub mod human;
+pub mod load;
+pub mod record;
+pub mod render;
+pub mod rng;
+pub mod scenario;
+pub mod sensors;
+pub mod state;
+
+pub use record::{Recording, Sample};
+pub use scenario::Scenario;

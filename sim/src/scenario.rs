@@ -1,0 +1,416 @@
+//! The world as the simulator uses it: what a world file says, checked and in SI units.
+//!
+//! `load` turns YAML into a `Scenario`; `World::new` builds physics from one. Everything
+//! here is plain data: metres, seconds, radians, with every default already applied, so
+//! the rest of the simulator never re-validates or converts.
+
+use crate::geometry::{Point2, Pose, Vector2};
+use std::path::PathBuf;
+
+/// A whole world file, validated.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scenario {
+    /// The world's name (the file stem when the file does not give one).
+    pub name: String,
+    /// Width (x) and height (y) in metres; the map spans `[0, w] × [0, h]`.
+    pub size: Vector2<f64>,
+    /// The seed; `arbor sim --seed` overrides it.
+    pub seed: u64,
+    /// Seconds after midnight when the run starts (`clock: "09:00"`).
+    pub clock_start: f64,
+    /// Physics steps per second (default 50).
+    pub physics_hz: f64,
+    /// The face database file, resolved against the world file's folder.
+    pub face_db: Option<PathBuf>,
+    pub walls: Vec<Wall>,
+    pub obstacles: Vec<Obstacle>,
+    pub places: Vec<Place>,
+    pub robot: RobotSpec,
+    pub people: Vec<PersonSpec>,
+    /// Scripted robot commands for `arbor sim` (empty: the robot stays idle).
+    pub commands: Vec<TimedCommand>,
+}
+
+impl Scenario {
+    /// The place called `name`.
+    pub fn place(&self, name: &str) -> Option<&Place> {
+        self.places.iter().find(|p| p.name == name)
+    }
+}
+
+/// A wall: a polyline of straight pieces with a thickness.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Wall {
+    /// At least two points; two points are a single segment.
+    pub points: Vec<Point2<f64>>,
+    /// Metres (default 0.1).
+    pub thickness: f64,
+    /// Joins the last point back to the first.
+    pub closed: bool,
+}
+
+impl Wall {
+    /// The straight pieces of the wall, as point pairs.
+    pub fn segments(&self) -> impl Iterator<Item = (Point2<f64>, Point2<f64>)> + '_ {
+        let n = self.points.len();
+        let pieces = if self.closed && n > 2 { n } else { n.saturating_sub(1) };
+        (0..pieces).map(move |i| (self.points[i], self.points[(i + 1) % n]))
+    }
+}
+
+/// A solid obstacle: furniture, a pillar, a ticket machine.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Obstacle {
+    /// Optional; named obstacles are labelled in pictures.
+    pub name: Option<String>,
+    pub shape: Shape,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Shape {
+    /// A rectangle centred at `center`, `half_extents` along its own axes, turned by `angle`.
+    Box {
+        center: Point2<f64>,
+        half_extents: Vector2<f64>,
+        angle: f64,
+    },
+    Circle {
+        center: Point2<f64>,
+        radius: f64,
+    },
+}
+
+/// A named place: a goal for the robot and for people (`navigate(to: "cafe")`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Place {
+    pub name: String,
+    pub at: Point2<f64>,
+    /// The heading to arrive with, radians, when the place has one.
+    pub heading: Option<f64>,
+    /// How close counts as there, metres (default 0.5).
+    pub radius: f64,
+}
+
+/// The robot: a differential drive with a camera, a range scanner and a one-joint arm.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RobotSpec {
+    /// Where it starts (default: the place `home` if there is one, else the map centre).
+    pub start: Pose,
+    /// Body radius, metres (default 0.3).
+    pub radius: f64,
+    /// Forward speed limit, m/s (default 1.0); reverse is limited to half of it.
+    pub max_speed: f64,
+    /// Turn rate limit, rad/s (default 1.5).
+    pub max_turn_rate: f64,
+    /// Linear acceleration limit, m/s² (default 1.0).
+    pub max_accel: f64,
+    /// Angular acceleration limit, rad/s² (default 3.0).
+    pub max_turn_accel: f64,
+    pub camera: CameraSpec,
+    pub scan: ScanSpec,
+    pub grid: GridSpec,
+    pub arm: ArmSpec,
+    /// How far the robot hears people, metres (default 5).
+    pub earshot: f64,
+}
+
+/// A 640×480 pinhole camera looking along the robot's heading.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CameraSpec {
+    /// Horizontal field of view, radians (default 60°).
+    pub fov: f64,
+    /// Farthest person the camera reports, metres (default 5).
+    pub range: f64,
+    /// Height of the optical centre above the floor, metres (default 1.2).
+    pub height: f64,
+    /// Image size in pixels (default 640 × 480).
+    pub width_px: u32,
+    pub height_px: u32,
+    /// Standard deviation of keypoint pixel noise at 1 m (default 1.5 px); grows with distance.
+    pub pixel_noise: f64,
+    /// Identity-embedding noise at 1 m, face on (default 0.05); grows with distance and angle.
+    pub embedding_noise: f64,
+    /// Faces turned further than this from the camera are not detected (default 60°).
+    pub max_face_angle: f64,
+}
+
+/// A planar range scanner on the robot.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScanSpec {
+    /// Number of rays (default 181).
+    pub rays: u32,
+    /// Angular span, radians, centred on the heading (default 270°).
+    pub fov: f64,
+    /// Maximum range, metres (default 8).
+    pub range: f64,
+    /// Standard deviation of range noise, metres (default 0.01).
+    pub noise: f64,
+}
+
+/// The egocentric occupancy/depth grid in front of the robot.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GridSpec {
+    /// Cells along each side (default 64).
+    pub cells: u32,
+    /// Metres per cell (default 0.05: a 3.2 m square ahead of the robot).
+    pub resolution: f64,
+}
+
+/// The arm: one revolute joint at `mount`, a link of `length`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ArmSpec {
+    /// The shoulder in the robot frame (x forward, y left), metres (default (0.1, -0.2)).
+    pub mount: Vector2<f64>,
+    /// Link length, metres (default 0.6).
+    pub length: f64,
+    /// Joint limits, radians, 0 = pointing forward, positive to the left (default −90°..90°).
+    pub min_angle: f64,
+    pub max_angle: f64,
+    /// Joint speed and acceleration limits (default 1.5 rad/s, 6 rad/s²).
+    pub max_velocity: f64,
+    pub max_accel: f64,
+    /// Starting angle, radians (default 0).
+    pub start_angle: f64,
+    /// Link mass, kg (default 2), for the torque the joint reports.
+    pub mass: f64,
+    /// When set, the arm sweeps back and forth from the start (default none).
+    pub motion: Option<ArmSweep>,
+}
+
+/// A back-and-forth arm motion between two angles.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ArmSweep {
+    pub from: f64,
+    pub to: f64,
+    /// Seconds for one full there-and-back cycle.
+    pub period: f64,
+}
+
+/// A person in the world.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PersonSpec {
+    pub name: String,
+    /// Stature, metres (default 1.7).
+    pub height: f64,
+    /// Body radius, metres (default 0.3).
+    pub radius: f64,
+    /// Seeds the person's 128-d face identity (default: a hash of the name), so the same
+    /// person has the same face in every world and every run.
+    pub face_seed: u64,
+    /// Where they appear, and the body heading they start with.
+    pub start: Pose,
+    /// Seconds after the start when they appear (default 0) and leave (default never).
+    pub appear: f64,
+    pub leave: Option<f64>,
+    /// Preferred walking speed, m/s (default 1.34, the social-force mean).
+    pub speed: f64,
+    pub behaviour: Behaviour,
+    /// What they say and when, in file order.
+    pub speech: Vec<Speech>,
+    /// Reaching for the robot's arm, if they do.
+    pub touch: Option<Touch>,
+}
+
+/// What a person does with their time.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Behaviour {
+    /// Stay put, facing `facing` (default: towards the robot).
+    Stand { facing: Facing },
+    /// Walk through the points in order; with `repeat`, start over after the last.
+    Waypoints { points: Vec<Point2<f64>>, repeat: bool, pause: f64 },
+    /// Walk to a named place (already resolved to its point), then stand there.
+    GoTo { place: String, at: Point2<f64> },
+    /// Walk to random free points within `area` (default: the whole map), pausing between.
+    Wander { area: Option<(Point2<f64>, Point2<f64>)>, pause: f64 },
+    /// One of the nine interaction scenarios, laid out relative to the robot's start pose.
+    Interaction { scenario: Interaction, distance: f64 },
+}
+
+/// Where a standing person looks.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Facing {
+    Robot,
+    /// A fixed world heading, radians.
+    Heading(f64),
+    Place {
+        name: String,
+        at: Point2<f64>,
+    },
+}
+
+/// The nine interaction scenarios of the intention research, as seen from the robot.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Interaction {
+    /// Walks across in front of the robot, from its right to its left.
+    CrossLeft,
+    /// Walks across in front of the robot, from its left to its right.
+    CrossRight,
+    /// Walks up to the robot and stops in front of it to interact.
+    Meet,
+    /// Starts in front of the robot and walks away from it.
+    Leave,
+    /// Comes towards the robot and passes it on the robot's left.
+    AvoidLeft,
+    /// Comes towards the robot and passes it on the robot's right.
+    AvoidRight,
+    /// Comes towards a point beside the robot's left side.
+    TowardsLeft,
+    /// Comes towards a point beside the robot's right side.
+    TowardsRight,
+    /// Stands in front of the robot.
+    Stand,
+}
+
+impl Interaction {
+    /// Every scenario, in the research's order (the class index of `predict_intention`).
+    pub const ALL: [Interaction; 9] = [
+        Interaction::CrossLeft,
+        Interaction::CrossRight,
+        Interaction::Meet,
+        Interaction::Leave,
+        Interaction::AvoidLeft,
+        Interaction::AvoidRight,
+        Interaction::TowardsLeft,
+        Interaction::TowardsRight,
+        Interaction::Stand,
+    ];
+
+    /// The name used in world files and traces.
+    pub fn name(self) -> &'static str {
+        match self {
+            Interaction::CrossLeft => "crossing_left",
+            Interaction::CrossRight => "crossing_right",
+            Interaction::Meet => "meeting",
+            Interaction::Leave => "leaving",
+            Interaction::AvoidLeft => "avoiding_left",
+            Interaction::AvoidRight => "avoiding_right",
+            Interaction::TowardsLeft => "towards_left",
+            Interaction::TowardsRight => "towards_right",
+            Interaction::Stand => "standing",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Interaction> {
+        Interaction::ALL.into_iter().find(|i| i.name() == name)
+    }
+}
+
+/// One line a person says.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Speech {
+    pub text: String,
+    pub when: SpeechTrigger,
+    /// Say it every time the trigger fires again (default: once).
+    pub repeat: bool,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum SpeechTrigger {
+    /// At this many seconds after the start (or after they appear, if later).
+    At(f64),
+    /// When the robot comes within this many metres.
+    RobotWithin(f64),
+    /// When the robot says something containing this text (case-insensitive).
+    RobotSaid(String),
+    /// This many seconds after the person's previous line (a dialogue).
+    After(f64),
+}
+
+/// Reaching for the robot's arm.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Touch {
+    /// Seconds after the start when they set off towards the arm.
+    pub at: f64,
+    /// Touch the arm, or approach and turn back just before it.
+    pub kind: TouchKind,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TouchKind {
+    Touch,
+    Feint,
+}
+
+/// A scripted robot command for `arbor sim`, applied from `at` seconds on.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TimedCommand {
+    pub at: f64,
+    pub command: Command,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Command {
+    /// Drive at `v` m/s forward and `w` rad/s to the left (within the limits).
+    Drive { v: f64, w: f64 },
+    /// Stop driving.
+    Stop,
+    /// Move the arm to an angle, radians.
+    ArmTo(f64),
+    /// Turn the arm at a rate, rad/s.
+    ArmVelocity(f64),
+    /// Sweep the arm back and forth.
+    ArmSweep(ArmSweep),
+    /// Say a line (people may answer: `SpeechTrigger::RobotSaid`).
+    Say(String),
+}
+
+impl Default for RobotSpec {
+    fn default() -> RobotSpec {
+        RobotSpec {
+            start: Pose::new(0.0, 0.0, 0.0),
+            radius: 0.3,
+            max_speed: 1.0,
+            max_turn_rate: 1.5,
+            max_accel: 1.0,
+            max_turn_accel: 3.0,
+            camera: CameraSpec::default(),
+            scan: ScanSpec::default(),
+            grid: GridSpec::default(),
+            arm: ArmSpec::default(),
+            earshot: 5.0,
+        }
+    }
+}
+
+impl Default for CameraSpec {
+    fn default() -> CameraSpec {
+        CameraSpec {
+            fov: 60f64.to_radians(),
+            range: 5.0,
+            height: 1.2,
+            width_px: 640,
+            height_px: 480,
+            pixel_noise: 1.5,
+            embedding_noise: 0.05,
+            max_face_angle: 60f64.to_radians(),
+        }
+    }
+}
+
+impl Default for ScanSpec {
+    fn default() -> ScanSpec {
+        ScanSpec { rays: 181, fov: 270f64.to_radians(), range: 8.0, noise: 0.01 }
+    }
+}
+
+impl Default for GridSpec {
+    fn default() -> GridSpec {
+        GridSpec { cells: 64, resolution: 0.05 }
+    }
+}
+
+impl Default for ArmSpec {
+    fn default() -> ArmSpec {
+        ArmSpec {
+            mount: Vector2::new(0.1, -0.2),
+            length: 0.6,
+            min_angle: -90f64.to_radians(),
+            max_angle: 90f64.to_radians(),
+            max_velocity: 1.5,
+            max_accel: 6.0,
+            start_angle: 0.0,
+            mass: 2.0,
+            motion: None,
+        }
+    }
+}

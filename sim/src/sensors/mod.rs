@@ -1,0 +1,3 @@
+//! What the robot perceives.
+
+pub mod camera;

@@ -1,0 +1,128 @@
+//! What the world looks like at one instant: the robot, the people and what happened.
+//!
+//! These are the read-only views the sensors, the renderer and (through `trait Robot`)
+//! the skills get; the world keeps its own working state elsewhere.
+
+use crate::geometry::{Point2, Pose, Vector2};
+use crate::scenario::Interaction;
+use std::sync::Arc;
+
+/// Length of a face identity embedding.
+pub const FACE_DIM: usize = 128;
+
+/// A face identity: a unit vector in 128 dimensions.
+pub type FaceIdentity = Arc<[f32; FACE_DIM]>;
+
+/// The robot as the world moves it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RobotState {
+    pub pose: Pose,
+    /// Forward speed, m/s, and turn rate, rad/s, as driven this step.
+    pub speed: f64,
+    pub turn_rate: f64,
+    pub radius: f64,
+    pub arm: JointState,
+    /// The arm's tip in the world frame.
+    pub arm_tip: Point2<f64>,
+    /// The arm's shoulder in the world frame.
+    pub arm_base: Point2<f64>,
+}
+
+/// The arm joint's state, readable by skills.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct JointState {
+    /// Radians, 0 = forward, positive to the robot's left.
+    pub angle: f64,
+    pub velocity: f64,
+    pub acceleration: f64,
+    /// Newton-metres the motor applies (inertia plus any push from a touch).
+    pub torque: f64,
+}
+
+/// What a person is doing now.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Activity {
+    /// Not in the world (before they appear, after they leave).
+    Absent,
+    Standing,
+    Walking,
+    /// Hand on the robot's arm.
+    Touching,
+}
+
+/// A person at one instant.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PersonState {
+    /// Index in the world file's `people` list; stable for the run.
+    pub id: usize,
+    pub name: String,
+    pub activity: Activity,
+    pub position: Point2<f64>,
+    pub velocity: Vector2<f64>,
+    /// Where the body faces, and where the face looks, radians (world frame).
+    pub body_heading: f64,
+    pub face_heading: f64,
+    pub height: f64,
+    pub radius: f64,
+    /// Gait phase in `[0, 1)`: 0 = right heel contact. Stays put while standing.
+    pub gait_phase: f64,
+    /// How far the right hand reaches out in front (0 = at the side, 1 = arm stretched out).
+    pub reach: f64,
+    /// The scenario the person is acting out, for labelled data.
+    pub interaction: Option<Interaction>,
+    pub identity: FaceIdentity,
+}
+
+impl PersonState {
+    pub fn present(&self) -> bool {
+        self.activity != Activity::Absent
+    }
+}
+
+/// The robot's body parts that can be touched.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BodyPart {
+    Body,
+    Arm,
+}
+
+/// Something that happened in the world.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Event {
+    Appeared {
+        person: usize,
+    },
+    Left {
+        person: usize,
+    },
+    /// A person said something (heard by the microphone if within earshot).
+    Said {
+        person: usize,
+        text: String,
+    },
+    /// The robot said something.
+    RobotSaid {
+        text: String,
+    },
+    /// A person started touching a part of the robot.
+    Touched {
+        person: usize,
+        part: BodyPart,
+    },
+    /// A person stopped touching it.
+    Released {
+        person: usize,
+        part: BodyPart,
+    },
+    /// The robot ran into a wall or obstacle.
+    Bumped,
+}
+
+/// An event and the physics step it happened on.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TimedEvent {
+    pub step: u64,
+    /// Seconds since the start.
+    pub time: f64,
+    pub event: Event,
+}
