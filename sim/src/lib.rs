@@ -13,12 +13,17 @@
 pub mod geometry;
 pub mod human;
 pub mod load;
+pub mod map;
+pub mod physics;
 pub mod record;
+pub mod robot;
 pub mod render;
 pub mod rng;
 pub mod scenario;
 pub mod sensors;
 pub mod state;
+pub mod world;
 
 pub use record::{Recording, Sample};
 pub use scenario::Scenario;
+pub use world::World;

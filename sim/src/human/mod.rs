@@ -1,4 +1,6 @@
-//! People: faces, bodies, and how they walk.
+//! People: faces, bodies, how they walk, and what they decide to do.
 
 pub mod body;
 pub mod face;
+pub mod mind;
+pub mod walk;

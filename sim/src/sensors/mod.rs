@@ -1,3 +1,6 @@
 //! What the robot perceives.
 
 pub mod camera;
+pub mod grid;
+pub mod microphone;
+pub mod scan;

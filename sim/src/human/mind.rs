@@ -1,0 +1,383 @@
+//! What a person decides to do each step: where to walk, where to look, what to say, and
+//! when to reach for the robot's arm.
+//!
+//! A mind reads the world (its own state, the robot, the time) and returns an `Intent`;
+//! the walk model turns intents into motion. Speech is decided here too, so that a
+//! person's lines follow their own schedule and the robot's words.
+
+use crate::geometry::{wrap_angle, Point2, Pose, Vector2};
+use crate::map::StaticMap;
+use crate::rng::{SimRng, Stream};
+use crate::scenario::{Behaviour, Facing, Interaction, PersonSpec, SpeechTrigger, TouchKind};
+
+/// How close counts as arrived at a walking goal, metres.
+const ARRIVED: f64 = 0.25;
+/// How long a touch lasts before the hand comes back, seconds.
+const TOUCH_HOLD: f64 = 1.5;
+/// A touch or feint not reached in this time is given up, seconds.
+const TOUCH_PATIENCE: f64 = 20.0;
+/// How long a person takes to answer the robot, seconds.
+const ANSWER_DELAY: f64 = 0.6;
+/// People notice the robot within this distance (and look at it if it is in view), metres.
+const NOTICE: f64 = 3.0;
+
+/// What a person wants this step.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Intent {
+    /// Where to walk; `None` to stand.
+    pub goal: Option<Point2<f64>>,
+    /// Where a standing body turns to.
+    pub face_towards: Option<Point2<f64>>,
+    /// A fixed heading for a standing body, when no point is given.
+    pub face_heading: Option<f64>,
+    /// What the eyes look at, if anything in particular.
+    pub look_at: Option<Point2<f64>>,
+    /// How far the right hand reaches out (0..1).
+    pub reach: f64,
+    /// How strongly the robot pushes this person away (0 when they mean to touch it).
+    pub robot_weight: f64,
+}
+
+/// What the world tells a mind each step.
+pub struct Senses<'a> {
+    pub time: f64,
+    pub me: Pose,
+    pub robot: Pose,
+    pub arm_base: Point2<f64>,
+    pub arm_tip: Point2<f64>,
+    /// Whether this person's hand or body touches the arm now.
+    pub touching_arm: bool,
+    /// The robot's lines said since the last step, with their times.
+    pub robot_lines: &'a [(f64, String)],
+    pub map: &'a StaticMap,
+    pub radius: f64,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+enum TouchPhase {
+    Waiting,
+    Approaching { since: f64, home: Point2<f64> },
+    Touching { until: f64, home: Point2<f64> },
+    Withdrawing { home: Point2<f64> },
+    Done,
+}
+
+#[derive(Clone, Debug, Default, PartialEq)]
+struct LineState {
+    /// When it was last said.
+    said_at: Option<f64>,
+    /// For `RobotWithin`: whether the robot was inside last step.
+    inside: bool,
+    /// For `RobotSaid`: an answer waiting to be spoken at this time.
+    pending: Option<f64>,
+    /// For `After`: the previous line's time this one already answered.
+    answered: Option<f64>,
+}
+
+/// A person's working memory.
+#[derive(Clone, Debug)]
+pub struct Mind {
+    route: Vec<Point2<f64>>,
+    next: usize,
+    pause_until: f64,
+    /// For the interaction scenarios: stand facing the robot at the end.
+    end_facing_robot: bool,
+    wander_goal: Option<Point2<f64>>,
+    wander_count: u64,
+    rng_seed: u64,
+    person: usize,
+    lines: Vec<LineState>,
+    touch: TouchPhase,
+    /// Until when the person is speaking (they look at the robot meanwhile).
+    speaking_until: f64,
+}
+
+impl Mind {
+    /// A mind for `spec`; `route` holds the scenario's world points when it has any.
+    pub fn new(spec: &PersonSpec, person: usize, seed: u64, route: Vec<Point2<f64>>) -> Mind {
+        let end_facing_robot = matches!(
+            spec.behaviour,
+            Behaviour::Interaction {
+                scenario: Interaction::Meet | Interaction::Stand | Interaction::TowardsLeft | Interaction::TowardsRight,
+                ..
+            }
+        );
+        Mind {
+            route,
+            next: 0,
+            pause_until: 0.0,
+            end_facing_robot,
+            wander_goal: None,
+            wander_count: 0,
+            rng_seed: seed,
+            person,
+            lines: vec![LineState::default(); spec.speech.len()],
+            touch: if spec.touch.is_some() { TouchPhase::Waiting } else { TouchPhase::Done },
+            speaking_until: 0.0,
+        }
+    }
+
+    /// Decides this step's intent.
+    pub fn decide(&mut self, spec: &PersonSpec, senses: &Senses<'_>) -> Intent {
+        let mut intent =
+            Intent { goal: None, face_towards: None, face_heading: None, look_at: None, reach: 0.0, robot_weight: 1.0 };
+        if !self.touch_intent(spec, senses, &mut intent) {
+            self.behaviour_intent(spec, senses, &mut intent);
+        }
+        if intent.look_at.is_none() {
+            let to_robot = senses.robot.position - senses.me.position;
+            let in_view = wrap_angle(to_robot.y.atan2(to_robot.x) - senses.me.heading).abs() < 100f64.to_radians();
+            if senses.time < self.speaking_until || (to_robot.norm() < NOTICE && in_view) {
+                intent.look_at = Some(senses.robot.position);
+            }
+        }
+        intent
+    }
+
+    /// Touching or feinting at the arm takes over from the behaviour while it lasts.
+    fn touch_intent(&mut self, spec: &PersonSpec, senses: &Senses<'_>, intent: &mut Intent) -> bool {
+        let Some(touch) = spec.touch else { return false };
+        let now = senses.time;
+        let me = senses.me.position;
+        // Stand off the arm's outer half, on the person's side of it.
+        let target = nalgebra::center(&senses.arm_base, &senses.arm_tip).lerp(&senses.arm_tip, 0.5);
+        let away = (me - target).try_normalize(1e-6).unwrap_or_else(|| Vector2::new(1.0, 0.0));
+        loop {
+            match self.touch.clone() {
+                TouchPhase::Waiting if now >= touch.at => {
+                    self.touch = TouchPhase::Approaching { since: now, home: me };
+                }
+                TouchPhase::Waiting | TouchPhase::Done => return false,
+                TouchPhase::Approaching { since, home } => {
+                    if now - since > TOUCH_PATIENCE {
+                        self.touch = TouchPhase::Withdrawing { home };
+                        continue;
+                    }
+                    let (standoff, full_reach) = match touch.kind {
+                        TouchKind::Touch => (senses.radius + 0.3, 1.0),
+                        TouchKind::Feint => (senses.radius + 0.85, 0.45),
+                    };
+                    let stand = target + away * standoff;
+                    let left = (stand - me).norm();
+                    intent.goal = Some(stand);
+                    intent.look_at = Some(target);
+                    intent.face_towards = Some(target);
+                    intent.reach = full_reach * (1.0 - (left / 0.8).min(1.0));
+                    intent.robot_weight = 0.1;
+                    match touch.kind {
+                        TouchKind::Touch if senses.touching_arm => {
+                            self.touch = TouchPhase::Touching { until: now + TOUCH_HOLD, home };
+                        }
+                        TouchKind::Feint if left < 0.15 => {
+                            self.touch = TouchPhase::Withdrawing { home };
+                        }
+                        TouchKind::Touch | TouchKind::Feint => {}
+                    }
+                    return true;
+                }
+                TouchPhase::Touching { until, home } => {
+                    if now >= until {
+                        self.touch = TouchPhase::Withdrawing { home };
+                        continue;
+                    }
+                    intent.face_towards = Some(target);
+                    intent.look_at = Some(target);
+                    intent.reach = 1.0;
+                    intent.robot_weight = 0.1;
+                    return true;
+                }
+                TouchPhase::Withdrawing { home } => {
+                    if (home - me).norm() < ARRIVED {
+                        self.touch = TouchPhase::Done;
+                        return false;
+                    }
+                    intent.goal = Some(home);
+                    intent.robot_weight = 0.3;
+                    return true;
+                }
+            }
+        }
+    }
+
+    fn behaviour_intent(&mut self, spec: &PersonSpec, senses: &Senses<'_>, intent: &mut Intent) {
+        let now = senses.time;
+        let me = senses.me.position;
+        match &spec.behaviour {
+            Behaviour::Stand { facing } => face(facing, senses, intent),
+            Behaviour::GoTo { at, .. } => {
+                if (at - me).norm() > ARRIVED {
+                    intent.goal = Some(*at);
+                } else {
+                    intent.face_towards = Some(senses.robot.position);
+                }
+            }
+            Behaviour::Waypoints { points, repeat, pause } => {
+                if now < self.pause_until {
+                    return;
+                }
+                if self.next >= points.len() {
+                    if *repeat && !points.is_empty() {
+                        self.next = 0;
+                    } else {
+                        return;
+                    }
+                }
+                let goal = points[self.next];
+                if (goal - me).norm() < ARRIVED {
+                    self.next += 1;
+                    self.pause_until = now + pause;
+                } else {
+                    intent.goal = Some(goal);
+                }
+            }
+            Behaviour::Wander { area, pause } => {
+                if now < self.pause_until {
+                    return;
+                }
+                let goal = match self.wander_goal {
+                    Some(goal) if (goal - me).norm() >= ARRIVED => goal,
+                    Some(_) => {
+                        self.wander_goal = None;
+                        self.pause_until = now + pause;
+                        return;
+                    }
+                    None => {
+                        let goal = self.pick_wander_goal(*area, senses);
+                        self.wander_goal = Some(goal);
+                        goal
+                    }
+                };
+                intent.goal = Some(goal);
+            }
+            Behaviour::Interaction { .. } => {
+                while self.next < self.route.len() && (self.route[self.next] - me).norm() < ARRIVED {
+                    self.next += 1;
+                }
+                if let Some(goal) = self.route.get(self.next) {
+                    intent.goal = Some(*goal);
+                    if self.end_facing_robot {
+                        // Coming up to the robot on purpose: look at it, square up to it
+                        // once slow, and let it come closer than a passer-by would.
+                        intent.look_at = Some(senses.robot.position);
+                        intent.face_towards = Some(senses.robot.position);
+                        intent.robot_weight = 0.5;
+                    }
+                } else if self.end_facing_robot {
+                    intent.face_towards = Some(senses.robot.position);
+                    intent.look_at = Some(senses.robot.position);
+                }
+            }
+        }
+    }
+
+    /// A random free point in the area, from the person's own stream.
+    fn pick_wander_goal(&mut self, area: Option<(Point2<f64>, Point2<f64>)>, senses: &Senses<'_>) -> Point2<f64> {
+        let size = senses.map.size();
+        let (lo, hi) = area.unwrap_or((Point2::origin(), Point2::new(size.x, size.y)));
+        let mut rng = SimRng::new(self.rng_seed, Stream::Person, (self.person as u64) << 32 | self.wander_count);
+        self.wander_count += 1;
+        for _ in 0..64 {
+            let p = Point2::new(rng.range(lo.x, hi.x), rng.range(lo.y, hi.y));
+            if !senses.map.blocked(p, senses.radius + 0.2) {
+                return p;
+            }
+        }
+        senses.me.position
+    }
+
+    /// The lines this person says this step, in file order.
+    pub fn speak(
+        &mut self,
+        spec: &PersonSpec,
+        time: f64,
+        robot_distance: f64,
+        robot_lines: &[(f64, String)],
+    ) -> Vec<String> {
+        let mut said = Vec::new();
+        for (i, line) in spec.speech.iter().enumerate() {
+            let previous = i.checked_sub(1).and_then(|p| self.lines[p].said_at);
+            let state = &mut self.lines[i];
+            let may = line.repeat || state.said_at.is_none();
+            let fire = match &line.when {
+                SpeechTrigger::At(t) => state.said_at.is_none() && time >= *t,
+                SpeechTrigger::RobotWithin(d) => {
+                    let inside = robot_distance <= *d;
+                    let entered = inside && !state.inside;
+                    state.inside = inside;
+                    entered && may
+                }
+                SpeechTrigger::RobotSaid(pattern) => {
+                    let pattern = pattern.to_lowercase();
+                    if may && state.pending.is_none() {
+                        if let Some((at, _)) = robot_lines.iter().find(|(_, l)| l.to_lowercase().contains(&pattern)) {
+                            state.pending = Some(at + ANSWER_DELAY);
+                        }
+                    }
+                    match state.pending {
+                        Some(at) if time >= at => {
+                            state.pending = None;
+                            true
+                        }
+                        Some(_) | None => false,
+                    }
+                }
+                SpeechTrigger::After(delay) => match previous {
+                    Some(prev) if time >= prev + delay && state.answered != Some(prev) && may => {
+                        state.answered = Some(prev);
+                        true
+                    }
+                    Some(_) | None => false,
+                },
+            };
+            if fire {
+                state.said_at = Some(time);
+                let words = line.text.split_whitespace().count().max(1) as f64;
+                self.speaking_until = self.speaking_until.max(time) + 0.4 * words;
+                said.push(line.text.clone());
+            }
+        }
+        said
+    }
+}
+
+fn face(facing: &Facing, senses: &Senses<'_>, intent: &mut Intent) {
+    match facing {
+        Facing::Robot => {
+            intent.face_towards = Some(senses.robot.position);
+            intent.look_at = Some(senses.robot.position);
+        }
+        Facing::Heading(h) => intent.face_heading = Some(*h),
+        Facing::Place { at, .. } => intent.face_towards = Some(*at),
+    }
+}
+
+/// Lays out an interaction scenario in the robot's frame (x forward, y left), `distance`
+/// metres out, then turns it into world points. Returns the start pose and the route.
+/// `jitter` (−1..1 pairs) varies the lateral offsets a little between people.
+pub fn interaction_route(
+    scenario: Interaction,
+    distance: f64,
+    robot: &Pose,
+    jitter: (f64, f64),
+) -> (Pose, Vec<Point2<f64>>) {
+    let d = distance.max(1.5);
+    let (j1, j2) = (jitter.0 * 0.3, jitter.1 * 0.3);
+    let local: Vec<(f64, f64)> = match scenario {
+        Interaction::CrossLeft => vec![(d * 0.6 + j1, -d), (d * 0.6 + j2, d)],
+        Interaction::CrossRight => vec![(d * 0.6 + j1, d), (d * 0.6 + j2, -d)],
+        Interaction::Meet => vec![(d, j1), (1.0, 0.0)],
+        Interaction::Leave => vec![(1.0, j1), (d + 2.0, j2)],
+        Interaction::AvoidLeft => vec![(d, j1), (1.6, 0.8), (0.0, 1.1), (-d * 0.5, 1.1 + j2.abs())],
+        Interaction::AvoidRight => vec![(d, j1), (1.6, -0.8), (0.0, -1.1), (-d * 0.5, -1.1 - j2.abs())],
+        Interaction::TowardsLeft => vec![(d, 0.5 + j1), (0.2, 1.0)],
+        Interaction::TowardsRight => vec![(d, -0.5 + j1), (0.2, -1.0)],
+        Interaction::Stand => vec![(d * 0.6 + j1, j2)],
+    };
+    let points: Vec<Point2<f64>> = local.iter().map(|&(x, y)| robot.to_world(Vector2::new(x, y))).collect();
+    let start = points[0];
+    let heading = match points.get(1) {
+        Some(next) => (next.y - start.y).atan2(next.x - start.x),
+        None => (robot.position.y - start.y).atan2(robot.position.x - start.x),
+    };
+    (Pose { position: start, heading }, points[1..].to_vec())
+}

@@ -1,0 +1,61 @@
+//! The egocentric depth grid: a square of cells ahead of the robot, each holding the height
+//! of what stands there (0 for free floor).
+//!
+//! The robot sits at the middle of the grid's back edge, looking along its rows: row 0 is
+//! nearest, column 0 is on the robot's right. Occupancy is `height > 0`; the heights tell
+//! a table from a wall from a person, which a contact-anticipation model can use.
+
+use crate::geometry::{Pose, Vector2};
+use crate::map::StaticMap;
+use crate::scenario::GridSpec;
+use crate::state::PersonState;
+
+/// One grid, row-major.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LocalGrid {
+    pub cells: usize,
+    pub resolution: f64,
+    /// Metres of height per cell.
+    pub heights: Vec<f32>,
+}
+
+impl LocalGrid {
+    /// The height at row (ahead) and column (from the right).
+    pub fn at(&self, row: usize, col: usize) -> f32 {
+        self.heights.get(row * self.cells + col).copied().unwrap_or(0.0)
+    }
+
+    /// The robot-frame point (x ahead, y left) at a cell's centre.
+    pub fn cell_center(&self, row: usize, col: usize) -> Vector2<f64> {
+        let half = self.cells as f64 * self.resolution / 2.0;
+        Vector2::new((row as f64 + 0.5) * self.resolution, half - (col as f64 + 0.5) * self.resolution)
+    }
+}
+
+/// Samples the grid ahead of `pose`. People count as tall as they are; anything outside
+/// the map reads as wall.
+pub fn local_grid(map: &StaticMap, people: &[PersonState], spec: &GridSpec, pose: &Pose) -> LocalGrid {
+    let cells = spec.cells.max(1) as usize;
+    let mut grid = LocalGrid { cells, resolution: spec.resolution, heights: vec![0.0; cells * cells] };
+    let size = map.size();
+    let reach = cells as f64 * spec.resolution * 1.5;
+    let near: Vec<&PersonState> =
+        people.iter().filter(|p| p.present() && (p.position - pose.position).norm() < reach + p.radius).collect();
+    for row in 0..cells {
+        for col in 0..cells {
+            let world = pose.to_world(grid.cell_center(row, col));
+            let mut height = if world.x < 0.0 || world.y < 0.0 || world.x > size.x || world.y > size.y {
+                crate::map::WALL_HEIGHT
+            } else {
+                map.height_at(world)
+            };
+            for person in &near {
+                if (person.position - world).norm() <= person.radius {
+                    height = height.max(person.height);
+                }
+            }
+            grid.heights[row * cells + col] = height as f32;
+        }
+    }
+    grid
+}

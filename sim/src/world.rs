@@ -1,0 +1,579 @@
+//! The world: physics, the robot and the people, stepped together at a fixed rate.
+//!
+//! One `step` is one physics step (1/50 s by default). In each: people appear or leave,
+//! decide, speak and walk; the robot's drive and arm move towards their commands; rapier
+//! resolves contacts; and what happened becomes events. Nothing here reads the wall
+//! clock or an unseeded generator, so a run is a function of the scenario and the seed.
+
+use crate::geometry::{wrap_angle, Point2, Pose, Vector2};
+use crate::human::face::face_identity;
+use crate::human::mind::{interaction_route, Intent, Mind, Senses};
+use crate::human::walk::{desired_velocity, SocialForce, Walker};
+use crate::map::{OccupancyGrid, StaticMap};
+use crate::physics::{Physics, ARM_RADIUS, HAND_RADIUS};
+use crate::record::{Recording, Sample};
+use crate::rng::{SimRng, Stream};
+use crate::robot::{Arm, ArmMode, Drive};
+use crate::scenario::{Behaviour, Command, Scenario};
+use crate::sensors::microphone::Utterance;
+use crate::state::{Activity, BodyPart, Event, PersonState, RobotState, TimedEvent};
+
+/// The push a touching hand puts on the arm, newtons.
+const TOUCH_FORCE: f64 = 12.0;
+/// How fast a body turns towards where it walks or looks, rad/s.
+const BODY_TURN_RATE: f64 = 4.0;
+/// How far the head turns from the body, radians.
+const MAX_HEAD_TURN: f64 = 75.0 * std::f64::consts::PI / 180.0;
+/// Stride length, metres (REFERENCE E.3: a step is about 0.6 m).
+const STEP_LENGTH: f64 = 0.6;
+
+/// The simulated world.
+pub struct World {
+    scenario: Scenario,
+    dt: f64,
+    step: u64,
+    map: StaticMap,
+    physics: Physics,
+    model: SocialForce,
+    robot: RobotState,
+    drive: Drive,
+    arm: Arm,
+    people: Vec<PersonState>,
+    minds: Vec<Mind>,
+    /// Contacts as of the last step: (body, arm) per person.
+    touching: Vec<(bool, bool)>,
+    bumped: bool,
+    events: Vec<TimedEvent>,
+    utterances: Vec<Utterance>,
+    /// What the robot said since the people last listened.
+    robot_lines: Vec<(f64, String)>,
+    /// The next scripted command `record` applies.
+    next_command: usize,
+}
+
+impl World {
+    /// Builds the world at time 0 from a validated scenario (its `seed` is the run's seed).
+    pub fn new(scenario: Scenario) -> World {
+        let mut scenario = scenario;
+        let dt = 1.0 / scenario.physics_hz.max(1.0);
+        let seed = scenario.seed;
+        let robot_start = scenario.robot.start;
+        let mut minds = Vec::new();
+        for (id, person) in scenario.people.iter_mut().enumerate() {
+            let mut route = Vec::new();
+            if let Behaviour::Interaction { scenario: which, distance } = person.behaviour {
+                let mut rng = SimRng::new(seed, Stream::Person, id as u64);
+                let jitter = (rng.range(-1.0, 1.0), rng.range(-1.0, 1.0));
+                let (start, points) = interaction_route(which, distance, &robot_start, jitter);
+                person.start = start;
+                route = points;
+            }
+            minds.push(Mind::new(person, id, seed, route));
+        }
+        let map = StaticMap::new(&scenario);
+        let physics = Physics::new(&scenario, dt);
+        let people = scenario
+            .people
+            .iter()
+            .enumerate()
+            .map(|(id, spec)| PersonState {
+                id,
+                name: spec.name.clone(),
+                activity: Activity::Absent,
+                position: spec.start.position,
+                velocity: Vector2::zeros(),
+                body_heading: spec.start.heading,
+                face_heading: spec.start.heading,
+                height: spec.height,
+                radius: spec.radius,
+                gait_phase: 0.0,
+                reach: 0.0,
+                interaction: match spec.behaviour {
+                    Behaviour::Interaction { scenario, .. } => Some(scenario),
+                    Behaviour::Stand { .. }
+                    | Behaviour::Waypoints { .. }
+                    | Behaviour::GoTo { .. }
+                    | Behaviour::Wander { .. } => None,
+                },
+                identity: face_identity(spec.face_seed),
+            })
+            .collect::<Vec<_>>();
+        let arm = Arm::new(&scenario.robot.arm);
+        let robot = robot_state(&scenario, scenario.robot.start, 0.0, 0.0, &arm);
+        let touching = vec![(false, false); people.len()];
+        World {
+            dt,
+            step: 0,
+            map,
+            physics,
+            model: SocialForce::default(),
+            robot,
+            drive: Drive::new(),
+            arm,
+            people,
+            minds,
+            touching,
+            bumped: false,
+            events: Vec::new(),
+            utterances: Vec::new(),
+            robot_lines: Vec::new(),
+            next_command: 0,
+            scenario,
+        }
+    }
+
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+
+    /// Seconds since the start.
+    pub fn time(&self) -> f64 {
+        self.step as f64 * self.dt
+    }
+
+    /// Physics steps taken.
+    pub fn steps(&self) -> u64 {
+        self.step
+    }
+
+    /// Seconds per physics step.
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// The simulated time of day, seconds after midnight.
+    pub fn time_of_day(&self) -> f64 {
+        self.scenario.clock_start + self.time()
+    }
+
+    pub fn robot(&self) -> &RobotState {
+        &self.robot
+    }
+
+    pub fn people(&self) -> &[PersonState] {
+        &self.people
+    }
+
+    /// Every event so far, in order.
+    pub fn events(&self) -> &[TimedEvent] {
+        &self.events
+    }
+
+    /// The static map (walls and obstacles) for geometric queries.
+    pub fn map(&self) -> &StaticMap {
+        &self.map
+    }
+
+    /// The map rasterised for planners.
+    pub fn occupancy(&self, resolution: f64) -> OccupancyGrid {
+        OccupancyGrid::new(&self.map, resolution)
+    }
+
+    /// Everything people said, in order, with where the robot was (the microphone filters
+    /// it by earshot).
+    pub fn utterances(&self) -> &[Utterance] {
+        &self.utterances
+    }
+
+    /// What the robot's microphone picked up after step `since` (exclusive): utterances of
+    /// people within earshot when they spoke.
+    pub fn heard_since(&self, since: u64) -> impl Iterator<Item = &Utterance> {
+        let earshot = self.scenario.robot.earshot;
+        self.utterances.iter().filter(move |u| u.step > since && u.distance <= earshot)
+    }
+
+    /// Who touches which part of the robot now.
+    pub fn contacts(&self) -> Vec<(usize, BodyPart)> {
+        let mut out = Vec::new();
+        for (person, &(body, arm)) in self.touching.iter().enumerate() {
+            if body {
+                out.push((person, BodyPart::Body));
+            }
+            if arm {
+                out.push((person, BodyPart::Arm));
+            }
+        }
+        out
+    }
+
+    /// Carries out a robot command.
+    pub fn apply(&mut self, command: &Command) {
+        let now = self.time();
+        match command {
+            Command::Drive { v, w } => self.drive.command(&self.scenario.robot, *v, *w),
+            Command::Stop => self.drive.command(&self.scenario.robot, 0.0, 0.0),
+            Command::ArmTo(angle) => self.arm.mode = ArmMode::Position(*angle),
+            Command::ArmVelocity(rate) => self.arm.mode = ArmMode::Velocity(*rate),
+            Command::ArmSweep(sweep) => self.arm.mode = ArmMode::Sweep { sweep: *sweep, since: now },
+            Command::Say(text) => {
+                self.robot_lines.push((now, text.clone()));
+                self.push(Event::RobotSaid { text: text.clone() });
+            }
+        }
+    }
+
+    /// Applies the scenario's scripted commands that are due by now.
+    pub fn apply_due_commands(&mut self) {
+        let now = self.time() + self.dt * 0.5;
+        while let Some(timed) = self.scenario.commands.get(self.next_command) {
+            if timed.at > now {
+                break;
+            }
+            let command = timed.command.clone();
+            self.next_command += 1;
+            self.apply(&command);
+        }
+    }
+
+    fn push(&mut self, event: Event) {
+        self.events.push(TimedEvent { step: self.step, time: self.time(), event });
+    }
+
+    /// Advances the world by one physics step.
+    pub fn step(&mut self) {
+        let now = self.time();
+        self.update_presence(now);
+        let intents = self.decide(now);
+        self.walk(&intents);
+        self.drive.update(&self.scenario.robot, self.dt);
+        self.physics.drive(&self.robot.pose, self.drive.speed, self.drive.turn_rate);
+        let external = self.arm_push();
+        self.arm.update(&self.scenario.robot.arm, now + self.dt, self.dt, external);
+        self.physics.step();
+        self.step += 1;
+        let pose = self.physics.robot_pose().unwrap_or(self.robot.pose);
+        let pose = Pose { heading: wrap_angle(pose.heading), ..pose };
+        self.robot = robot_state(&self.scenario, pose, self.drive.speed, self.drive.turn_rate, &self.arm);
+        self.physics.place_arm(self.robot.arm_base, self.robot.arm_tip);
+        self.detect_contacts();
+        self.speak();
+    }
+
+    /// Steps until `seconds` have passed.
+    pub fn run_for(&mut self, seconds: f64) {
+        let end = self.step + (seconds / self.dt).round().max(0.0) as u64;
+        while self.step < end {
+            self.step();
+        }
+    }
+
+    /// Runs `seconds` with the scenario's scripted commands, sampling poses every
+    /// `interval` seconds for pictures.
+    pub fn record(&mut self, seconds: f64, interval: f64) -> Recording {
+        let every = ((interval / self.dt).round() as u64).max(1);
+        let end = self.step + (seconds / self.dt).round().max(0.0) as u64;
+        let first_event = self.events.len();
+        let mut samples = vec![self.sample()];
+        while self.step < end {
+            self.apply_due_commands();
+            self.step();
+            if self.step % every == 0 || self.step == end {
+                samples.push(self.sample());
+            }
+        }
+        Recording { interval: every as f64 * self.dt, samples, events: self.events[first_event..].to_vec() }
+    }
+
+    fn sample(&self) -> Sample {
+        Sample {
+            time: self.time(),
+            robot: self.robot.pose,
+            arm_tip: self.robot.arm_tip,
+            people: self
+                .people
+                .iter()
+                .map(|p| p.present().then_some(Pose { position: p.position, heading: p.body_heading }))
+                .collect(),
+        }
+    }
+
+    fn update_presence(&mut self, now: f64) {
+        for id in 0..self.people.len() {
+            let spec = &self.scenario.people[id];
+            let should = now + 1e-9 >= spec.appear && spec.leave.is_none_or(|leave| now < leave);
+            let is = self.people[id].present();
+            if should && !is {
+                let start = spec.start;
+                let person = &mut self.people[id];
+                person.activity = Activity::Standing;
+                person.position = start.position;
+                person.body_heading = start.heading;
+                person.face_heading = start.heading;
+                person.velocity = Vector2::zeros();
+                self.physics.set_present(id, true);
+                self.physics.place_person(id, start.position, start.position);
+                self.push(Event::Appeared { person: id });
+            } else if !should && is {
+                self.people[id].activity = Activity::Absent;
+                self.physics.set_present(id, false);
+                if self.touching[id].0 || self.touching[id].1 {
+                    self.touching[id] = (false, false);
+                }
+                self.push(Event::Left { person: id });
+            }
+        }
+    }
+
+    fn decide(&mut self, now: f64) -> Vec<Option<Intent>> {
+        let mut intents = Vec::with_capacity(self.people.len());
+        for id in 0..self.people.len() {
+            if !self.people[id].present() {
+                intents.push(None);
+                continue;
+            }
+            let person = &self.people[id];
+            let senses = Senses {
+                time: now,
+                me: Pose { position: person.position, heading: person.body_heading },
+                robot: self.robot.pose,
+                arm_base: self.robot.arm_base,
+                arm_tip: self.robot.arm_tip,
+                touching_arm: self.touching[id].1,
+                robot_lines: &self.robot_lines,
+                map: &self.map,
+                radius: person.radius,
+            };
+            intents.push(Some(self.minds[id].decide(&self.scenario.people[id], &senses)));
+        }
+        intents
+    }
+
+    /// Moves every present person one step by the social-force model.
+    fn walk(&mut self, intents: &[Option<Intent>]) {
+        let robot = Walker {
+            position: self.robot.pose.position,
+            velocity: self.robot.pose.forward() * self.drive.speed,
+            radius: self.robot.radius,
+            weight: 1.0,
+        };
+        let walkers: Vec<Walker> = self
+            .people
+            .iter()
+            .map(|p| Walker {
+                position: p.position,
+                velocity: p.velocity,
+                radius: p.radius,
+                weight: if p.present() { 1.0 } else { 0.0 },
+            })
+            .collect();
+        let mut others: Vec<Walker> = Vec::with_capacity(walkers.len() + 1);
+        for (id, intent) in intents.iter().enumerate() {
+            let Some(intent) = intent else { continue };
+            let spec = &self.scenario.people[id];
+            others.clear();
+            others.extend(walkers.iter().enumerate().filter(|&(j, w)| j != id && w.weight > 0.0).map(|(_, w)| *w));
+            others.push(Walker { weight: intent.robot_weight, ..robot });
+            let me = walkers[id];
+            let desired = intent.goal.map_or(Vector2::zeros(), |g| desired_velocity(me.position, g, spec.speed));
+            let acceleration = self.model.acceleration(&me, desired, &others, &self.map);
+            let (mut position, mut velocity) = self.model.integrate(&me, acceleration, spec.speed, self.dt);
+            if intent.goal.is_none() {
+                // Standing still: let the forces nudge, but damp to a stop.
+                velocity *= 0.8;
+                position = me.position + velocity * self.dt;
+            }
+            // Never through a wall: push the body back out along the surface normal.
+            if let Some(nearest) = self.map.nearest(position) {
+                if nearest.distance < spec.radius {
+                    position += nearest.away * (spec.radius - nearest.distance);
+                }
+            }
+            let size = self.map.size();
+            position.x = position.x.clamp(spec.radius, (size.x - spec.radius).max(spec.radius));
+            position.y = position.y.clamp(spec.radius, (size.y - spec.radius).max(spec.radius));
+            let person = &mut self.people[id];
+            person.velocity = (position - me.position) / self.dt;
+            person.position = position;
+            let speed = person.velocity.norm();
+            let body_target = if speed > 0.15 {
+                Some(person.velocity.y.atan2(person.velocity.x))
+            } else {
+                intent.face_towards.map(|t| (t.y - position.y).atan2(t.x - position.x)).or(intent.face_heading)
+            };
+            if let Some(target) = body_target {
+                person.body_heading = turn_towards(person.body_heading, target, BODY_TURN_RATE * self.dt);
+            }
+            let look = intent.look_at.map_or(person.body_heading, |t| (t.y - position.y).atan2(t.x - position.x));
+            let head = wrap_angle(look - person.body_heading).clamp(-MAX_HEAD_TURN, MAX_HEAD_TURN);
+            person.face_heading = turn_towards(
+                person.face_heading,
+                wrap_angle(person.body_heading + head),
+                2.0 * BODY_TURN_RATE * self.dt,
+            );
+            person.reach = intent.reach;
+            if speed > 0.15 {
+                person.activity = Activity::Walking;
+                person.gait_phase = (person.gait_phase + speed / (2.0 * STEP_LENGTH) * self.dt).fract();
+            } else if person.activity != Activity::Touching {
+                person.activity = Activity::Standing;
+            }
+            let hand = hand_position(person);
+            self.physics.move_person(id, position, hand);
+        }
+    }
+
+    /// The torque people's hands put on the arm now.
+    fn arm_push(&self) -> f64 {
+        let base = self.robot.arm_base;
+        let dir = (self.robot.arm_tip - base).try_normalize(1e-9).unwrap_or_else(|| Vector2::new(1.0, 0.0));
+        let mut torque = 0.0;
+        for (id, &(_, arm)) in self.touching.iter().enumerate() {
+            if !arm {
+                continue;
+            }
+            let hand = hand_position(&self.people[id]);
+            let offset = hand - base;
+            let lever = offset.dot(&dir).clamp(0.0, self.scenario.robot.arm.length);
+            // The hand pushes the link away from the person's side of it.
+            let side = dir.x * offset.y - dir.y * offset.x;
+            torque += -side.signum() * TOUCH_FORCE * lever;
+        }
+        torque
+    }
+
+    fn detect_contacts(&mut self) {
+        let bumped = self.physics.robot_touches_static();
+        if bumped && !self.bumped {
+            self.push(Event::Bumped);
+        }
+        self.bumped = bumped;
+        for id in 0..self.people.len() {
+            if !self.people[id].present() {
+                continue;
+            }
+            let now = (self.physics.person_touches_robot(id), self.physics.person_touches_arm(id));
+            let before = self.touching[id];
+            for (was, is, part) in [(before.0, now.0, BodyPart::Body), (before.1, now.1, BodyPart::Arm)] {
+                if is && !was {
+                    self.push(Event::Touched { person: id, part });
+                } else if was && !is {
+                    self.push(Event::Released { person: id, part });
+                }
+            }
+            self.touching[id] = now;
+            if now.1 {
+                self.people[id].activity = Activity::Touching;
+            } else if self.people[id].activity == Activity::Touching {
+                self.people[id].activity = Activity::Standing;
+            }
+        }
+    }
+
+    fn speak(&mut self) {
+        let now = self.time();
+        let lines = std::mem::take(&mut self.robot_lines);
+        for id in 0..self.people.len() {
+            if !self.people[id].present() {
+                continue;
+            }
+            let offset = self.people[id].position - self.robot.pose.position;
+            let distance = offset.norm();
+            let said = self.minds[id].speak(&self.scenario.people[id], now, distance, &lines);
+            for text in said {
+                let bearing = wrap_angle(offset.y.atan2(offset.x) - self.robot.pose.heading);
+                self.utterances.push(Utterance {
+                    step: self.step,
+                    time: now,
+                    person: id,
+                    speaker: self.people[id].name.clone(),
+                    text: text.clone(),
+                    distance,
+                    bearing,
+                });
+                self.push(Event::Said { person: id, text });
+            }
+        }
+    }
+
+    /// One stable line for an event, e.g. `t=3.20s  alice says "Hello"`.
+    pub fn event_line(&self, event: &TimedEvent) -> String {
+        let name = |id: usize| self.people.get(id).map_or("someone", |p| p.name.as_str());
+        let what = match &event.event {
+            Event::Appeared { person } => {
+                let p = self.scenario.people.get(*person).map(|s| s.start.position).unwrap_or_else(Point2::origin);
+                format!("{} appears at ({:.2}, {:.2})", name(*person), p.x, p.y)
+            }
+            Event::Left { person } => format!("{} leaves", name(*person)),
+            Event::Said { person, text } => format!("{} says {:?}", name(*person), text),
+            Event::RobotSaid { text } => format!("robot says {text:?}"),
+            Event::Touched { person, part } => format!("{} touches the robot's {}", name(*person), part_name(*part)),
+            Event::Released { person, part } => {
+                format!("{} lets go of the robot's {}", name(*person), part_name(*part))
+            }
+            Event::Bumped => "robot bumps into a wall or obstacle".to_string(),
+        };
+        format!("t={:.2}s  {what}", event.time)
+    }
+
+    /// A line with the robot's and every present person's pose, for traces that must
+    /// replay byte for byte.
+    pub fn state_line(&self) -> String {
+        let r = &self.robot;
+        let mut line = format!(
+            "t={:.2}s  robot ({:.4}, {:.4}, {:.2}°) v={:.3} arm={:.2}°",
+            self.time(),
+            r.pose.position.x,
+            r.pose.position.y,
+            r.pose.heading.to_degrees(),
+            r.speed,
+            r.arm.angle.to_degrees()
+        );
+        for p in self.people.iter().filter(|p| p.present()) {
+            line.push_str(&format!(
+                "  {} ({:.4}, {:.4}, {:.1}°)",
+                p.name,
+                p.position.x,
+                p.position.y,
+                p.body_heading.to_degrees()
+            ));
+        }
+        line
+    }
+}
+
+fn part_name(part: BodyPart) -> &'static str {
+    match part {
+        BodyPart::Body => "body",
+        BodyPart::Arm => "arm",
+    }
+}
+
+/// Where a person's right hand is: at their side, or reaching forward by `reach`.
+pub fn hand_position(person: &PersonState) -> Point2<f64> {
+    let forward = Vector2::new(person.body_heading.cos(), person.body_heading.sin());
+    let right = Vector2::new(forward.y, -forward.x);
+    let out = person.radius * 0.5 + person.reach * (0.45 + HAND_RADIUS + ARM_RADIUS);
+    person.position + forward * out + right * (person.radius * 0.6 * (1.0 - person.reach))
+}
+
+fn turn_towards(current: f64, target: f64, max_step: f64) -> f64 {
+    wrap_angle(current + wrap_angle(target - current).clamp(-max_step, max_step))
+}
+
+fn robot_state(scenario: &Scenario, pose: Pose, speed: f64, turn_rate: f64, arm: &Arm) -> RobotState {
+    let spec = &scenario.robot;
+    let base = pose.to_world(spec.arm.mount);
+    let direction = pose.heading + arm.joint.angle;
+    let tip = base + Vector2::new(direction.cos(), direction.sin()) * spec.arm.length;
+    RobotState { pose, speed, turn_rate, radius: spec.radius, arm: arm.joint, arm_tip: tip, arm_base: base }
+}
+
+/// The robot's sensors, read from the world as it is now. Each reading's noise depends
+/// only on the seed and the step, so reading a sensor never changes the world.
+impl World {
+    /// The range scan.
+    pub fn scan(&self) -> crate::sensors::scan::Scan {
+        crate::sensors::scan::scan(
+            &self.physics,
+            &self.scenario.robot.scan,
+            &self.robot.pose,
+            self.scenario.seed,
+            self.step,
+        )
+    }
+
+    /// The depth grid ahead of the robot.
+    pub fn local_grid(&self) -> crate::sensors::grid::LocalGrid {
+        crate::sensors::grid::local_grid(&self.map, &self.people, &self.scenario.robot.grid, &self.robot.pose)
+    }
+}

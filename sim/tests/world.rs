@@ -1,0 +1,435 @@
+//! The world, stepped: robot motion and limits, people's behaviours and speech, touches,
+//! the range scan, the depth grid, the occupancy grid and replay.
+
+use arbor_sim::geometry::{Point2, Pose, Vector2};
+use arbor_sim::rng::hash_name;
+use arbor_sim::scenario::{
+    ArmSweep, Behaviour, Command, Facing, Interaction, Obstacle, PersonSpec, Place, RobotSpec, Scenario, Shape, Speech,
+    SpeechTrigger, TimedCommand, Touch, TouchKind, Wall,
+};
+use arbor_sim::state::{BodyPart, Event};
+use arbor_sim::World;
+
+/// A 20 × 10 m room with walls all round, the robot at (5, 5) facing +x.
+fn room() -> Scenario {
+    Scenario {
+        name: "room".into(),
+        size: Vector2::new(20.0, 10.0),
+        seed: 1,
+        clock_start: 9.0 * 3600.0,
+        physics_hz: 50.0,
+        face_db: None,
+        walls: vec![Wall {
+            points: vec![
+                Point2::new(0.0, 0.0),
+                Point2::new(20.0, 0.0),
+                Point2::new(20.0, 10.0),
+                Point2::new(0.0, 10.0),
+            ],
+            thickness: 0.2,
+            closed: true,
+        }],
+        obstacles: vec![],
+        places: vec![Place { name: "cafe".into(), at: Point2::new(15.0, 5.0), heading: None, radius: 0.5 }],
+        robot: RobotSpec { start: Pose::new(5.0, 5.0, 0.0), ..RobotSpec::default() },
+        people: vec![],
+        commands: vec![],
+    }
+}
+
+fn person(name: &str, at: (f64, f64), behaviour: Behaviour) -> PersonSpec {
+    PersonSpec {
+        name: name.into(),
+        height: 1.7,
+        radius: 0.3,
+        face_seed: hash_name(name),
+        start: Pose::new(at.0, at.1, 0.0),
+        appear: 0.0,
+        leave: None,
+        speed: 1.2,
+        behaviour,
+        speech: vec![],
+        touch: None,
+    }
+}
+
+fn stand() -> Behaviour {
+    Behaviour::Stand { facing: Facing::Robot }
+}
+
+fn events(world: &World) -> Vec<String> {
+    world.events().iter().map(|e| world.event_line(e)).collect()
+}
+
+#[test]
+fn the_robot_accelerates_within_its_limits_and_drives_straight() {
+    let mut world = World::new(room());
+    world.apply(&Command::Drive { v: 0.5, w: 0.0 });
+    world.run_for(3.0);
+    let pose = world.robot().pose;
+    // Accelerating at 1 m/s² to 0.5 m/s takes 0.5 s and 0.125 m; then 2.5 s at 0.5 m/s.
+    let expected = 5.0 + 0.125 + 0.5 * 2.5;
+    assert!((pose.position.x - expected).abs() < 0.02, "x = {}", pose.position.x);
+    assert!((pose.position.y - 5.0).abs() < 1e-3);
+    assert!(pose.heading.abs() < 1e-3);
+    assert!((world.robot().speed - 0.5).abs() < 1e-9);
+}
+
+#[test]
+fn the_robot_turns_on_the_spot_and_commands_are_clamped() {
+    let mut world = World::new(room());
+    world.apply(&Command::Drive { v: 0.0, w: 10.0 });
+    world.run_for(1.0);
+    // Clamped to 1.5 rad/s, reached after 0.5 s at 3 rad/s²: 0.375 + 0.75 rad.
+    assert!((world.robot().pose.heading - 1.125).abs() < 0.02, "{}", world.robot().pose.heading);
+    assert!((world.robot().pose.position - Point2::new(5.0, 5.0)).norm() < 0.01);
+    world.apply(&Command::Stop);
+    world.run_for(1.0);
+    assert_eq!(world.robot().turn_rate, 0.0);
+}
+
+#[test]
+fn walls_stop_the_robot_and_the_bump_is_an_event() {
+    let mut world = World::new(room());
+    world.apply(&Command::Drive { v: 1.0, w: 0.0 });
+    world.run_for(20.0);
+    let x = world.robot().pose.position.x;
+    // The wall's inner face is at 19.9; the robot's radius is 0.3.
+    assert!(x < 19.9 - 0.3 + 0.02 && x > 19.3, "x = {x}");
+    assert_eq!(world.events().iter().filter(|e| e.event == Event::Bumped).count(), 1);
+}
+
+#[test]
+fn people_appear_walk_their_waypoints_and_leave_on_time() {
+    let mut scenario = room();
+    let mut walker = person(
+        "ana",
+        (2.0, 2.0),
+        Behaviour::Waypoints {
+            points: vec![Point2::new(10.0, 2.0), Point2::new(10.0, 8.0)],
+            repeat: false,
+            pause: 0.0,
+        },
+    );
+    walker.appear = 1.0;
+    walker.leave = Some(30.0);
+    scenario.people.push(walker);
+    let mut world = World::new(scenario);
+    world.run_for(0.5);
+    assert!(!world.people()[0].present());
+    world.run_for(25.0);
+    let ana = &world.people()[0];
+    assert!((ana.position - Point2::new(10.0, 8.0)).norm() < 0.3, "{:?}", ana.position);
+    world.run_for(5.0);
+    assert!(!world.people()[0].present());
+    assert_eq!(events(&world), ["t=1.00s  ana appears at (2.00, 2.00)", "t=30.00s  ana leaves"]);
+}
+
+#[test]
+fn a_person_goes_to_a_place_and_walks_at_their_speed() {
+    let mut scenario = room();
+    let place = scenario.places[0].at;
+    scenario.people.push(person("ben", (2.0, 8.0), Behaviour::GoTo { place: "cafe".into(), at: place }));
+    let mut world = World::new(scenario);
+    world.run_for(4.0);
+    let speed = world.people()[0].velocity.norm();
+    assert!(speed > 1.0 && speed < 1.2 * 1.3, "speed {speed}");
+    world.run_for(16.0);
+    assert!((world.people()[0].position - place).norm() < 0.3);
+    assert!(world.people()[0].velocity.norm() < 0.1);
+}
+
+#[test]
+fn people_steer_around_the_robot_instead_of_through_it() {
+    let mut scenario = room();
+    scenario.people.push(person(
+        "cara",
+        (1.0, 5.02),
+        Behaviour::Waypoints { points: vec![Point2::new(9.0, 5.0)], repeat: false, pause: 0.0 },
+    ));
+    let mut world = World::new(scenario);
+    let mut closest = f64::MAX;
+    for _ in 0..600 {
+        world.step();
+        closest = closest.min((world.people()[0].position - world.robot().pose.position).norm());
+    }
+    assert!(closest > 0.6, "came within {closest} m of the robot's centre");
+    let end = world.people()[0].position;
+    assert!((end - Point2::new(9.0, 5.0)).norm() < 0.3, "ended at {end:?}");
+}
+
+#[test]
+fn speech_follows_times_distances_and_the_robots_words() {
+    let mut scenario = room();
+    let mut talker = person("dora", (8.0, 5.0), stand());
+    talker.speech = vec![
+        Speech { text: "Good morning".into(), when: SpeechTrigger::At(1.0), repeat: false },
+        Speech { text: "Is anyone there?".into(), when: SpeechTrigger::After(2.0), repeat: false },
+        Speech { text: "Where are the toilets?".into(), when: SpeechTrigger::RobotSaid("hello".into()), repeat: false },
+    ];
+    let mut far = person("eli", (18.0, 9.0), stand());
+    far.speech = vec![Speech { text: "Hi robot".into(), when: SpeechTrigger::RobotWithin(2.0), repeat: false }];
+    scenario.people = vec![talker, far];
+    let mut world = World::new(scenario);
+    world.run_for(5.0);
+    world.apply(&Command::Say("Hello, how can I help?".into()));
+    world.run_for(2.0);
+    assert_eq!(
+        events(&world)[2..],
+        [
+            "t=1.00s  dora says \"Good morning\"",
+            "t=3.00s  dora says \"Is anyone there?\"",
+            "t=5.00s  robot says \"Hello, how can I help?\"",
+            "t=5.60s  dora says \"Where are the toilets?\"",
+        ]
+    );
+    // Eli is 13 m away: out of earshot, and the robot is not within 2 m of him.
+    let heard: Vec<&str> = world.heard_since(0).map(|u| u.text.as_str()).collect();
+    assert_eq!(heard, ["Good morning", "Is anyone there?", "Where are the toilets?"]);
+    let first = world.heard_since(0).next().expect("heard");
+    assert_eq!(first.speaker, "dora");
+    assert!((first.distance - 3.0).abs() < 0.05 && first.bearing.abs() < 0.05);
+    assert_eq!(world.heard_since(first.step).count(), 2);
+    // Drive up to Eli: he speaks when the robot comes within 2 m.
+    world.apply(&Command::Drive { v: 1.0, w: 0.3 });
+    let mut spoke = false;
+    for _ in 0..1500 {
+        world.step();
+        let d = (world.people()[1].position - world.robot().pose.position).norm();
+        if world.events().iter().any(|e| matches!(&e.event, Event::Said { person: 1, .. })) {
+            assert!(d <= 2.05, "spoke at {d} m");
+            spoke = true;
+            break;
+        }
+    }
+    assert!(spoke || (world.people()[1].position - world.robot().pose.position).norm() > 2.0);
+}
+
+#[test]
+fn a_touch_reaches_the_arm_and_the_joint_feels_it() {
+    let mut scenario = room();
+    let mut toucher = person("fay", (8.0, 3.0), stand());
+    toucher.touch = Some(Touch { at: 1.0, kind: TouchKind::Touch });
+    scenario.people.push(toucher);
+    let mut world = World::new(scenario);
+    let mut max_torque: f64 = 0.0;
+    for _ in 0..(15 * 50) {
+        world.step();
+        if world.contacts().contains(&(0, BodyPart::Arm)) {
+            max_torque = max_torque.max(world.robot().arm.torque.abs());
+        }
+    }
+    let lines = events(&world);
+    assert!(lines.iter().any(|l| l.ends_with("fay touches the robot's arm")), "{lines:?}");
+    assert!(lines.iter().any(|l| l.ends_with("fay lets go of the robot's arm")), "{lines:?}");
+    assert!(max_torque > 1.0, "the arm held against the push: {max_torque} N·m");
+    // After the touch she walks back where she came from.
+    assert!((world.people()[0].position - Point2::new(8.0, 3.0)).norm() < 0.5);
+}
+
+#[test]
+fn a_feint_comes_close_and_turns_back_without_touching() {
+    let mut scenario = room();
+    let mut feinter = person("gus", (8.0, 3.0), stand());
+    feinter.touch = Some(Touch { at: 1.0, kind: TouchKind::Feint });
+    scenario.people.push(feinter);
+    let mut world = World::new(scenario);
+    let mut closest = f64::MAX;
+    for _ in 0..(15 * 50) {
+        world.step();
+        closest = closest.min((world.people()[0].position - world.robot().arm_tip).norm());
+    }
+    assert!(!events(&world).iter().any(|l| l.contains("touches")), "{:?}", events(&world));
+    assert!(closest < 1.5, "came within {closest} m of the arm");
+    assert!((world.people()[0].position - Point2::new(8.0, 3.0)).norm() < 0.5);
+}
+
+#[test]
+fn the_arm_follows_commands_and_sweeps() {
+    let mut scenario = room();
+    scenario.commands = vec![
+        TimedCommand { at: 0.0, command: Command::ArmTo(0.5) },
+        TimedCommand { at: 2.0, command: Command::ArmSweep(ArmSweep { from: -0.4, to: 0.4, period: 2.0 }) },
+    ];
+    let mut world = World::new(scenario);
+    world.record(2.0, 0.1);
+    assert!((world.robot().arm.angle - 0.5).abs() < 0.01);
+    let base = world.robot().arm_base;
+    let tip = world.robot().arm_tip;
+    assert!(((tip - base).norm() - 0.6).abs() < 1e-9);
+    let mut angles = Vec::new();
+    for _ in 0..200 {
+        world.apply_due_commands();
+        world.step();
+        angles.push(world.robot().arm.angle);
+    }
+    let lo = angles.iter().copied().fold(f64::MAX, f64::min);
+    let hi = angles.iter().copied().fold(f64::MIN, f64::max);
+    assert!(lo < -0.3 && hi > 0.3, "{lo}..{hi}");
+}
+
+/// Where a person ends up and where they passed, in the robot's frame.
+fn act_out(scenario_kind: Interaction, seconds: f64) -> (Vec<Vector2<f64>>, f64) {
+    let mut scenario = room();
+    scenario.size = Vector2::new(30.0, 20.0);
+    scenario.walls.clear();
+    scenario.robot.start = Pose::new(10.0, 10.0, 0.0);
+    scenario.people.push(person("hal", (0.0, 0.0), Behaviour::Interaction { scenario: scenario_kind, distance: 5.0 }));
+    let mut world = World::new(scenario);
+    let robot = world.robot().pose;
+    let mut path = Vec::new();
+    for _ in 0..(seconds * 50.0) as usize {
+        world.step();
+        path.push(robot.to_local(world.people()[0].position));
+    }
+    let p = &world.people()[0];
+    let to_robot = (robot.position.y - p.position.y).atan2(robot.position.x - p.position.x);
+    let facing_error = arbor_sim::geometry::wrap_angle(p.face_heading - to_robot).abs();
+    assert_eq!(p.interaction, Some(scenario_kind));
+    (path, facing_error)
+}
+
+#[test]
+fn the_nine_interaction_scenarios_play_out_around_the_robot() {
+    let (path, _) = act_out(Interaction::CrossLeft, 12.0);
+    assert!(path[0].y < -4.0 && path.last().unwrap().y > 4.0, "right to left");
+    assert!(path.iter().all(|p| p.x > 2.0), "in front of the robot");
+    let (path, _) = act_out(Interaction::CrossRight, 12.0);
+    assert!(path[0].y > 4.0 && path.last().unwrap().y < -4.0, "left to right");
+    let (path, facing) = act_out(Interaction::Meet, 10.0);
+    let end = path.last().unwrap();
+    assert!(end.norm() < 1.4 && end.x > 0.6, "stops in front: {end:?}");
+    assert!(facing < 0.2, "looks at the robot");
+    let (path, _) = act_out(Interaction::Leave, 8.0);
+    assert!(path.last().unwrap().x > path[0].x + 4.0, "walks away");
+    let (path, _) = act_out(Interaction::AvoidLeft, 12.0);
+    let beside = path.iter().min_by(|a, b| a.x.abs().total_cmp(&b.x.abs())).unwrap();
+    assert!(beside.y > 0.7, "passes on the robot's left: {beside:?}");
+    assert!(path.last().unwrap().x < -1.0);
+    let (path, _) = act_out(Interaction::AvoidRight, 12.0);
+    let beside = path.iter().min_by(|a, b| a.x.abs().total_cmp(&b.x.abs())).unwrap();
+    assert!(beside.y < -0.7, "passes on the robot's right: {beside:?}");
+    let (path, facing) = act_out(Interaction::TowardsLeft, 10.0);
+    let end = path.last().unwrap();
+    assert!(end.y > 0.6 && end.x.abs() < 0.8, "ends at the robot's left side: {end:?}");
+    assert!(facing < 0.3, "{facing} at {end:?}");
+    let (path, _) = act_out(Interaction::TowardsRight, 10.0);
+    let end = path.last().unwrap();
+    assert!(end.y < -0.6 && end.x.abs() < 0.8, "ends at the robot's right side: {end:?}");
+    let (path, facing) = act_out(Interaction::Stand, 5.0);
+    assert!((path[0] - *path.last().unwrap()).norm() < 0.1, "stays put");
+    assert!(facing < 0.2);
+}
+
+#[test]
+fn the_scan_sees_walls_and_people_at_their_distances() {
+    let mut scenario = room();
+    scenario.robot.scan.noise = 0.0;
+    scenario.people.push(person("ivy", (5.0, 7.0), stand()));
+    let world = {
+        let mut w = World::new(scenario);
+        w.step();
+        w
+    };
+    let scan = world.scan();
+    assert_eq!(scan.ranges.len(), 181);
+    let ray = |bearing: f64| {
+        let i = ((bearing - scan.angle_min) / scan.angle_increment).round() as usize;
+        scan.ranges[i]
+    };
+    // Ahead: the wall's inner face at x = 19.9, 14.9 m away — beyond the 8 m range.
+    assert_eq!(ray(0.0), f32::INFINITY);
+    // Right (−90°): the wall's face at y = 0.1, 4.9 m away.
+    assert!((ray(-std::f64::consts::FRAC_PI_2) - 4.9).abs() < 0.01);
+    // Left (+90°): Ivy's body, 2 m away minus her radius.
+    assert!((ray(std::f64::consts::FRAC_PI_2) - 1.7).abs() < 0.01);
+    let (d, bearing) = scan.closest().expect("a return");
+    assert!((d - 1.7).abs() < 0.01 && (bearing - std::f64::consts::FRAC_PI_2).abs() < 0.05);
+}
+
+#[test]
+fn scan_noise_is_seeded_by_step() {
+    let mut world = World::new(room());
+    world.step();
+    let a = world.scan();
+    assert_eq!(a, world.scan(), "same step, same reading");
+    world.step();
+    assert_ne!(a.ranges, world.scan().ranges, "the next step draws new noise");
+}
+
+#[test]
+fn the_depth_grid_shows_what_stands_ahead() {
+    let mut scenario = room();
+    scenario.obstacles.push(Obstacle {
+        name: Some("table".into()),
+        shape: Shape::Box { center: Point2::new(6.5, 5.0), half_extents: Vector2::new(0.2, 0.2), angle: 0.0 },
+    });
+    scenario.people.push(person("jo", (7.0, 4.0), stand()));
+    let mut world = World::new(scenario);
+    world.step();
+    let grid = world.local_grid();
+    assert_eq!(grid.cells, 64);
+    // The table spans 1.3–1.7 m ahead, straight on: rows 26–33, the middle columns.
+    assert!(grid.at(29, 32) > 0.7 && grid.at(29, 32) < 0.9, "{}", grid.at(29, 32));
+    assert_eq!(grid.at(10, 32), 0.0, "free floor before it");
+    // Jo stands 2 m ahead and 1 m to the right: row 40, column 52.
+    assert!((grid.at(40, 52) - 1.7).abs() < 1e-6);
+    assert_eq!(grid.at(40, 12), 0.0, "nothing on the left");
+}
+
+#[test]
+fn the_occupancy_grid_marks_walls_and_obstacles() {
+    let mut scenario = room();
+    scenario
+        .obstacles
+        .push(Obstacle { name: None, shape: Shape::Circle { center: Point2::new(10.0, 5.0), radius: 0.5 } });
+    let world = World::new(scenario);
+    let grid = world.occupancy(0.1);
+    assert_eq!((grid.width, grid.height), (200, 100));
+    assert!(grid.occupied_at(Point2::new(0.05, 5.0)), "the west wall");
+    assert!(grid.occupied_at(Point2::new(10.0, 5.0)), "the pillar");
+    assert!(!grid.occupied_at(Point2::new(10.0, 6.0)), "free beside it");
+    assert!(!grid.occupied_at(Point2::new(5.0, 5.0)));
+    assert!(grid.occupied_at(Point2::new(25.0, 5.0)), "outside the map");
+}
+
+fn busy_world(seed: u64) -> Scenario {
+    let mut scenario = room();
+    scenario.seed = seed;
+    for (i, name) in ["kim", "lou", "max", "ned"].iter().enumerate() {
+        let mut p = person(name, (2.0 + 3.0 * i as f64, 2.0), Behaviour::Wander { area: None, pause: 0.5 });
+        p.speech = vec![Speech { text: format!("{name} here"), when: SpeechTrigger::RobotWithin(2.5), repeat: true }];
+        scenario.people.push(p);
+    }
+    scenario.commands = vec![TimedCommand { at: 0.5, command: Command::Drive { v: 0.4, w: 0.2 } }];
+    scenario
+}
+
+fn trace_of(scenario: Scenario) -> String {
+    let mut world = World::new(scenario);
+    let mut out = String::new();
+    for _ in 0..30 {
+        world.apply_due_commands();
+        let before = world.events().len();
+        for _ in 0..50 {
+            world.apply_due_commands();
+            world.step();
+        }
+        for event in &world.events()[before..] {
+            out.push_str(&world.event_line(event));
+            out.push('\n');
+        }
+        out.push_str(&world.state_line());
+        out.push('\n');
+    }
+    out
+}
+
+#[test]
+fn the_same_world_and_seed_replay_byte_for_byte() {
+    let a = trace_of(busy_world(7));
+    let b = trace_of(busy_world(7));
+    assert_eq!(a, b);
+    let c = trace_of(busy_world(8));
+    assert_ne!(a, c, "another seed sends the wanderers elsewhere");
+}
