@@ -283,25 +283,36 @@ fn face(
     }
     let h = person.height;
     let mid = Point3::from((points[body::R_EAR].coords + points[body::L_EAR].coords) * 0.5);
+    // The walk lowers the head with the pelvis; measure heights from where the ears are.
     let drop = body::proportion::EYE * h - mid.z;
-    let centre = Point3::new(mid.x, mid.y, 0.5 * (body::proportion::TOP + body::proportion::CHIN) * h - drop);
+    let at = |fraction: f64| Point3::new(mid.x, mid.y, fraction * h - drop);
+    // A detector needs the middle of the face, eyes to chin; the box spans the whole head
+    // and may leave the image (a tall person close to a low camera loses the forehead).
+    let centre = at(0.5 * (body::proportion::EYE + body::proportion::CHIN));
     if hidden_by_others(camera, &centre, occluders) {
         return None;
     }
     let (u, v, depth) = camera.project(&centre)?;
-    let (_, v_top, _) = camera.project(&Point3::new(centre.x, centre.y, body::proportion::TOP * h - drop))?;
-    let (_, v_chin, _) = camera.project(&Point3::new(centre.x, centre.y, body::proportion::CHIN * h - drop))?;
     if !camera.in_image(u, v) {
         return None;
     }
+    let (_, v_top, _) = camera.project(&at(body::proportion::TOP))?;
+    let (_, v_chin, _) = camera.project(&at(body::proportion::CHIN))?;
     let half_width = 0.5 * camera.fx * body::head::BREADTH * (h / body::REFERENCE_STATURE) / depth;
     // Box edges wobble by a pixel or so, as a detector's do.
     let wobble = 0.5 * pixel_sigma(spec.pixel_noise, distance);
-    let x0 = (u - half_width + wobble * rng.gaussian()).clamp(0.0, camera.width);
-    let x1 = (u + half_width + wobble * rng.gaussian()).clamp(0.0, camera.width);
-    let y0 = (v_top + wobble * rng.gaussian()).clamp(0.0, camera.height);
-    let y1 = (v_chin + wobble * rng.gaussian()).clamp(0.0, camera.height);
-    let confidence = face_confidence_at(distance) * face_angle_factor(angle, spec.max_face_angle);
+    let (left, right) = (u - half_width + wobble * rng.gaussian(), u + half_width + wobble * rng.gaussian());
+    let (top, bottom) = (v_top + wobble * rng.gaussian(), v_chin + wobble * rng.gaussian());
+    let x0 = left.clamp(0.0, camera.width);
+    let x1 = right.clamp(0.0, camera.width);
+    let y0 = top.clamp(0.0, camera.height);
+    let y1 = bottom.clamp(0.0, camera.height);
+    let full = (right - left) * (bottom - top);
+    let inside = if full > 0.0 { ((x1 - x0) * (y1 - y0) / full).clamp(0.0, 1.0) } else { 0.0 };
+    let confidence = face_confidence_at(distance)
+        * face_angle_factor(angle, spec.max_face_angle)
+        // A face cut by the image edge is less certain.
+        * (0.5 + 0.5 * inside);
     let confidence = (confidence + 0.01 * rng.gaussian()).clamp(0.01, 1.0);
 
     let sigma = embedding_sigma(spec.embedding_noise, distance, angle);
