@@ -572,6 +572,20 @@ impl World {
         )
     }
 
+    /// What the camera sees now: faces, identity embeddings and body keypoints of the
+    /// people in view (walls and obstacles hide people; so do other people).
+    pub fn camera(&self) -> crate::sensors::camera::CameraFrame {
+        let map = &self.map;
+        crate::sensors::camera::observe(
+            &self.scenario.robot.camera,
+            &self.robot.pose,
+            &self.people,
+            &|a, b| map.line_of_sight(a, b),
+            self.scenario.seed,
+            self.step,
+        )
+    }
+
     /// The depth grid ahead of the robot.
     pub fn local_grid(&self) -> crate::sensors::grid::LocalGrid {
         crate::sensors::grid::local_grid(&self.map, &self.people, &self.scenario.robot.grid, &self.robot.pose)

@@ -433,3 +433,27 @@ fn the_same_world_and_seed_replay_byte_for_byte() {
     let c = trace_of(busy_world(8));
     assert_ne!(a, c, "another seed sends the wanderers elsewhere");
 }
+
+#[test]
+fn the_camera_sees_people_in_front_and_not_through_walls() {
+    let mut scenario = room();
+    scenario.walls.push(Wall {
+        points: vec![Point2::new(7.0, 6.5), Point2::new(7.0, 9.0)],
+        thickness: 0.1,
+        closed: false,
+    });
+    scenario.people = vec![
+        person("kay", (8.0, 5.0), stand()), // 3 m ahead, facing the robot
+        person("lee", (2.0, 5.0), stand()), // behind the robot
+        person("mia", (9.0, 7.5), stand()), // ahead-left, behind the short wall
+    ];
+    let mut world = World::new(scenario);
+    world.run_for(1.0);
+    let frame = world.camera();
+    let seen: Vec<usize> = frame.people.iter().map(|v| v.person).collect();
+    assert_eq!(seen, [0], "only kay is in view");
+    let kay = &frame.people[0];
+    assert!((kay.distance - 3.0).abs() < 0.05);
+    assert!(kay.face.is_some(), "she faces the robot");
+    assert_eq!(world.camera(), frame, "reading twice changes nothing");
+}
