@@ -1,0 +1,374 @@
+//! The world file as written: serde structs that mirror the YAML, units as the file has them.
+//!
+//! Every field the file may leave out is an `Option`, so that `validate` applies the
+//! defaults in one place and can tell "left out" from "given". Shapes that may take one of
+//! two forms (`start: cafe` or `start: {at: [1, 2]}`) have a small visitor of their own
+//! instead of `#[serde(untagged)]`, whose errors do not say what went wrong or where.
+//! Behaviours and commands are flat structs with every field any kind may use; `validate`
+//! checks which belong to the kind, so each mistake gets its own located message.
+
+use serde::de::{self, value::MapAccessDeserializer, IgnoredAny, Visitor};
+use serde::{Deserialize, Deserializer};
+use std::fmt;
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WorldFile {
+    pub name: Option<String>,
+    pub size: Xy,
+    pub seed: Option<u64>,
+    pub clock: Option<String>,
+    pub physics_hz: Option<f64>,
+    pub faces: Option<String>,
+    #[serde(default)]
+    pub walls: Vec<WallFile>,
+    #[serde(default)]
+    pub obstacles: Vec<ObstacleFile>,
+    #[serde(default)]
+    pub places: Vec<PlaceFile>,
+    pub robot: Option<RobotFile>,
+    #[serde(default)]
+    pub people: Vec<PersonFile>,
+    #[serde(default)]
+    pub commands: Vec<CommandFile>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WallFile {
+    pub points: Vec<Xy>,
+    pub closed: Option<bool>,
+    pub thickness: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleFile {
+    pub name: Option<String>,
+    #[serde(rename = "box")]
+    pub rect: Option<BoxFile>,
+    pub circle: Option<CircleFile>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoxFile {
+    pub center: Xy,
+    pub size: Xy,
+    /// Degrees.
+    pub angle: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CircleFile {
+    pub center: Xy,
+    pub radius: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlaceFile {
+    pub name: String,
+    pub at: Xy,
+    /// Degrees.
+    pub heading: Option<f64>,
+    pub radius: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotFile {
+    pub start: Option<Start>,
+    pub radius: Option<f64>,
+    pub max_speed: Option<f64>,
+    /// Degrees per second, and per second squared.
+    pub max_turn_rate: Option<f64>,
+    pub max_accel: Option<f64>,
+    pub max_turn_accel: Option<f64>,
+    pub earshot: Option<f64>,
+    pub camera: Option<CameraFile>,
+    pub scan: Option<ScanFile>,
+    pub grid: Option<GridFile>,
+    pub arm: Option<ArmFile>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraFile {
+    /// Degrees.
+    pub fov: Option<f64>,
+    pub range: Option<f64>,
+    pub height: Option<f64>,
+    pub pixel_noise: Option<f64>,
+    pub embedding_noise: Option<f64>,
+    /// Degrees.
+    pub max_face_angle: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScanFile {
+    pub rays: Option<u32>,
+    /// Degrees.
+    pub fov: Option<f64>,
+    pub range: Option<f64>,
+    pub noise: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GridFile {
+    pub cells: Option<u32>,
+    pub resolution: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArmFile {
+    pub mount: Option<Xy>,
+    pub length: Option<f64>,
+    /// Degrees, degrees per second, degrees per second squared.
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+    pub max_velocity: Option<f64>,
+    pub max_accel: Option<f64>,
+    pub start: Option<f64>,
+    pub mass: Option<f64>,
+    pub sweep: Option<SweepFile>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepFile {
+    /// Degrees.
+    pub from: f64,
+    pub to: f64,
+    pub period: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PersonFile {
+    pub name: String,
+    pub height: Option<f64>,
+    pub radius: Option<f64>,
+    pub face_seed: Option<u64>,
+    pub start: Option<Start>,
+    pub appear: Option<f64>,
+    pub leave: Option<f64>,
+    pub speed: Option<f64>,
+    pub behaviour: Option<BehaviourFile>,
+    #[serde(default)]
+    pub says: Vec<SayFile>,
+    pub touch: Option<TouchFile>,
+}
+
+/// Every field of every behaviour kind; `validate` checks which belong to `kind`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BehaviourFile {
+    pub kind: String,
+    pub points: Option<Vec<Waypoint>>,
+    pub repeat: Option<bool>,
+    pub pause: Option<f64>,
+    pub place: Option<String>,
+    pub facing: Option<FacingFile>,
+    pub area: Option<(Xy, Xy)>,
+    pub distance: Option<f64>,
+}
+
+/// One line of speech; exactly one of the four triggers.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SayFile {
+    pub text: String,
+    pub at: Option<f64>,
+    pub when_robot_within: Option<f64>,
+    pub when_robot_says: Option<String>,
+    pub after: Option<f64>,
+    pub repeat: Option<bool>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TouchFile {
+    pub at: f64,
+    pub kind: Option<TouchKindFile>,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TouchKindFile {
+    Touch,
+    Feint,
+}
+
+/// One scripted command; exactly one action besides `at`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CommandFile {
+    pub at: f64,
+    pub drive: Option<DriveFile>,
+    pub stop: Option<bool>,
+    /// Degrees.
+    pub arm_to: Option<f64>,
+    /// Degrees per second.
+    pub arm_velocity: Option<f64>,
+    pub arm_sweep: Option<SweepFile>,
+    pub say: Option<String>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DriveFile {
+    pub speed: f64,
+    /// Degrees per second, to the left.
+    pub turn: Option<f64>,
+}
+
+/// `{at: [x, y], heading: degrees}`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PoseFile {
+    pub at: Xy,
+    pub heading: Option<f64>,
+}
+
+/// A point or a size, `[x, y]`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Xy(pub f64, pub f64);
+
+/// Where someone starts: a place's name, or a pose.
+#[derive(Debug)]
+pub enum Start {
+    Place(String),
+    Pose(PoseFile),
+}
+
+/// A waypoint: a place's name, or `[x, y]`.
+#[derive(Debug)]
+pub enum Waypoint {
+    Place(String),
+    Point(Xy),
+}
+
+/// Where a standing person looks: `robot`, a heading in degrees, or a place's name.
+#[derive(Debug)]
+pub enum FacingFile {
+    Robot,
+    Heading(f64),
+    Place(String),
+}
+
+impl<'de> Deserialize<'de> for Xy {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Xy, D::Error> {
+        d.deserialize_seq(XyVisitor)
+    }
+}
+
+struct XyVisitor;
+
+impl<'de> Visitor<'de> for XyVisitor {
+    type Value = Xy;
+
+    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("a pair of numbers `[x, y]`")
+    }
+
+    fn visit_seq<A: de::SeqAccess<'de>>(self, mut seq: A) -> Result<Xy, A::Error> {
+        let x: Option<f64> = seq.next_element()?;
+        let y: Option<f64> = seq.next_element()?;
+        match (x, y) {
+            (Some(x), Some(y)) => match seq.next_element::<IgnoredAny>()? {
+                None => Ok(Xy(x, y)),
+                Some(_) => Err(de::Error::custom("expected a pair of numbers `[x, y]`, found more than two")),
+            },
+            (Some(_), None) => Err(de::Error::custom("expected a pair of numbers `[x, y]`, found one number")),
+            (None, _) => Err(de::Error::custom("expected a pair of numbers `[x, y]`, found an empty list")),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for Start {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Start, D::Error> {
+        d.deserialize_any(StartVisitor)
+    }
+}
+
+struct StartVisitor;
+
+impl<'de> Visitor<'de> for StartVisitor {
+    type Value = Start;
+
+    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("a place name or `{at: [x, y], heading: degrees}`")
+    }
+
+    fn visit_str<E: de::Error>(self, v: &str) -> Result<Start, E> {
+        Ok(Start::Place(v.to_string()))
+    }
+
+    fn visit_map<A: de::MapAccess<'de>>(self, map: A) -> Result<Start, A::Error> {
+        PoseFile::deserialize(MapAccessDeserializer::new(map)).map(Start::Pose)
+    }
+}
+
+impl<'de> Deserialize<'de> for Waypoint {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Waypoint, D::Error> {
+        d.deserialize_any(WaypointVisitor)
+    }
+}
+
+struct WaypointVisitor;
+
+impl<'de> Visitor<'de> for WaypointVisitor {
+    type Value = Waypoint;
+
+    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("a place name or a point `[x, y]`")
+    }
+
+    fn visit_str<E: de::Error>(self, v: &str) -> Result<Waypoint, E> {
+        Ok(Waypoint::Place(v.to_string()))
+    }
+
+    fn visit_seq<A: de::SeqAccess<'de>>(self, seq: A) -> Result<Waypoint, A::Error> {
+        XyVisitor.visit_seq(seq).map(Waypoint::Point)
+    }
+}
+
+impl<'de> Deserialize<'de> for FacingFile {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<FacingFile, D::Error> {
+        d.deserialize_any(FacingVisitor)
+    }
+}
+
+struct FacingVisitor;
+
+impl<'de> Visitor<'de> for FacingVisitor {
+    type Value = FacingFile;
+
+    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("`robot`, a heading in degrees or a place name")
+    }
+
+    fn visit_str<E: de::Error>(self, v: &str) -> Result<FacingFile, E> {
+        Ok(if v == "robot" { FacingFile::Robot } else { FacingFile::Place(v.to_string()) })
+    }
+
+    fn visit_f64<E: de::Error>(self, v: f64) -> Result<FacingFile, E> {
+        Ok(FacingFile::Heading(v))
+    }
+
+    // Whole numbers arrive as integers; any heading worth writing fits an f64 exactly.
+    #[allow(clippy::cast_precision_loss)]
+    fn visit_i64<E: de::Error>(self, v: i64) -> Result<FacingFile, E> {
+        Ok(FacingFile::Heading(v as f64))
+    }
+
+    #[allow(clippy::cast_precision_loss)]
+    fn visit_u64<E: de::Error>(self, v: u64) -> Result<FacingFile, E> {
+        Ok(FacingFile::Heading(v as f64))
+    }
+}
