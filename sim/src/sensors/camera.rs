@@ -130,8 +130,9 @@ pub fn observe(
 ) -> CameraFrame {
     let camera = Pinhole::new(spec, robot);
     let time = step as f64 / SWAY_STEPS_PER_SECOND;
+    let present: Vec<&PersonState> = people.iter().filter(|p| p.present()).collect();
     let mut seen = Vec::new();
-    for person in people.iter().filter(|p| p.present()) {
+    for &person in &present {
         let local = robot.to_local(person.position);
         let distance = local.norm();
         let bearing = local.y.atan2(local.x);
@@ -141,11 +142,10 @@ pub fn observe(
         if !line_of_sight(robot.position, person.position) {
             continue;
         }
-        let occluders: Vec<&PersonState> = people.iter().filter(|o| o.present() && o.id != person.id).collect();
         let mut rng = SimRng::new(seed, Stream::Camera, step.wrapping_mul(1_000_003).wrapping_add(person.id as u64));
         let points = body::keypoints_3d_at(person, time);
-        let keypoints = keypoints(spec, &camera, person, &points, distance, &occluders, &mut rng);
-        let face = face(spec, &camera, person, &points, distance, &occluders, &mut rng);
+        let keypoints = keypoints(spec, &camera, person, &points, distance, &present, &mut rng);
+        let face = face(spec, &camera, person, &points, distance, &present, &mut rng);
         if face.is_none() && keypoints.iter().all(|k| *k == UNDETECTED) {
             continue;
         }
@@ -214,7 +214,7 @@ fn keypoints(
         let Some((u, v, _)) = camera.project(point) else {
             continue;
         };
-        if !camera.in_image(u, v) || hidden_by_others(camera, point, occluders) {
+        if !camera.in_image(u, v) || hidden_by_others(camera, person.id, point, occluders) {
             continue;
         }
         // Points on the far side are partly behind the body: noisier and less sure.
@@ -289,7 +289,7 @@ fn face(
     // A detector needs the middle of the face, eyes to chin; the box spans the whole head
     // and may leave the image (a tall person close to a low camera loses the forehead).
     let centre = at(0.5 * (body::proportion::EYE + body::proportion::CHIN));
-    if hidden_by_others(camera, &centre, occluders) {
+    if hidden_by_others(camera, person.id, &centre, occluders) {
         return None;
     }
     let (u, v, depth) = camera.project(&centre)?;
@@ -331,16 +331,16 @@ fn face(
     })
 }
 
-/// Whether another person's body, an upright cylinder of their radius and height, stands
-/// between the camera and `point`.
-fn hidden_by_others(camera: &Pinhole, point: &Point3<f64>, occluders: &[&PersonState]) -> bool {
+/// Whether another person's body (not `own`), an upright cylinder of their radius and
+/// height, stands between the camera and `point`.
+fn hidden_by_others(camera: &Pinhole, own: usize, point: &Point3<f64>, occluders: &[&PersonState]) -> bool {
     let from = camera.pose.position;
     let along = Point2::new(point.x, point.y) - from;
     let a = along.norm_squared();
     if a <= f64::EPSILON {
         return false;
     }
-    occluders.iter().any(|other| {
+    occluders.iter().filter(|other| other.id != own).any(|other| {
         let f = from - other.position;
         let c = f.norm_squared() - other.radius * other.radius;
         if c <= 0.0 {
