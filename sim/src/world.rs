@@ -267,7 +267,7 @@ impl World {
         while self.step < end {
             self.apply_due_commands();
             self.step();
-            if self.step % every == 0 || self.step == end {
+            if self.step.is_multiple_of(every) || self.step == end {
                 samples.push(self.sample());
             }
         }
