@@ -92,7 +92,7 @@ pub(crate) fn did_you_mean<'a>(name: &str, candidates: impl IntoIterator<Item = 
 }
 
 /// A hint naming the closest candidate, else listing them all.
-pub(crate) fn suggest<'a>(name: &str, candidates: &[&'a str]) -> Option<String> {
+pub(crate) fn suggest(name: &str, candidates: &[&str]) -> Option<String> {
     match did_you_mean(name, candidates.iter().copied()) {
         Some(best) => Some(format!("did you mean `{best}`?")),
         None if candidates.is_empty() => None,

@@ -1,7 +1,8 @@
 //! The world file as written: serde structs that mirror the YAML, units as the file has them.
 //!
 //! Every field the file may leave out is an `Option`, so that `validate` applies the
-//! defaults in one place and can tell "left out" from "given". Shapes that may take one of
+//! defaults in one place and can tell "left out" from "given"; lists are `Option`s too,
+//! so that `people:` with nothing after it means no people rather than an error. Shapes that may take one of
 //! two forms (`start: cafe` or `start: {at: [1, 2]}`) have a small visitor of their own
 //! instead of `#[serde(untagged)]`, whose errors do not say what went wrong or where.
 //! Behaviours and commands are flat structs with every field any kind may use; `validate`
@@ -20,17 +21,12 @@ pub struct WorldFile {
     pub clock: Option<String>,
     pub physics_hz: Option<f64>,
     pub faces: Option<String>,
-    #[serde(default)]
-    pub walls: Vec<WallFile>,
-    #[serde(default)]
-    pub obstacles: Vec<ObstacleFile>,
-    #[serde(default)]
-    pub places: Vec<PlaceFile>,
+    pub walls: Option<Vec<WallFile>>,
+    pub obstacles: Option<Vec<ObstacleFile>>,
+    pub places: Option<Vec<PlaceFile>>,
     pub robot: Option<RobotFile>,
-    #[serde(default)]
-    pub people: Vec<PersonFile>,
-    #[serde(default)]
-    pub commands: Vec<CommandFile>,
+    pub people: Option<Vec<PersonFile>>,
+    pub commands: Option<Vec<CommandFile>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -159,8 +155,7 @@ pub struct PersonFile {
     pub leave: Option<f64>,
     pub speed: Option<f64>,
     pub behaviour: Option<BehaviourFile>,
-    #[serde(default)]
-    pub says: Vec<SayFile>,
+    pub says: Option<Vec<SayFile>>,
     pub touch: Option<TouchFile>,
 }
 

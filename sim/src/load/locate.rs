@@ -1,12 +1,17 @@
-//! Finds the line and column of a field path in YAML text.
+//! Finds the lines and columns of field paths in YAML text, all in one reading.
 //!
-//! serde_yaml keeps no positions once a value is deserialised, but it does put the position
-//! of the node being read into any error raised while reading it. So to find
-//! `people[2].start`, the text is read again by a `DeserializeSeed` that walks down that
-//! path, skipping everything else, and raises an error of its own on reaching the node; the
-//! error's location is the node's. When the path goes further than the text (a field left
-//! out), the walk stops at the deepest node that exists, so the error points at the
-//! mapping that lacks the field.
+//! serde_yaml keeps no positions once a value is deserialised, but it puts the position
+//! of the node being read into any error raised while reading it. So the text is read a
+//! second time by a visitor that walks down the paths asked for and, at each node on
+//! them, raises an error of its own on purpose: on a scalar (a value, or a key) by
+//! failing its visit. The error carries the scalar's position; the enclosing list or
+//! mapping visitor catches it and reads on. serde_yaml has consumed the scalar's event
+//! before the visit fails, so reading on is sound; a list or mapping is never failed
+//! (its closing event would be left unread), it takes the position of its first scalar
+//! instead, which for block YAML is where it starts.
+//!
+//! A path that goes further than the text (a field left out) gets the position of its
+//! deepest node that exists: the mapping that lacks the field.
 
 use serde::de::{self, DeserializeSeed, IgnoredAny, MapAccess, SeqAccess, Visitor};
 use serde::Deserializer;
@@ -56,7 +61,7 @@ impl fmt::Display for FieldPath {
     }
 }
 
-/// What the walk points at when it reaches the path's end.
+/// What to point at when the path's last node is found.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Aim {
     /// The value of the last field (or the list item).
@@ -65,159 +70,310 @@ pub enum Aim {
     Key,
 }
 
-/// The message of the walk's own error, told apart from real YAML errors by it.
+/// The message of the walk's own errors, told apart from real YAML errors by it.
 const FOUND: &str = "arbor-sim: located";
 
-/// The 1-based line and column of `path` in `text`, or of its deepest existing ancestor.
-pub fn locate(text: &str, path: &FieldPath, aim: Aim) -> Option<(usize, usize)> {
-    let walk = Walk { rest: &path.0, aim };
-    match walk.deserialize(serde_yaml::Deserializer::from_str(text)) {
-        Ok(()) => None,
-        Err(e) if e.to_string().contains(FOUND) => e.location().map(|l| (l.line(), l.column())),
-        Err(_) => None,
+type Mark = (usize, usize);
+
+/// The 1-based line and column of each target, or of its deepest ancestor in the text;
+/// `None` when the text cannot be walked (it is not the YAML the paths describe).
+pub fn locate_all(text: &str, targets: &[(&FieldPath, Aim)]) -> Vec<Option<Mark>> {
+    let mut trie = vec![TrieNode::default()];
+    for (path, _) in targets {
+        insert(&mut trie, path);
     }
+    let state = std::cell::RefCell::new(State { trie, pending: Vec::new(), raised: None });
+    let walked = Node { state: &state, trie: Some(0) }.deserialize(serde_yaml::Deserializer::from_str(text));
+    let state = state.into_inner();
+    if walked.is_err() {
+        return vec![None; targets.len()];
+    }
+    let find = |id: usize, seg: &Seg| state.trie[id].children.iter().find(|(s, _)| s == seg).map(|&(_, c)| c);
+    targets
+        .iter()
+        .map(|(path, aim)| {
+            // The deepest node on the path that the text has.
+            let mut best = state.trie[0].value;
+            let mut id = 0;
+            for (depth, seg) in path.0.iter().enumerate() {
+                let Some(child) = find(id, seg) else { break };
+                id = child;
+                let node = &state.trie[id];
+                let mark = if depth + 1 == path.0.len() && *aim == Aim::Key {
+                    node.key.or(node.value)
+                } else {
+                    node.value.or(node.key)
+                };
+                best = mark.or(best);
+            }
+            best
+        })
+        .collect()
 }
 
-/// Walks down `rest`; never returns `Ok` except for text that is not YAML-shaped like the path.
-struct Walk<'p> {
-    rest: &'p [Seg],
-    aim: Aim,
+/// One node of the paths asked for, with the marks found for it.
+#[derive(Default)]
+struct TrieNode {
+    children: Vec<(Seg, usize)>,
+    /// Where the node's value starts (its first scalar for a list or a mapping).
+    value: Option<Mark>,
+    /// Where its key is, for a mapping's field.
+    key: Option<Mark>,
 }
 
-fn found<E: de::Error>() -> E {
+fn insert(trie: &mut Vec<TrieNode>, path: &FieldPath) -> usize {
+    let mut id = 0;
+    for seg in &path.0 {
+        id = match trie[id].children.iter().find(|(s, _)| s == seg) {
+            Some(&(_, child)) => child,
+            None => {
+                let child = trie.len();
+                trie.push(TrieNode::default());
+                trie[id].children.push((seg.clone(), child));
+                child
+            }
+        };
+    }
+    id
+}
+
+struct State {
+    trie: Vec<TrieNode>,
+    /// Lists and mappings on the paths whose first scalar has not been read yet.
+    pending: Vec<usize>,
+    /// Set by a scalar failing on purpose: the trie node it is the value of, and the one
+    /// it is the key of.
+    raised: Option<Raised>,
+}
+
+#[derive(Clone, Copy)]
+struct Raised {
+    value_of: Option<usize>,
+    key_of: Option<usize>,
+}
+
+type Cell<'s> = &'s std::cell::RefCell<State>;
+
+/// Fails a scalar on purpose, so that serde_yaml attaches its position.
+fn raise<E: de::Error>(state: Cell, raised: Raised) -> E {
+    state.borrow_mut().raised = Some(raised);
     E::custom(FOUND)
 }
 
-impl<'de> DeserializeSeed<'de> for Walk<'_> {
-    type Value = ();
+/// After an error from a child: records the mark if the error was ours, else passes it on.
+fn caught<E: de::Error>(state: Cell, e: E) -> Result<Option<usize>, E> {
+    let Some(raised) = state.borrow_mut().raised.take() else { return Err(e) };
+    let mark = mark_of(&e.to_string());
+    let mut st = state.borrow_mut();
+    for id in std::mem::take(&mut st.pending) {
+        st.trie[id].value = Some(mark);
+    }
+    if let Some(id) = raised.value_of {
+        st.trie[id].value = Some(mark);
+    }
+    if let Some(id) = raised.key_of {
+        st.trie[id].key = Some(mark);
+    }
+    Ok(raised.key_of)
+}
 
-    fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<(), D::Error> {
-        d.deserialize_any(self)
+/// The position serde_yaml appends to a message: "… at line 3 column 5". It leaves it out
+/// only for the very first character.
+fn mark_of(message: &str) -> Mark {
+    let parse = || -> Option<Mark> {
+        let (_, place) = message.rsplit_once(" at line ")?;
+        let (line, column) = place.split_once(" column ")?;
+        Some((line.trim().parse().ok()?, column.trim().parse().ok()?))
+    };
+    parse().unwrap_or((1, 1))
+}
+
+/// A value on the walk: `trie` is its node when it lies on a path.
+#[derive(Clone, Copy)]
+struct Node<'s> {
+    state: Cell<'s>,
+    trie: Option<usize>,
+}
+
+impl Node<'_> {
+    /// Whether this value need be read at all: it is on a path, or some list or mapping
+    /// on a path still waits for its first scalar.
+    fn wanted(&self) -> bool {
+        self.trie.is_some() || !self.state.borrow().pending.is_empty()
+    }
+
+    fn scalar<E: de::Error>(self) -> Result<(), E> {
+        if self.wanted() {
+            Err(raise(self.state, Raised { value_of: self.trie, key_of: None }))
+        } else {
+            Ok(())
+        }
+    }
+
+    fn child(&self, seg: &Seg) -> Option<usize> {
+        let id = self.trie?;
+        let st = self.state.borrow();
+        st.trie[id].children.iter().find(|(s, _)| s == seg).map(|&(_, child)| child)
+    }
+
+    /// Starts a list or a mapping: it waits for its first scalar.
+    fn open(&self) {
+        if let Some(id) = self.trie {
+            self.state.borrow_mut().pending.push(id);
+        }
+    }
+
+    /// Ends a list or a mapping: an empty one stops waiting.
+    fn close(&self) {
+        if let Some(id) = self.trie {
+            self.state.borrow_mut().pending.retain(|&p| p != id);
+        }
     }
 }
 
-impl<'de> Visitor<'de> for Walk<'_> {
+impl<'de> DeserializeSeed<'de> for Node<'_> {
+    type Value = ();
+
+    fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<(), D::Error> {
+        if self.wanted() {
+            d.deserialize_any(self)
+        } else {
+            d.deserialize_ignored_any(IgnoredAny).map(|_| ())
+        }
+    }
+}
+
+impl<'de> Visitor<'de> for Node<'_> {
     type Value = ();
 
     fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str("any YAML node")
     }
 
-    // Reaching a scalar ends the walk, whether or not the path goes on: it is the deepest
-    // node there is.
     fn visit_bool<E: de::Error>(self, _: bool) -> Result<(), E> {
-        Err(found())
+        self.scalar()
     }
     fn visit_i64<E: de::Error>(self, _: i64) -> Result<(), E> {
-        Err(found())
+        self.scalar()
     }
     fn visit_u64<E: de::Error>(self, _: u64) -> Result<(), E> {
-        Err(found())
+        self.scalar()
     }
     fn visit_f64<E: de::Error>(self, _: f64) -> Result<(), E> {
-        Err(found())
+        self.scalar()
     }
     fn visit_str<E: de::Error>(self, _: &str) -> Result<(), E> {
-        Err(found())
+        self.scalar()
     }
     fn visit_unit<E: de::Error>(self) -> Result<(), E> {
-        Err(found())
+        self.scalar()
     }
     fn visit_none<E: de::Error>(self) -> Result<(), E> {
-        Err(found())
+        self.scalar()
     }
     fn visit_some<D: Deserializer<'de>>(self, d: D) -> Result<(), D::Error> {
         d.deserialize_any(self)
     }
 
     fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<(), A::Error> {
-        let (Some(Seg::Index(want)), rest) = split(self.rest) else {
-            return Err(found());
-        };
-        for _ in 0..*want {
-            if seq.next_element::<IgnoredAny>()?.is_none() {
-                return Err(found());
+        self.open();
+        for i in 0.. {
+            let item = Node { state: self.state, trie: self.child(&Seg::Index(i)) };
+            match seq.next_element_seed(item) {
+                Ok(Some(())) => {}
+                Ok(None) => break,
+                Err(e) => {
+                    caught(self.state, e)?;
+                }
             }
         }
-        match seq.next_element_seed(Walk { rest, aim: self.aim })? {
-            Some(()) | None => Err(found()),
-        }
+        self.close();
+        Ok(())
     }
 
     fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<(), A::Error> {
-        let (Some(Seg::Key(want)), rest) = split(self.rest) else {
-            return Err(found());
-        };
-        let at_key = rest.is_empty() && self.aim == Aim::Key;
-        while let Some(matched) = map.next_key_seed(Key { want, at_key })? {
-            if matched {
-                return map.next_value_seed(Walk { rest, aim: self.aim });
+        self.open();
+        loop {
+            let key = Key { node: self };
+            let field = match map.next_key_seed(key) {
+                Ok(Some(field)) => field,
+                Ok(None) => break,
+                Err(e) => caught(self.state, e)?,
+            };
+            let value = Node { state: self.state, trie: field };
+            if let Err(e) = map.next_value_seed(value) {
+                caught(self.state, e)?;
             }
-            map.next_value::<IgnoredAny>()?;
         }
-        // The field is not there: point at the mapping that lacks it.
-        Err(found())
+        self.close();
+        Ok(())
     }
 }
 
-fn split(path: &[Seg]) -> (Option<&Seg>, &[Seg]) {
-    match path.split_first() {
-        Some((first, rest)) => (Some(first), rest),
-        None => (None, path),
-    }
+/// Reads a mapping's key; its value is the trie node of the field, when on a path.
+struct Key<'s> {
+    node: Node<'s>,
 }
 
-/// Reads one key: `Ok(true)` if it is `want`, or the walk's error at the key itself when
-/// the key is the target.
-struct Key {
-    want: &'static str,
-    at_key: bool,
-}
+impl<'de> DeserializeSeed<'de> for Key<'_> {
+    type Value = Option<usize>;
 
-impl<'de> DeserializeSeed<'de> for Key {
-    type Value = bool;
-
-    fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<bool, D::Error> {
+    fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<Option<usize>, D::Error> {
         d.deserialize_any(self)
     }
 }
 
-impl<'de> Visitor<'de> for Key {
-    type Value = bool;
+impl Key<'_> {
+    /// A key that is not text never names one of our fields, but may be a first scalar.
+    fn other<E: de::Error>(self) -> Result<Option<usize>, E> {
+        if self.node.state.borrow().pending.is_empty() {
+            Ok(None)
+        } else {
+            Err(raise(self.node.state, Raised { value_of: None, key_of: None }))
+        }
+    }
+}
+
+impl<'de> Visitor<'de> for Key<'_> {
+    type Value = Option<usize>;
 
     fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str("a key")
     }
 
-    fn visit_str<E: de::Error>(self, v: &str) -> Result<bool, E> {
-        match (v == self.want, self.at_key) {
-            (true, true) => Err(found()),
-            (matched, _) => Ok(matched),
+    fn visit_str<E: de::Error>(self, v: &str) -> Result<Option<usize>, E> {
+        let field = self.node.trie.and_then(|id| {
+            let st = self.node.state.borrow();
+            st.trie[id].children.iter().find(|(s, _)| matches!(s, Seg::Key(k) if *k == v)).map(|&(_, c)| c)
+        });
+        if field.is_some() || !self.node.state.borrow().pending.is_empty() {
+            Err(raise(self.node.state, Raised { value_of: None, key_of: field }))
+        } else {
+            Ok(None)
         }
     }
 
-    // Keys that are not strings never name one of our fields.
-    fn visit_bool<E: de::Error>(self, _: bool) -> Result<bool, E> {
-        Ok(false)
+    fn visit_bool<E: de::Error>(self, _: bool) -> Result<Option<usize>, E> {
+        self.other()
     }
-    fn visit_i64<E: de::Error>(self, _: i64) -> Result<bool, E> {
-        Ok(false)
+    fn visit_i64<E: de::Error>(self, _: i64) -> Result<Option<usize>, E> {
+        self.other()
     }
-    fn visit_u64<E: de::Error>(self, _: u64) -> Result<bool, E> {
-        Ok(false)
+    fn visit_u64<E: de::Error>(self, _: u64) -> Result<Option<usize>, E> {
+        self.other()
     }
-    fn visit_f64<E: de::Error>(self, _: f64) -> Result<bool, E> {
-        Ok(false)
+    fn visit_f64<E: de::Error>(self, _: f64) -> Result<Option<usize>, E> {
+        self.other()
     }
-    fn visit_unit<E: de::Error>(self) -> Result<bool, E> {
-        Ok(false)
+    fn visit_unit<E: de::Error>(self) -> Result<Option<usize>, E> {
+        self.other()
     }
-    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<bool, A::Error> {
+    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Option<usize>, A::Error> {
         while seq.next_element::<IgnoredAny>()?.is_some() {}
-        Ok(false)
+        Ok(None)
     }
-    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<bool, A::Error> {
+    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Option<usize>, A::Error> {
         while map.next_entry::<IgnoredAny, IgnoredAny>()?.is_some() {}
-        Ok(false)
+        Ok(None)
     }
 }

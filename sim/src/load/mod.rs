@@ -3,7 +3,7 @@
 //! Reading goes in three steps, each of which can only fail with located diagnostics,
 //! never a panic:
 //!
-//! 1. bytes to text: the size guard, UTF-8, no NUL bytes;
+//! 1. bytes to text: the size guard, UTF-8, no control characters, a nesting limit;
 //! 2. text to the file structs of [`file`] through serde (`deny_unknown_fields`), which
 //!    stops at the first malformed or misspelt thing and says where;
 //! 3. [`validate`]: every semantic check at once (sizes, limits, places, overlaps, names),
@@ -14,6 +14,7 @@
 mod error;
 mod file;
 mod locate;
+mod scan;
 mod validate;
 
 pub use error::{LoadError, WorldDiagnostic};
@@ -29,18 +30,15 @@ use std::path::Path;
 pub const MAX_FILE_BYTES: u64 = 16 * 1024 * 1024;
 
 /// Most problems reported for one file; past this, one more diagnostic says how many were
-/// left out. Each is located by reading the text again, so this also bounds the time.
-pub const MAX_DIAGNOSTICS: usize = 50;
+/// left out.
+pub const MAX_DIAGNOSTICS: usize = 100;
 
 /// Reads and checks the world file at `path`.
 ///
 /// The size is checked before anything is read, so a huge file is refused at once.
 pub fn load_world(path: &Path) -> Result<Scenario, LoadError> {
     let unreadable = |e: std::io::Error| {
-        let hint = match e.kind() {
-            std::io::ErrorKind::NotFound => Some("check the path".to_string()),
-            _ => None,
-        };
+        let hint = (e.kind() == std::io::ErrorKind::NotFound).then(|| "check the path".to_string());
         LoadError::one(WorldDiagnostic::whole_file(path, format!("cannot read the world file: {}", io_words(&e)), hint))
     };
     let file = std::fs::File::open(path).map_err(unreadable)?;
@@ -89,14 +87,23 @@ pub fn parse_world(text: &str, path: &Path) -> Result<Scenario, LoadError> {
     if text.len() as u64 > MAX_FILE_BYTES {
         return Err(too_large(path, text.len() as u64));
     }
-    if let Some(at) = text.find('\0') {
+    // libyaml refuses these too, but without a place; YAML allows tab, CR and LF, and
+    // of the C1 block only NEL.
+    let control = |c: char| {
+        (c.is_control() && !matches!(c, '\t' | '\n' | '\r' | '\u{85}')) || matches!(c, '\u{FFFE}' | '\u{FFFF}')
+    };
+    if let Some((at, c)) = text.char_indices().find(|&(_, c)| control(c)) {
         let (line, column) = line_col(text, at);
+        let message = match c {
+            '\0' => "the file holds a NUL byte".to_string(),
+            other => format!("the file holds the control character U+{:04X}", u32::from(other)),
+        };
         return Err(LoadError::one(WorldDiagnostic {
             file: path.to_path_buf(),
             line,
             column,
             path: String::new(),
-            message: "the file holds a NUL byte".to_string(),
+            message,
             hint: Some("it looks like a binary file, not YAML".into()),
         }));
     }
@@ -110,15 +117,56 @@ pub fn parse_world(text: &str, path: &Path) -> Result<Scenario, LoadError> {
             hint: Some("a world needs at least `size: [width, height]`".into()),
         }));
     }
+    if let Some(at) = scan::too_deep(text) {
+        let (line, column) = line_col(text, at);
+        return Err(LoadError::one(WorldDiagnostic {
+            file: path.to_path_buf(),
+            line,
+            column,
+            path: String::new(),
+            message: "the YAML nests too deeply".to_string(),
+            hint: Some(format!(
+                "this bracket opens level {}; a world file never needs more than {}",
+                scan::MAX_FLOW_DEPTH + 1,
+                scan::MAX_FLOW_DEPTH
+            )),
+        }));
+    }
     let parsed: Result<WorldFile, _> = serde_path_to_error::deserialize(serde_yaml::Deserializer::from_str(text));
     let world = match parsed {
         Ok(world) => world,
         Err(e) => {
             let field = e.path().to_string();
-            return Err(LoadError::one(from_yaml(path, field, e.inner())));
+            let mut diagnostic = from_yaml(path, field, e.inner());
+            if diagnostic.line == 0 && diagnostic.message == MORE_THAN_ONE_DOCUMENT {
+                (diagnostic.line, diagnostic.column) = (second_document(text), 1);
+            }
+            return Err(LoadError::one(diagnostic));
         }
     };
     validate::validate(world, path).map_err(|problems| located(text, path, problems))
+}
+
+/// What `error::reword` makes of serde_yaml's message for `---` between two documents.
+const MORE_THAN_ONE_DOCUMENT: &str = "the file holds more than one YAML document";
+
+/// The line of the `---` that starts the second document: serde_yaml does not say where
+/// it is. (0 when no such line is found.)
+fn second_document(text: &str) -> usize {
+    let mut content = false;
+    for (i, line) in text.lines().enumerate() {
+        if line.starts_with("---") && content {
+            return i + 1;
+        }
+        let t = line.trim();
+        if line.starts_with("---") {
+            // The first document's own start marker may carry content after it.
+            content = !t.trim_start_matches('-').trim().is_empty();
+        } else if !t.is_empty() && !t.starts_with('#') && !t.starts_with('%') {
+            content = true;
+        }
+    }
+    0
 }
 
 /// The diagnostic for a serde or YAML syntax error.
@@ -196,14 +244,18 @@ fn yaml_syntax(raw: &str) -> Option<(&'static str, Option<&'static str>)> {
     })
 }
 
-/// Locates each problem (the first `MAX_DIAGNOSTICS`) and orders them by place.
-fn located(text: &str, file: &Path, problems: Vec<validate::Problem>) -> LoadError {
+/// Locates the problems (the first `MAX_DIAGNOSTICS`, in one reading of the text) and
+/// orders them by place.
+fn located(text: &str, file: &Path, mut problems: Vec<validate::Problem>) -> LoadError {
     let total = problems.len();
+    problems.truncate(MAX_DIAGNOSTICS);
+    let targets: Vec<(&locate::FieldPath, locate::Aim)> = problems.iter().map(|p| (&p.path, p.aim)).collect();
+    let marks = locate::locate_all(text, &targets);
     let mut diagnostics: Vec<WorldDiagnostic> = problems
         .into_iter()
-        .take(MAX_DIAGNOSTICS)
-        .map(|p| {
-            let (line, column) = locate::locate(text, &p.path, p.aim).unwrap_or((0, 0));
+        .zip(marks)
+        .map(|(p, mark)| {
+            let (line, column) = mark.unwrap_or((0, 0));
             WorldDiagnostic {
                 file: file.to_path_buf(),
                 line,

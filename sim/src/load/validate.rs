@@ -41,7 +41,7 @@ const PLAIN_KINDS: [&str; 4] = ["waypoints", "go_to", "stand", "wander"];
 
 /// Checks `file` and builds the scenario, or returns every problem found.
 pub fn validate(file: WorldFile, path: &Path) -> Result<Scenario, Vec<Problem>> {
-    let mut cx = Cx { problems: Vec::new() };
+    let mut cx = Cx { problems: Vec::new(), arm_limits: (-90.0, 90.0) };
     let root = FieldPath::root();
     let scenario = cx.world(file, path, &root);
     if cx.problems.is_empty() {
@@ -53,6 +53,9 @@ pub fn validate(file: WorldFile, path: &Path) -> Result<Scenario, Vec<Problem>> 
 
 struct Cx {
     problems: Vec<Problem>,
+    /// The arm's limits in degrees as written, for commands' messages (a round trip
+    /// through radians would print 29.999999999999996°).
+    arm_limits: (f64, f64),
 }
 
 /// What the walls and obstacles occupy, for "is this spot free".
@@ -216,10 +219,16 @@ impl Cx {
             None => None,
         };
 
-        let walls: Vec<Wall> =
-            file.walls.into_iter().enumerate().map(|(i, w)| self.wall(&root.key("walls").index(i), w)).collect();
+        let walls: Vec<Wall> = file
+            .walls
+            .unwrap_or_default()
+            .into_iter()
+            .enumerate()
+            .map(|(i, w)| self.wall(&root.key("walls").index(i), w))
+            .collect();
         let obstacles: Vec<Obstacle> = file
             .obstacles
+            .unwrap_or_default()
             .into_iter()
             .enumerate()
             .map(|(i, o)| self.obstacle(&root.key("obstacles").index(i), o))
@@ -235,6 +244,7 @@ impl Cx {
 
         let places: Vec<Place> = file
             .places
+            .unwrap_or_default()
             .into_iter()
             .enumerate()
             .map(|(i, p)| self.place(&root.key("places").index(i), p, &solids))
@@ -246,8 +256,8 @@ impl Cx {
 
         let robot = self.robot(&root.key("robot"), file.robot.unwrap_or_default(), &places, &solids);
 
-        let mut people = Vec::with_capacity(file.people.len());
-        for (i, person) in file.people.into_iter().enumerate() {
+        let mut people = Vec::new();
+        for (i, person) in file.people.unwrap_or_default().into_iter().enumerate() {
             let person = self.person(&root.key("people").index(i), person, &places, &solids, robot.start);
             people.push(person);
         }
@@ -258,9 +268,10 @@ impl Cx {
 
         let commands = file
             .commands
+            .unwrap_or_default()
             .into_iter()
             .enumerate()
-            .filter_map(|(i, c)| self.command(&root.key("commands").index(i), c, &robot.arm))
+            .filter_map(|(i, c)| self.command(&root.key("commands").index(i), c))
             .collect();
 
         Scenario {
@@ -524,6 +535,7 @@ impl Cx {
             );
             (min, max) = (-90.0, 90.0);
         }
+        self.arm_limits = (min, max);
         let start = self.number(&path.key("start"), arm.start, 0.0_f64.clamp(min, max));
         if !(min..=max).contains(&start) {
             self.problem(&path.key("start"), out_of_limits("the arm's `start`", start, min, max), None);
@@ -611,8 +623,8 @@ impl Cx {
         };
         let height = self.positive(&path.key("height"), person.height, 1.7);
         let speed = self.positive(&path.key("speed"), person.speed, 1.34);
-        let mut speech = Vec::with_capacity(person.says.len());
-        for (i, say) in person.says.into_iter().enumerate() {
+        let mut speech = Vec::with_capacity(person.says.as_ref().map_or(0, Vec::len));
+        for (i, say) in person.says.unwrap_or_default().into_iter().enumerate() {
             if let Some(line) = self.say(&path.key("says").index(i), say, i == 0) {
                 speech.push(line);
             }
@@ -817,7 +829,7 @@ impl Cx {
 
     // ---- commands ------------------------------------------------------------------
 
-    fn command(&mut self, path: &FieldPath, c: CommandFile, arm: &ArmSpec) -> Option<TimedCommand> {
+    fn command(&mut self, path: &FieldPath, c: CommandFile) -> Option<TimedCommand> {
         let at = self.non_negative(&path.key("at"), Some(c.at), 0.0);
         let mut actions: Vec<(&'static str, Command)> = Vec::new();
         if let Some(drive) = c.drive {
@@ -832,10 +844,10 @@ impl Cx {
             }
             actions.push(("stop", Command::Stop));
         }
-        let (min, max) = (arm.min_angle.to_degrees(), arm.max_angle.to_degrees());
+        let (min, max) = self.arm_limits;
         if let Some(angle) = c.arm_to {
             let angle = self.number(&path.key("arm_to"), Some(angle), 0.0);
-            if !(min - 1e-9..=max + 1e-9).contains(&angle) {
+            if !(min..=max).contains(&angle) {
                 self.problem(&path.key("arm_to"), out_of_limits("`arm_to`", angle, min, max), None);
             }
             actions.push(("arm_to", Command::ArmTo(angle.clamp(min, max).to_radians())));
