@@ -43,6 +43,13 @@ enum Command {
     /// The method of shared/bench/WORKLOADS.md: a warm-up, then BENCH_RUNS runs (default 7)
     /// of at least BENCH_SECS seconds (default 1.0); the median run is reported.
     Bench(commands::bench::Args),
+    /// Run a simulated world and show what happens: a trace, pictures, a top view
+    ///
+    /// Steps the world (a world file, or a folder with `world.yaml`) for `--seconds` with
+    /// the robot idle or following the world's `commands`, prints one line per event and a
+    /// summary. Exits with 0 when the world ran, 2 when it cannot be loaded or a picture
+    /// cannot be written.
+    Sim(commands::sim::Args),
 }
 
 fn main() -> ExitCode {
@@ -53,6 +60,7 @@ fn main() -> ExitCode {
         Command::Tree(args) => commands::tree::run(args),
         Command::Run(args) => return commands::run::run(args),
         Command::Bench(args) => commands::bench::run(args),
+        Command::Sim(args) => commands::sim::run(args),
     };
     outcome.into()
 }

@@ -497,6 +497,89 @@ fn render_one(sources: &Sources, lines: &mut LineIndex, diag: &Diagnostic, color
     }
 }
 
+/// Renders the problems of a world file (`sim::load`) like the diagnostics of a program:
+/// `path:line:col`, the source line with a caret under the place, the field path and a hint.
+///
+/// `read` gives the text of a file named in a diagnostic; a problem without a place (an
+/// unreadable or oversized file, line 0) or in a file `read` cannot give is told without a
+/// source line. The field path is told first among the hints, as `at people[2].start`.
+pub fn render_world(
+    diags: &[sim::load::WorldDiagnostic],
+    read: &mut dyn FnMut(&std::path::Path) -> Option<String>,
+    style: Style,
+) -> String {
+    let mut out = String::new();
+    let mut sources = Sources::new();
+    let mut files: Vec<(std::path::PathBuf, Option<FileId>)> = Vec::new();
+    let mut located = Vec::new();
+    for diag in diags {
+        let file = match files.iter().find(|(path, _)| *path == diag.file) {
+            Some((_, file)) => *file,
+            None => {
+                let file = read(&diag.file).map(|text| sources.add(shown_world_path(&diag.file), text));
+                files.push((diag.file.clone(), file));
+                file
+            }
+        };
+        // The field path, unless the message already names it (`people[0].speed` must …).
+        let at =
+            (!diag.path.is_empty() && !diag.message.contains(diag.path.as_str())).then(|| format!("at {}", diag.path));
+        let hints: Vec<String> = diag.hint.iter().cloned().collect();
+        let text = file.and_then(|f| sources.get(f)).map(|f| f.text.as_str());
+        match (file, text) {
+            (Some(file), Some(text)) if diag.line > 0 => {
+                let span = world_span(text, diag.line, diag.column);
+                let mut d = Diagnostic::error("world", file, span, diag.message.clone());
+                if let Some(at) = &at {
+                    d = d.with_note(file, span, at.clone());
+                }
+                d.hints = hints;
+                located.push(d);
+            }
+            (Some(_), Some(_)) | (Some(_), None) | (None, _) => {
+                // Nothing to point at: the message, the file (and place if known), the hints.
+                let name = printable(&shown_world_path(&diag.file), false);
+                let place = match (diag.line, diag.column) {
+                    (0, _) => name,
+                    (line, 0) => format!("{name}:{line}"),
+                    (line, column) => format!("{name}:{line}:{column}"),
+                };
+                out.push_str(&format!("error[world]: {}\n --> {place}\n", printable(&diag.message, false)));
+                if let Some(at) = &at {
+                    out.push_str(&format!("  = {}\n", printable(at, false)));
+                }
+                for hint in &hints {
+                    out.push_str(&format!("  = hint: {}\n", printable(hint, true)));
+                }
+                out.push('\n');
+            }
+        }
+    }
+    out.push_str(&render(&sources, &located, style));
+    out
+}
+
+fn shown_world_path(path: &std::path::Path) -> String {
+    path.to_string_lossy().replace('\\', "/")
+}
+
+/// The bytes of the token at 1-based `line` and `column` (characters): up to the next blank
+/// or YAML punctuation, at least one character, so the caret covers the value or key at fault.
+fn world_span(text: &str, line: usize, column: usize) -> Span {
+    let line_start =
+        if line <= 1 { 0 } else { text.match_indices('\n').nth(line - 2).map_or(text.len(), |(i, _)| i + 1) };
+    let line_end = text[line_start..].find('\n').map_or(text.len(), |i| line_start + i);
+    let line_text = &text[line_start..line_end];
+    let start = line_start + line_text.char_indices().nth(column.saturating_sub(1)).map_or(line_text.len(), |(i, _)| i);
+    let rest = &text[start..line_end];
+    let len = rest
+        .char_indices()
+        .find(|&(i, c)| i > 0 && (c.is_whitespace() || matches!(c, ',' | ']' | '}' | ':' | '#')))
+        .map_or(rest.len(), |(i, _)| i);
+    let len = if len == 0 { rest.chars().next().map_or(0, char::len_utf8) } else { len };
+    Span::new(start, start + len.max(usize::from(start < text.len())))
+}
+
 /// `text` with control characters escaped (`\u{1b}`), for messages, hints and paths. Line
 /// breaks are kept when `multiline`.
 fn printable(text: &str, multiline: bool) -> String {
@@ -644,6 +727,37 @@ mod tests {
         assert!(!out.contains(" 3 │"), "{out}");
         let json: serde_json::Value = serde_json::from_str(&json_line(&sources, &diag)).expect("json");
         assert_eq!((json["end_line"].as_u64(), json["end_column"].as_u64()), (Some(2), Some(9)));
+    }
+
+    #[test]
+    fn world_problems_point_at_their_token() {
+        let text = "size: [10, 10]\npeople:\n  - name: ann\n    hieght: 1.7\n";
+        let diag = sim::load::WorldDiagnostic {
+            file: "w/world.yaml".into(),
+            line: 4,
+            column: 5,
+            path: "people[0]".to_owned(),
+            message: "unknown field `hieght`".to_owned(),
+            hint: Some("did you mean `height`?".to_owned()),
+        };
+        let whole = sim::load::WorldDiagnostic {
+            line: 0,
+            column: 0,
+            path: String::new(),
+            message: "the world file is too large".to_owned(),
+            hint: None,
+            ..diag.clone()
+        };
+        let mut read = |_: &std::path::Path| Some(text.to_owned());
+        let out = render_world(&[diag, whole], &mut read, Style::PLAIN);
+        assert!(out.contains("error[world]: unknown field `hieght`"), "{out}");
+        assert!(out.contains("w/world.yaml:4:5"), "{out}");
+        assert!(out.contains("hieght: 1.7"), "{out}");
+        assert!(out.contains("at people[0]"), "{out}");
+        assert!(out.contains("did you mean `height`?"), "{out}");
+        assert!(out.contains("error[world]: the world file is too large\n --> w/world.yaml\n"), "{out}");
+        assert_eq!(world_span(text, 4, 5), Span::new(41, 47));
+        assert_eq!(world_span(text, 9, 1), Span::new(text.len(), text.len()));
     }
 
     #[test]

@@ -5,6 +5,7 @@ pub mod bench;
 pub mod check;
 pub mod fmt;
 pub mod run;
+pub mod sim;
 pub mod tree;
 
 use std::fs;

@@ -1,0 +1,411 @@
+//! `arbor sim WORLD.yaml`: runs a world with the robot idle or following the world's
+//! scripted commands, prints what happened, and draws it.
+//!
+//! Prints one trace line per event (`t=3.20s  alice says "Hello"`) and a summary line last;
+//! `--render` writes one picture of the whole run, `--frames` one picture per frame, and
+//! `--ascii` prints the final top view. Exit codes: 0 the world ran, 2 it could not be
+//! loaded, an argument is wrong or a picture cannot be written.
+
+use std::fs;
+use std::io::{self, Write as _};
+use std::path::{Path, PathBuf};
+
+use sim::render::{self, RenderOptions};
+use sim::state::Event;
+use sim::world::World;
+use sim::{Recording, Scenario};
+
+use super::{eprint_str, print_str, shown, Outcome};
+use crate::fs_loader::describe_io_error;
+use crate::report::{self, Style};
+
+/// The longest run `arbor sim` accepts, simulated seconds (a day).
+pub const MAX_SECONDS: f64 = 86_400.0;
+
+/// The most frames `--frames` writes in one run.
+pub const MAX_FRAMES: usize = 10_000;
+
+/// Seconds between recorded poses when frames do not ask for finer.
+const SAMPLE_INTERVAL: f64 = 0.1;
+
+/// Run a world and show what happens in it.
+#[derive(Debug, Clone, clap::Args)]
+pub struct Args {
+    /// The world file, or a mission folder with a `world.yaml`
+    #[arg(value_name = "WORLD.yaml")]
+    pub world: PathBuf,
+
+    /// Simulated seconds to run
+    #[arg(long, default_value_t = 30.0, value_parser = parse_seconds)]
+    pub seconds: f64,
+
+    /// Seed for the run, instead of the world's `seed`
+    #[arg(long, value_name = "S")]
+    pub seed: Option<u64>,
+
+    /// Draw the whole run into this picture: a `.svg` or `.png` file
+    #[arg(long, value_name = "out.svg|out.png")]
+    pub render: Option<PathBuf>,
+
+    /// Write one picture per frame into this folder (`frame_0000.svg`, …); the folder may
+    /// hold nothing but earlier frames
+    #[arg(long, value_name = "DIR")]
+    pub frames: Option<PathBuf>,
+
+    /// Frames per simulated second, for `--frames`
+    #[arg(long, default_value_t = 1.0, value_parser = parse_fps)]
+    pub fps: f64,
+
+    /// Picture format of the frames
+    #[arg(long, value_enum, default_value_t = Format::Svg)]
+    pub frame_format: Format,
+
+    /// Width of the pictures in pixels
+    #[arg(long, default_value_t = 1400, value_parser = clap::value_parser!(u32).range(240..=8000))]
+    pub width: u32,
+
+    /// Print the top view at the end of the run in characters
+    #[arg(long)]
+    pub ascii: bool,
+
+    /// Print no trace, only the summary line
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// A picture format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    Svg,
+    Png,
+}
+
+impl Format {
+    fn extension(self) -> &'static str {
+        match self {
+            Format::Svg => "svg",
+            Format::Png => "png",
+        }
+    }
+
+    /// The format a file name asks for, by its extension.
+    fn of(path: &Path) -> Option<Format> {
+        let ext = path.extension()?.to_str()?.to_ascii_lowercase();
+        match ext.as_str() {
+            "svg" => Some(Format::Svg),
+            "png" => Some(Format::Png),
+            _ => None,
+        }
+    }
+}
+
+fn parse_seconds(text: &str) -> Result<f64, String> {
+    let text = text.strip_suffix('s').unwrap_or(text);
+    match text.parse::<f64>() {
+        Ok(s) if s.is_finite() && (0.0..=MAX_SECONDS).contains(&s) => Ok(s),
+        Ok(_) => Err(format!("the run must last from 0 to {MAX_SECONDS} seconds")),
+        Err(_) => Err(format!("`{text}` is not a number of seconds")),
+    }
+}
+
+fn parse_fps(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(fps) if fps.is_finite() && fps > 0.0 && fps <= 100.0 => Ok(fps),
+        Ok(_) => Err("the frame rate must be above 0 and at most 100 per second".to_owned()),
+        Err(_) => Err(format!("`{text}` is not a number")),
+    }
+}
+
+pub fn run(args: &Args) -> Outcome {
+    match simulate(args, Style::for_stderr()) {
+        Ok(output) => {
+            print_str(&output.stdout);
+            if !output.notes.is_empty() {
+                eprint_str(&output.notes);
+            }
+            Outcome::Clean
+        }
+        Err(report) => {
+            eprint_str(&report);
+            Outcome::Failed
+        }
+    }
+}
+
+/// What a run prints.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Printed {
+    /// The trace, the top view and the summary line.
+    pub stdout: String,
+    /// What was written where (`wrote out.svg`), for stderr.
+    pub notes: String,
+}
+
+/// Everything `arbor sim` does, returning what it prints, or the report for stderr when
+/// something is wrong. Pictures are written as a side effect.
+pub fn simulate(args: &Args, style: Style) -> Result<Printed, String> {
+    let world_path = world_file(&args.world)?;
+    let render_format = match &args.render {
+        Some(path) => Some(Format::of(path).ok_or_else(|| {
+            format!(
+                "error: cannot tell the picture format of `{}`\n  = hint: name it `….svg` or `….png`\n",
+                shown(path)
+            )
+        })?),
+        None => None,
+    };
+    let frame_count = if args.frames.is_some() { (args.seconds * args.fps + 1e-9).floor() as usize + 1 } else { 0 };
+    if frame_count > MAX_FRAMES {
+        return Err(format!(
+            "error: {frame_count} frames is more than {MAX_FRAMES}\n  = hint: lower `--fps` or `--seconds`\n"
+        ));
+    }
+    if let Some(dir) = &args.frames {
+        prepare_frames_dir(dir)?;
+    }
+
+    let mut scenario = load(&world_path, style)?;
+    if let Some(seed) = args.seed {
+        scenario.seed = seed;
+    }
+    let interval = if args.frames.is_some() { SAMPLE_INTERVAL.min(1.0 / args.fps) } else { SAMPLE_INTERVAL };
+    let mut world = World::new(scenario);
+    let recording = world.record(args.seconds, interval);
+
+    let mut out = String::new();
+    if !args.quiet {
+        for event in &recording.events {
+            out.push_str(&world.event_line(event));
+            out.push('\n');
+        }
+    }
+    let options = RenderOptions { width_px: args.width, ..RenderOptions::default() };
+    let mut notes = String::new();
+    if let (Some(path), Some(format)) = (&args.render, render_format) {
+        let bytes = picture(world.scenario(), &recording, &options, format)?;
+        write_atomically(path, &bytes)
+            .map_err(|err| format!("error: cannot write `{}`: {}\n", shown(path), describe_io_error(&err)))?;
+        notes.push_str(&format!("wrote {}\n", shown(path)));
+    }
+    if let Some(dir) = &args.frames {
+        write_frames(dir, args, world.scenario(), &recording, &options, frame_count)?;
+        notes.push_str(&format!("wrote {frame_count} frames to {}\n", shown(dir)));
+    }
+    if args.ascii {
+        out.push_str(&render::ascii(world.scenario(), world.robot(), world.people(), 80, 32));
+    }
+    out.push_str(&summary(world.scenario(), &world, &recording));
+    out.push('\n');
+    if args.quiet {
+        notes.clear();
+    }
+    Ok(Printed { stdout: out, notes })
+}
+
+/// The world file a path names: the path itself, or `world.yaml` in a folder.
+fn world_file(path: &Path) -> Result<PathBuf, String> {
+    match fs::metadata(path) {
+        Ok(meta) if meta.is_dir() => {
+            let inner = path.join("world.yaml");
+            if inner.is_file() {
+                Ok(inner)
+            } else {
+                Err(format!(
+                    "error: no `world.yaml` in `{}`\n  = hint: give a world file, or a mission folder that holds `world.yaml`\n",
+                    shown(path)
+                ))
+            }
+        }
+        Ok(_) => Ok(path.to_owned()),
+        Err(err) => Err(format!("error: cannot read `{}`: {}\n", shown(path), describe_io_error(&err))),
+    }
+}
+
+fn load(path: &Path, style: Style) -> Result<Scenario, String> {
+    sim::load::load_world(path).map_err(|err| {
+        let mut read = |p: &Path| fs::read_to_string(p).ok();
+        let mut report = report::render_world(&err.diagnostics, &mut read, style);
+        let n = err.diagnostics.len();
+        report.push_str(&format!(
+            "error: {n} problem{} in {}; nothing was run\n",
+            if n == 1 { "" } else { "s" },
+            shown(path)
+        ));
+        report
+    })
+}
+
+fn picture(
+    scenario: &Scenario,
+    recording: &Recording,
+    options: &RenderOptions,
+    format: Format,
+) -> Result<Vec<u8>, String> {
+    match format {
+        Format::Svg => Ok(render::svg(scenario, recording, options).into_bytes()),
+        Format::Png => render::png(scenario, recording, options).map_err(|err| format!("error: {err}\n")),
+    }
+}
+
+/// Writes `contents` to `path`, new or not, through a temporary file in the same folder
+/// that is synced and renamed over it: a reader (a browser watching the picture) sees the
+/// old picture or the new one, never half of one.
+fn write_atomically(path: &Path, contents: &[u8]) -> io::Result<()> {
+    let dir = match path.parent() {
+        Some(dir) if !dir.as_os_str().is_empty() => dir,
+        Some(_) | None => Path::new("."),
+    };
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "the path names no file"))?;
+    let mut attempt = 0;
+    let (tmp, mut file) = loop {
+        let tmp = dir.join(format!(".{name}.arbor-sim-{}-{attempt}.tmp", std::process::id()));
+        match fs::OpenOptions::new().write(true).create_new(true).open(&tmp) {
+            Ok(file) => break (tmp, file),
+            Err(err) if err.kind() == io::ErrorKind::AlreadyExists && attempt < 100 => attempt += 1,
+            Err(err) => return Err(err),
+        }
+    };
+    let written = file.write_all(contents).and_then(|()| file.sync_all()).and_then(|()| {
+        drop(file);
+        fs::rename(&tmp, path)
+    });
+    if written.is_err() {
+        let _ = fs::remove_file(&tmp);
+    }
+    written
+}
+
+/// `frame_0000.svg`: `frame_`, at least four digits, the extension.
+fn is_frame_name(name: &str) -> bool {
+    let Some(rest) = name.strip_prefix("frame_") else { return false };
+    let Some((digits, ext)) = rest.split_once('.') else { return false };
+    digits.len() >= 4 && digits.bytes().all(|b| b.is_ascii_digit()) && (ext == "svg" || ext == "png")
+}
+
+/// Makes the frames folder, or checks that the one there holds only frames, so that a
+/// mistyped `--frames .` cannot scatter pictures among someone's files.
+fn prepare_frames_dir(dir: &Path) -> Result<(), String> {
+    let cannot =
+        |err: std::io::Error| format!("error: cannot use `{}` for frames: {}\n", shown(dir), describe_io_error(&err));
+    match fs::metadata(dir) {
+        Ok(meta) if !meta.is_dir() => {
+            return Err(format!(
+                "error: `{}` is not a folder\n  = hint: `--frames` takes a folder for the pictures\n",
+                shown(dir)
+            ));
+        }
+        Ok(_) => {}
+        Err(err) if err.kind() == std::io::ErrorKind::NotFound => {
+            fs::create_dir_all(dir).map_err(cannot)?;
+            return Ok(());
+        }
+        Err(err) => return Err(cannot(err)),
+    }
+    let mut strangers = Vec::new();
+    for entry in fs::read_dir(dir).map_err(cannot)? {
+        let entry = entry.map_err(cannot)?;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let is_file = entry.file_type().map(|t| t.is_file()).unwrap_or(false);
+        if !(is_file && is_frame_name(&name)) {
+            strangers.push(name);
+        }
+    }
+    strangers.sort();
+    match strangers.first() {
+        None => Ok(()),
+        Some(first) => Err(format!(
+            "error: `{}` holds files that are not frames (`{first}`{}); frames are written only into an empty folder or one of earlier frames\n  = hint: choose a new folder, like `--frames {}/frames`\n",
+            shown(dir),
+            if strangers.len() > 1 { format!(" and {} more", strangers.len() - 1) } else { String::new() },
+            shown(dir),
+        )),
+    }
+}
+
+/// Writes frame `i` at `i / fps` seconds, then removes frames of an earlier, longer run.
+fn write_frames(
+    dir: &Path,
+    args: &Args,
+    scenario: &Scenario,
+    recording: &Recording,
+    options: &RenderOptions,
+    count: usize,
+) -> Result<(), String> {
+    let ext = args.frame_format.extension();
+    let mut written = Vec::with_capacity(count);
+    for i in 0..count {
+        let t = i as f64 / args.fps;
+        let frame = RenderOptions { until: Some(t), ..options.clone() };
+        let bytes = picture(scenario, recording, &frame, args.frame_format)?;
+        let name = format!("frame_{i:04}.{ext}");
+        let path = dir.join(&name);
+        write_atomically(&path, &bytes)
+            .map_err(|err| format!("error: cannot write `{}`: {}\n", shown(&path), describe_io_error(&err)))?;
+        written.push(name);
+    }
+    if let Ok(entries) = fs::read_dir(dir) {
+        for entry in entries.flatten() {
+            let name = entry.file_name().to_string_lossy().into_owned();
+            if is_frame_name(&name) && !written.contains(&name) {
+                let _ = fs::remove_file(entry.path());
+            }
+        }
+    }
+    Ok(())
+}
+
+/// `station: 30.0 s (1500 steps), seed 7; 5 people; 6 lines said, robot said 1, 1 touch, 0 bumps`.
+fn summary(scenario: &Scenario, world: &World, recording: &Recording) -> String {
+    let (mut said, mut robot_said, mut touches, mut bumps, mut appeared) = (0, 0, 0, 0, 0);
+    for event in &recording.events {
+        match event.event {
+            Event::Said { .. } => said += 1,
+            Event::RobotSaid { .. } => robot_said += 1,
+            Event::Touched { .. } => touches += 1,
+            Event::Bumped => bumps += 1,
+            Event::Appeared { .. } => appeared += 1,
+            Event::Left { .. } | Event::Released { .. } => {}
+        }
+    }
+    let plural = |n: usize, one: &str, many: &str| format!("{n} {}", if n == 1 { one } else { many });
+    let travelled: f64 = recording.samples.windows(2).map(|w| (w[1].robot.position - w[0].robot.position).norm()).sum();
+    format!(
+        "{}: {:.1} s ({} steps), seed {}; {} appeared; {} said, robot said {}, {}, {}; robot moved {:.1} m",
+        scenario.name,
+        world.time(),
+        world.steps(),
+        scenario.seed,
+        plural(appeared, "person", "people"),
+        plural(said, "line", "lines"),
+        robot_said,
+        plural(touches, "touch", "touches"),
+        plural(bumps, "bump", "bumps"),
+        travelled,
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn frame_names() {
+        assert!(is_frame_name("frame_0000.svg"));
+        assert!(is_frame_name("frame_12345.png"));
+        assert!(!is_frame_name("frame_01.svg"));
+        assert!(!is_frame_name("frame_0000.svg.bak"));
+        assert!(!is_frame_name("notes.txt"));
+    }
+
+    #[test]
+    fn durations() {
+        assert_eq!(parse_seconds("30"), Ok(30.0));
+        assert_eq!(parse_seconds("2.5s"), Ok(2.5));
+        assert!(parse_seconds("-1").is_err());
+        assert!(parse_seconds("nan").is_err());
+        assert!(parse_fps("0").is_err());
+    }
+}
