@@ -374,6 +374,25 @@ fn binary_garbage_is_refused() {
 }
 
 #[test]
+fn line_breaks_and_byte_order_marks() {
+    let path = Path::new("w.yaml");
+    // Windows line endings count one line each, as in any editor.
+    let err = parse_world("size: [1, 1]\r\nseed: x\r\n", path).expect_err("a string seed");
+    let message = "expected a whole number, 0 or more, found string \"x\"";
+    assert_eq!(err.diagnostics, [diag(path, 2, 7, "seed", message, None)]);
+    // Old Mac line endings, and Unicode's line separator, would count lines differently
+    // in libyaml and in editors: refused.
+    let err = parse_world("size: [1, 1]\rseed: 1\r", path).expect_err("a lone CR");
+    let message = "the file holds a line break other than `\\n` or `\\r\\n` (U+000D)";
+    let hint = Some("save it with Unix (LF) or Windows (CRLF) line endings");
+    assert_eq!(err.diagnostics, [diag(path, 1, 13, "", message, hint)]);
+    // A byte-order mark is skipped, and columns on the first line do not count it.
+    let err = parse_world("\u{FEFF}size: [1, x]\n", path).expect_err("a string size");
+    assert_eq!(err.diagnostics, [diag(path, 1, 11, "size[1]", "expected a number, found string \"x\"", None)]);
+    assert!(parse_world("\u{FEFF}size: [1, 1]\n", path).is_ok());
+}
+
+#[test]
 fn a_missing_file_and_a_folder() {
     let path = fixture("no_such_world.yaml");
     let err = load_world(&path).expect_err("missing");

@@ -13,7 +13,8 @@ pub struct LoadError {
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct WorldDiagnostic {
     pub file: PathBuf,
-    /// 1-based; 0 when the problem has no place in the text (an unreadable file).
+    /// 1-based, lines ending at `\n` (the loader refuses other line breaks); 0 when the
+    /// problem has no place in the text (an unreadable file).
     pub line: usize,
     /// 1-based, in characters; 0 when unknown.
     pub column: usize,

@@ -58,27 +58,32 @@ pub fn load_world(path: &Path) -> Result<Scenario, LoadError> {
     // most one byte past the limit either way.
     let mut bytes = Vec::new();
     file.take(MAX_FILE_BYTES + 1).read_to_end(&mut bytes).map_err(unreadable)?;
+    parse_world_bytes(&bytes, path)
+}
+
+/// Checks a world file's bytes, as read: refuses what is too large or not UTF-8 text, then
+/// does what `parse_world` does.
+pub fn parse_world_bytes(bytes: &[u8], path: &Path) -> Result<Scenario, LoadError> {
     if bytes.len() as u64 > MAX_FILE_BYTES {
         return Err(too_large(path, bytes.len() as u64));
     }
-    let text = match String::from_utf8(bytes) {
-        Ok(text) => text,
+    match std::str::from_utf8(bytes) {
+        Ok(text) => parse_world(text, path),
         Err(e) => {
-            let at = e.utf8_error().valid_up_to();
-            let bytes = e.as_bytes();
-            let (line, column) = line_col(&String::from_utf8_lossy(&bytes[..at]), at);
+            let at = e.valid_up_to();
+            // The bytes before `at` are valid UTF-8 (that is what `valid_up_to` says).
+            let (line, column) = line_col(std::str::from_utf8(&bytes[..at]).unwrap_or(""), at);
             let bad = bytes.get(at).copied().unwrap_or(0);
-            return Err(LoadError::one(WorldDiagnostic {
+            Err(LoadError::one(WorldDiagnostic {
                 file: path.to_path_buf(),
                 line,
                 column,
                 path: String::new(),
                 message: "the file is not UTF-8 text".to_string(),
                 hint: Some(format!("found the byte 0x{bad:02x}; a world file is YAML, saved as UTF-8")),
-            }));
+            }))
         }
-    };
-    parse_world(&text, path)
+    }
 }
 
 /// Checks world-file text; `path` names it in diagnostics and is where `faces` is resolved
@@ -87,24 +92,17 @@ pub fn parse_world(text: &str, path: &Path) -> Result<Scenario, LoadError> {
     if text.len() as u64 > MAX_FILE_BYTES {
         return Err(too_large(path, text.len() as u64));
     }
-    // libyaml refuses these too, but without a place; YAML allows tab, CR and LF, and
-    // of the C1 block only NEL.
-    let control = |c: char| {
-        (c.is_control() && !matches!(c, '\t' | '\n' | '\r' | '\u{85}')) || matches!(c, '\u{FFFE}' | '\u{FFFF}')
-    };
-    if let Some((at, c)) = text.char_indices().find(|&(_, c)| control(c)) {
+    // A byte-order mark is no part of the text: libyaml skips it without counting it.
+    let text = text.strip_prefix('\u{FEFF}').unwrap_or(text);
+    if let Some((at, message, hint)) = scan::odd_character(text) {
         let (line, column) = line_col(text, at);
-        let message = match c {
-            '\0' => "the file holds a NUL byte".to_string(),
-            other => format!("the file holds the control character U+{:04X}", u32::from(other)),
-        };
         return Err(LoadError::one(WorldDiagnostic {
             file: path.to_path_buf(),
             line,
             column,
             path: String::new(),
             message,
-            hint: Some("it looks like a binary file, not YAML".into()),
+            hint: Some(hint.to_string()),
         }));
     }
     if text.lines().all(|l| l.trim().is_empty() || l.trim_start().starts_with('#')) {

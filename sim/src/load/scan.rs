@@ -1,6 +1,12 @@
-//! A cheap pass over the text before YAML parsing: how deeply flow brackets nest.
+//! Cheap passes over the text before YAML parsing: characters that have no place in a
+//! world file, and how deeply flow brackets nest.
 //!
-//! libyaml keeps one pending "simple key" per open flow collection and looks at all of
+//! libyaml refuses control characters too, but without saying where; and it counts a lone
+//! carriage return, NEL and the Unicode line and paragraph separators as line breaks,
+//! which would make its line numbers disagree with every editor that breaks lines at
+//! `\n` only. Refusing them here keeps one meaning of "line 12".
+//!
+//! On nesting: libyaml keeps one pending "simple key" per open flow collection and looks at all of
 //! them for every token, so text like `[[[[…` costs time in proportion to its length
 //! times its depth: 100,000 brackets took a minute. No world file nests more than a few
 //! levels, so a depth far beyond that is refused here, before libyaml sees it.
@@ -9,6 +15,32 @@
 //! scalars. It errs on the side of counting: a quote mark only opens a quoted scalar
 //! where a scalar may start, and quoting ends at the end of the line, so no text can
 //! hide deep brackets from it.
+
+/// The byte offset of the first character a world file may not hold, with a message and
+/// a hint. Tab, `\n` and `\r\n` are the only control characters allowed.
+pub fn odd_character(text: &str) -> Option<(usize, String, &'static str)> {
+    let mut chars = text.char_indices().peekable();
+    while let Some((at, c)) = chars.next() {
+        let found = match c {
+            '\t' | '\n' => None,
+            '\r' if chars.peek().is_some_and(|&(_, next)| next == '\n') => None,
+            '\r' | '\u{85}' | '\u{2028}' | '\u{2029}' => Some((
+                format!("the file holds a line break other than `\\n` or `\\r\\n` (U+{:04X})", u32::from(c)),
+                "save it with Unix (LF) or Windows (CRLF) line endings",
+            )),
+            '\0' => Some(("the file holds a NUL byte".to_string(), "it looks like a binary file, not YAML")),
+            c if c.is_control() || matches!(c, '\u{FFFE}' | '\u{FFFF}') => Some((
+                format!("the file holds the control character U+{:04X}", u32::from(c)),
+                "it looks like a binary file, not YAML",
+            )),
+            _ => None,
+        };
+        if let Some((message, hint)) = found {
+            return Some((at, message, hint));
+        }
+    }
+    None
+}
 
 /// Deepest flow nesting (`[` and `{`) accepted. The format itself needs six.
 pub const MAX_FLOW_DEPTH: usize = 32;
@@ -84,6 +116,22 @@ pub fn too_deep(text: &str) -> Option<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn odd_characters() {
+        assert_eq!(odd_character("a: 1\r\nb:\t2\n"), None);
+        let at = |text: &str| odd_character(text).map(|(at, message, _)| (at, message));
+        assert_eq!(
+            at("a: 1\rb: 2"),
+            Some((4, "the file holds a line break other than `\\n` or `\\r\\n` (U+000D)".into()))
+        );
+        assert_eq!(
+            at("é\u{2028}"),
+            Some((2, "the file holds a line break other than `\\n` or `\\r\\n` (U+2028)".into()))
+        );
+        assert_eq!(at("a\u{1b}[0m"), Some((1, "the file holds the control character U+001B".into())));
+        assert_eq!(at("a\0"), Some((1, "the file holds a NUL byte".into())));
+    }
 
     #[test]
     fn counts_brackets_outside_quotes_and_comments() {
