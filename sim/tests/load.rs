@@ -378,7 +378,7 @@ fn line_breaks_and_byte_order_marks() {
     let path = Path::new("w.yaml");
     // Windows line endings count one line each, as in any editor.
     let err = parse_world("size: [1, 1]\r\nseed: x\r\n", path).expect_err("a string seed");
-    let message = "expected a whole number, 0 or more, found string \"x\"";
+    let message = "expected a whole number from 0 to 18446744073709551615, found the text \"x\"";
     assert_eq!(err.diagnostics, [diag(path, 2, 7, "seed", message, None)]);
     // Old Mac line endings, and Unicode's line separator, would count lines differently
     // in libyaml and in editors: refused.
@@ -388,7 +388,7 @@ fn line_breaks_and_byte_order_marks() {
     assert_eq!(err.diagnostics, [diag(path, 1, 13, "", message, hint)]);
     // A byte-order mark is skipped, and columns on the first line do not count it.
     let err = parse_world("\u{FEFF}size: [1, x]\n", path).expect_err("a string size");
-    assert_eq!(err.diagnostics, [diag(path, 1, 11, "size[1]", "expected a number, found string \"x\"", None)]);
+    assert_eq!(err.diagnostics, [diag(path, 1, 11, "size[1]", "expected a number, found the text \"x\"", None)]);
     assert!(parse_world("\u{FEFF}size: [1, 1]\n", path).is_ok());
 }
 

@@ -135,7 +135,8 @@ pub(crate) fn reword(raw: &str) -> (String, Option<String>) {
     }
     if let Some(rest) = raw.strip_prefix("invalid length ") {
         if let Some((n, expected)) = rest.split_once(", expected ") {
-            return (format!("expected {}, found {} items", expected_words(expected), n), None);
+            let items = if n == "1" { "item" } else { "items" };
+            return (format!("expected {}, found {n} {items}", expected_words(expected)), None);
         }
     }
     if let Some(rest) = raw.strip_prefix("invalid value: ") {
@@ -164,10 +165,13 @@ fn backticked(text: &str) -> Vec<&str> {
 fn expected_words(expected: &str) -> String {
     match expected {
         "f64" | "f32" => "a number".to_string(),
-        "u64" | "u32" | "u16" | "u8" | "usize" => "a whole number, 0 or more".to_string(),
+        "u64" => format!("a whole number from 0 to {}", u64::MAX),
+        "u32" => format!("a whole number from 0 to {}", u32::MAX),
         "i64" | "i32" => "a whole number".to_string(),
         "a boolean" | "a string" => expected.to_string(),
         "an array of length 2" => "a pair `[x, y]`".to_string(),
+        "a tuple of size 2" => "two corners `[[x0, y0], [x1, y1]]`".to_string(),
+        "field identifier" => "a field name".to_string(),
         other => match other.strip_prefix("struct ") {
             Some(name) => format!("a mapping ({})", struct_words(name)),
             None => match other.strip_prefix("a sequence") {
@@ -180,12 +184,19 @@ fn expected_words(expected: &str) -> String {
 
 /// What a serde "invalid type" says it found, in the file's words.
 fn found_words(found: &str) -> String {
+    for (serde, ours) in [("integer ", "the number "), ("floating point ", "the number "), ("string ", "the text ")] {
+        if let Some(value) = found.strip_prefix(serde) {
+            return format!("{ours}{value}");
+        }
+    }
     match found {
         "sequence" => "a list".to_string(),
         "map" => "a mapping".to_string(),
-        "unit value" => "nothing (an empty value)".to_string(),
-        "null" => "nothing (null)".to_string(),
-        other => other.to_string(),
+        "unit value" | "null" => "nothing".to_string(),
+        other => match other.strip_prefix("boolean ") {
+            Some(value) => value.to_string(),
+            None => other.to_string(),
+        },
     }
 }
 
