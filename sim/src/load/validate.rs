@@ -28,6 +28,10 @@ pub const MAX_SCAN_RAYS: u32 = 10_000;
 /// Most cells along a side of the egocentric grid.
 pub const MAX_GRID_CELLS: u32 = 1_024;
 
+/// Largest magnitude of any number: the physics works in `f32`, where much larger values
+/// lose all precision (and past about 3.4e38 become infinite).
+pub const MAX_MAGNITUDE: f64 = 1e9;
+
 /// A problem found, not yet located in the text.
 pub struct Problem {
     pub path: FieldPath,
@@ -78,9 +82,13 @@ impl Cx {
 
     // ---- numbers -------------------------------------------------------------------
 
-    /// `v` if it is finite; otherwise a problem, and `fallback`.
+    /// `v` if it is finite and not absurdly large; otherwise a problem, and `fallback`.
     fn finite(&mut self, path: &FieldPath, v: f64, fallback: f64) -> f64 {
-        if v.is_nan() {
+        if v.is_finite() && v.abs() > MAX_MAGNITUDE {
+            let hint = Some(format!("numbers in a world file are at most {MAX_MAGNITUDE:e} in size"));
+            self.problem(path, format!("`{}` is too large: {v:e}", field_name(path)), hint);
+            fallback
+        } else if v.is_nan() {
             self.problem(path, format!("`{}` is not a number (`.nan`)", field_name(path)), None);
             fallback
         } else if v.is_infinite() {
