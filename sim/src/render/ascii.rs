@@ -60,9 +60,9 @@ pub fn ascii(scenario: &Scenario, robot: &RobotState, people: &[PersonState], co
         // A small obstacle still shows, even when it covers no cell's centre.
         grid.mark(&mut cells, center, '%');
     }
-    for place in &scenario.places {
-        let letter = place.name.chars().find(|c| c.is_alphanumeric()).map_or('?', |c| c.to_ascii_lowercase());
-        grid.mark(&mut cells, place.at, letter);
+    let letters = place_letters(scenario);
+    for (place, letter) in scenario.places.iter().zip(&letters) {
+        grid.mark(&mut cells, place.at, *letter);
     }
     for person in people.iter().filter(|p| p.present()) {
         grid.mark(&mut cells, person.position, person_char(person.id));
@@ -114,15 +114,31 @@ pub fn ascii(scenario: &Scenario, robot: &RobotState, people: &[PersonState], co
         })
         .collect();
     wrap(&mut out, &who, width);
-    let places: Vec<String> = scenario
-        .places
-        .iter()
-        .map(|p| {
-            let letter = p.name.chars().find(|c| c.is_alphanumeric()).map_or('?', |c| c.to_ascii_lowercase());
-            format!("{letter} {}", p.name)
-        })
-        .collect();
+    let places: Vec<String> =
+        scenario.places.iter().zip(&letters).map(|(p, letter)| format!("{letter} {}", p.name)).collect();
     wrap(&mut out, &places, width);
+    out
+}
+
+/// A lower-case letter for each place, different from the other places' where the name
+/// allows: the first word's initial, else another word's, else any letter of the name
+/// (`platform 1` p, `platform 2` l); `?` when none is left. Never a digit: digits are people.
+fn place_letters(scenario: &Scenario) -> Vec<char> {
+    let mut used: Vec<char> = Vec::new();
+    let mut out = Vec::new();
+    for place in &scenario.places {
+        let name = place.name.to_lowercase();
+        let initials = name.split(|c: char| !c.is_alphanumeric()).filter_map(|w| w.chars().next());
+        let candidates: Vec<char> = initials.chain(name.chars()).filter(|c| c.is_ascii_lowercase()).collect();
+        let letter = candidates
+            .iter()
+            .copied()
+            .find(|c| !used.contains(c))
+            .or_else(|| candidates.first().copied())
+            .unwrap_or('?');
+        used.push(letter);
+        out.push(letter);
+    }
     out
 }
 

@@ -142,12 +142,12 @@ const PEOPLE: [Rgba; 10] = [
     Rgba::hex(0x0072B2),
     Rgba::hex(0xCC79A7),
     Rgba::hex(0x56B4E9),
-    Rgba::hex(0xB8860B),
-    Rgba::hex(0x7F3C8D),
     Rgba::hex(0xD55E00),
+    Rgba::hex(0x7F3C8D),
     Rgba::hex(0x6B8E23),
-    Rgba::hex(0x17BECF),
     Rgba::hex(0x8C564B),
+    Rgba::hex(0x17BECF),
+    Rgba::hex(0xB8860B),
 ];
 
 fn person_color(i: usize) -> Rgba {
@@ -323,7 +323,7 @@ pub fn layout(scenario: &Scenario, recording: &Recording, options: &RenderOption
 
     let mut labels = Vec::new();
     places(&mut out, &mut labels, scenario, &frame, &sizes);
-    obstacles(&mut out, &mut placer, scenario, &frame, &sizes);
+    obstacles(&mut out, &mut labels, &mut placer, scenario, &frame, &sizes);
     walls(&mut out, scenario, &frame, &sizes);
     paths(&mut out, &mut labels, &mut placer, scenario, &samples, &frame, &sizes);
     let tally = markers(&mut out, &mut labels, &mut placer, scenario, &samples, &events, &frame, &sizes);
@@ -505,13 +505,21 @@ fn places(out: &mut Vec<Item>, labels: &mut Vec<Label>, scenario: &Scenario, fra
     out.push(Item::EndGroup);
 }
 
-/// Obstacles as filled shapes; named ones carry their name in the middle.
-fn obstacles(out: &mut Vec<Item>, placer: &mut Placer, scenario: &Scenario, frame: &Frame, sizes: &Sizes) {
+/// Obstacles as filled shapes. A named one carries its name in the middle when the name
+/// fits across it; a name wider than its obstacle (a tall shelf) is placed beside it.
+fn obstacles(
+    out: &mut Vec<Item>,
+    labels: &mut Vec<Label>,
+    placer: &mut Placer,
+    scenario: &Scenario,
+    frame: &Frame,
+    sizes: &Sizes,
+) {
     out.push(Item::Group("obstacles"));
     let pen = Pen::new(OBSTACLE_EDGE, sizes.u).cap(Cap::Square);
     let mut names = Vec::new();
     for obstacle in &scenario.obstacles {
-        let center = match obstacle.shape {
+        let (center, across) = match obstacle.shape {
             Shape::Box { center, half_extents, angle } => {
                 let pose = Pose { position: center, heading: angle };
                 let corners = [(1.0, 1.0), (-1.0, 1.0), (-1.0, -1.0), (1.0, -1.0)]
@@ -522,24 +530,31 @@ fn obstacles(out: &mut Vec<Item>, placer: &mut Placer, scenario: &Scenario, fram
                     fill: Some(OBSTACLE_FILL),
                     pen: Some(pen),
                 });
-                center
+                // The narrower of the box's horizontal extent on screen and its own width.
+                let xs = corners.map(|c| c.0);
+                let wide = xs.iter().copied().fold(f64::MIN, f64::max) - xs.iter().copied().fold(f64::MAX, f64::min);
+                (center, wide)
             }
             Shape::Circle { center, radius } => {
                 let (cx, cy) = frame.px(center);
                 out.push(Item::Circle { cx, cy, r: radius * frame.k, fill: Some(OBSTACLE_FILL), pen: Some(pen) });
-                center
+                (center, 2.0 * radius * frame.k)
             }
         };
         if let Some(name) = &obstacle.name {
-            names.push((name.clone(), frame.px(center)));
+            names.push((name.clone(), frame.px(center), across));
         }
     }
     out.push(Item::EndGroup);
     out.push(Item::Group("obstacle-names"));
     let s = sizes.text;
-    for (name, (cx, cy)) in names {
+    for (name, (cx, cy), across) in names {
         let tw = sizes.text_w(&name, s);
         let th = sizes.char_h(s);
+        if tw + f64::from(2 * s) > across {
+            labels.push(Label { text: name, color: INK.alpha(190), border: None, anchor: (cx, cy), gap: across / 2.0 });
+            continue;
+        }
         out.push(Item::Text {
             x: cx,
             y: cy + th / 2.0,
@@ -672,6 +687,19 @@ fn paths(
     let mut path: Vec<(f64, f64)> = Vec::new();
     for sample in samples {
         push_thinned(&mut path, frame.px(sample.robot.position));
+    }
+    // Where the arm's tip went: a faint trail, an arc for a sweeping arm.
+    let mut trail: Vec<(f64, f64)> = Vec::new();
+    for sample in samples {
+        push_thinned(&mut trail, frame.px(sample.arm_tip));
+    }
+    if trail.len() > 2 {
+        out.push(Item::Path {
+            points: trail,
+            closed: false,
+            fill: None,
+            pen: Some(Pen::new(ARM.alpha(120), 2.0 * u).dashed(3.0 * u, 3.0 * u)),
+        });
     }
     let moved = (end.0.position - start.0.position).norm() > 0.05 || path.len() > 2;
     if path.len() > 1 && moved {
@@ -897,7 +925,7 @@ fn markers(
                     BodyPart::Arm => "arm",
                     BodyPart::Body => "body",
                 };
-                add((Some(*person), MarkKind::Touch, part.to_owned()), at, 0.3);
+                add((Some(*person), MarkKind::Touch, part.to_owned()), at, 1.0);
             }
             Event::Bumped => {
                 tally.bumps += 1;
