@@ -20,6 +20,8 @@ use crate::state::{Activity, BodyPart, Event, PersonState, RobotState, TimedEven
 
 /// The push a touching hand puts on the arm, newtons.
 const TOUCH_FORCE: f64 = 12.0;
+/// Steps without contact before a touch counts as released (0.2 s at 50 Hz).
+const RELEASE_STEPS: u64 = 10;
 /// How fast a body turns towards where it walks or looks, rad/s.
 const BODY_TURN_RATE: f64 = 4.0;
 /// How far the head turns from the body, radians.
@@ -40,8 +42,10 @@ pub struct World {
     arm: Arm,
     people: Vec<PersonState>,
     minds: Vec<Mind>,
-    /// Contacts as of the last step: (body, arm) per person.
+    /// Contacts as of the last step: (body, arm) per person, debounced.
     touching: Vec<(bool, bool)>,
+    /// The last step each person's (body, arm) contact was sensed.
+    last_contact: Vec<(u64, u64)>,
     bumped: bool,
     events: Vec<TimedEvent>,
     utterances: Vec<Utterance>,
@@ -101,6 +105,7 @@ impl World {
         let arm = Arm::new(&scenario.robot.arm);
         let robot = robot_state(&scenario, scenario.robot.start, 0.0, 0.0, &arm);
         let touching = vec![(false, false); people.len()];
+        let last_contact = vec![(0, 0); people.len()];
         World {
             dt,
             step: 0,
@@ -113,6 +118,7 @@ impl World {
             people,
             minds,
             touching,
+            last_contact,
             bumped: false,
             events: Vec::new(),
             utterances: Vec::new(),
@@ -441,8 +447,19 @@ impl World {
             if !self.people[id].present() {
                 continue;
             }
-            let now = (self.physics.person_touches_robot(id), self.physics.person_touches_arm(id));
+            let sensed = (self.physics.person_touches_robot(id), self.physics.person_touches_arm(id));
+            let last = &mut self.last_contact[id];
+            if sensed.0 {
+                last.0 = self.step;
+            }
+            if sensed.1 {
+                last.1 = self.step;
+            }
+            // A contact ends only after it has been gone for a moment, as a contact sensor
+            // debounces: a hand on a moving arm loses and regains touch for a step or two.
+            let held = |sensed: bool, was: bool, last: u64| sensed || (was && self.step - last < RELEASE_STEPS);
             let before = self.touching[id];
+            let now = (held(sensed.0, before.0, last.0), held(sensed.1, before.1, last.1));
             for (was, is, part) in [(before.0, now.0, BodyPart::Body), (before.1, now.1, BodyPart::Arm)] {
                 if is && !was {
                     self.push(Event::Touched { person: id, part });

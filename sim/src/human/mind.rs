@@ -163,7 +163,9 @@ impl Mind {
                     intent.look_at = Some(target);
                     intent.face_towards = Some(target);
                     intent.reach = full_reach * (1.0 - (left / 0.8).min(1.0));
-                    intent.robot_weight = 0.1;
+                    // The arm is the goal, not the body: steer round the robot on the way,
+                    // and let it be near once at the arm.
+                    intent.robot_weight = 0.1 + 0.5 * left.min(1.0);
                     match touch.kind {
                         TouchKind::Touch if senses.touching_arm => {
                             self.touch = TouchPhase::Touching { until: now + TOUCH_HOLD, home };
@@ -179,6 +181,11 @@ impl Mind {
                     if now >= until {
                         self.touch = TouchPhase::Withdrawing { home };
                         continue;
+                    }
+                    // Keep the hand on a moving arm: follow the stand-off point.
+                    let stand = target + away * (senses.radius + 0.3);
+                    if (stand - me).norm() > 0.05 {
+                        intent.goal = Some(stand);
                     }
                     intent.face_towards = Some(target);
                     intent.look_at = Some(target);
