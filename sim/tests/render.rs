@@ -82,7 +82,7 @@ fn hall_run() -> Recording {
         let robot = Pose::new(2.0 + 0.5 * t, 2.0, 0.0);
         let arm_tip = robot.to_world(Vector2::new(0.7, -0.2));
         let alice = Some(Pose::new(3.0 + t, 1.0, 0.0));
-        let bob = (t >= 4.0 && t < 8.0).then(|| Pose::new(15.0 - (t - 4.0), 8.0 - (t - 4.0), -2.4));
+        let bob = (4.0..8.0).contains(&t).then(|| Pose::new(15.0 - (t - 4.0), 8.0 - (t - 4.0), -2.4));
         samples.push(Sample { time: t, robot, arm_tip, people: vec![alice, bob] });
     }
     let event = |step: u64, event: Event| TimedEvent { step, time: step as f64 / 50.0, event };
