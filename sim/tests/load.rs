@@ -11,7 +11,9 @@
 //! Review snapshot changes with `cargo insta review`.
 
 use arbor_sim::geometry::{Point2, Pose, Vector2};
-use arbor_sim::load::{load_world, parse_world, LoadError, WorldDiagnostic, MAX_DIAGNOSTICS, MAX_FILE_BYTES};
+use arbor_sim::load::{
+    load_world, parse_world, parse_world_bytes, LoadError, WorldDiagnostic, MAX_DIAGNOSTICS, MAX_FILE_BYTES,
+};
 use arbor_sim::rng::hash_name;
 use arbor_sim::scenario::{
     ArmSpec, ArmSweep, Behaviour, CameraSpec, Command, Facing, GridSpec, Interaction, RobotSpec, ScanSpec, Scenario,
@@ -136,6 +138,26 @@ fn the_docs_example_loads() {
     let world = parse_world(&doc[start..end], Path::new("docs/WORLD.md")).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(world.name, "station");
     assert_eq!(world.people.len(), 5);
+}
+
+/// Each ```yaml block of docs/WORLD.md that a ```text block of diagnostics follows must
+/// give exactly those diagnostics, loaded as `world.yaml`.
+#[test]
+fn the_docs_error_examples_are_real() {
+    let doc =
+        fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/WORLD.md")).expect("docs/WORLD.md");
+    let blocks: Vec<(&str, &str)> =
+        doc.split("```").skip(1).step_by(2).filter_map(|block| block.split_once('\n')).collect();
+    let mut checked = 0;
+    for pair in blocks.windows(2) {
+        let [(lang, yaml), (next, expected)] = pair else { continue };
+        if *lang == "yaml" && *next == "text" && expected.starts_with("error:") {
+            let err = parse_world(yaml, Path::new("world.yaml")).expect_err("the example has errors");
+            assert_eq!(format!("{err}\n"), *expected);
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 2);
 }
 
 #[test]
@@ -487,6 +509,18 @@ fn a_large_valid_world_loads_in_reasonable_time() {
     let world = result.unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(world.people.len(), 40_000);
     assert!(took < Duration::from_secs(20), "took {took:?}");
+}
+
+/// Inputs the fuzzer found (`fuzz/regressions/world-*`, kept here too so that `cargo test`
+/// replays them).
+#[test]
+fn fuzz_regressions() {
+    // libyaml saw a second document without any `---` line, so the line of one could not
+    // be found: the place was (0, 1), a column without a line.
+    let path = Path::new("fuzz.yaml");
+    let bytes = fs::read(fixture("fuzz/second_document_without_marker.bin")).expect("the fixture");
+    let err = parse_world_bytes(&bytes, path).expect_err("two documents");
+    assert_eq!(err.diagnostics, [diag(path, 0, 0, "", "the file holds more than one YAML document", None)]);
 }
 
 #[test]

@@ -6,9 +6,11 @@
 //! them, raises an error of its own on purpose: on a scalar (a value, or a key) by
 //! failing its visit. The error carries the scalar's position; the enclosing list or
 //! mapping visitor catches it and reads on. serde_yaml has consumed the scalar's event
-//! before the visit fails, so reading on is sound; a list or mapping is never failed
-//! (its closing event would be left unread), it takes the position of its first scalar
-//! instead, which for block YAML is where it starts.
+//! before the visit fails, so reading on is sound. A list or mapping is never failed (its
+//! closing event would be left unread): it takes the position of its first scalar, and
+//! steps back from there over the brackets (`[`, `{`) or dashes that open it and the
+//! lists and mappings between, so that it points where libyaml itself would: at its
+//! bracket, its first dash, or (a block mapping) its first key.
 //!
 //! A path that goes further than the text (a field left out) gets the position of its
 //! deepest node that exists: the mapping that lacks the field.
@@ -82,27 +84,29 @@ pub fn locate_all(text: &str, targets: &[(&FieldPath, Aim)]) -> Vec<Option<Mark>
     for (path, _) in targets {
         insert(&mut trie, path);
     }
-    let state = std::cell::RefCell::new(State { trie, pending: Vec::new(), raised: None });
+    let state = std::cell::RefCell::new(State { trie, pending: Vec::new(), open: Vec::new(), raised: None });
     let walked = Node { state: &state, trie: Some(0) }.deserialize(serde_yaml::Deserializer::from_str(text));
     let state = state.into_inner();
     if walked.is_err() {
         return vec![None; targets.len()];
     }
+    let lines = LineStarts::new(text);
+    let value = |node: &TrieNode| node.value.as_ref().map(|(mark, levels)| lines.opener(text, *mark, levels));
     let find = |id: usize, seg: &Seg| state.trie[id].children.iter().find(|(s, _)| s == seg).map(|&(_, c)| c);
     targets
         .iter()
         .map(|(path, aim)| {
             // The deepest node on the path that the text has.
-            let mut best = state.trie[0].value;
+            let mut best = value(&state.trie[0]);
             let mut id = 0;
             for (depth, seg) in path.0.iter().enumerate() {
                 let Some(child) = find(id, seg) else { break };
                 id = child;
                 let node = &state.trie[id];
                 let mark = if depth + 1 == path.0.len() && *aim == Aim::Key {
-                    node.key.or(node.value)
+                    node.key.or(value(node))
                 } else {
-                    node.value.or(node.key)
+                    value(node).or(node.key)
                 };
                 best = mark.or(best);
             }
@@ -111,12 +115,58 @@ pub fn locate_all(text: &str, targets: &[(&FieldPath, Aim)]) -> Vec<Option<Mark>
         .collect()
 }
 
+/// A list or a mapping.
+#[derive(Clone, Copy, Debug)]
+enum Kind {
+    List,
+    Mapping,
+}
+
+/// Byte offsets of line starts, to turn marks into offsets and back.
+struct LineStarts(Vec<usize>);
+
+impl LineStarts {
+    fn new(text: &str) -> LineStarts {
+        LineStarts(std::iter::once(0).chain(text.match_indices('\n').map(|(i, _)| i + 1)).collect())
+    }
+
+    /// Where a list or a mapping opens whose first scalar is at `mark`, inside `levels`
+    /// (innermost first, the node itself last).
+    ///
+    /// Stepping back from the scalar over blanks, each `[` or `{`, or the `-` of a block
+    /// list, opens one level; a block mapping has no opener and starts at its first key.
+    fn opener(&self, text: &str, mark: Mark, levels: &[Kind]) -> Mark {
+        let (line, column) = mark;
+        let Some(&start) = self.0.get(line.wrapping_sub(1)) else { return mark };
+        let Some(mut at) = text[start..].char_indices().nth(column.wrapping_sub(1)).map(|(i, _)| start + i) else {
+            return mark;
+        };
+        for level in levels {
+            let before = text[..at].trim_end_matches([' ', '\t', '\r', '\n']);
+            match (before.as_bytes().last(), level) {
+                (Some(b'['), Kind::List) | (Some(b'{'), Kind::Mapping) => at = before.len() - 1,
+                (Some(b'-'), Kind::List) if before.len() < at => at = before.len() - 1,
+                (Some(_) | None, Kind::List | Kind::Mapping) => {}
+            }
+        }
+        self.mark(text, at)
+    }
+
+    fn mark(&self, text: &str, at: usize) -> Mark {
+        let line = self.0.partition_point(|&s| s <= at);
+        let start = self.0[line - 1];
+        (line, text[start..at].chars().count() + 1)
+    }
+}
+
 /// One node of the paths asked for, with the marks found for it.
 #[derive(Default)]
 struct TrieNode {
     children: Vec<(Seg, usize)>,
-    /// Where the node's value starts (its first scalar for a list or a mapping).
-    value: Option<Mark>,
+    /// Where the node's value starts: for a scalar, its mark; for a list or a mapping,
+    /// the mark of its first scalar and the lists and mappings it lies in, from the
+    /// innermost out to the node itself, to find the node's own opening bracket from.
+    value: Option<(Mark, Vec<Kind>)>,
     /// Where its key is, for a mapping's field.
     key: Option<Mark>,
 }
@@ -139,8 +189,11 @@ fn insert(trie: &mut Vec<TrieNode>, path: &FieldPath) -> usize {
 
 struct State {
     trie: Vec<TrieNode>,
-    /// Lists and mappings on the paths whose first scalar has not been read yet.
-    pending: Vec<usize>,
+    /// Lists and mappings on the paths whose first scalar has not been read yet, with
+    /// their depth.
+    pending: Vec<(usize, usize)>,
+    /// The lists and mappings the walk is inside, outermost first.
+    open: Vec<Kind>,
     /// Set by a scalar failing on purpose: the trie node it is the value of, and the one
     /// it is the key of.
     raised: Option<Raised>,
@@ -165,11 +218,12 @@ fn caught<E: de::Error>(state: Cell, e: E) -> Result<Option<usize>, E> {
     let Some(raised) = state.borrow_mut().raised.take() else { return Err(e) };
     let mark = mark_of(&e.to_string());
     let mut st = state.borrow_mut();
-    for id in std::mem::take(&mut st.pending) {
-        st.trie[id].value = Some(mark);
+    for (id, depth) in std::mem::take(&mut st.pending) {
+        let levels: Vec<Kind> = st.open[depth - 1..].iter().rev().copied().collect();
+        st.trie[id].value = Some((mark, levels));
     }
     if let Some(id) = raised.value_of {
-        st.trie[id].value = Some(mark);
+        st.trie[id].value = Some((mark, Vec::new()));
     }
     if let Some(id) = raised.key_of {
         st.trie[id].key = Some(mark);
@@ -217,16 +271,21 @@ impl Node<'_> {
     }
 
     /// Starts a list or a mapping: it waits for its first scalar.
-    fn open(&self) {
+    fn open(&self, kind: Kind) {
+        let mut st = self.state.borrow_mut();
+        st.open.push(kind);
         if let Some(id) = self.trie {
-            self.state.borrow_mut().pending.push(id);
+            let depth = st.open.len();
+            st.pending.push((id, depth));
         }
     }
 
     /// Ends a list or a mapping: an empty one stops waiting.
     fn close(&self) {
+        let mut st = self.state.borrow_mut();
+        st.open.pop();
         if let Some(id) = self.trie {
-            self.state.borrow_mut().pending.retain(|&p| p != id);
+            st.pending.retain(|&(p, _)| p != id);
         }
     }
 }
@@ -276,7 +335,7 @@ impl<'de> Visitor<'de> for Node<'_> {
     }
 
     fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<(), A::Error> {
-        self.open();
+        self.open(Kind::List);
         for i in 0.. {
             let item = Node { state: self.state, trie: self.child(&Seg::Index(i)) };
             match seq.next_element_seed(item) {
@@ -292,7 +351,7 @@ impl<'de> Visitor<'de> for Node<'_> {
     }
 
     fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<(), A::Error> {
-        self.open();
+        self.open(Kind::Mapping);
         loop {
             let key = Key { node: self };
             let field = match map.next_key_seed(key) {
@@ -375,5 +434,43 @@ impl<'de> Visitor<'de> for Key<'_> {
     fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Option<usize>, A::Error> {
         while map.next_entry::<IgnoredAny, IgnoredAny>()?.is_some() {}
         Ok(None)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn at(text: &str, path: &[Seg], aim: Aim) -> Option<Mark> {
+        let path = FieldPath(path.to_vec());
+        locate_all(text, &[(&path, aim)])[0]
+    }
+
+    #[test]
+    fn scalars_keys_and_openers() {
+        let text = "a: 1\nb:\n  - [2, 3]\n  - {c: 4}\nd:\n  e: x\n";
+        assert_eq!(at(text, &[Seg::Key("a")], Aim::Value), Some((1, 4)));
+        assert_eq!(at(text, &[Seg::Key("a")], Aim::Key), Some((1, 1)));
+        // A block list starts at its first dash, a flow one at its bracket.
+        assert_eq!(at(text, &[Seg::Key("b")], Aim::Value), Some((3, 3)));
+        assert_eq!(at(text, &[Seg::Key("b"), Seg::Index(0)], Aim::Value), Some((3, 5)));
+        assert_eq!(at(text, &[Seg::Key("b"), Seg::Index(0), Seg::Index(1)], Aim::Value), Some((3, 9)));
+        assert_eq!(at(text, &[Seg::Key("b"), Seg::Index(1)], Aim::Value), Some((4, 5)));
+        assert_eq!(at(text, &[Seg::Key("b"), Seg::Index(1), Seg::Key("c")], Aim::Value), Some((4, 9)));
+        // A block mapping starts at its first key.
+        assert_eq!(at(text, &[Seg::Key("d")], Aim::Value), Some((6, 3)));
+        assert_eq!(at(text, &[Seg::Key("d"), Seg::Key("e")], Aim::Value), Some((6, 6)));
+        // What is not there points at its deepest ancestor that is.
+        assert_eq!(at(text, &[Seg::Key("b"), Seg::Index(7)], Aim::Value), Some((3, 3)));
+        assert_eq!(at(text, &[Seg::Key("zzz")], Aim::Value), Some((1, 1)));
+    }
+
+    #[test]
+    fn many_targets_in_one_reading() {
+        let text = "p:\n  - {n: a, s: -1}\n  - {n: b, s: -2}\n  - {n: c, s: -3}\n";
+        let paths: Vec<FieldPath> =
+            (0..3).map(|i| FieldPath(vec![Seg::Key("p"), Seg::Index(i), Seg::Key("s")])).collect();
+        let targets: Vec<(&FieldPath, Aim)> = paths.iter().map(|p| (p, Aim::Value)).collect();
+        assert_eq!(locate_all(text, &targets), [Some((2, 15)), Some((3, 15)), Some((4, 15))]);
     }
 }

@@ -137,7 +137,8 @@ pub fn parse_world(text: &str, path: &Path) -> Result<Scenario, LoadError> {
             let field = e.path().to_string();
             let mut diagnostic = from_yaml(path, field, e.inner());
             if diagnostic.line == 0 && diagnostic.message == MORE_THAN_ONE_DOCUMENT {
-                (diagnostic.line, diagnostic.column) = (second_document(text), 1);
+                let line = second_document(text);
+                (diagnostic.line, diagnostic.column) = (line, usize::from(line > 0));
             }
             return Err(LoadError::one(diagnostic));
         }
