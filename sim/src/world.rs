@@ -331,6 +331,7 @@ impl World {
             let senses = Senses {
                 time: now,
                 me: Pose { position: person.position, heading: person.body_heading },
+                velocity: person.velocity,
                 robot: self.robot.pose,
                 arm_base: self.robot.arm_base,
                 arm_tip: self.robot.arm_tip,
@@ -374,8 +375,12 @@ impl World {
             let acceleration = self.model.acceleration(&me, desired, &others, &self.map);
             let (mut position, mut velocity) = self.model.integrate(&me, acceleration, spec.speed, self.dt);
             if intent.goal.is_none() {
-                // Standing still: let the forces nudge, but damp to a stop.
+                // Standing still: strong pushes (a crowd, a wall) move a person; the faint
+                // pull of far potentials does not make them creep.
                 velocity *= 0.8;
+                if velocity.norm() < 0.02 {
+                    velocity = Vector2::zeros();
+                }
                 position = me.position + velocity * self.dt;
             }
             // Never through a wall: push the body back out along the surface normal.

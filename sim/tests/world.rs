@@ -298,7 +298,8 @@ fn the_nine_interaction_scenarios_play_out_around_the_robot() {
     assert!(path[0].y > 4.0 && path.last().unwrap().y < -4.0, "left to right");
     let (path, facing) = act_out(Interaction::Meet, 10.0);
     let end = path.last().unwrap();
-    assert!(end.norm() < 1.4 && end.x > 0.6, "stops in front: {end:?}");
+    // At Hall's personal-zone edge (1.2 m), within the arrival tolerance of 0.25 m.
+    assert!(end.norm() < 1.5 && end.x > 1.0, "stops in front: {end:?}");
     assert!(facing < 0.2, "looks at the robot");
     let (path, _) = act_out(Interaction::Leave, 8.0);
     assert!(path.last().unwrap().x > path[0].x + 4.0, "walks away");

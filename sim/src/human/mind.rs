@@ -12,6 +12,12 @@ use crate::scenario::{Behaviour, Facing, Interaction, PersonSpec, SpeechTrigger,
 
 /// How close counts as arrived at a walking goal, metres.
 const ARRIVED: f64 = 0.25;
+/// Held back within this distance of a goal (by a table, a wall, someone else heading
+/// there), a person who has stopped moving counts as arrived, as people settle for
+/// "close enough" instead of pushing forever, metres.
+const CLOSE_ENOUGH: f64 = 0.8;
+/// Below this speed a person has stopped, m/s.
+const STOPPED: f64 = 0.05;
 /// How long a touch lasts before the hand comes back, seconds.
 const TOUCH_HOLD: f64 = 1.5;
 /// A touch or feint not reached in this time is given up, seconds.
@@ -42,6 +48,8 @@ pub struct Intent {
 pub struct Senses<'a> {
     pub time: f64,
     pub me: Pose,
+    /// My velocity, m/s.
+    pub velocity: Vector2<f64>,
     pub robot: Pose,
     pub arm_base: Point2<f64>,
     pub arm_tip: Point2<f64>,
@@ -51,6 +59,14 @@ pub struct Senses<'a> {
     pub robot_lines: &'a [(f64, String)],
     pub map: &'a StaticMap,
     pub radius: f64,
+}
+
+impl Senses<'_> {
+    /// Whether I am at `goal`: on it, or near it and no longer getting nearer.
+    fn arrived(&self, goal: Point2<f64>) -> bool {
+        let distance = (goal - self.me.position).norm();
+        distance < ARRIVED || (distance < CLOSE_ENOUGH && self.velocity.norm() < STOPPED && self.time > 0.5)
+    }
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -194,7 +210,7 @@ impl Mind {
                     return true;
                 }
                 TouchPhase::Withdrawing { home } => {
-                    if (home - me).norm() < ARRIVED {
+                    if senses.arrived(home) {
                         self.touch = TouchPhase::Done;
                         return false;
                     }
@@ -208,11 +224,10 @@ impl Mind {
 
     fn behaviour_intent(&mut self, spec: &PersonSpec, senses: &Senses<'_>, intent: &mut Intent) {
         let now = senses.time;
-        let me = senses.me.position;
         match &spec.behaviour {
             Behaviour::Stand { facing } => face(facing, senses, intent),
             Behaviour::GoTo { at, .. } => {
-                if (at - me).norm() > ARRIVED {
+                if !senses.arrived(*at) {
                     intent.goal = Some(*at);
                 } else {
                     intent.face_towards = Some(senses.robot.position);
@@ -230,7 +245,7 @@ impl Mind {
                     }
                 }
                 let goal = points[self.next];
-                if (goal - me).norm() < ARRIVED {
+                if senses.arrived(goal) {
                     self.next += 1;
                     self.pause_until = now + pause;
                 } else {
@@ -242,7 +257,7 @@ impl Mind {
                     return;
                 }
                 let goal = match self.wander_goal {
-                    Some(goal) if (goal - me).norm() >= ARRIVED => goal,
+                    Some(goal) if !senses.arrived(goal) => goal,
                     Some(_) => {
                         self.wander_goal = None;
                         self.pause_until = now + pause;
@@ -257,7 +272,7 @@ impl Mind {
                 intent.goal = Some(goal);
             }
             Behaviour::Interaction { .. } => {
-                while self.next < self.route.len() && (self.route[self.next] - me).norm() < ARRIVED {
+                while self.next < self.route.len() && senses.arrived(self.route[self.next]) {
                     self.next += 1;
                 }
                 if let Some(goal) = self.route.get(self.next) {
@@ -372,8 +387,10 @@ pub fn interaction_route(
     let local: Vec<(f64, f64)> = match scenario {
         Interaction::CrossLeft => vec![(d * 0.6 + j1, -d), (d * 0.6 + j2, d)],
         Interaction::CrossRight => vec![(d * 0.6 + j1, d), (d * 0.6 + j2, -d)],
-        Interaction::Meet => vec![(d, j1), (1.0, 0.0)],
-        Interaction::Leave => vec![(1.0, j1), (d + 2.0, j2)],
+        // Meeting ends, and leaving starts, at the edge of Hall's personal zone (1.2 m):
+        // where people stand to talk, and clear of a forward arm.
+        Interaction::Meet => vec![(d, j1), (1.2, 0.0)],
+        Interaction::Leave => vec![(1.2, j1), (d + 2.0, j2)],
         Interaction::AvoidLeft => vec![(d, j1), (1.6, 0.8), (0.0, 1.1), (-d * 0.5, 1.1 + j2.abs())],
         Interaction::AvoidRight => vec![(d, j1), (1.6, -0.8), (0.0, -1.1), (-d * 0.5, -1.1 - j2.abs())],
         Interaction::TowardsLeft => vec![(d, 0.5 + j1), (0.2, 1.0)],
