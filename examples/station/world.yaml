@@ -44,6 +44,8 @@ places:
 
 robot:
   start: home
+  # Looks up a little, so a visitor at arm's length stays in the picture.
+  camera: {tilt: 10}
 
 people:
   # Buys a ticket, then waits under the departures board and goes up to platform 1.

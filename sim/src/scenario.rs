@@ -123,6 +123,10 @@ pub struct CameraSpec {
     pub range: f64,
     /// Height of the optical centre above the floor, metres (default 1.2).
     pub height: f64,
+    /// Pitch of the optical axis, radians, positive looking up (default 0: level). A robot
+    /// that talks to standing people at arm's length looks up 10° or so to keep their faces
+    /// in the picture.
+    pub tilt: f64,
     /// Image size in pixels (default 640 × 480).
     pub width_px: u32,
     pub height_px: u32,
@@ -378,6 +382,7 @@ impl Default for CameraSpec {
             fov: 60f64.to_radians(),
             range: 5.0,
             height: 1.2,
+            tilt: 0.0,
             width_px: 640,
             height_px: 480,
             pixel_noise: 1.5,

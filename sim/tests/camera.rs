@@ -520,3 +520,21 @@ fn reaching_out_moves_the_wrist_towards_the_camera() {
     let (_, v) = pixel(0.0, 0.818 * 1.65, depth);
     assert!((f64::from(reaching[1]) - v).abs() < 1.0, "{} vs {v}", reaching[1]);
 }
+
+#[test]
+fn a_tilted_camera_looks_up_by_its_tilt() {
+    // A point straight ahead, raised by tan(10°) per metre above the camera, is on the axis
+    // of a camera pitched up 10°: it lands on the image centre row.
+    let tilt = 10f64.to_radians();
+    let spec = CameraSpec { tilt, ..CameraSpec::default() };
+    let robot = Pose::new(0.0, 0.0, 0.0);
+    let camera = arbor_sim::sensors::camera::Pinhole::new(&spec, &robot);
+    let ahead = nalgebra::Point3::new(3.0, 0.0, spec.height + 3.0 * tilt.tan());
+    let (u, v, _) = camera.project(&ahead).expect("in front");
+    assert!((u - 320.0).abs() < 1e-9 && (v - 240.0).abs() < 1e-9, "({u}, {v})");
+    // A point at the camera's height now sits below the centre, by fy·tan(10°).
+    let level = nalgebra::Point3::new(3.0, 0.0, spec.height);
+    let (_, v, _) = camera.project(&level).expect("in front");
+    let fy = 320.0 / 30f64.to_radians().tan();
+    assert!((v - (240.0 + fy * tilt.tan())).abs() < 1e-9, "{v}");
+}

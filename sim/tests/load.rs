@@ -234,6 +234,7 @@ fn the_station_fixture_converts_units_and_applies_defaults() {
             fov: deg(70.0),
             range: 6.0,
             height: 1.1,
+            tilt: deg(12.0),
             width_px: 640,
             height_px: 480,
             pixel_noise: 2.0,
@@ -452,7 +453,9 @@ fn deep_nesting_is_refused_quickly() {
             5,
             "robot.camera",
             "unknown field `camera`",
-            Some("expected one of `fov`, `range`, `height`, `pixel_noise`, `embedding_noise`, `max_face_angle`")
+            Some(
+                "expected one of `fov`, `range`, `height`, `tilt`, `pixel_noise`, `embedding_noise`, `max_face_angle`"
+            )
         )]
     );
 }

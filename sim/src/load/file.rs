@@ -96,6 +96,8 @@ pub struct CameraFile {
     pub fov: Option<f64>,
     pub range: Option<f64>,
     pub height: Option<f64>,
+    /// Degrees, up positive.
+    pub tilt: Option<f64>,
     pub pixel_noise: Option<f64>,
     pub embedding_noise: Option<f64>,
     /// Degrees.

@@ -479,6 +479,7 @@ impl Cx {
             fov: self.angle(&path.key("fov"), camera.fov, d.fov.to_degrees(), Some((0.0, 179.0))),
             range: self.positive(&path.key("range"), camera.range, d.range),
             height: self.positive(&path.key("height"), camera.height, d.height),
+            tilt: self.angle(&path.key("tilt"), camera.tilt, d.tilt.to_degrees(), Some((-45.0, 45.0))),
             width_px: d.width_px,
             height_px: d.height_px,
             pixel_noise: self.non_negative(&path.key("pixel_noise"), camera.pixel_noise, d.pixel_noise),

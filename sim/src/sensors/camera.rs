@@ -86,6 +86,9 @@ pub struct Pinhole {
     pub height: f64,
     /// The optical centre's height above the floor, metres.
     pub mount: f64,
+    /// Sine and cosine of the upward pitch.
+    pub tilt_sin: f64,
+    pub tilt_cos: f64,
     pub pose: Pose,
 }
 
@@ -94,13 +97,27 @@ impl Pinhole {
         let width = f64::from(spec.width_px);
         let height = f64::from(spec.height_px);
         let f = 0.5 * width / (0.5 * spec.fov).tan();
-        Pinhole { fx: f, fy: f, cx: 0.5 * width, cy: 0.5 * height, width, height, mount: spec.height, pose: *pose }
+        let (tilt_sin, tilt_cos) = spec.tilt.sin_cos();
+        Pinhole {
+            fx: f,
+            fy: f,
+            cx: 0.5 * width,
+            cy: 0.5 * height,
+            width,
+            height,
+            mount: spec.height,
+            tilt_sin,
+            tilt_cos,
+            pose: *pose,
+        }
     }
 
     /// A world point (x, y on the floor, z up) in camera coordinates (X right, Y down, Z forward).
     pub fn camera_frame(&self, p: &Point3<f64>) -> Vector3<f64> {
         let local = self.pose.to_local(Point2::new(p.x, p.y));
-        Vector3::new(-local.y, self.mount - p.z, local.x)
+        // Level camera: X right, Y down, Z forward; then pitch up about X.
+        let (y, z) = (self.mount - p.z, local.x);
+        Vector3::new(-local.y, y * self.tilt_cos + z * self.tilt_sin, z * self.tilt_cos - y * self.tilt_sin)
     }
 
     /// The pixel a world point projects to with its depth, or `None` behind the camera.
