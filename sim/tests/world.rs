@@ -458,3 +458,12 @@ fn the_camera_sees_people_in_front_and_not_through_walls() {
     assert!(kay.face.is_some(), "she faces the robot");
     assert_eq!(world.camera(), frame, "reading twice changes nothing");
 }
+
+#[test]
+fn the_clock_starts_at_the_worlds_time_and_runs_with_the_steps() {
+    let mut world = World::new(room());
+    assert_eq!(world.time_of_day(), 9.0 * 3600.0);
+    world.run_for(90.0);
+    assert_eq!(world.steps(), 4500);
+    assert!((world.time_of_day() - (9.0 * 3600.0 + 90.0)).abs() < 1e-9);
+}
