@@ -6,11 +6,12 @@
 //! cheaper than a shape query.
 
 use crate::geometry::{closest_on_segment, Point2, Vector2};
+use nalgebra::Point3;
 use crate::scenario::{Scenario, Shape};
 
 /// Height of walls, metres (for the depth grid).
 pub const WALL_HEIGHT: f64 = 2.5;
-/// Height of obstacles, metres: furniture and counters.
+/// Default height of obstacles, metres: furniture and counters.
 pub const OBSTACLE_HEIGHT: f64 = 0.8;
 
 #[derive(Clone, Copy, Debug)]
@@ -25,6 +26,24 @@ struct Piece {
 struct Circle {
     center: Point2<f64>,
     radius: f64,
+    height: f64,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Rect {
+    center: Point2<f64>,
+    half: Vector2<f64>,
+    angle: f64,
+    height: f64,
+}
+
+impl Rect {
+    fn contains(&self, p: Point2<f64>) -> bool {
+        let d = p - self.center;
+        let (s, c) = self.angle.sin_cos();
+        let local = Vector2::new(c * d.x + s * d.y, -s * d.x + c * d.y);
+        local.x.abs() <= self.half.x && local.y.abs() <= self.half.y
+    }
 }
 
 /// Walls and obstacles as straight pieces (boxes become their four sides) and circles.
@@ -32,8 +51,8 @@ struct Circle {
 pub struct StaticMap {
     pieces: Vec<Piece>,
     circles: Vec<Circle>,
-    /// Boxes kept whole for inside tests: centre, half extents, angle.
-    boxes: Vec<(Point2<f64>, Vector2<f64>, f64)>,
+    /// Boxes kept whole for inside tests.
+    boxes: Vec<Rect>,
     size: Vector2<f64>,
 }
 
@@ -54,6 +73,12 @@ impl StaticMap {
                 pieces.push(Piece { a, b, half_thickness: wall.thickness / 2.0, height: WALL_HEIGHT });
             }
         }
+        // The map's edge is a wall too: nothing leaves the map, and sensors see the edge.
+        let (w, h) = (scenario.size.x, scenario.size.y);
+        let corners = [Point2::new(0.0, 0.0), Point2::new(w, 0.0), Point2::new(w, h), Point2::new(0.0, h)];
+        for i in 0..4 {
+            pieces.push(Piece { a: corners[i], b: corners[(i + 1) % 4], half_thickness: 0.0, height: WALL_HEIGHT });
+        }
         let mut circles = Vec::new();
         let mut boxes = Vec::new();
         for obstacle in &scenario.obstacles {
@@ -70,12 +95,12 @@ impl StaticMap {
                             a: corners[i],
                             b: corners[(i + 1) % 4],
                             half_thickness: 0.0,
-                            height: OBSTACLE_HEIGHT,
+                            height: obstacle.height,
                         });
                     }
-                    boxes.push((center, half_extents, angle));
+                    boxes.push(Rect { center, half: half_extents, angle, height: obstacle.height });
                 }
-                Shape::Circle { center, radius } => circles.push(Circle { center, radius }),
+                Shape::Circle { center, radius } => circles.push(Circle { center, radius, height: obstacle.height }),
             }
         }
         StaticMap { pieces, circles, boxes, size: scenario.size }
@@ -87,12 +112,7 @@ impl StaticMap {
     }
 
     fn inside_box(&self, p: Point2<f64>) -> bool {
-        self.boxes.iter().any(|&(center, half, angle)| {
-            let d = p - center;
-            let (s, c) = angle.sin_cos();
-            let local = Vector2::new(c * d.x + s * d.y, -s * d.x + c * d.y);
-            local.x.abs() <= half.x && local.y.abs() <= half.y
-        })
+        self.boxes.iter().any(|b| b.contains(p))
     }
 
     /// The nearest wall or obstacle surface, if there is any static thing at all.
@@ -173,15 +193,40 @@ impl StaticMap {
         true
     }
 
+    /// Whether nothing static blocks the straight line between two points in space (x, y on
+    /// the floor, z up): a sight line passes over what is lower than it where it crosses.
+    pub fn sight_clear(&self, a: Point3<f64>, b: Point3<f64>) -> bool {
+        let (a2, b2) = (Point2::new(a.x, a.y), Point2::new(b.x, b.y));
+        let ab = b2 - a2;
+        let height_at = |t: f64| a.z + t * (b.z - a.z);
+        for piece in &self.pieces {
+            if let Some(t) = crossing(a2, ab, piece.a, piece.b - piece.a) {
+                if height_at(t) < piece.height {
+                    return false;
+                }
+            }
+        }
+        for circle in &self.circles {
+            let len2 = ab.norm_squared();
+            let t = if len2 > 1e-12 { ((circle.center - a2).dot(&ab) / len2).clamp(0.0, 1.0) } else { 0.0 };
+            if (a2 + ab * t - circle.center).norm() < circle.radius && height_at(t) < circle.height {
+                return false;
+            }
+        }
+        true
+    }
+
     /// The height of what stands at `p` (0 for the floor).
     pub fn height_at(&self, p: Point2<f64>) -> f64 {
         let mut height: f64 = 0.0;
-        if self.inside_box(p) {
-            height = OBSTACLE_HEIGHT;
+        for rect in &self.boxes {
+            if rect.contains(p) {
+                height = height.max(rect.height);
+            }
         }
         for circle in &self.circles {
             if (p - circle.center).norm() <= circle.radius {
-                height = height.max(OBSTACLE_HEIGHT);
+                height = height.max(circle.height);
             }
         }
         for piece in &self.pieces {
@@ -212,14 +257,19 @@ fn cross(a: Vector2<f64>, b: Vector2<f64>) -> f64 {
 
 /// Whether segment `p + t·r` (t in 0..1) crosses segment `q + u·s` (u in 0..1).
 fn segments_cross(p: Point2<f64>, r: Vector2<f64>, q: Point2<f64>, s: Vector2<f64>) -> bool {
+    crossing(p, r, q, s).is_some()
+}
+
+/// Where, as `t`, segment `p + t·r` crosses segment `q + u·s` (both parameters in 0..1).
+fn crossing(p: Point2<f64>, r: Vector2<f64>, q: Point2<f64>, s: Vector2<f64>) -> Option<f64> {
     let denom = cross(r, s);
     if denom.abs() < 1e-12 {
-        return false;
+        return None;
     }
     let qp = q - p;
     let t = cross(qp, s) / denom;
     let u = cross(qp, r) / denom;
-    (0.0..=1.0).contains(&t) && (0.0..=1.0).contains(&u)
+    ((0.0..=1.0).contains(&t) && (0.0..=1.0).contains(&u)).then_some(t)
 }
 
 /// A grid of the static map for planners: a cell is occupied when a wall or obstacle

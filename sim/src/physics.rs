@@ -89,6 +89,18 @@ impl Physics {
                 statics.push(world.colliders.insert_with_parent(collider, ground, &mut world.bodies));
             }
         }
+        // The map's edge is a wall just outside it, so nothing drives off the map.
+        let (w, h) = (scenario.size.x as f32, scenario.size.y as f32);
+        let rim = 0.5;
+        for (center, half) in [
+            (Vec2::new(w / 2.0, -rim), Vec2::new(w / 2.0 + 2.0 * rim, rim)),
+            (Vec2::new(w / 2.0, h + rim), Vec2::new(w / 2.0 + 2.0 * rim, rim)),
+            (Vec2::new(-rim, h / 2.0), Vec2::new(rim, h / 2.0 + 2.0 * rim)),
+            (Vec2::new(w + rim, h / 2.0), Vec2::new(rim, h / 2.0 + 2.0 * rim)),
+        ] {
+            let collider = ColliderBuilder::cuboid(half.x, half.y).translation(center).collision_groups(static_groups);
+            statics.push(world.colliders.insert_with_parent(collider, ground, &mut world.bodies));
+        }
         for obstacle in &scenario.obstacles {
             let collider = match obstacle.shape {
                 Shape::Box { center, half_extents, angle } => {

@@ -64,6 +64,9 @@ pub struct Obstacle {
     /// Optional; named obstacles are labelled in pictures.
     pub name: Option<String>,
     pub shape: Shape,
+    /// How tall it stands, metres (default 0.8: a table or a counter). The camera sees
+    /// over what is lower than its line of sight; the depth grid reports it.
+    pub height: f64,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]

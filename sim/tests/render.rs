@@ -61,8 +61,9 @@ fn hall() -> Scenario {
             Obstacle {
                 name: Some("counter".to_owned()),
                 shape: Shape::Box { center: Point2::new(4.0, 8.0), half_extents: Vector2::new(1.5, 0.4), angle: 0.0 },
+                height: 1.1,
             },
-            Obstacle { name: None, shape: Shape::Circle { center: Point2::new(14.0, 3.0), radius: 0.4 } },
+            Obstacle { name: None, shape: Shape::Circle { center: Point2::new(14.0, 3.0), radius: 0.4 }, height: 0.8 },
         ],
         places: vec![
             Place { name: "home".to_owned(), at: Point2::new(2.0, 2.0), heading: Some(0.0), radius: 0.5 },

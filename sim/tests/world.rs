@@ -364,6 +364,7 @@ fn the_depth_grid_shows_what_stands_ahead() {
     scenario.obstacles.push(Obstacle {
         name: Some("table".into()),
         shape: Shape::Box { center: Point2::new(6.5, 5.0), half_extents: Vector2::new(0.2, 0.2), angle: 0.0 },
+        height: 0.75,
     });
     scenario.people.push(person("jo", (7.0, 4.0), stand()));
     let mut world = World::new(scenario);
@@ -371,7 +372,7 @@ fn the_depth_grid_shows_what_stands_ahead() {
     let grid = world.local_grid();
     assert_eq!(grid.cells, 64);
     // The table spans 1.3–1.7 m ahead, straight on: rows 26–33, the middle columns.
-    assert!(grid.at(29, 32) > 0.7 && grid.at(29, 32) < 0.9, "{}", grid.at(29, 32));
+    assert_eq!(grid.at(29, 32), 0.75, "the table's own height");
     assert_eq!(grid.at(10, 32), 0.0, "free floor before it");
     // Jo stands 2 m ahead and 1 m to the right: row 40, column 52.
     assert!((grid.at(40, 52) - 1.7).abs() < 1e-6);
@@ -383,7 +384,7 @@ fn the_occupancy_grid_marks_walls_and_obstacles() {
     let mut scenario = room();
     scenario
         .obstacles
-        .push(Obstacle { name: None, shape: Shape::Circle { center: Point2::new(10.0, 5.0), radius: 0.5 } });
+        .push(Obstacle { name: None, shape: Shape::Circle { center: Point2::new(10.0, 5.0), radius: 0.5 }, height: 0.8 });
     let world = World::new(scenario);
     let grid = world.occupancy(0.1);
     assert_eq!((grid.width, grid.height), (200, 100));
@@ -466,4 +467,18 @@ fn the_clock_starts_at_the_worlds_time_and_runs_with_the_steps() {
     world.run_for(90.0);
     assert_eq!(world.steps(), 4500);
     assert!((world.time_of_day() - (9.0 * 3600.0 + 90.0)).abs() < 1e-9);
+}
+
+#[test]
+fn the_map_edge_stops_the_robot_where_there_is_no_wall() {
+    let mut scenario = room();
+    scenario.walls.clear();
+    let mut world = World::new(scenario);
+    world.apply(&Command::Drive { v: 1.0, w: 0.0 });
+    world.run_for(25.0);
+    let x = world.robot().pose.position.x;
+    assert!(x > 19.6 && x < 20.0 - 0.3 + 0.02, "x = {x}");
+    assert_eq!(world.events().iter().filter(|e| e.event == Event::Bumped).count(), 1);
+    let (d, _) = world.scan().closest().expect("the edge is seen");
+    assert!((d - (20.0 - x)).abs() < 0.05, "{d}");
 }

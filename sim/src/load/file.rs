@@ -41,6 +41,8 @@ pub struct WallFile {
 #[serde(deny_unknown_fields)]
 pub struct ObstacleFile {
     pub name: Option<String>,
+    /// Metres.
+    pub height: Option<f64>,
     #[serde(rename = "box")]
     pub rect: Option<BoxFile>,
     pub circle: Option<CircleFile>,

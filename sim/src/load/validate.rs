@@ -367,7 +367,8 @@ impl Cx {
                 Shape::Circle { center: Point2::origin(), radius: 0.5 }
             }
         };
-        Obstacle { name: obstacle.name, shape }
+        let height = self.positive(&path.key("height"), obstacle.height, crate::map::OBSTACLE_HEIGHT);
+        Obstacle { name: obstacle.name, shape, height }
     }
 
     fn place(&mut self, path: &FieldPath, place: PlaceFile, solids: &Solids) -> Place {
