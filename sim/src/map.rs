@@ -6,8 +6,8 @@
 //! cheaper than a shape query.
 
 use crate::geometry::{closest_on_segment, Point2, Vector2};
-use nalgebra::Point3;
 use crate::scenario::{Scenario, Shape};
+use nalgebra::Point3;
 
 /// Height of walls, metres (for the depth grid).
 pub const WALL_HEIGHT: f64 = 2.5;
@@ -284,23 +284,54 @@ pub struct OccupancyGrid {
     pub cells: Vec<bool>,
 }
 
+/// The most cells an occupancy grid may have (50 million: 50 MB).
+pub const MAX_GRID_CELLS: usize = 50_000_000;
+
+/// Why an occupancy grid cannot be made.
+#[derive(Clone, Debug, PartialEq)]
+pub enum GridError {
+    /// The resolution is not a positive number.
+    BadResolution(f64),
+    /// The map at this resolution needs more than `MAX_GRID_CELLS` cells.
+    TooManyCells { width: usize, height: usize },
+}
+
+impl std::fmt::Display for GridError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            GridError::BadResolution(r) => write!(f, "an occupancy grid needs a positive resolution, not {r}"),
+            GridError::TooManyCells { width, height } => write!(
+                f,
+                "an occupancy grid of {width} × {height} cells is too large (at most {MAX_GRID_CELLS}); use a coarser resolution"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for GridError {}
+
 impl OccupancyGrid {
     /// Rasterises the map at `resolution` metres per cell (cells outside the map are
-    /// occupied). `resolution` must be positive.
-    pub fn new(map: &StaticMap, resolution: f64) -> OccupancyGrid {
-        let resolution = if resolution > 0.0 { resolution } else { 0.05 };
-        let width = ((map.size.x / resolution).ceil() as usize).max(1);
-        let height = ((map.size.y / resolution).ceil() as usize).max(1);
-        let mut cells = vec![false; width * height];
+    /// occupied). A cell is occupied when a wall or obstacle comes within half its diagonal
+    /// of its centre, so no diagonal gap between two occupied cells lets a path through.
+    pub fn new(map: &StaticMap, resolution: f64) -> Result<OccupancyGrid, GridError> {
+        if !(resolution.is_finite() && resolution > 0.0) {
+            return Err(GridError::BadResolution(resolution));
+        }
+        let side = |length: f64| ((length / resolution).ceil().max(1.0)).min(usize::MAX as f64) as usize;
+        let (width, height) = (side(map.size.x), side(map.size.y));
+        let count = width.checked_mul(height).filter(|&n| n <= MAX_GRID_CELLS);
+        let Some(count) = count else { return Err(GridError::TooManyCells { width, height }) };
+        let reach = resolution * std::f64::consts::FRAC_1_SQRT_2;
+        let mut cells = vec![false; count];
         for row in 0..height {
             for col in 0..width {
                 let centre = Point2::new((col as f64 + 0.5) * resolution, (row as f64 + 0.5) * resolution);
                 let outside = centre.x > map.size.x || centre.y > map.size.y;
-                cells[row * width + col] =
-                    outside || map.nearest(centre).is_some_and(|n| n.distance <= resolution / 2.0);
+                cells[row * width + col] = outside || map.nearest(centre).is_some_and(|n| n.distance <= reach);
             }
         }
-        OccupancyGrid { resolution, width, height, cells }
+        Ok(OccupancyGrid { resolution, width, height, cells })
     }
 
     /// Whether the cell holding world point `p` is occupied (outside the map counts).

@@ -114,6 +114,10 @@ pub enum Event {
         person: usize,
         part: BodyPart,
     },
+    /// A person reached for the arm and turned back short of it.
+    Feinted {
+        person: usize,
+    },
     /// The robot ran into a wall or obstacle.
     Bumped,
 }

@@ -321,7 +321,8 @@ fn the_station_fixture_converts_units_and_applies_defaults() {
 #[test]
 fn every_interaction_scenario_has_its_name() {
     for scenario in Interaction::ALL {
-        let text = format!("size: [10, 10]\npeople:\n  - {{name: p, behaviour: {{kind: {}}}}}\n", scenario.name());
+        // 20 m square: every layout, 4 m out from the robot in the middle, fits.
+        let text = format!("size: [20, 20]\npeople:\n  - {{name: p, behaviour: {{kind: {}}}}}\n", scenario.name());
         let world = parse_world(&text, Path::new("w.yaml")).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(world.people[0].behaviour, Behaviour::Interaction { scenario, distance: 4.0 });
     }
@@ -504,9 +505,11 @@ fn many_problems_are_capped_and_still_located() {
 #[test]
 fn a_large_valid_world_loads_in_reasonable_time() {
     // About 2.5 MB: far beyond any real world, well inside the size limit.
-    let mut text = String::from("size: [100, 100]\npeople:\n");
+    // 40,000 people 0.9 m apart, none overlapping another or the robot in its corner.
+    let mut text = String::from("size: [200, 200]\nrobot: {start: {at: [195, 195]}}\npeople:\n");
     for i in 0..40_000 {
-        text.push_str(&format!("  - {{name: p{i}, start: {{at: [{}, {}]}}, speed: 1}}\n", 5 + i % 90, 5 + i / 450));
+        let (x, y) = (5.0 + f64::from(i % 200) * 0.9, 5.0 + f64::from(i / 200) * 0.9);
+        text.push_str(&format!("  - {{name: p{i}, start: {{at: [{x:.1}, {y:.1}]}}, speed: 1}}\n"));
     }
     let (result, took) = timed(|| parse_world(&text, Path::new("crowd.yaml")));
     let world = result.unwrap_or_else(|e| panic!("{e}"));

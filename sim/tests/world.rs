@@ -190,19 +190,31 @@ fn speech_follows_times_distances_and_the_robots_words() {
     assert_eq!(first.speaker, "dora");
     assert!((first.distance - 3.0).abs() < 0.05 && first.bearing.abs() < 0.05);
     assert_eq!(world.heard_since(first.step).count(), 2);
-    // Drive up to Eli: he speaks when the robot comes within 2 m.
-    world.apply(&Command::Drive { v: 1.0, w: 0.3 });
-    let mut spoke = false;
-    for _ in 0..1500 {
+    // Eli answers the robot only within earshot: he did not hear "Hello" from 13 m.
+    assert!(!world.events().iter().any(|e| matches!(&e.event, Event::Said { person: 1, .. })));
+    // Drive up to Eli (at bearing atan2(4, 13) from the robot): he speaks once the robot
+    // comes within 2 m, and not before.
+    let bearing = (4.0f64).atan2(13.0);
+    // Turn slowly, so that braking the turn (at 3 rad/s²) overshoots by under a degree.
+    world.apply(&Command::Drive { v: 0.0, w: 0.3 });
+    while sim_heading(&world) < bearing - 0.015 {
         world.step();
-        let d = (world.people()[1].position - world.robot().pose.position).norm();
+    }
+    world.apply(&Command::Drive { v: 1.0, w: 0.0 });
+    let mut spoke_at = None;
+    for _ in 0..1000 {
+        world.step();
         if world.events().iter().any(|e| matches!(&e.event, Event::Said { person: 1, .. })) {
-            assert!(d <= 2.05, "spoke at {d} m");
-            spoke = true;
+            spoke_at = Some((world.people()[1].position - world.robot().pose.position).norm());
             break;
         }
     }
-    assert!(spoke || (world.people()[1].position - world.robot().pose.position).norm() > 2.0);
+    let d = spoke_at.expect("eli spoke");
+    assert!(d <= 2.0 && d > 1.9, "spoke at {d} m");
+}
+
+fn sim_heading(world: &World) -> f64 {
+    world.robot().pose.heading
 }
 
 #[test]
@@ -240,6 +252,7 @@ fn a_feint_comes_close_and_turns_back_without_touching() {
         closest = closest.min((world.people()[0].position - world.robot().arm_tip).norm());
     }
     assert!(!events(&world).iter().any(|l| l.contains("touches")), "{:?}", events(&world));
+    assert_eq!(events(&world).iter().filter(|l| l.ends_with("gus reaches for the arm and turns back")).count(), 1);
     assert!(closest < 1.5, "came within {closest} m of the arm");
     assert!((world.people()[0].position - Point2::new(8.0, 3.0)).norm() < 0.5);
 }
@@ -382,17 +395,21 @@ fn the_depth_grid_shows_what_stands_ahead() {
 #[test]
 fn the_occupancy_grid_marks_walls_and_obstacles() {
     let mut scenario = room();
-    scenario
-        .obstacles
-        .push(Obstacle { name: None, shape: Shape::Circle { center: Point2::new(10.0, 5.0), radius: 0.5 }, height: 0.8 });
+    scenario.obstacles.push(Obstacle {
+        name: None,
+        shape: Shape::Circle { center: Point2::new(10.0, 5.0), radius: 0.5 },
+        height: 0.8,
+    });
     let world = World::new(scenario);
-    let grid = world.occupancy(0.1);
+    let grid = world.occupancy(0.1).expect("a small grid");
     assert_eq!((grid.width, grid.height), (200, 100));
     assert!(grid.occupied_at(Point2::new(0.05, 5.0)), "the west wall");
     assert!(grid.occupied_at(Point2::new(10.0, 5.0)), "the pillar");
     assert!(!grid.occupied_at(Point2::new(10.0, 6.0)), "free beside it");
     assert!(!grid.occupied_at(Point2::new(5.0, 5.0)));
     assert!(grid.occupied_at(Point2::new(25.0, 5.0)), "outside the map");
+    assert_eq!(world.occupancy(0.0), Err(arbor_sim::map::GridError::BadResolution(0.0)));
+    assert_eq!(world.occupancy(1e-4), Err(arbor_sim::map::GridError::TooManyCells { width: 200_000, height: 100_000 }));
 }
 
 fn busy_world(seed: u64) -> Scenario {
@@ -481,4 +498,95 @@ fn the_map_edge_stops_the_robot_where_there_is_no_wall() {
     assert_eq!(world.events().iter().filter(|e| e.event == Event::Bumped).count(), 1);
     let (d, _) = world.scan().closest().expect("the edge is seen");
     assert!((d - (20.0 - x)).abs() < 0.05, "{d}");
+}
+
+#[test]
+fn the_microphone_gives_the_speakers_bearing_left_positive() {
+    let mut scenario = room();
+    let mut left = person("nia", (5.0, 7.0), stand());
+    left.speech = vec![Speech { text: "left".into(), when: SpeechTrigger::At(0.5), repeat: false }];
+    let mut right = person("oz", (5.0, 3.0), stand());
+    right.speech = vec![Speech { text: "right".into(), when: SpeechTrigger::At(0.5), repeat: false }];
+    scenario.people = vec![left, right];
+    let mut world = World::new(scenario);
+    world.run_for(1.0);
+    let heard: Vec<(String, f64)> = world.heard_since(0).map(|u| (u.text.clone(), u.bearing)).collect();
+    assert_eq!(heard.len(), 2);
+    assert!((heard[0].1 - std::f64::consts::FRAC_PI_2).abs() < 0.01, "{heard:?}");
+    assert!((heard[1].1 + std::f64::consts::FRAC_PI_2).abs() < 0.01, "{heard:?}");
+}
+
+#[test]
+fn a_person_who_leaves_mid_touch_lets_go_first() {
+    let mut scenario = room();
+    let mut toucher = person("pia", (8.0, 3.0), stand());
+    toucher.touch = Some(Touch { at: 0.5, kind: TouchKind::Touch });
+    scenario.people.push(toucher);
+    let mut world = World::new(scenario.clone());
+    let mut touched_at = None;
+    for _ in 0..1000 {
+        world.step();
+        if world.contacts().contains(&(0, BodyPart::Arm)) {
+            touched_at = Some(world.time());
+            break;
+        }
+    }
+    let at = touched_at.expect("a touch");
+    scenario.people[0].leave = Some(at + 0.5);
+    let mut world = World::new(scenario);
+    world.run_for(at + 1.0);
+    let lines = events(&world);
+    let n = lines.len();
+    assert!(lines[n - 2].ends_with("pia lets go of the robot's arm"), "{lines:?}");
+    assert!(lines[n - 1].ends_with("pia leaves"), "{lines:?}");
+}
+
+#[test]
+fn arm_commands_that_are_not_numbers_hold_the_arm() {
+    let mut world = World::new(room());
+    world.apply(&Command::ArmTo(0.5));
+    world.run_for(2.0);
+    for bad in [
+        Command::ArmTo(f64::NAN),
+        Command::ArmVelocity(f64::INFINITY),
+        Command::ArmSweep(ArmSweep { from: f64::NAN, to: 0.3, period: 0.0 }),
+    ] {
+        world.apply(&bad);
+        world.run_for(0.5);
+        let arm = world.robot().arm;
+        assert!((arm.angle - 0.5).abs() < 1e-6 && arm.torque.is_finite(), "{bad:?}: {arm:?}");
+    }
+}
+
+#[test]
+fn a_full_circle_scan_casts_each_bearing_once() {
+    let mut scenario = room();
+    scenario.robot.scan.fov = std::f64::consts::TAU;
+    scenario.robot.scan.rays = 360;
+    let world = World::new(scenario);
+    let scan = world.scan();
+    assert_eq!(scan.ranges.len(), 360);
+    let last = scan.angle(359);
+    assert!((last - scan.angle_min - std::f64::consts::TAU * 359.0 / 360.0).abs() < 1e-9);
+}
+
+#[test]
+fn scripted_commands_run_in_time_order_whatever_the_file_order() {
+    let text = "size: [20, 10]\nrobot: {start: {at: [5, 5]}}\ncommands:\n  - {at: 3, say: third}\n  - {at: 1, say: first}\n  - {at: 2, say: second}\n";
+    let scenario = arbor_sim::load::parse_world(text, std::path::Path::new("order.yaml")).expect("loads");
+    let mut world = World::new(scenario);
+    world.record(4.0, 1.0);
+    assert_eq!(
+        events(&world),
+        ["t=1.00s  robot says \"first\"", "t=2.00s  robot says \"second\"", "t=3.00s  robot says \"third\""]
+    );
+}
+
+#[test]
+fn the_clock_wraps_at_midnight() {
+    let mut scenario = room();
+    scenario.clock_start = 86_400.0 - 10.0;
+    let mut world = World::new(scenario);
+    world.run_for(15.0);
+    assert!((world.time_of_day() - 5.0).abs() < 1e-9);
 }

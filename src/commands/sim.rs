@@ -367,11 +367,13 @@ fn summary(scenario: &Scenario, world: &World, recording: &Recording) -> String 
             Event::Touched { .. } => touches += 1,
             Event::Bumped => bumps += 1,
             Event::Appeared { .. } => appeared += 1,
-            Event::Left { .. } | Event::Released { .. } => {}
+            Event::Left { .. } | Event::Released { .. } | Event::Feinted { .. } => {}
         }
     }
     let plural = |n: usize, one: &str, many: &str| format!("{n} {}", if n == 1 { one } else { many });
-    let travelled: f64 = recording.samples.windows(2).map(|w| (w[1].robot.position - w[0].robot.position).norm()).sum();
+    // A fold from +0.0: summing no distances must not print "-0.0 m".
+    let travelled =
+        recording.samples.windows(2).fold(0.0, |sum, w| sum + (w[1].robot.position - w[0].robot.position).norm());
     format!(
         "{}: {:.1} s ({} steps), seed {}; {} appeared; {} said, robot said {}, {}, {}; robot moved {:.1} m",
         scenario.name,

@@ -106,6 +106,8 @@ pub struct Mind {
     touch: TouchPhase,
     /// Until when the person is speaking (they look at the robot meanwhile).
     speaking_until: f64,
+    /// Set when a feint turns back; the world reports it once.
+    feinted: bool,
 }
 
 impl Mind {
@@ -130,6 +132,7 @@ impl Mind {
             lines: vec![LineState::default(); spec.speech.len()],
             touch: if spec.touch.is_some() { TouchPhase::Waiting } else { TouchPhase::Done },
             speaking_until: 0.0,
+            feinted: false,
         }
     }
 
@@ -188,6 +191,7 @@ impl Mind {
                         }
                         TouchKind::Feint if left < 0.15 => {
                             self.touch = TouchPhase::Withdrawing { home };
+                            self.feinted = true;
                         }
                         TouchKind::Touch | TouchKind::Feint => {}
                     }
@@ -307,12 +311,19 @@ impl Mind {
         senses.me.position
     }
 
-    /// The lines this person says this step, in file order.
+    /// Whether a feint turned back since the last call.
+    pub fn take_feint(&mut self) -> bool {
+        std::mem::take(&mut self.feinted)
+    }
+
+    /// The lines this person says this step, in file order. `hears_robot` says whether
+    /// the robot is near enough for this person to hear what it says.
     pub fn speak(
         &mut self,
         spec: &PersonSpec,
         time: f64,
         robot_distance: f64,
+        hears_robot: bool,
         robot_lines: &[(f64, String)],
     ) -> Vec<String> {
         let mut said = Vec::new();
@@ -330,7 +341,7 @@ impl Mind {
                 }
                 SpeechTrigger::RobotSaid(pattern) => {
                     let pattern = pattern.to_lowercase();
-                    if may && state.pending.is_none() {
+                    if may && state.pending.is_none() && hears_robot {
                         if let Some((at, _)) = robot_lines.iter().find(|(_, l)| l.to_lowercase().contains(&pattern)) {
                             state.pending = Some(at + ANSWER_DELAY);
                         }

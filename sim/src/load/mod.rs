@@ -18,7 +18,9 @@ mod scan;
 mod validate;
 
 pub use error::{LoadError, WorldDiagnostic};
-pub use validate::{parse_clock, MAX_GRID_CELLS, MAX_MAGNITUDE, MAX_MAP_SIDE, MAX_PHYSICS_HZ, MAX_SCAN_RAYS};
+pub use validate::{
+    parse_clock, MAX_GRID_CELLS, MAX_MAGNITUDE, MAX_MAP_SIDE, MAX_PERSON_SPEED, MAX_PHYSICS_HZ, MAX_SCAN_RAYS,
+};
 
 use crate::scenario::Scenario;
 use file::WorldFile;

@@ -11,6 +11,7 @@ use super::file::{
 };
 use super::locate::{Aim, FieldPath};
 use crate::geometry::{closest_on_segment, Point2, Pose, Vector2};
+use crate::human::mind::interaction_route;
 use crate::rng::hash_name;
 use crate::scenario::{
     ArmSpec, ArmSweep, Behaviour, CameraSpec, Command, Facing, GridSpec, Interaction, Obstacle, PersonSpec, Place,
@@ -23,6 +24,8 @@ use std::path::Path;
 pub const MAX_MAP_SIDE: f64 = 10_000.0;
 /// Highest physics rate, steps per second.
 pub const MAX_PHYSICS_HZ: f64 = 10_000.0;
+/// The fastest a person may be told to move, m/s: a run.
+pub const MAX_PERSON_SPEED: f64 = 3.0;
 /// Most rays a range scan may cast per reading.
 pub const MAX_SCAN_RAYS: u32 = 10_000;
 /// Most cells along a side of the egocentric grid.
@@ -213,7 +216,16 @@ impl Cx {
             Some(text) => self.clock(&root.key("clock"), text),
             None => 9.0 * 3600.0,
         };
-        let physics_hz = self.positive_at_most(&root.key("physics_hz"), file.physics_hz, 50.0, MAX_PHYSICS_HZ, "Hz");
+        let mut physics_hz =
+            self.positive_at_most(&root.key("physics_hz"), file.physics_hz, 50.0, MAX_PHYSICS_HZ, "Hz");
+        if physics_hz < 1.0 {
+            self.problem(
+                &root.key("physics_hz"),
+                format!("`physics_hz` is too small: {physics_hz} Hz"),
+                Some("at least 1; 50 is usual".into()),
+            );
+            physics_hz = 50.0;
+        }
         let face_db = match file.faces {
             Some(faces) if faces.trim().is_empty() => {
                 self.problem(
@@ -274,13 +286,20 @@ impl Cx {
             people.iter().enumerate().map(|(i, p)| (p.name.as_str(), root.key("people").index(i).key("name"))),
         );
 
-        let commands = file
+        let mut commands: Vec<TimedCommand> = file
             .commands
             .unwrap_or_default()
             .into_iter()
             .enumerate()
             .filter_map(|(i, c)| self.command(&root.key("commands").index(i), c))
             .collect();
+        // The file may list commands in any order; they run in time order, ties as written.
+        commands.sort_by(|a, b| a.at.total_cmp(&b.at));
+        // Overlaps between bodies are checked once everything else is right: a world with
+        // other mistakes would only repeat them (everyone at a defaulted spot, say).
+        if self.problems.is_empty() {
+            self.no_overlaps(root, &robot, &people);
+        }
 
         Scenario {
             name,
@@ -382,6 +401,108 @@ impl Cx {
     }
 
     /// Checks that a circle (a point when `radius` is 0) lies in the map and clear of solids.
+    /// An interaction scenario is laid out around the robot; every point of it must be
+    /// free for the person, with room for the ±0.3 m the simulator varies it by.
+    #[allow(clippy::too_many_arguments)]
+    fn layout_fits(
+        &mut self,
+        path: &FieldPath,
+        name: &str,
+        scenario: Interaction,
+        distance: f64,
+        radius: f64,
+        robot: Pose,
+        solids: &Solids,
+    ) {
+        if !solids.size_known {
+            return;
+        }
+        let (start, route) = interaction_route(scenario, distance, &robot, (0.0, 0.0));
+        let margin = radius + 0.3;
+        let corners: Vec<Point2<f64>> = std::iter::once(start.position).chain(route).collect();
+        // Every 10 cm along the way, not only the corners: a layout must not cross a wall.
+        let mut along = vec![corners[0]];
+        for pair in corners.windows(2) {
+            let steps = ((pair[1] - pair[0]).norm() / 0.1).ceil().max(1.0) as usize;
+            along.extend((1..=steps).map(|k| pair[0] + (pair[1] - pair[0]) * (k as f64 / steps as f64)));
+        }
+        for at in along {
+            let size = solids.size;
+            let inside = at.x >= margin && at.y >= margin && at.x <= size.x - margin && at.y <= size.y - margin;
+            let blocked = if inside { solids.blocking(at, margin) } else { Some("the map's edge".to_string()) };
+            if let Some(what) = blocked {
+                self.problem(
+                    path,
+                    format!(
+                        "the `{}` layout of `{name}` needs ({:.1}, {:.1}) free, but it is too near {what}",
+                        scenario.name(),
+                        at.x,
+                        at.y
+                    ),
+                    Some(format!(
+                        "it is laid out {distance} m around the robot's start; lower `distance` or move the robot"
+                    )),
+                );
+                return;
+            }
+        }
+    }
+
+    /// Nobody starts on top of the robot, or of someone who is there at the same time.
+    /// People are bucketed by metre cells, so 40,000 people cost a few neighbours each.
+    fn no_overlaps(&mut self, root: &FieldPath, robot: &RobotSpec, people: &[PersonSpec]) {
+        let placed = |p: &PersonSpec| !matches!(p.behaviour, Behaviour::Interaction { .. });
+        // Two people clash at their starts when they appear within a second of each other,
+        // or when the first stands where the second appears while still there; someone who
+        // walked off has made room (two visitors arriving through one door, say).
+        let together = |a: &PersonSpec, b: &PersonSpec| {
+            let (first, second) = if a.appear <= b.appear { (a, b) } else { (b, a) };
+            let still_there = first.leave.is_none_or(|leave| leave > second.appear);
+            still_there && (second.appear - first.appear < 1.0 || matches!(first.behaviour, Behaviour::Stand { .. }))
+        };
+        // Radii are at most a few metres; a cell of the largest diameter holds every overlap
+        // within the 3 × 3 cells around a person.
+        let cell = people.iter().map(|p| 2.0 * p.radius).fold(1.0, f64::max);
+        let key = |p: Point2<f64>| ((p.x / cell).floor() as i64, (p.y / cell).floor() as i64);
+        let mut buckets: std::collections::BTreeMap<(i64, i64), Vec<usize>> = std::collections::BTreeMap::new();
+        for (i, person) in people.iter().enumerate() {
+            if !placed(person) {
+                continue;
+            }
+            let path = root.key("people").index(i).key("start");
+            let gap = (person.start.position - robot.start.position).norm();
+            if gap < person.radius + robot.radius {
+                self.problem(
+                    &path,
+                    format!("`{}` starts on top of the robot", person.name),
+                    Some(format!("their centres are {gap:.2} m apart; they need {} m", person.radius + robot.radius)),
+                );
+                continue;
+            }
+            let (cx, cy) = key(person.start.position);
+            let mut other = None;
+            for dx in -1..=1 {
+                for dy in -1..=1 {
+                    for &j in buckets.get(&(cx + dx, cy + dy)).map_or(&[][..], Vec::as_slice) {
+                        let o = &people[j];
+                        let apart = (o.start.position - person.start.position).norm();
+                        if together(o, person) && apart < o.radius + person.radius && other.is_none_or(|k| j < k) {
+                            other = Some(j);
+                        }
+                    }
+                }
+            }
+            if let Some(j) = other {
+                self.problem(
+                    &path,
+                    format!("`{}` starts on top of `{}`", person.name, people[j].name),
+                    Some("move one of them, or let one appear after the other leaves".into()),
+                );
+            }
+            buckets.entry((cx, cy)).or_default().push(i);
+        }
+    }
+
     fn free_spot(&mut self, path: &FieldPath, what: &str, at: Point2<f64>, radius: f64, solids: &Solids) {
         let size = solids.size;
         let inside = !solids.size_known
@@ -594,6 +715,9 @@ impl Cx {
             None => Behaviour::Stand { facing: Facing::Robot },
         };
         let laid_out_by_sim = matches!(behaviour, Behaviour::Interaction { .. });
+        if let Behaviour::Interaction { scenario, distance } = behaviour {
+            self.layout_fits(&path.key("behaviour"), &person.name, scenario, distance, radius, robot_start, solids);
+        }
         let start = match person.start {
             Some(start) => {
                 let p = path.key("start");
@@ -632,7 +756,9 @@ impl Cx {
             None => None,
         };
         let height = self.positive(&path.key("height"), person.height, 1.7);
-        let speed = self.positive(&path.key("speed"), person.speed, 1.34);
+        // People walk at up to 2 m/s and run at up to 3; faster would pass through walls
+        // between two physics steps.
+        let speed = self.positive_at_most(&path.key("speed"), person.speed, 1.34, MAX_PERSON_SPEED, "m/s");
         let mut speech = Vec::with_capacity(person.says.as_ref().map_or(0, Vec::len));
         for (i, say) in person.says.unwrap_or_default().into_iter().enumerate() {
             if let Some(line) = self.say(&path.key("says").index(i), say, i == 0) {

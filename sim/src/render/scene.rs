@@ -834,6 +834,7 @@ struct Mark {
 enum MarkKind {
     Speech,
     Touch,
+    Feint,
     Bump,
 }
 
@@ -897,6 +898,11 @@ fn markers(
                 };
                 add((Some(*person), MarkKind::Touch, part.to_owned()), at, 1.0);
             }
+            Event::Feinted { person } => {
+                if let Some(who) = person_at(samples, event.time, *person) {
+                    add((Some(*person), MarkKind::Feint, String::new()), who.position, 1.0);
+                }
+            }
             Event::Bumped => {
                 tally.bumps += 1;
                 if let Some((pose, _)) = robot_at(samples, event.time) {
@@ -934,6 +940,16 @@ fn markers(
                 touch_marker(out, (x, y), m, u);
                 format!("{name} touches {what}{times}")
             }
+            MarkKind::Feint => {
+                out.push(Item::Circle {
+                    cx: x,
+                    cy: y,
+                    r: m,
+                    fill: Some(WHITE.alpha(200)),
+                    pen: Some(Pen::new(TOUCH, u)),
+                });
+                format!("{name} feints{times}")
+            }
             MarkKind::Bump => {
                 bump_marker(out, (x, y), m);
                 format!("bump{times}")
@@ -941,7 +957,7 @@ fn markers(
         };
         let (text_color, border) = match kind {
             MarkKind::Speech => (INK, color),
-            MarkKind::Touch => (TOUCH, TOUCH),
+            MarkKind::Touch | MarkKind::Feint => (TOUCH, TOUCH),
             MarkKind::Bump => (BUMP, BUMP),
         };
         labels.push(Label { text, color: text_color, border: Some(border), anchor: (x, y), gap: m * 1.2 });

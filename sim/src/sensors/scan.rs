@@ -40,7 +40,10 @@ impl Scan {
 /// Sweeps the scanner from `pose` with noise drawn for `(seed, step)`.
 pub fn scan(physics: &Physics, spec: &ScanSpec, pose: &Pose, seed: u64, step: u64) -> Scan {
     let rays = spec.rays.max(1) as usize;
-    let increment = if rays > 1 { spec.fov / (rays - 1) as f64 } else { 0.0 };
+    // A full circle would cast its first and last ray the same way: space those by fov/rays.
+    let full_circle = spec.fov >= std::f64::consts::TAU - 1e-9;
+    let gaps = if full_circle { rays } else { rays.saturating_sub(1) };
+    let increment = if gaps > 0 { spec.fov / gaps as f64 } else { 0.0 };
     let angle_min = if rays > 1 { -spec.fov / 2.0 } else { 0.0 };
     let mut rng = SimRng::new(seed, Stream::Scan, step);
     let ranges = (0..rays)
