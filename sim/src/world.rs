@@ -602,7 +602,7 @@ impl World {
             &self.scenario.robot.camera,
             &self.robot.pose,
             &self.people,
-            &|a, b| map.line_of_sight(a, b),
+            &|a, b| map.sight_clear(a, b),
             self.scenario.seed,
             self.step,
         )

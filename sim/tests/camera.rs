@@ -4,9 +4,11 @@
 use arbor_sim::geometry::{Point2, Pose, Vector2};
 use arbor_sim::human::body::{self, KEYPOINTS};
 use arbor_sim::human::face::{cosine, face_identity};
-use arbor_sim::scenario::CameraSpec;
+use arbor_sim::map::StaticMap;
+use arbor_sim::scenario::{CameraSpec, Obstacle, RobotSpec, Scenario, Shape, Wall};
 use arbor_sim::sensors::camera::{observe, CameraFrame, Detector, PersonView};
 use arbor_sim::state::{Activity, PersonState};
+use nalgebra::Point3;
 use std::f64::consts::{FRAC_PI_2, PI};
 
 const SEED: u64 = 7;
@@ -40,7 +42,7 @@ fn origin() -> Pose {
     Pose::new(0.0, 0.0, 0.0)
 }
 
-fn clear(_: Point2<f64>, _: Point2<f64>) -> bool {
+fn clear(_: Point3<f64>, _: Point3<f64>) -> bool {
     true
 }
 
@@ -127,15 +129,140 @@ fn walls_hide_people() {
     let spec = CameraSpec::default();
     let robot = Pose::new(1.0, 1.0, 0.0);
     let people = [person(0, 3.0, 1.0, PI), person(1, 4.0, 1.5, PI)];
-    // A wall at x = 3.5 hides the second person only; the callback gets camera → person.
-    let wall = |from: Point2<f64>, to: Point2<f64>| {
-        assert_eq!(from, Point2::new(1.0, 1.0));
+    // A wall at x = 3.5 hides the second person only; the callback gets the optical centre
+    // (1.2 m above the robot) → a point on the person.
+    let wall = |from: Point3<f64>, to: Point3<f64>| {
+        assert_eq!(from, Point3::new(1.0, 1.0, MOUNT));
         to.x < 3.5
     };
     let frame = observe(&spec, &robot, &people, &wall, SEED, 0);
     assert_eq!(frame.people.iter().map(|v| v.person).collect::<Vec<_>>(), vec![0]);
-    let blind = |_: Point2<f64>, _: Point2<f64>| false;
+    let blind = |_: Point3<f64>, _: Point3<f64>| false;
     assert!(observe(&spec, &robot, &people, &blind, SEED, 0).people.is_empty());
+}
+
+/// A 10 × 6 m room (its edge is a wall) holding `obstacles` and `walls`, as the world builds
+/// it, so that sight lines are tested by the map the world uses.
+fn room(obstacles: Vec<Obstacle>, walls: Vec<Wall>) -> StaticMap {
+    StaticMap::new(&Scenario {
+        name: "room".into(),
+        size: Vector2::new(10.0, 6.0),
+        seed: SEED,
+        clock_start: 9.0 * 3600.0,
+        physics_hz: 50.0,
+        face_db: None,
+        walls,
+        obstacles,
+        places: vec![],
+        robot: RobotSpec { start: in_the_room(), ..RobotSpec::default() },
+        people: vec![],
+        commands: vec![],
+    })
+}
+
+/// The robot in `room`: at (1, 3) facing +x along the room.
+fn in_the_room() -> Pose {
+    Pose::new(1.0, 3.0, 0.0)
+}
+
+/// A person 3 m ahead of the robot in `room`, looking back at it.
+fn across_the_room() -> PersonState {
+    person(0, 4.0, 3.0, PI)
+}
+
+/// A box obstacle `height` tall centred 2 m ahead of the robot (1 m in front of the person
+/// across the room): 0.6 m deep, 1.2 m wide.
+fn box_between(height: f64) -> Obstacle {
+    Obstacle {
+        name: None,
+        shape: Shape::Box { center: Point2::new(3.0, 3.0), half_extents: Vector2::new(0.3, 0.6), angle: 0.0 },
+        height,
+    }
+}
+
+/// What the robot in `room` sees, with sight lines tested by `map` as the world tests them.
+fn look_in(map: &StaticMap, people: &[PersonState], step: u64) -> CameraFrame {
+    observe(&CameraSpec::default(), &in_the_room(), people, &|a, b| map.sight_clear(a, b), SEED, step)
+}
+
+const LEGS: [usize; 4] = [body::R_KNEE, body::L_KNEE, body::R_ANKLE, body::L_ANKLE];
+
+#[test]
+fn a_table_hides_the_legs_but_not_the_head_and_shoulders() {
+    let person = across_the_room();
+    // In the empty room the whole person is in view.
+    let frame = look_in(&room(vec![], vec![]), std::slice::from_ref(&person), 0);
+    assert!(only(&frame).keypoints.iter().all(detected), "{frame:?}");
+
+    // A 0.8 m table 1 m in front of them. From 1.2 m, the line to a point z high on them
+    // passes the table's far edge (2.3 m out of 3) at 1.2 − 0.77·(1.2 − z): below 0.8 m
+    // for anything under 0.68 m, so the knees (0.47 m) and ankles (0.06 m) are hidden and
+    // the wrists (0.80 m), hips (0.87 m) and all above are not.
+    let map = room(vec![box_between(0.8)], vec![]);
+    for step in 0..10 {
+        // Over several steps, so that the standing sway cannot decide the test.
+        let frame = look_in(&map, std::slice::from_ref(&person), step);
+        let view = only(&frame);
+        for i in LEGS {
+            assert!(!detected(&view.keypoints[i]), "{} seen through the table", body::COCO_NAMES[i]);
+        }
+        for i in (0..KEYPOINTS).filter(|i| !LEGS.contains(i)) {
+            assert!(detected(&view.keypoints[i]), "{} hidden by the table at step {step}", body::COCO_NAMES[i]);
+        }
+        assert!(view.face.is_some(), "the face is well above the table");
+        assert!((view.distance - 3.0).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn a_cabinet_hides_the_whole_person() {
+    // 2 m is above every sight line from 1.2 m to a 1.65 m person 1 m behind it.
+    let map = room(vec![box_between(2.0)], vec![]);
+    assert!(look_in(&map, &[across_the_room()], 0).people.is_empty());
+    // Someone standing beside the cabinet is seen.
+    let aside = person(1, 4.0, 4.5, PI);
+    let frame = look_in(&map, &[across_the_room(), aside], 0);
+    assert_eq!(frame.people.iter().map(|v| v.person).collect::<Vec<_>>(), vec![1]);
+}
+
+#[test]
+fn a_thin_pillar_hides_only_the_points_behind_it() {
+    // A 5 cm pillar halfway, on the line to the neck: its shadow at the person is 0.1 m
+    // either side of the axis, which covers the nose, eyes and ears and the neck, but not
+    // the shoulders (0.21 m out) or the hips (0.16 m).
+    let pillar = Obstacle {
+        name: Some("pillar".into()),
+        shape: Shape::Circle { center: Point2::new(2.5, 3.0), radius: 0.05 },
+        height: 2.5,
+    };
+    let map = room(vec![pillar], vec![]);
+    let frame = look_in(&map, &[across_the_room()], 0);
+    let view = only(&frame);
+    let behind = [body::NOSE, body::NECK, body::R_EYE, body::L_EYE, body::R_EAR, body::L_EAR];
+    for i in 0..KEYPOINTS {
+        let hidden = behind.contains(&i);
+        assert_eq!(detected(&view.keypoints[i]), !hidden, "{}: {:?}", body::COCO_NAMES[i], view.keypoints);
+    }
+    // The middle of the face is behind the pillar too, so no detector finds the face.
+    assert!(view.face.is_none());
+}
+
+#[test]
+fn a_wall_in_the_room_hides_the_person() {
+    let wall = Wall { points: vec![Point2::new(2.5, 1.0), Point2::new(2.5, 5.0)], thickness: 0.1, closed: false };
+    let map = room(vec![], vec![wall]);
+    assert!(look_in(&map, &[across_the_room()], 0).people.is_empty());
+}
+
+#[test]
+fn over_a_low_box_only_the_ankles_are_hidden() {
+    // 0.4 m: the line to the knees (0.47 m) passes the far edge at 0.64 m, the line to the
+    // ankles (0.06 m) at 0.33 m.
+    let map = room(vec![box_between(0.4)], vec![]);
+    let frame = look_in(&map, &[across_the_room()], 0);
+    let k = only(&frame).keypoints;
+    assert!(!detected(&k[body::L_ANKLE]) && !detected(&k[body::R_ANKLE]));
+    assert!(detected(&k[body::L_KNEE]) && detected(&k[body::R_KNEE]));
 }
 
 #[test]
@@ -529,11 +656,11 @@ fn a_tilted_camera_looks_up_by_its_tilt() {
     let spec = CameraSpec { tilt, ..CameraSpec::default() };
     let robot = Pose::new(0.0, 0.0, 0.0);
     let camera = arbor_sim::sensors::camera::Pinhole::new(&spec, &robot);
-    let ahead = nalgebra::Point3::new(3.0, 0.0, spec.height + 3.0 * tilt.tan());
+    let ahead = Point3::new(3.0, 0.0, spec.height + 3.0 * tilt.tan());
     let (u, v, _) = camera.project(&ahead).expect("in front");
     assert!((u - 320.0).abs() < 1e-9 && (v - 240.0).abs() < 1e-9, "({u}, {v})");
     // A point at the camera's height now sits below the centre, by fy·tan(10°).
-    let level = nalgebra::Point3::new(3.0, 0.0, spec.height);
+    let level = Point3::new(3.0, 0.0, spec.height);
     let (_, v, _) = camera.project(&level).expect("in front");
     let fy = 320.0 / 30f64.to_radians().tan();
     assert!((v - (240.0 + fy * tilt.tan())).abs() < 1e-9, "{v}");

@@ -6,6 +6,12 @@
 //! person `id` at `step` comes from its own stream, so the same call always returns the same
 //! frame, and reading the camera (or not) never changes the world.
 //!
+//! Sight is tested in space, point by point: each keypoint and the middle of the face needs
+//! its own clear straight line from the optical centre, so a table hides legs but not the
+//! head and shoulders above it, and a thin pillar hides only the points in its shadow.
+//! Walls and obstacles are the world's to answer (`observe`'s `line_of_sight`); other
+//! people, upright cylinders, are tested here.
+//!
 //! Camera frame: X right, Y down, Z forward (the optical axis); the optical centre is at
 //! `CameraSpec::height` above the floor at the robot's position. A point projects to
 //! `u = fx·X/Z + cx`, `v = fy·Y/Z + cy` with `fx = fy = (width/2)/tan(fov/2)`.
@@ -126,6 +132,11 @@ impl Pinhole {
         (c.z > MIN_DEPTH).then(|| (self.fx * c.x / c.z + self.cx, self.fy * c.y / c.z + self.cy, c.z))
     }
 
+    /// The optical centre in the world: above the robot's position at the mount height.
+    pub fn centre(&self) -> Point3<f64> {
+        Point3::new(self.pose.position.x, self.pose.position.y, self.mount)
+    }
+
     pub fn in_image(&self, u: f64, v: f64) -> bool {
         (0.0..self.width).contains(&u) && (0.0..self.height).contains(&v)
     }
@@ -133,21 +144,27 @@ impl Pinhole {
 
 /// What the camera sees of `people` from `robot`, at `step` of the run seeded with `seed`.
 ///
-/// A person is seen when present, in front of the camera within the field of view and the
-/// range, and `line_of_sight(camera, person)` is true (walls and obstacles; the world
-/// answers). Other people hide the keypoints and faces behind them; a person hidden
-/// completely is not reported.
+/// A person is looked at when present, in front of the camera within the field of view and
+/// the range. Each keypoint is then detected only if `line_of_sight(optical centre, point)`
+/// is true (walls and obstacles in space, x, y on the floor and z up; the world answers),
+/// and the face only if the line to the middle of the face is; other people hide the
+/// keypoints and faces behind them too. A person with no keypoint and no face left is not
+/// reported.
+///
+/// `line_of_sight` is called at most once per keypoint and once per face (19 times a
+/// person), and only for points that would otherwise be detected.
 pub fn observe(
     spec: &CameraSpec,
     robot: &Pose,
     people: &[PersonState],
-    line_of_sight: &dyn Fn(Point2<f64>, Point2<f64>) -> bool,
+    line_of_sight: &dyn Fn(Point3<f64>, Point3<f64>) -> bool,
     seed: u64,
     step: u64,
 ) -> CameraFrame {
     let camera = Pinhole::new(spec, robot);
     let time = step as f64 / SWAY_STEPS_PER_SECOND;
     let present: Vec<&PersonState> = people.iter().filter(|p| p.present()).collect();
+    let blockers = Blockers { centre: camera.centre(), people: &present, world: line_of_sight };
     let mut seen = Vec::new();
     for &person in &present {
         let local = robot.to_local(person.position);
@@ -156,13 +173,10 @@ pub fn observe(
         if local.x <= 0.0 || bearing.abs() > 0.5 * spec.fov || distance > spec.range {
             continue;
         }
-        if !line_of_sight(robot.position, person.position) {
-            continue;
-        }
         let mut rng = SimRng::new(seed, Stream::Camera, step.wrapping_mul(1_000_003).wrapping_add(person.id as u64));
         let points = body::keypoints_3d_at(person, time);
-        let keypoints = keypoints(spec, &camera, person, &points, distance, &present, &mut rng);
-        let face = face(spec, &camera, person, &points, distance, &present, &mut rng);
+        let keypoints = keypoints(spec, &camera, person, &points, distance, &blockers, &mut rng);
+        let face = face(spec, &camera, person, &points, distance, &blockers, &mut rng);
         if face.is_none() && keypoints.iter().all(|k| *k == UNDETECTED) {
             continue;
         }
@@ -215,7 +229,7 @@ fn keypoints(
     person: &PersonState,
     points: &[Point3<f64>; KEYPOINTS],
     distance: f64,
-    occluders: &[&PersonState],
+    blockers: &Blockers,
     rng: &mut SimRng,
 ) -> [[f32; 3]; KEYPOINTS] {
     let to_camera = unit_or_zero(camera.pose.position - person.position);
@@ -231,7 +245,7 @@ fn keypoints(
         let Some((u, v, _)) = camera.project(point) else {
             continue;
         };
-        if !camera.in_image(u, v) || hidden_by_others(camera, person.id, point, occluders) {
+        if !camera.in_image(u, v) || blockers.hide(camera, person.id, point) {
             continue;
         }
         // Points on the far side are partly behind the body: noisier and less sure.
@@ -283,7 +297,7 @@ fn face(
     person: &PersonState,
     points: &[Point3<f64>; KEYPOINTS],
     distance: f64,
-    occluders: &[&PersonState],
+    blockers: &Blockers,
     rng: &mut SimRng,
 ) -> Option<FaceDetection> {
     let detector = if distance <= SHORT_RANGE {
@@ -306,11 +320,10 @@ fn face(
     // A detector needs the middle of the face, eyes to chin; the box spans the whole head
     // and may leave the image (a tall person close to a low camera loses the forehead).
     let centre = at(0.5 * (body::proportion::EYE + body::proportion::CHIN));
-    if hidden_by_others(camera, person.id, &centre, occluders) {
-        return None;
-    }
+    // One point decides, for people and for walls and obstacles alike: a pillar across the
+    // nose hides the face although its edges show, a table edge under the chin does not.
     let (u, v, depth) = camera.project(&centre)?;
-    if !camera.in_image(u, v) {
+    if !camera.in_image(u, v) || blockers.hide(camera, person.id, &centre) {
         return None;
     }
     let (_, v_top, _) = camera.project(&at(body::proportion::TOP))?;
@@ -346,6 +359,23 @@ fn face(
         detector,
         embedding,
     })
+}
+
+/// What can stand between the camera and a point: the people present and the world's walls
+/// and obstacles.
+struct Blockers<'a> {
+    /// The optical centre, where every sight line starts.
+    centre: Point3<f64>,
+    people: &'a [&'a PersonState],
+    world: &'a dyn Fn(Point3<f64>, Point3<f64>) -> bool,
+}
+
+impl Blockers<'_> {
+    /// Whether `point` of person `own` is hidden. People first: their test is a few
+    /// multiplications each, while the world's may walk every wall piece.
+    fn hide(&self, camera: &Pinhole, own: usize, point: &Point3<f64>) -> bool {
+        hidden_by_others(camera, own, point, self.people) || !(self.world)(self.centre, *point)
+    }
 }
 
 /// Whether another person's body (not `own`), an upright cylinder of their radius and
