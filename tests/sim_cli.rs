@@ -250,3 +250,30 @@ fn the_binary_exits_0_on_a_world_and_2_on_a_broken_one() {
     let (code, _, stderr) = arbor(&["sim", "examples/station", "--seconds", "-3"], &root());
     assert_eq!(code, Some(2), "{stderr}");
 }
+
+/// The pictures the READMEs show are what their commands draw today, byte for byte. This
+/// pins the whole simulation — people, physics, rendering — across builds: when a change
+/// moves anyone, this fails until the pictures are redrawn with the READMEs' commands.
+#[test]
+fn the_committed_pictures_are_what_the_readme_commands_draw() {
+    for example in EXAMPLES {
+        let dir = root().join("examples").join(example);
+        let readme = fs::read_to_string(dir.join("README.md")).expect("readme");
+        let picture = format!("examples/{example}/world.svg");
+        let command = readme
+            .lines()
+            .find_map(|l| l.trim().strip_prefix("arbor sim ").filter(|rest| rest.contains(&picture)))
+            .unwrap_or_else(|| panic!("{example}/README.md has no `arbor sim … --render {picture}` line"));
+        let out = temp_dir(example);
+        let fresh = out.join("world.svg");
+        let fresh_text = fresh.to_string_lossy().into_owned();
+        let mut args = vec!["sim"];
+        args.extend(command.split_whitespace().map(|w| if w == picture { fresh_text.as_str() } else { w }));
+        args.push("--quiet");
+        let (code, _, stderr) = arbor(&args, &root());
+        assert_eq!(code, Some(0), "{example}: {stderr}");
+        let committed = fs::read(root().join(&picture)).expect("committed picture");
+        let drawn = fs::read(&fresh).expect("fresh picture");
+        assert!(committed == drawn, "{picture} is stale: redraw it with `cargo run --release -- sim {command}`");
+    }
+}

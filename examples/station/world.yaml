@@ -46,6 +46,8 @@ robot:
   start: home
   # Looks up a little, so a visitor at arm's length stays in the picture.
   camera: {tilt: 10}
+  # A microphone array that hears a child across the hall.
+  earshot: 6
 
 people:
   # Buys a ticket, then waits under the departures board and goes up to platform 1.
@@ -86,7 +88,7 @@ people:
     height: 1.2
     radius: 0.25
     speed: 0.9
-    behaviour: {kind: wander, area: [[16, 12], [24, 17.5]], pause: 3}
+    behaviour: {kind: wander, area: [[17, 12], [23, 15]], pause: 3}
     says:
       - {when_robot_says: "parents", text: "No, I'm waiting for the train!"}
   # Orders a coffee, then queues at the toilets.
@@ -101,6 +103,6 @@ people:
 commands:
   - {at: 2, say: "Good morning, welcome to the station"}
   - {at: 16, say: "Platform 2 is up the stairs, on the right"}
-  - {at: 22, drive: {speed: 0.4}}
-  - {at: 27, stop: true}
-  - {at: 27.5, say: "Hello there! Are you looking for your parents?"}
+  - {at: 20, drive: {speed: 0.5}}
+  - {at: 26, stop: true}
+  - {at: 26.5, say: "Hello there! Are you looking for your parents?"}

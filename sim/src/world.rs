@@ -9,7 +9,7 @@ use crate::geometry::{wrap_angle, Point2, Pose, Vector2};
 use crate::human::face::face_identity;
 use crate::human::mind::{interaction_route, Intent, Mind, Senses};
 use crate::human::walk::{desired_velocity, SocialForce, Walker};
-use crate::map::{OccupancyGrid, StaticMap};
+use crate::map::{GridError, OccupancyGrid, StaticMap};
 use crate::physics::{Physics, ARM_RADIUS, HAND_RADIUS};
 use crate::record::{Recording, Sample};
 use crate::rng::{SimRng, Stream};
@@ -59,7 +59,10 @@ impl World {
     /// Builds the world at time 0 from a validated scenario (its `seed` is the run's seed).
     pub fn new(scenario: Scenario) -> World {
         let mut scenario = scenario;
-        let dt = 1.0 / scenario.physics_hz.max(1.0);
+        // The loader keeps the rate within 1..10,000 Hz; a scenario built in code gets the
+        // usual 50 Hz rather than a division by zero.
+        let hz = scenario.physics_hz;
+        let dt = if hz.is_finite() && hz >= 1.0 { 1.0 / hz } else { 0.02 };
         let seed = scenario.seed;
         let robot_start = scenario.robot.start;
         let mut minds = Vec::new();
@@ -147,9 +150,9 @@ impl World {
         self.dt
     }
 
-    /// The simulated time of day, seconds after midnight.
+    /// The simulated time of day, seconds after midnight (a run past midnight wraps).
     pub fn time_of_day(&self) -> f64 {
-        self.scenario.clock_start + self.time()
+        (self.scenario.clock_start + self.time()).rem_euclid(86_400.0)
     }
 
     pub fn robot(&self) -> &RobotState {
@@ -170,8 +173,8 @@ impl World {
         &self.map
     }
 
-    /// The map rasterised for planners.
-    pub fn occupancy(&self, resolution: f64) -> OccupancyGrid {
+    /// The map rasterised for planners at `resolution` metres per cell.
+    pub fn occupancy(&self, resolution: f64) -> Result<OccupancyGrid, GridError> {
         OccupancyGrid::new(&self.map, resolution)
     }
 
@@ -208,9 +211,18 @@ impl World {
         match command {
             Command::Drive { v, w } => self.drive.command(&self.scenario.robot, *v, *w),
             Command::Stop => self.drive.command(&self.scenario.robot, 0.0, 0.0),
-            Command::ArmTo(angle) => self.arm.mode = ArmMode::Position(*angle),
-            Command::ArmVelocity(rate) => self.arm.mode = ArmMode::Velocity(*rate),
-            Command::ArmSweep(sweep) => self.arm.mode = ArmMode::Sweep { sweep: *sweep, since: now },
+            // A command that is not a number (or a sweep of no duration) holds the arm
+            // where it is rather than poisoning the joint.
+            Command::ArmTo(angle) if angle.is_finite() => self.arm.mode = ArmMode::Position(*angle),
+            Command::ArmVelocity(rate) if rate.is_finite() => self.arm.mode = ArmMode::Velocity(*rate),
+            Command::ArmSweep(sweep)
+                if sweep.from.is_finite() && sweep.to.is_finite() && sweep.period.is_finite() && sweep.period > 0.0 =>
+            {
+                self.arm.mode = ArmMode::Sweep { sweep: *sweep, since: now }
+            }
+            Command::ArmTo(_) | Command::ArmVelocity(_) | Command::ArmSweep(_) => {
+                self.arm.mode = ArmMode::Position(self.arm.joint.angle)
+            }
             Command::Say(text) => {
                 self.robot_lines.push((now, text.clone()));
                 self.push(Event::RobotSaid { text: text.clone() });
@@ -312,8 +324,12 @@ impl World {
             } else if !should && is {
                 self.people[id].activity = Activity::Absent;
                 self.physics.set_present(id, false);
-                if self.touching[id].0 || self.touching[id].1 {
-                    self.touching[id] = (false, false);
+                let (body, arm) = std::mem::take(&mut self.touching[id]);
+                if body {
+                    self.push(Event::Released { person: id, part: BodyPart::Body });
+                }
+                if arm {
+                    self.push(Event::Released { person: id, part: BodyPart::Arm });
                 }
                 self.push(Event::Left { person: id });
             }
@@ -490,7 +506,12 @@ impl World {
             }
             let offset = self.people[id].position - self.robot.pose.position;
             let distance = offset.norm();
-            let said = self.minds[id].speak(&self.scenario.people[id], now, distance, &lines);
+            // People hear the robot as far as the robot hears them.
+            let hears = distance <= self.scenario.robot.earshot;
+            let said = self.minds[id].speak(&self.scenario.people[id], now, distance, hears, &lines);
+            if self.minds[id].take_feint() {
+                self.push(Event::Feinted { person: id });
+            }
             for text in said {
                 let bearing = wrap_angle(offset.y.atan2(offset.x) - self.robot.pose.heading);
                 self.utterances.push(Utterance {
@@ -522,6 +543,7 @@ impl World {
             Event::Released { person, part } => {
                 format!("{} lets go of the robot's {}", name(*person), part_name(*part))
             }
+            Event::Feinted { person } => format!("{} reaches for the arm and turns back", name(*person)),
             Event::Bumped => "robot bumps into a wall or obstacle".to_string(),
         };
         format!("t={:.2}s  {what}", event.time)
