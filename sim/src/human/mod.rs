@@ -3,4 +3,5 @@
 pub mod body;
 pub mod face;
 pub mod mind;
+pub mod route;
 pub mod walk;
