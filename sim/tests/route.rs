@@ -252,3 +252,45 @@ fn routes_are_deterministic() {
         assert_clear(&map, from, &first);
     }
 }
+
+#[test]
+fn random_routes_in_a_cluttered_room_are_clear_and_arrive() {
+    // Tables at angles, pillars and a partition with a door.
+    let mut scenario = with_wall(room(), &[(12.0, 0.0), (12.0, 4.0)], false);
+    scenario = with_wall(scenario, &[(12.0, 5.2), (12.0, 10.0)], false);
+    for (i, &(x, y)) in [(3.0, 3.0), (6.0, 6.5), (8.5, 2.5), (15.0, 7.0), (17.0, 3.0)].iter().enumerate() {
+        scenario.obstacles.push(Obstacle {
+            name: None,
+            shape: Shape::Box { center: p(x, y), half_extents: Vector2::new(0.9, 0.45), angle: 0.4 * i as f64 },
+            height: OBSTACLE_HEIGHT,
+        });
+    }
+    for &(x, y) in &[(5.0, 8.5), (10.0, 5.0), (14.5, 2.0)] {
+        scenario.obstacles.push(Obstacle {
+            name: None,
+            shape: Shape::Circle { center: p(x, y), radius: 0.3 },
+            height: OBSTACLE_HEIGHT,
+        });
+    }
+    let map = StaticMap::new(&scenario);
+    let router = Router::new(&map, RADIUS);
+    // A fixed linear congruential sequence: the same points every run.
+    let mut state = 7u64;
+    let mut next = || {
+        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut routed = 0;
+    while routed < 40 {
+        let (from, to) = (p(next() * 20.0, next() * 10.0), p(next() * 20.0, next() * 10.0));
+        // Ends with a little room of their own (an end already touching something may
+        // come as close again, by the tests' tolerance).
+        if map.blocked(from, RADIUS + 0.02) || map.blocked(to, RADIUS + 0.02) {
+            continue;
+        }
+        let route = router.route(&map, from, to).expect("one connected room");
+        assert_eq!(route.last(), Some(&to));
+        assert_clear(&map, from, &route);
+        routed += 1;
+    }
+}

@@ -198,7 +198,7 @@ impl Router {
         let from_free = from_clear >= self.body;
         let to_free = to_clear >= self.body;
         if from_free && to_free {
-            let need = self.requirement(from_clear.min(to_clear));
+            let need = self.requirement(from_clear.min(to_clear), from_clear.min(to_clear));
             if self.segment_clear(map, from, to, need, &mut budget) {
                 return Some(vec![to]);
             }
@@ -208,7 +208,7 @@ impl Router {
         // line; an endpoint inside something takes the nearest passable cell outright.
         let start = if from_free {
             let join = |router: &Router, index: usize, centre: Point2<f64>, budget: &mut u32| {
-                let need = router.requirement(from_clear.min(f64::from(router.clearance[index])));
+                let need = router.requirement(from_clear.min(f64::from(router.clearance[index])), from_clear);
                 router.segment_clear(map, from, centre, need, budget)
             };
             self.nearest_cell(from, HOP_SEARCH, join, &mut budget)?
@@ -218,7 +218,7 @@ impl Router {
         let start_region = self.region[start];
         let goal = if to_free {
             let join = |router: &Router, index: usize, centre: Point2<f64>, budget: &mut u32| {
-                let need = router.requirement(to_clear.min(f64::from(router.clearance[index])));
+                let need = router.requirement(to_clear.min(f64::from(router.clearance[index])), to_clear);
                 router.region[index] == start_region && router.segment_clear(map, centre, to, need, budget)
             };
             self.nearest_cell(to, HOP_SEARCH, join, &mut budget)?
@@ -247,9 +247,11 @@ impl Router {
     }
 
     /// The clearance a segment must keep, given the least clearance of the points it
-    /// replaces: `PASS_MARGIN` of room where there is that much, never less than the body.
-    fn requirement(&self, least: f64) -> f64 {
-        self.body.max((self.body + PASS_MARGIN).min(least))
+    /// replaces and of its ends off the grid (`from`, `to`; infinite for none):
+    /// `PASS_MARGIN` of room where the grid route had that much, and enough that the
+    /// tests' `TOLERANCE` never takes it below the body, unless an end is itself that close.
+    fn requirement(&self, least: f64, ends: f64) -> f64 {
+        (self.body + PASS_MARGIN).min(least).max((self.body + TOLERANCE).min(ends))
     }
 
     /// Metres from `p` to the nearest wall, obstacle or map edge (negative inside).
@@ -497,6 +499,9 @@ impl Router {
         last_exact: bool,
         budget: &mut u32,
     ) -> Vec<Point2<f64>> {
+        // The clearance of point `i` if it is `from` or `to`, which are off the grid.
+        let last = points.len() - 1;
+        let end = |i: usize| if i == 0 || (last_exact && i == last) { points[i].1 } else { f64::INFINITY };
         // Indices into `points` of the route so far, from 0.
         let mut kept = vec![0];
         let mut anchor = 0;
@@ -507,12 +512,13 @@ impl Router {
                 let mut misses = 0;
                 for (j, &(point, clearance)) in points.iter().enumerate().skip(anchor + 2) {
                     least = least.min(clearance);
-                    // Between grid points a corner the grid cannot clear is left for the
-                    // second pass: sweeping every candidate would cost far more.
-                    let exact = anchor == 0 || (last_exact && j + 1 == points.len());
+                    // Between grid points (no end off the grid) a corner the grid cannot
+                    // clear is left for the second pass: sweeping every candidate would
+                    // cost far more.
+                    let ends = end(anchor).min(end(j));
                     let mut none = 0;
-                    let budget = if exact { &mut *budget } else { &mut none };
-                    if self.segment_clear(map, points[anchor].0, point, self.requirement(least), budget) {
+                    let budget = if ends.is_finite() { &mut *budget } else { &mut none };
+                    if self.segment_clear(map, points[anchor].0, point, self.requirement(least, ends), budget) {
                         best = j;
                         misses = 0;
                     } else {
@@ -533,8 +539,8 @@ impl Router {
             let (before, after) = (kept[i - 1], kept[i + 1]);
             let skippable = before > 0 || first_free;
             let least = points[before..=after].iter().fold(f64::INFINITY, |least, p| least.min(p.1));
-            if skippable && self.segment_clear(map, points[before].0, points[after].0, self.requirement(least), budget)
-            {
+            let need = self.requirement(least, end(before).min(end(after)));
+            if skippable && self.segment_clear(map, points[before].0, points[after].0, need, budget) {
                 kept.remove(i);
             } else {
                 i += 1;
