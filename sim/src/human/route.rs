@@ -15,9 +15,11 @@
 //! enough spare clearance clears any segment through it without looking at the map again.
 //! Near surfaces, each nearby surface's distance is convex, so the plane through its value
 //! and slope at the cell centre lies below it: beside a flat wall that settles it exactly.
-//! What is left (passing a corner closely) is swept against `StaticMap::nearest` for the
-//! segments that start or end off the grid, and counts as blocked between grid points,
-//! where the next grid point serves as well.
+//! What is left (passing a corner closely) is swept against `StaticMap::nearest`, but only
+//! for the straight check, for segments from `from` or to `to`, and in a last pass over
+//! the few waypoints shortcutting leaves; between grid points it counts as blocked, and
+//! the next grid point serves instead. A route keeps the body clear to within 1 cm
+//! (`TOLERANCE`) only where an end is already that close to something; elsewhere fully.
 
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
