@@ -176,6 +176,20 @@ impl StaticMap {
         self.nearest(p).is_some_and(|n| n.distance < radius)
     }
 
+    /// Whether a disc of `radius` can slide from `a` to `b` without overlapping a wall or
+    /// obstacle, tested every 5 cm: the cheap check before planning a way round.
+    pub fn segment_clear(&self, a: Point2<f64>, b: Point2<f64>, radius: f64) -> bool {
+        let length = (b - a).norm();
+        if !length.is_finite() {
+            return false;
+        }
+        let samples = ((length / 0.05).ceil() as usize).clamp(1, 100_000);
+        (0..=samples).all(|k| {
+            let p = a + (b - a) * (k as f64 / samples as f64);
+            self.nearest(p).is_none_or(|n| n.distance >= radius)
+        })
+    }
+
     /// Whether nothing static stands between `a` and `b`.
     pub fn line_of_sight(&self, a: Point2<f64>, b: Point2<f64>) -> bool {
         let ab = b - a;

@@ -8,6 +8,7 @@
 use crate::geometry::{wrap_angle, Point2, Pose, Vector2};
 use crate::human::face::face_identity;
 use crate::human::mind::{interaction_route, Intent, Mind, Senses};
+use crate::human::route::Router;
 use crate::human::walk::{desired_velocity, SocialForce, Walker};
 use crate::map::{GridError, OccupancyGrid, StaticMap};
 use crate::physics::{Physics, ARM_RADIUS, HAND_RADIUS};
@@ -17,6 +18,7 @@ use crate::robot::{Arm, ArmMode, Drive};
 use crate::scenario::{Behaviour, Command, Scenario};
 use crate::sensors::microphone::Utterance;
 use crate::state::{Activity, BodyPart, Event, PersonState, RobotState, TimedEvent};
+use std::cell::RefCell;
 
 /// The push a touching hand puts on the arm, newtons.
 const TOUCH_FORCE: f64 = 12.0;
@@ -53,6 +55,8 @@ pub struct World {
     robot_lines: Vec<(f64, String)>,
     /// The next scripted command `record` applies.
     next_command: usize,
+    /// Route planners for people, one per body radius, built when first needed.
+    routers: RefCell<Vec<(f64, Router)>>,
 }
 
 impl World {
@@ -127,6 +131,7 @@ impl World {
             utterances: Vec::new(),
             robot_lines: Vec::new(),
             next_command: 0,
+            routers: RefCell::new(Vec::new()),
             scenario,
         }
     }
@@ -338,6 +343,22 @@ impl World {
 
     fn decide(&mut self, now: f64) -> Vec<Option<Intent>> {
         let mut intents = Vec::with_capacity(self.people.len());
+        let (map, routers) = (&self.map, &self.routers);
+        // Routers are built the first time someone of that radius needs a way round.
+        let route = |from: Point2<f64>, to: Point2<f64>, radius: f64| {
+            if map.segment_clear(from, to, radius) {
+                return Some(vec![to]);
+            }
+            let mut routers = routers.borrow_mut();
+            let index = match routers.iter().position(|(r, _)| *r == radius) {
+                Some(i) => i,
+                None => {
+                    routers.push((radius, Router::new(map, radius)));
+                    routers.len() - 1
+                }
+            };
+            routers[index].1.route(map, from, to)
+        };
         for id in 0..self.people.len() {
             if !self.people[id].present() {
                 intents.push(None);
@@ -355,6 +376,7 @@ impl World {
                 robot_lines: &self.robot_lines,
                 map: &self.map,
                 radius: person.radius,
+                route: &route,
             };
             intents.push(Some(self.minds[id].decide(&self.scenario.people[id], &senses)));
         }
@@ -387,7 +409,12 @@ impl World {
             others.extend(walkers.iter().enumerate().filter(|&(j, w)| j != id && w.weight > 0.0).map(|(_, w)| *w));
             others.push(Walker { weight: intent.robot_weight, ..robot });
             let me = walkers[id];
-            let desired = intent.goal.map_or(Vector2::zeros(), |g| desired_velocity(me.position, g, spec.speed));
+            let desired = match intent.goal {
+                // A route's corner: keep walking speed through it.
+                Some(g) if intent.through => (g - me.position).try_normalize(1e-9).unwrap_or_default() * spec.speed,
+                Some(g) => desired_velocity(me.position, g, spec.speed),
+                None => Vector2::zeros(),
+            };
             let acceleration = self.model.acceleration(&me, desired, &others, &self.map);
             let (mut position, mut velocity) = self.model.integrate(&me, acceleration, spec.speed, self.dt);
             if intent.goal.is_none() {

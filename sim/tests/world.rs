@@ -590,3 +590,24 @@ fn the_clock_wraps_at_midnight() {
     world.run_for(15.0);
     assert!((world.time_of_day() - 5.0).abs() < 1e-9);
 }
+
+#[test]
+fn people_walk_round_an_obstacle_to_a_goal_behind_it() {
+    let mut scenario = room();
+    scenario.obstacles.push(Obstacle {
+        name: Some("crates".into()),
+        shape: Shape::Box { center: Point2::new(10.0, 5.0), half_extents: Vector2::new(0.5, 2.0), angle: 0.0 },
+        height: 1.5,
+    });
+    let goal = Point2::new(12.0, 5.0);
+    scenario.people.push(person("quin", (8.0, 5.0), Behaviour::GoTo { place: "behind".into(), at: goal }));
+    let mut world = World::new(scenario);
+    let mut widest: f64 = 0.0;
+    for _ in 0..(20 * 50) {
+        world.step();
+        widest = widest.max((world.people()[0].position.y - 5.0).abs());
+    }
+    let end = world.people()[0].position;
+    assert!((end - goal).norm() < 0.3, "ended at {end:?}");
+    assert!(widest > 2.0 + 0.3, "went round the 4 m box, {widest} m off its axis");
+}

@@ -18,6 +18,8 @@ const ARRIVED: f64 = 0.25;
 const CLOSE_ENOUGH: f64 = 0.8;
 /// Below this speed a person has stopped, m/s.
 const STOPPED: f64 = 0.05;
+/// A route's corner counts as passed within this distance, metres.
+const CORNER: f64 = 0.4;
 /// How long a touch lasts before the hand comes back, seconds.
 const TOUCH_HOLD: f64 = 1.5;
 /// A touch or feint not reached in this time is given up, seconds.
@@ -32,6 +34,8 @@ const NOTICE: f64 = 3.0;
 pub struct Intent {
     /// Where to walk; `None` to stand.
     pub goal: Option<Point2<f64>>,
+    /// The goal is a corner of a route, walked through at full speed, not stopped at.
+    pub through: bool,
     /// Where a standing body turns to.
     pub face_towards: Option<Point2<f64>>,
     /// A fixed heading for a standing body, when no point is given.
@@ -43,6 +47,9 @@ pub struct Intent {
     /// How strongly the robot pushes this person away (0 when they mean to touch it).
     pub robot_weight: f64,
 }
+
+/// Plans a way from a point to a point for a body of a radius: the corners, goal last.
+pub type RouteFn<'a> = dyn Fn(Point2<f64>, Point2<f64>, f64) -> Option<Vec<Point2<f64>>> + 'a;
 
 /// What the world tells a mind each step.
 pub struct Senses<'a> {
@@ -59,6 +66,8 @@ pub struct Senses<'a> {
     pub robot_lines: &'a [(f64, String)],
     pub map: &'a StaticMap,
     pub radius: f64,
+    /// A route round walls and obstacles for someone of my radius, when one exists.
+    pub route: &'a RouteFn<'a>,
 }
 
 impl Senses<'_> {
@@ -108,6 +117,9 @@ pub struct Mind {
     speaking_until: f64,
     /// Set when a feint turns back; the world reports it once.
     feinted: bool,
+    /// The route being walked to `route_goal`, next corner first.
+    route_ahead: Vec<Point2<f64>>,
+    route_goal: Option<Point2<f64>>,
 }
 
 impl Mind {
@@ -133,13 +145,22 @@ impl Mind {
             touch: if spec.touch.is_some() { TouchPhase::Waiting } else { TouchPhase::Done },
             speaking_until: 0.0,
             feinted: false,
+            route_ahead: Vec::new(),
+            route_goal: None,
         }
     }
 
     /// Decides this step's intent.
     pub fn decide(&mut self, spec: &PersonSpec, senses: &Senses<'_>) -> Intent {
-        let mut intent =
-            Intent { goal: None, face_towards: None, face_heading: None, look_at: None, reach: 0.0, robot_weight: 1.0 };
+        let mut intent = Intent {
+            goal: None,
+            through: false,
+            face_towards: None,
+            face_heading: None,
+            look_at: None,
+            reach: 0.0,
+            robot_weight: 1.0,
+        };
         if !self.touch_intent(spec, senses, &mut intent) {
             self.behaviour_intent(spec, senses, &mut intent);
         }
@@ -218,7 +239,7 @@ impl Mind {
                         self.touch = TouchPhase::Done;
                         return false;
                     }
-                    intent.goal = Some(home);
+                    self.walk_to(home, senses, intent);
                     intent.robot_weight = 0.3;
                     return true;
                 }
@@ -232,7 +253,7 @@ impl Mind {
             Behaviour::Stand { facing } => face(facing, senses, intent),
             Behaviour::GoTo { at, .. } => {
                 if !senses.arrived(*at) {
-                    intent.goal = Some(*at);
+                    self.walk_to(*at, senses, intent);
                 } else {
                     intent.face_towards = Some(senses.robot.position);
                 }
@@ -253,7 +274,7 @@ impl Mind {
                     self.next += 1;
                     self.pause_until = now + pause;
                 } else {
-                    intent.goal = Some(goal);
+                    self.walk_to(goal, senses, intent);
                 }
             }
             Behaviour::Wander { area, pause } => {
@@ -273,7 +294,7 @@ impl Mind {
                         goal
                     }
                 };
-                intent.goal = Some(goal);
+                self.walk_to(goal, senses, intent);
             }
             Behaviour::Interaction { .. } => {
                 while self.next < self.route.len() && senses.arrived(self.route[self.next]) {
@@ -294,6 +315,22 @@ impl Mind {
                 }
             }
         }
+    }
+
+    /// Heads for `goal` along a route round walls and obstacles: planned when the goal
+    /// changes, each corner passed at full speed, the last one walked up to.
+    fn walk_to(&mut self, goal: Point2<f64>, senses: &Senses<'_>, intent: &mut Intent) {
+        let me = senses.me.position;
+        if self.route_goal != Some(goal) {
+            self.route_ahead = (senses.route)(me, goal, senses.radius).unwrap_or_else(|| vec![goal]);
+            self.route_goal = Some(goal);
+        }
+        while self.route_ahead.len() > 1 && (self.route_ahead[0] - me).norm() < CORNER {
+            self.route_ahead.remove(0);
+        }
+        let next = self.route_ahead.first().copied().unwrap_or(goal);
+        intent.goal = Some(next);
+        intent.through = self.route_ahead.len() > 1;
     }
 
     /// A random free point in the area, from the person's own stream.
