@@ -1,40 +1,16 @@
 //! Routes for people: straight where nothing is in the way, round boxes and wall ends,
 //! through doors, nowhere when the goal is walled off.
 
-use arbor_sim::geometry::{Point2, Pose, Vector2};
+mod support;
+use support::room;
+
+use arbor_sim::geometry::{Point2, Vector2};
 use arbor_sim::human::route::Router;
 use arbor_sim::map::{StaticMap, OBSTACLE_HEIGHT};
-use arbor_sim::scenario::{Obstacle, Place, RobotSpec, Scenario, Shape, Wall};
+use arbor_sim::scenario::{Obstacle, Scenario, Shape, Wall};
 
 /// A person's body radius, metres (the scenario default).
 const RADIUS: f64 = 0.3;
-
-/// A 20 × 10 m room with walls all round, the robot at (5, 5) facing +x.
-fn room() -> Scenario {
-    Scenario {
-        name: "room".into(),
-        size: Vector2::new(20.0, 10.0),
-        seed: 1,
-        clock_start: 9.0 * 3600.0,
-        physics_hz: 50.0,
-        face_db: None,
-        walls: vec![Wall {
-            points: vec![
-                Point2::new(0.0, 0.0),
-                Point2::new(20.0, 0.0),
-                Point2::new(20.0, 10.0),
-                Point2::new(0.0, 10.0),
-            ],
-            thickness: 0.2,
-            closed: true,
-        }],
-        obstacles: vec![],
-        places: vec![Place { name: "cafe".into(), at: Point2::new(15.0, 5.0), heading: None, radius: 0.5 }],
-        robot: RobotSpec { start: Pose::new(5.0, 5.0, 0.0), ..RobotSpec::default() },
-        people: vec![],
-        commands: vec![],
-    }
-}
 
 fn with_box(mut scenario: Scenario, center: (f64, f64), half: (f64, f64)) -> Scenario {
     scenario.obstacles.push(Obstacle {

@@ -1,41 +1,17 @@
 //! The world, stepped: robot motion and limits, people's behaviours and speech, touches,
 //! the range scan, the depth grid, the occupancy grid and replay.
 
+mod support;
+use support::room;
+
 use arbor_sim::geometry::{Point2, Pose, Vector2};
 use arbor_sim::rng::hash_name;
 use arbor_sim::scenario::{
-    ArmSweep, Behaviour, Command, Facing, Interaction, Obstacle, PersonSpec, Place, RobotSpec, Scenario, Shape, Speech,
-    SpeechTrigger, TimedCommand, Touch, TouchKind, Wall,
+    ArmSweep, Behaviour, Command, Facing, Interaction, Obstacle, PersonSpec, Scenario, Shape, Speech, SpeechTrigger,
+    TimedCommand, Touch, TouchKind, Wall,
 };
 use arbor_sim::state::{BodyPart, Event};
 use arbor_sim::World;
-
-/// A 20 × 10 m room with walls all round, the robot at (5, 5) facing +x.
-fn room() -> Scenario {
-    Scenario {
-        name: "room".into(),
-        size: Vector2::new(20.0, 10.0),
-        seed: 1,
-        clock_start: 9.0 * 3600.0,
-        physics_hz: 50.0,
-        face_db: None,
-        walls: vec![Wall {
-            points: vec![
-                Point2::new(0.0, 0.0),
-                Point2::new(20.0, 0.0),
-                Point2::new(20.0, 10.0),
-                Point2::new(0.0, 10.0),
-            ],
-            thickness: 0.2,
-            closed: true,
-        }],
-        obstacles: vec![],
-        places: vec![Place { name: "cafe".into(), at: Point2::new(15.0, 5.0), heading: None, radius: 0.5 }],
-        robot: RobotSpec { start: Pose::new(5.0, 5.0, 0.0), ..RobotSpec::default() },
-        people: vec![],
-        commands: vec![],
-    }
-}
 
 fn person(name: &str, at: (f64, f64), behaviour: Behaviour) -> PersonSpec {
     PersonSpec {
