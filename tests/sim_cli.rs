@@ -277,3 +277,31 @@ fn the_committed_pictures_are_what_the_readme_commands_draw() {
         assert!(committed == drawn, "{picture} is stale: redraw it with `cargo run --release -- sim {command}`");
     }
 }
+
+#[test]
+fn a_picture_that_cannot_be_written_is_refused_before_running() {
+    let dir = temp_dir("unwritable");
+    let world = root().join("examples/lab");
+    let into_missing = dir.join("no/such/folder/run.svg");
+    let err =
+        simulate(&Args { render: Some(into_missing.clone()), ..args(&world, 5.0) }, Style::PLAIN).expect_err("refused");
+    assert_eq!(
+        err,
+        format!(
+            "error: cannot write `{}`: there is no folder `{}`\n",
+            into_missing.display(),
+            dir.join("no/such/folder").display()
+        )
+    );
+    let folder = dir.join("a-folder.svg");
+    fs::create_dir_all(&folder).expect("mkdir");
+    let err = simulate(&Args { render: Some(folder.clone()), ..args(&world, 5.0) }, Style::PLAIN).expect_err("refused");
+    assert_eq!(err, format!("error: cannot write `{}`: it is a folder\n", folder.display()));
+    // A world that does not load leaves no frames folder behind.
+    let broken = dir.join("broken.yaml");
+    fs::write(&broken, "size: [10, 10]\nhieght: 3\n").expect("write");
+    let frames = dir.join("frames");
+    let result = simulate(&Args { frames: Some(frames.clone()), ..args(&broken, 5.0) }, Style::PLAIN);
+    assert!(result.is_err());
+    assert!(!frames.exists(), "no frames folder for a broken world");
+}

@@ -160,11 +160,30 @@ pub fn simulate(args: &Args, style: Style) -> Result<Printed, String> {
             "error: {frame_count} frames is more than {MAX_FRAMES}\n  = hint: lower `--fps` or `--seconds`\n"
         ));
     }
+    // The world first: a file that does not load must leave no frames folder behind.
+    let mut scenario = load(&world_path, style)?;
+    if let Some(path) = &args.render {
+        // Refuse a picture that cannot be written before the run, not after it.
+        let parent = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        if path.is_dir() {
+            return Err(format!(
+                "error: cannot write `{}`: it is a folder
+",
+                shown(path)
+            ));
+        }
+        if !parent.is_dir() {
+            return Err(format!(
+                "error: cannot write `{}`: there is no folder `{}`
+",
+                shown(path),
+                shown(parent)
+            ));
+        }
+    }
     if let Some(dir) = &args.frames {
         prepare_frames_dir(dir)?;
     }
-
-    let mut scenario = load(&world_path, style)?;
     if let Some(seed) = args.seed {
         scenario.seed = seed;
     }
@@ -189,7 +208,8 @@ pub fn simulate(args: &Args, style: Style) -> Result<Printed, String> {
     }
     if let Some(dir) = &args.frames {
         write_frames(dir, args, world.scenario(), &recording, &options, frame_count)?;
-        notes.push_str(&format!("wrote {frame_count} frames to {}\n", shown(dir)));
+        let frames = if frame_count == 1 { "frame" } else { "frames" };
+        notes.push_str(&format!("wrote {frame_count} {frames} to {}\n", shown(dir)));
     }
     if args.ascii {
         out.push_str(&render::ascii(world.scenario(), world.robot(), world.people(), 80, 32));
