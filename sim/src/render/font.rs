@@ -12,7 +12,8 @@ pub const ADVANCE: u32 = 6;
 pub const HEIGHT: u32 = 7;
 
 /// The glyph drawn for a character: printable ASCII as itself, a few common typographic
-/// characters as their ASCII look-alikes, anything else as `?`.
+/// characters as their ASCII look-alikes, accented Latin letters as their base letter
+/// (names like Zoë and words like café stay readable), anything else as `?`.
 pub fn glyph(c: char) -> [u8; 7] {
     let c = match c {
         '–' | '—' | '−' => '-',
@@ -21,7 +22,7 @@ pub fn glyph(c: char) -> [u8; 7] {
         '×' => 'x',
         '·' | '…' => '.',
         '°' => 'o',
-        c => c,
+        c => base_letter(c).unwrap_or(c),
     };
     let code = c as u32;
     if (32..=126).contains(&code) {
@@ -29,6 +30,42 @@ pub fn glyph(c: char) -> [u8; 7] {
     } else {
         GLYPHS[usize::from(b'?' - 32)]
     }
+}
+
+/// The unaccented letter of a Latin-1 or common Latin Extended-A letter.
+fn base_letter(c: char) -> Option<char> {
+    let base = match c {
+        'À'..='Å' | 'Ā' | 'Ă' | 'Ą' => 'A',
+        'à'..='å' | 'ā' | 'ă' | 'ą' => 'a',
+        'Ç' | 'Ć' | 'Č' => 'C',
+        'ç' | 'ć' | 'č' => 'c',
+        'È'..='Ë' | 'Ē' | 'Ė' | 'Ę' | 'Ě' => 'E',
+        'è'..='ë' | 'ē' | 'ė' | 'ę' | 'ě' => 'e',
+        'Ì'..='Ï' | 'İ' => 'I',
+        'ì'..='ï' | 'ı' => 'i',
+        'Ñ' | 'Ń' | 'Ň' => 'N',
+        'ñ' | 'ń' | 'ň' => 'n',
+        'Ò'..='Ö' | 'Ø' | 'Ő' => 'O',
+        'ò'..='ö' | 'ø' | 'ő' => 'o',
+        'Ù'..='Ü' | 'Ů' | 'Ű' => 'U',
+        'ù'..='ü' | 'ů' | 'ű' => 'u',
+        'Ý' | 'Ÿ' => 'Y',
+        'ý' | 'ÿ' => 'y',
+        'Ś' | 'Š' => 'S',
+        'ś' | 'š' | 'ß' => 's',
+        'Ź' | 'Ż' | 'Ž' => 'Z',
+        'ź' | 'ż' | 'ž' => 'z',
+        'Ł' => 'L',
+        'ł' => 'l',
+        'Ř' => 'R',
+        'ř' => 'r',
+        'Ť' => 'T',
+        'ť' => 't',
+        'Ď' => 'D',
+        'ď' => 'd',
+        _ => return None,
+    };
+    Some(base)
 }
 
 /// Width of `text` in font pixels, without the blank column after the last glyph.
@@ -158,7 +195,10 @@ mod tests {
 
     #[test]
     fn unknown_characters_are_question_marks() {
-        assert_eq!(glyph('ü'), glyph('?'));
+        assert_eq!(glyph('ü'), glyph('u'));
+        assert_eq!(glyph('É'), glyph('E'));
+        assert_eq!(glyph('ç'), glyph('c'));
+        assert_eq!(glyph('好'), glyph('?'));
         assert_eq!(glyph('–'), glyph('-'));
         assert_eq!(width("ab"), 11);
         assert_eq!(width(""), 0);
