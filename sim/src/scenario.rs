@@ -161,6 +161,9 @@ pub struct GridSpec {
     pub cells: u32,
     /// Metres per cell (default 0.05: a 3.2 m square ahead of the robot).
     pub resolution: f64,
+    /// Standard deviation of the height read in occupied cells, metres (default 0: exact),
+    /// as a depth camera's noise; free floor always reads 0.
+    pub noise: f64,
 }
 
 /// The arm: one revolute joint at `mount`, a link of `length`.
@@ -403,7 +406,7 @@ impl Default for ScanSpec {
 
 impl Default for GridSpec {
     fn default() -> GridSpec {
-        GridSpec { cells: 64, resolution: 0.05 }
+        GridSpec { cells: 64, resolution: 0.05, noise: 0.0 }
     }
 }
 

@@ -659,6 +659,13 @@ impl World {
 
     /// The depth grid ahead of the robot.
     pub fn local_grid(&self) -> crate::sensors::grid::LocalGrid {
-        crate::sensors::grid::local_grid(&self.map, &self.people, &self.scenario.robot.grid, &self.robot.pose)
+        crate::sensors::grid::local_grid(
+            &self.map,
+            &self.people,
+            &self.scenario.robot.grid,
+            &self.robot.pose,
+            self.scenario.seed,
+            self.step,
+        )
     }
 }

@@ -243,7 +243,7 @@ fn the_station_fixture_converts_units_and_applies_defaults() {
         }
     );
     assert_eq!(r.scan, ScanSpec { rays: 361, fov: PI, range: 10.0, noise: 0.02 });
-    assert_eq!(r.grid, GridSpec { cells: 32, resolution: 0.1 });
+    assert_eq!(r.grid, GridSpec { cells: 32, resolution: 0.1, noise: 0.02 });
     assert_eq!(
         r.arm,
         ArmSpec {

@@ -587,3 +587,19 @@ fn people_walk_round_an_obstacle_to_a_goal_behind_it() {
     assert!((end - goal).norm() < 0.3, "ended at {end:?}");
     assert!(widest > 2.0 + 0.3, "went round the 4 m box, {widest} m off its axis");
 }
+
+#[test]
+fn depth_grid_noise_touches_only_what_stands_and_replays() {
+    let mut scenario = room();
+    scenario.robot.grid.noise = 0.05;
+    scenario.people.push(person("ro", (7.0, 5.0), stand()));
+    let mut world = World::new(scenario);
+    world.step();
+    let a = world.local_grid();
+    assert_eq!(a, world.local_grid(), "same step, same reading");
+    assert_eq!(a.at(10, 32), 0.0, "free floor stays 0");
+    let person = a.at(40, 32);
+    assert!(person != 1.7 && (person - 1.7).abs() < 0.3, "{person}");
+    world.step();
+    assert_ne!(a.heights, world.local_grid().heights, "the next step draws new noise");
+}

@@ -121,6 +121,8 @@ pub struct ScanFile {
 pub struct GridFile {
     pub cells: Option<u32>,
     pub resolution: Option<f64>,
+    /// Metres.
+    pub noise: Option<f64>,
 }
 
 #[derive(Debug, Default, Deserialize)]

@@ -631,6 +631,7 @@ impl Cx {
         GridSpec {
             cells: self.count(&path.key("cells"), grid.cells, d.cells, MAX_GRID_CELLS),
             resolution: self.positive(&path.key("resolution"), grid.resolution, d.resolution),
+            noise: self.non_negative(&path.key("noise"), grid.noise, d.noise),
         }
     }
 

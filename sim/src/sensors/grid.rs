@@ -7,6 +7,7 @@
 
 use crate::geometry::{Pose, Vector2};
 use crate::map::StaticMap;
+use crate::rng::{SimRng, Stream};
 use crate::scenario::GridSpec;
 use crate::state::PersonState;
 
@@ -34,7 +35,15 @@ impl LocalGrid {
 
 /// Samples the grid ahead of `pose`. People count as tall as they are; anything outside
 /// the map reads as wall.
-pub fn local_grid(map: &StaticMap, people: &[PersonState], spec: &GridSpec, pose: &Pose) -> LocalGrid {
+pub fn local_grid(
+    map: &StaticMap,
+    people: &[PersonState],
+    spec: &GridSpec,
+    pose: &Pose,
+    seed: u64,
+    step: u64,
+) -> LocalGrid {
+    let mut rng = SimRng::new(seed, Stream::Grid, step);
     let cells = spec.cells.max(1) as usize;
     let mut grid = LocalGrid { cells, resolution: spec.resolution, heights: vec![0.0; cells * cells] };
     let size = map.size();
@@ -53,6 +62,10 @@ pub fn local_grid(map: &StaticMap, people: &[PersonState], spec: &GridSpec, pose
                 if (person.position - world).norm() <= person.radius {
                     height = height.max(person.height);
                 }
+            }
+            // Noise only where something stands: a depth camera does not see bumps in the floor.
+            if height > 0.0 && spec.noise > 0.0 {
+                height = (height + rng.normal(0.0, spec.noise)).max(0.01);
             }
             grid.heights[row * cells + col] = height as f32;
         }
