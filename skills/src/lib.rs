@@ -11,6 +11,7 @@
 //! data and shipped as safetensors under `skills/models/`.
 
 pub mod dialogue;
+pub mod motion;
 
 use lang::catalog::skills as specs;
 use runtime::Registry;
