@@ -8,17 +8,15 @@
 //!
 //! Every buffer the search needs belongs to the [`Planner`] and is reused across plans;
 //! a "generation" stamp marks which entries belong to the current plan, so nothing is
-//! cleared per plan and nothing is allocated per node. Ties in the open list go to the
-//! node nearer the goal, then to the lower cell index, so a plan depends only on its
-//! inputs.
+//! cleared per plan and nothing is allocated per node. The open list is a bucket queue on
+//! the exact (integer) f; ties go to the most recently opened node, so a plan depends only
+//! on its inputs.
 //!
 //! The smoother walks the grid path and replaces runs of it by straight segments when every
 //! cell a segment crosses (exactly, not sampled) is no costlier than the dearest cell of
 //! the run it replaces (or than [`PlannerConfig::smoothing_cost`]): a shortcut never takes
 //! the robot closer to a wall or a person than the grid path already did.
 
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
 use std::fmt;
 
 use nalgebra::Point2;
@@ -87,18 +85,17 @@ impl Path {
     }
 }
 
-/// The eight steps: (dx, dy, length in cells). Orthogonal first, in a fixed order, so that
-/// expansion order (and with it tie-breaking) never varies.
-const STEPS: [(isize, isize, f32); 8] = [
-    (1, 0, 1.0),
-    (0, 1, 1.0),
-    (-1, 0, 1.0),
-    (0, -1, 1.0),
-    (1, 1, std::f32::consts::SQRT_2),
-    (-1, 1, std::f32::consts::SQRT_2),
-    (-1, -1, std::f32::consts::SQRT_2),
-    (1, -1, std::f32::consts::SQRT_2),
-];
+/// Costs are integers in 1/1024 of a cell so that f values order exactly (no rounding
+/// can make f decrease along a path) and compare fast.
+const UNIT: u64 = 1024;
+/// √2 × `UNIT`, rounded down so that the heuristic's diagonal term never exceeds a step.
+const DIAGONAL: u64 = 1448;
+
+/// The eight steps as (dx, dy). Orthogonal first, in a fixed order, so that expansion order
+/// (and with it tie-breaking) never varies; diagonal `k` squeezes between the orthogonal
+/// steps `BESIDE[k - 4]`.
+const STEPS: [(isize, isize); 8] = [(1, 0), (0, 1), (-1, 0), (0, -1), (1, 1), (-1, 1), (-1, -1), (1, -1)];
+const BESIDE: [(usize, usize); 4] = [(0, 1), (2, 1), (2, 3), (0, 3)];
 
 const NO_PARENT: u32 = u32::MAX;
 
@@ -106,15 +103,13 @@ const NO_PARENT: u32 = u32::MAX;
 #[derive(Debug, Clone)]
 pub struct Planner {
     config: PlannerConfig,
-    /// Best cost so far from the start, in cells (valid where `stamp` says so).
-    g: Vec<f32>,
+    /// Best cost so far from the start, in `UNIT`s (valid where `stamp` says so).
+    g: Vec<u64>,
     parent: Vec<u32>,
     /// `2 × generation` once a cell is opened this plan, `+ 1` once closed.
     stamp: Vec<u32>,
     generation: u32,
-    /// Entries are (f bits << 32 | h bits, cell): f and h are non-negative f32, whose bit
-    /// patterns order like their values.
-    open: BinaryHeap<Reverse<(u64, u32)>>,
+    open: BucketQueue,
     grid_path: Vec<u32>,
 }
 
@@ -132,7 +127,7 @@ impl Planner {
             parent: Vec::new(),
             stamp: Vec::new(),
             generation: 0,
-            open: BinaryHeap::new(),
+            open: BucketQueue::default(),
             grid_path: Vec::new(),
         }
     }
@@ -175,7 +170,7 @@ impl Planner {
     /// Readies the buffers for a grid of `n` cells and starts a new generation.
     fn prepare(&mut self, n: usize) {
         if self.g.len() != n {
-            self.g = vec![0.0; n];
+            self.g = vec![0; n];
             self.parent = vec![NO_PARENT; n];
             self.stamp = vec![0; n];
             self.generation = 0;
@@ -186,7 +181,6 @@ impl Planner {
             self.generation = 0;
         }
         self.generation += 1;
-        self.open.clear();
         self.grid_path.clear();
     }
 
@@ -198,28 +192,35 @@ impl Planner {
         self.prepare(costs.len());
         let open_mark = 2 * self.generation;
         let closed_mark = open_mark + 1;
-        // Cost per unit length of entering a cell, by its cost.
-        let mut factor = [0f32; 256];
+        // The cost of stepping into a cell, by its cost: orthogonal and diagonal.
+        let mut step_cost = [(0u64, 0u64); 256];
         let weight = self.config.cost_weight.max(0.0);
-        for (c, f) in factor.iter_mut().enumerate() {
-            *f = (1.0 + weight * c as f64 / f64::from(MAX_NON_LETHAL)) as f32;
+        for (c, step) in step_cost.iter_mut().enumerate() {
+            let factor = 1.0 + weight * c as f64 / f64::from(MAX_NON_LETHAL);
+            let orthogonal = (UNIT as f64 * factor).round() as u64;
+            let diagonal = (UNIT as f64 * std::f64::consts::SQRT_2 * factor).round() as u64;
+            *step = (orthogonal.max(UNIT), diagonal.max(DIAGONAL));
         }
-        let (tx, ty) = ((t % width) as isize, (t / width) as isize);
-        let heuristic = |idx: usize| -> f32 {
-            let dx = ((idx % width) as isize - tx).unsigned_abs() as f32;
-            let dy = ((idx / width) as isize - ty).unsigned_abs() as f32;
+        let (tx, ty) = (t % width, t / width);
+        // Octile distance; consistent because no step costs less than its change.
+        let heuristic = |x: usize, y: usize| -> u64 {
+            let (dx, dy) = (x.abs_diff(tx) as u64, y.abs_diff(ty) as u64);
             let (lo, hi) = if dx < dy { (dx, dy) } else { (dy, dx) };
-            hi + (std::f32::consts::SQRT_2 - 1.0) * lo
+            hi * UNIT + lo * (DIAGONAL - UNIT)
         };
-        let key = |g: f32, h: f32| (u64::from((g + h).to_bits()) << 32) | u64::from(h.to_bits());
-        self.g[s] = 0.0;
+        // Offsets of the eight neighbours in the flat array.
+        let w = width as isize;
+        let offsets: [isize; 8] = STEPS.map(|(dx, dy)| dy * w + dx);
+        self.g[s] = 0;
         self.parent[s] = NO_PARENT;
         self.stamp[s] = open_mark;
-        let h0 = heuristic(s);
-        self.open.push(Reverse((key(0.0, h0), s as u32)));
+        // No step raises f by more than its own cost plus the heuristic's largest change.
+        let (_, dearest) = step_cost[MAX_NON_LETHAL as usize];
+        let h0 = heuristic(s % width, s / width);
+        self.open.reset(dearest + DIAGONAL, h0);
+        self.open.push(h0, s as u32);
         let mut expanded = 0;
-        let lethal = |idx: usize| is_lethal(costs[idx]);
-        while let Some(Reverse((_, node))) = self.open.pop() {
+        while let Some(node) = self.open.pop() {
             let node = node as usize;
             if self.stamp[node] == closed_mark {
                 continue; // a stale entry: the node was reached more cheaply before
@@ -235,32 +236,37 @@ impl Planner {
                 self.grid_path.reverse();
                 return Ok(expanded);
             }
-            let (x, y) = ((node % width) as isize, (node / width) as isize);
+            let (x, y) = (node % width, node / width);
+            // Which steps stay on the grid: all of them away from the border.
+            let inside = [x + 1 < width, y + 1 < height, x > 0, y > 0];
+            let mut open_step = [false; 8];
+            for k in 0..4 {
+                open_step[k] = inside[k] && !is_lethal(costs[node.wrapping_add_signed(offsets[k])]);
+            }
+            for (k, &(a, b)) in BESIDE.iter().enumerate() {
+                // No corner cutting: both cells beside a diagonal step must be passable.
+                open_step[k + 4] = open_step[a] && open_step[b];
+            }
             let g_node = self.g[node];
-            for &(dx, dy, len) in &STEPS {
-                let (nx, ny) = (x + dx, y + dy);
-                if nx < 0 || ny < 0 || nx as usize >= width || ny as usize >= height {
+            for k in 0..8 {
+                if !open_step[k] {
                     continue;
                 }
-                let next = ny as usize * width + nx as usize;
-                if lethal(next) || self.stamp[next] == closed_mark {
+                let next = node.wrapping_add_signed(offsets[k]);
+                let c = costs[next];
+                if is_lethal(c) || self.stamp[next] == closed_mark {
                     continue;
                 }
-                if dx != 0 && dy != 0 {
-                    let beside_x = y as usize * width + nx as usize;
-                    let beside_y = ny as usize * width + x as usize;
-                    if lethal(beside_x) || lethal(beside_y) {
-                        continue;
-                    }
-                }
-                let g_next = g_node + len * factor[costs[next] as usize];
+                let (orthogonal, diagonal) = step_cost[c as usize];
+                let g_next = g_node + if k < 4 { orthogonal } else { diagonal };
                 if self.stamp[next] == open_mark && self.g[next] <= g_next {
                     continue;
                 }
                 self.g[next] = g_next;
                 self.parent[next] = node as u32;
                 self.stamp[next] = open_mark;
-                self.open.push(Reverse((key(g_next, heuristic(next)), next as u32)));
+                let (nx, ny) = (x.wrapping_add_signed(STEPS[k].0), y.wrapping_add_signed(STEPS[k].1));
+                self.open.push(g_next + heuristic(nx, ny), next as u32);
             }
         }
         Err(PlanError::NoPath)
@@ -309,6 +315,68 @@ impl Planner {
             kept.push(q);
         }
         kept
+    }
+}
+
+/// The open list: a bucket queue on the exact integer f.
+///
+/// A binary heap spent three quarters of a station plan in `pop`. This works because f
+/// never decreases (integer costs and a consistent heuristic) and no open node's f exceeds
+/// the least open f by more than `span`, so a ring of `span + 1` buckets, each a stack of
+/// cells, holds the whole open list in order. Within a bucket the latest cell comes out
+/// first, which on a plateau of equal f favours the node furthest along, like a tie-break
+/// on larger g, and is as deterministic as any fixed rule. The buckets keep their
+/// capacity across plans.
+#[derive(Debug, Clone, Default)]
+struct BucketQueue {
+    buckets: Vec<Vec<u32>>,
+    /// `buckets.len() - 1`; the length is a power of two.
+    mask: u64,
+    /// The f of the bucket being drained: no entry has a smaller f.
+    current: u64,
+    len: usize,
+}
+
+impl BucketQueue {
+    /// Empties the queue and sizes the ring for f values from `least` to at most `span`
+    /// above the least open f.
+    fn reset(&mut self, span: u64, least: u64) {
+        let needed = (span + 1).next_power_of_two() as usize;
+        if self.buckets.len() < needed {
+            self.buckets.resize_with(needed, Vec::new);
+        }
+        if self.len > 0 {
+            for bucket in &mut self.buckets {
+                bucket.clear();
+            }
+        }
+        self.mask = self.buckets.len() as u64 - 1;
+        self.current = least;
+        self.len = 0;
+    }
+
+    fn push(&mut self, f: u64, cell: u32) {
+        debug_assert!(
+            f >= self.current && f - self.current <= self.mask,
+            "f {f} out of the ring at {} + {}",
+            self.current,
+            self.mask
+        );
+        self.buckets[(f & self.mask) as usize].push(cell);
+        self.len += 1;
+    }
+
+    fn pop(&mut self) -> Option<u32> {
+        if self.len == 0 {
+            return None;
+        }
+        loop {
+            if let Some(cell) = self.buckets[(self.current & self.mask) as usize].pop() {
+                self.len -= 1;
+                return Some(cell);
+            }
+            self.current += 1;
+        }
     }
 }
 
