@@ -375,6 +375,7 @@ impl Costmap {
         }
         let w = Window { col0: clamp_col(x0), col1: clamp_col(x1), row0: clamp_row(y0), row1: clamp_row(y1) };
         let peak = f64::from(sc.peak_cost.min(MAX_NON_LETHAL));
+        let fade = peak.max(1.0).ln();
         let (intimate2, personal2) = (sc.intimate_radius.powi(2), sc.personal_radius.powi(2));
         let (k_front, k_back, k_side) = (0.5 / sigma_front.powi(2), 0.5 / sigma_back.powi(2), 0.5 / sigma_side.powi(2));
         for row in w.row0..=w.row1 {
@@ -384,7 +385,9 @@ impl Costmap {
                 let along = dx * cos + dy * sin;
                 let across = -dx * sin + dy * cos;
                 let k_along = if along >= 0.0 { k_front } else { k_back };
-                let gauss = peak * (-(along * along * k_along + across * across * k_side)).exp();
+                let exponent = along * along * k_along + across * across * k_side;
+                // Most of the window is where the Gaussian has faded below one unit; skip the exp.
+                let gauss = if exponent < fade { peak * (-exponent).exp() } else { 0.0 };
                 let d2 = dx * dx + dy * dy;
                 let floor = if d2 < intimate2 {
                     sc.intimate_cost
