@@ -190,23 +190,6 @@ impl StaticMap {
         })
     }
 
-    /// Whether nothing static stands between `a` and `b`.
-    pub fn line_of_sight(&self, a: Point2<f64>, b: Point2<f64>) -> bool {
-        let ab = b - a;
-        for piece in &self.pieces {
-            if segments_cross(a, ab, piece.a, piece.b - piece.a) {
-                return false;
-            }
-        }
-        for circle in &self.circles {
-            let q = closest_on_segment(circle.center, a, b);
-            if (q - circle.center).norm() < circle.radius {
-                return false;
-            }
-        }
-        true
-    }
-
     /// Whether nothing static blocks the straight line between two points in space (x, y on
     /// the floor, z up): a sight line passes over what is lower than it where it crosses.
     pub fn sight_clear(&self, a: Point3<f64>, b: Point3<f64>) -> bool {
@@ -267,11 +250,6 @@ fn perpendicular(v: Vector2<f64>) -> Vector2<f64> {
 
 fn cross(a: Vector2<f64>, b: Vector2<f64>) -> f64 {
     a.x * b.y - a.y * b.x
-}
-
-/// Whether segment `p + t·r` (t in 0..1) crosses segment `q + u·s` (u in 0..1).
-fn segments_cross(p: Point2<f64>, r: Vector2<f64>, q: Point2<f64>, s: Vector2<f64>) -> bool {
-    crossing(p, r, q, s).is_some()
 }
 
 /// Where, as `t`, segment `p + t·r` crosses segment `q + u·s` (both parameters in 0..1).
