@@ -74,16 +74,14 @@ pub fn parse_world_bytes(bytes: &[u8], path: &Path) -> Result<Scenario, LoadErro
         Err(e) => {
             let at = e.valid_up_to();
             // The bytes before `at` are valid UTF-8 (that is what `valid_up_to` says).
-            let (line, column) = line_col(std::str::from_utf8(&bytes[..at]).unwrap_or(""), at);
             let bad = bytes.get(at).copied().unwrap_or(0);
-            Err(LoadError::one(WorldDiagnostic {
-                file: path.to_path_buf(),
-                line,
-                column,
-                path: String::new(),
-                message: "the file is not UTF-8 text".to_string(),
-                hint: Some(format!("found the byte 0x{bad:02x}; a world file is YAML, saved as UTF-8")),
-            }))
+            Err(LoadError::one(text_diagnostic(
+                path,
+                std::str::from_utf8(&bytes[..at]).unwrap_or(""),
+                at,
+                "the file is not UTF-8 text".to_string(),
+                format!("found the byte 0x{bad:02x}; a world file is YAML, saved as UTF-8"),
+            )))
         }
     }
 }
@@ -97,40 +95,24 @@ pub fn parse_world(text: &str, path: &Path) -> Result<Scenario, LoadError> {
     // A byte-order mark is no part of the text: libyaml skips it without counting it.
     let text = text.strip_prefix('\u{FEFF}').unwrap_or(text);
     if let Some((at, message, hint)) = scan::odd_character(text) {
-        let (line, column) = line_col(text, at);
-        return Err(LoadError::one(WorldDiagnostic {
-            file: path.to_path_buf(),
-            line,
-            column,
-            path: String::new(),
-            message,
-            hint: Some(hint.to_string()),
-        }));
+        return Err(LoadError::one(text_diagnostic(path, text, at, message, hint.to_string())));
     }
     if text.lines().all(|l| l.trim().is_empty() || l.trim_start().starts_with('#')) {
-        return Err(LoadError::one(WorldDiagnostic {
-            file: path.to_path_buf(),
-            line: 1,
-            column: 1,
-            path: String::new(),
-            message: "the world file is empty".to_string(),
-            hint: Some("a world needs at least `size: [width, height]`".into()),
-        }));
+        return Err(LoadError::one(text_diagnostic(
+            path,
+            text,
+            0,
+            "the world file is empty".to_string(),
+            "a world needs at least `size: [width, height]`".to_string(),
+        )));
     }
     if let Some(at) = scan::too_deep(text) {
-        let (line, column) = line_col(text, at);
-        return Err(LoadError::one(WorldDiagnostic {
-            file: path.to_path_buf(),
-            line,
-            column,
-            path: String::new(),
-            message: "the YAML nests too deeply".to_string(),
-            hint: Some(format!(
-                "this bracket opens level {}; a world file never needs more than {}",
-                scan::MAX_FLOW_DEPTH + 1,
-                scan::MAX_FLOW_DEPTH
-            )),
-        }));
+        let hint = format!(
+            "this bracket opens level {}; a world file never needs more than {}",
+            scan::MAX_FLOW_DEPTH + 1,
+            scan::MAX_FLOW_DEPTH
+        );
+        return Err(LoadError::one(text_diagnostic(path, text, at, "the YAML nests too deeply".to_string(), hint)));
     }
     let parsed: Result<WorldFile, _> = serde_path_to_error::deserialize(serde_yaml::Deserializer::from_str(text));
     let world = match parsed {
@@ -299,6 +281,13 @@ fn io_words(e: &std::io::Error) -> String {
         Some(first) => first.to_lowercase().chain(chars).collect(),
         None => String::new(),
     }
+}
+
+/// A problem found in the raw text, before YAML: placed at byte `offset` of `text`, with
+/// no field path.
+fn text_diagnostic(path: &Path, text: &str, offset: usize, message: String, hint: String) -> WorldDiagnostic {
+    let (line, column) = line_col(text, offset);
+    WorldDiagnostic { file: path.to_path_buf(), line, column, path: String::new(), message, hint: Some(hint) }
 }
 
 /// 1-based line and column (in characters) of a byte offset in `text`.
