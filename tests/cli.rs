@@ -4,13 +4,14 @@
 //! The small corpus lives in `tests/cases/bad/`, each file listed in [`CORPUS`] with where
 //! its first diagnostic points; big inputs (deep nesting, 5 MB) are generated here.
 
+mod support;
 use std::fs;
 use std::io::Read as _;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::thread;
 use std::time::{Duration, Instant};
+use support::temp_dir;
 
 /// How long one run of `arbor` may take.
 const TIMEOUT: Duration = Duration::from_secs(5);
@@ -94,38 +95,6 @@ fn arbor_in(dir: &Path, args: &[&str]) -> Run {
 
 fn cases_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/cases")
-}
-
-/// A fresh, empty folder under the system temp dir, removed when dropped (even when the
-/// test fails, so a failed 5 MB test leaves nothing behind).
-struct TempDir(PathBuf);
-
-impl std::ops::Deref for TempDir {
-    type Target = Path;
-    fn deref(&self) -> &Path {
-        &self.0
-    }
-}
-
-impl AsRef<Path> for TempDir {
-    fn as_ref(&self) -> &Path {
-        &self.0
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = fs::remove_dir_all(&self.0);
-    }
-}
-
-fn temp_dir(name: &str) -> TempDir {
-    static NEXT: AtomicUsize = AtomicUsize::new(0);
-    let n = NEXT.fetch_add(1, Ordering::Relaxed);
-    let dir = std::env::temp_dir().join(format!("arbor-cli-{}-{n}-{name}", std::process::id()));
-    let _ = fs::remove_dir_all(&dir);
-    fs::create_dir_all(&dir).expect("create temp dir");
-    TempDir(dir)
 }
 
 /// Asserts that a run reported errors the way a user should see them.

@@ -5,10 +5,11 @@
 //! Most tests call the command through the library (`simulate`), which is what the binary
 //! runs; a few run the binary for its exit codes and streams.
 
+mod support;
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use support::temp_dir;
 
 use arbor::commands::sim::{simulate, Args, Format};
 use arbor::report::Style;
@@ -32,31 +33,6 @@ fn args(world: impl Into<PathBuf>, seconds: f64) -> Args {
         ascii: false,
         quiet: false,
     }
-}
-
-/// A fresh, empty folder under the system temp dir, removed when dropped.
-struct TempDir(PathBuf);
-
-impl std::ops::Deref for TempDir {
-    type Target = Path;
-    fn deref(&self) -> &Path {
-        &self.0
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = fs::remove_dir_all(&self.0);
-    }
-}
-
-fn temp_dir(name: &str) -> TempDir {
-    static NEXT: AtomicUsize = AtomicUsize::new(0);
-    let n = NEXT.fetch_add(1, Ordering::Relaxed);
-    let dir = std::env::temp_dir().join(format!("arbor-sim-cli-{}-{n}-{name}", std::process::id()));
-    let _ = fs::remove_dir_all(&dir);
-    fs::create_dir_all(&dir).expect("create temp dir");
-    TempDir(dir)
 }
 
 fn names_in(dir: &Path) -> Vec<String> {
