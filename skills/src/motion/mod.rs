@@ -13,4 +13,5 @@
 //! Replanning, the local planner and recovery come later in issue 5.
 
 pub mod costmap;
+pub mod metrics;
 pub mod planner;
