@@ -59,6 +59,7 @@ fn crowded(count: usize) -> Scenario {
             behaviour: Behaviour::Wander { area: None, pause: 1.0 },
             speech: vec![],
             touch: None,
+            follows: None,
         });
         i += 1;
     }

@@ -219,6 +219,27 @@ pub struct PersonSpec {
     pub speech: Vec<Speech>,
     /// Reaching for the robot's arm, if they do.
     pub touch: Option<Touch>,
+    /// Walking after the robot when it asks them to, if they do.
+    pub follows: Option<Follow>,
+}
+
+/// Following the robot: from the moment it says `when_robot_says` within earshot, the
+/// person walks after it, keeping `distance`, until it says `until_robot_says`; then they
+/// do `then`. Before the first phrase they do their `behaviour`. It happens once.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Follow {
+    /// Start following when the robot says something containing this (case-insensitive).
+    pub when_robot_says: String,
+    /// Metres between centres to keep from the robot (default 1.2, the edge of Hall's
+    /// personal zone; for wider bodies, their two radii and 0.6 m between them).
+    pub distance: f64,
+    /// Stop following when the robot says something containing this (case-insensitive);
+    /// `None`: follow for the rest of the run.
+    pub until_robot_says: Option<String>,
+    /// What they do once they stop following (default: stand facing the robot). The
+    /// loader refuses an interaction scenario here, as its layout belongs to the robot's
+    /// start; given one in code, the person stands facing the robot.
+    pub then: Behaviour,
 }
 
 /// What a person does with their time.

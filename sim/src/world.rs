@@ -196,6 +196,12 @@ impl World {
         self.utterances.iter().filter(move |u| u.step > since && u.distance <= earshot)
     }
 
+    /// Whether `person` is walking after the robot now (asked to by `follows`); false for
+    /// anyone else, and for a number that is nobody.
+    pub fn following(&self, person: usize) -> bool {
+        self.minds.get(person).is_some_and(|m| m.following()) && self.people.get(person).is_some_and(|p| p.present())
+    }
+
     /// Who touches which part of the robot now.
     pub fn contacts(&self) -> Vec<(usize, BodyPart)> {
         let mut out = Vec::new();
@@ -536,6 +542,7 @@ impl World {
             // People hear the robot as far as the robot hears them.
             let hears = distance <= self.scenario.robot.earshot;
             let said = self.minds[id].speak(&self.scenario.people[id], now, distance, hears, &lines);
+            self.minds[id].listen(&self.scenario.people[id], hears, &lines);
             if self.minds[id].take_feint() {
                 self.push(Event::Feinted { person: id });
             }

@@ -16,8 +16,8 @@ use arbor_sim::load::{
 };
 use arbor_sim::rng::hash_name;
 use arbor_sim::scenario::{
-    ArmSpec, ArmSweep, Behaviour, CameraSpec, Command, Facing, GridSpec, Interaction, RobotSpec, ScanSpec, Scenario,
-    Shape, SpeechTrigger, TouchKind,
+    ArmSpec, ArmSweep, Behaviour, CameraSpec, Command, Facing, Follow, GridSpec, Interaction, RobotSpec, ScanSpec,
+    Scenario, Shape, SpeechTrigger, TouchKind,
 };
 use std::f64::consts::PI;
 use std::fs;
@@ -138,6 +138,7 @@ fn the_docs_example_loads() {
     let world = parse_world(&doc[start..end], Path::new("docs/WORLD.md")).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(world.name, "station");
     assert_eq!(world.people.len(), 5);
+    assert_eq!(world.people[2].follows.as_ref().map(|f| f.distance), Some(1.2));
 }
 
 /// Each ```yaml block of docs/WORLD.md that a ```text block of diagnostics follows must
@@ -316,6 +317,50 @@ fn the_station_fixture_converts_units_and_applies_defaults() {
             (8.0, &Command::Say("Hello, welcome to the station".into())),
         ]
     );
+}
+
+#[test]
+fn follows_takes_its_defaults_and_any_plain_behaviour_after() {
+    let text = r#"
+size: [20, 10]
+places:
+  - {name: toilets, at: [15, 5]}
+people:
+  - name: vera
+    start: {at: [3, 5]}
+    follows:
+      when_robot_says: "follow me"
+      distance: 1.5
+      until_robot_says: "here we are"
+      then: {kind: go_to, place: toilets}
+  - name: walt
+    start: {at: [3, 8]}
+    follows: {when_robot_says: "Come with me"}
+  - name: xena
+    start: {at: [8, 8]}
+    radius: 0.5
+    follows: {when_robot_says: "come"}
+"#;
+    let w = parse_world(text, Path::new("world.yaml")).unwrap_or_else(|e| panic!("{e}"));
+    let expected = Follow {
+        when_robot_says: "follow me".into(),
+        distance: 1.5,
+        until_robot_says: Some("here we are".into()),
+        then: Behaviour::GoTo { place: "toilets".into(), at: Point2::new(15.0, 5.0) },
+    };
+    assert_eq!(w.people[0].follows, Some(expected));
+    // Left out: 1.2 m, follow for good, then stand facing the robot; the phrase as written
+    // (matching ignores case).
+    let walt = Follow {
+        when_robot_says: "Come with me".into(),
+        distance: 1.2,
+        until_robot_says: None,
+        then: Behaviour::Stand { facing: Facing::Robot },
+    };
+    assert_eq!(w.people[1].follows, Some(walt));
+    // A wider body keeps the usual 0.6 m between the two bodies.
+    assert_eq!(w.people[2].follows.as_ref().map(|f| f.distance), Some(0.5 + 0.3 + 0.6));
+    assert_eq!(w.people[0].behaviour, Behaviour::Stand { facing: Facing::Robot });
 }
 
 #[test]

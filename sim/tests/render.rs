@@ -28,6 +28,7 @@ fn person(name: &str, at: (f64, f64)) -> PersonSpec {
         behaviour: Behaviour::Stand { facing: Facing::Robot },
         speech: Vec::new(),
         touch: None,
+        follows: None,
     }
 }
 

@@ -26,6 +26,7 @@ fn person(name: &str, at: (f64, f64), behaviour: Behaviour) -> PersonSpec {
         behaviour,
         speech: vec![],
         touch: None,
+        follows: None,
     }
 }
 

@@ -8,7 +8,7 @@
 use crate::geometry::{wrap_angle, Point2, Pose, Vector2};
 use crate::map::StaticMap;
 use crate::rng::{SimRng, Stream};
-use crate::scenario::{Behaviour, Facing, Interaction, PersonSpec, SpeechTrigger, TouchKind};
+use crate::scenario::{Behaviour, Facing, Follow, Interaction, PersonSpec, SpeechTrigger, TouchKind};
 
 /// How close counts as arrived at a walking goal, metres.
 const ARRIVED: f64 = 0.25;
@@ -28,6 +28,21 @@ const TOUCH_PATIENCE: f64 = 20.0;
 const ANSWER_DELAY: f64 = 0.6;
 /// People notice the robot within this distance (and look at it if it is in view), metres.
 const NOTICE: f64 = 3.0;
+/// A follower whom the robot comes nearer than this share of their distance steps back.
+const FOLLOW_BACK_OFF: f64 = 0.75;
+/// A follower plans a new way round walls once the point they head for has moved this
+/// far from where the last plan went, metres.
+const FOLLOW_REPLAN: f64 = 0.5;
+/// A follower who has slowed below `FOLLOW_SLOW` stands once within their distance and
+/// this much more, metres: the robot's push holds them off a little beyond the point they
+/// walk to. Standing, they set off again only beyond it.
+const FOLLOW_SETTLE: f64 = ARRIVED;
+/// Below this speed a follower near their distance stops and stands, m/s.
+const FOLLOW_SLOW: f64 = 0.15;
+/// How strongly the robot pushes a follower away: they keep their distance themselves.
+/// Weaker than for a passer-by (1) or someone meeting the robot (0.5), so that at 1.2 m
+/// the push neither holds them off their spot nor walks a standing follower backwards.
+const FOLLOW_ROBOT_WEIGHT: f64 = 0.2;
 
 /// What a person wants this step.
 #[derive(Clone, Debug, PartialEq)]
@@ -87,6 +102,17 @@ enum TouchPhase {
     Done,
 }
 
+/// Where a person with `follows` is in it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum FollowPhase {
+    /// Doing their behaviour until the robot asks them to follow.
+    Waiting,
+    /// Walking after the robot.
+    Following,
+    /// Told they have arrived: doing `then`.
+    Done,
+}
+
 #[derive(Clone, Debug, Default, PartialEq)]
 struct LineState {
     /// When it was last said.
@@ -120,6 +146,8 @@ pub struct Mind {
     /// The route being walked to `route_goal`, next corner first.
     route_ahead: Vec<Point2<f64>>,
     route_goal: Option<Point2<f64>>,
+    /// For a person with `follows`: where they are in it.
+    follow: Option<FollowPhase>,
 }
 
 impl Mind {
@@ -147,7 +175,13 @@ impl Mind {
             feinted: false,
             route_ahead: Vec::new(),
             route_goal: None,
+            follow: spec.follows.as_ref().map(|_| FollowPhase::Waiting),
         }
+    }
+
+    /// Whether this person is walking after the robot now.
+    pub fn following(&self) -> bool {
+        self.follow == Some(FollowPhase::Following)
     }
 
     /// Decides this step's intent.
@@ -162,7 +196,18 @@ impl Mind {
             robot_weight: 1.0,
         };
         if !self.touch_intent(spec, senses, &mut intent) {
-            self.behaviour_intent(spec, senses, &mut intent);
+            match (&spec.follows, self.follow) {
+                (Some(follow), Some(FollowPhase::Following)) => self.follow_intent(follow, senses, &mut intent),
+                // The interaction scenarios are laid out around the robot's start: after
+                // following, one of them is no plan, and the person stands facing the robot.
+                (Some(follow), Some(FollowPhase::Done)) if matches!(follow.then, Behaviour::Interaction { .. }) => {
+                    face(&Facing::Robot, senses, &mut intent);
+                }
+                (Some(follow), Some(FollowPhase::Done)) => self.behaviour_intent(&follow.then, senses, &mut intent),
+                (Some(_), Some(FollowPhase::Waiting) | None) | (None, _) => {
+                    self.behaviour_intent(&spec.behaviour, senses, &mut intent);
+                }
+            }
         }
         if intent.look_at.is_none() {
             let to_robot = senses.robot.position - senses.me.position;
@@ -247,9 +292,9 @@ impl Mind {
         }
     }
 
-    fn behaviour_intent(&mut self, spec: &PersonSpec, senses: &Senses<'_>, intent: &mut Intent) {
+    fn behaviour_intent(&mut self, behaviour: &Behaviour, senses: &Senses<'_>, intent: &mut Intent) {
         let now = senses.time;
-        match &spec.behaviour {
+        match behaviour {
             Behaviour::Stand { facing } => face(facing, senses, intent),
             Behaviour::GoTo { at, .. } => {
                 if !senses.arrived(*at) {
@@ -314,6 +359,91 @@ impl Mind {
                     intent.look_at = Some(senses.robot.position);
                 }
             }
+        }
+    }
+
+    /// Walks after the robot: towards the point `distance` from it on the person's side,
+    /// which trails behind it as it drives off; stands facing it once that near, and steps
+    /// back when it comes much nearer. With a wall in between, the way round heads for the
+    /// point `distance` behind the robot (or the robot itself, when that point is blocked).
+    fn follow_intent(&mut self, follow: &Follow, senses: &Senses<'_>, intent: &mut Intent) {
+        let me = senses.me.position;
+        let robot = senses.robot.position;
+        intent.look_at = Some(robot);
+        intent.face_towards = Some(robot);
+        intent.robot_weight = FOLLOW_ROBOT_WEIGHT;
+        let offset = me - robot;
+        let apart = offset.norm();
+        let behind = robot - senses.robot.forward() * follow.distance;
+        let in_sight = senses.map.segment_clear(me, robot, 0.0);
+        let near = apart <= follow.distance
+            || (apart <= follow.distance + FOLLOW_SETTLE && senses.velocity.norm() < FOLLOW_SLOW);
+        if in_sight && near && apart >= follow.distance * FOLLOW_BACK_OFF {
+            self.route_goal = None;
+            return;
+        }
+        let goal = match offset.try_normalize(1e-6) {
+            Some(away) if in_sight => robot + away * follow.distance,
+            Some(_) | None if !senses.map.blocked(behind, senses.radius) => behind,
+            Some(_) | None => robot,
+        };
+        let stepping_back = in_sight && apart < follow.distance;
+        if senses.map.segment_clear(me, goal, senses.radius) {
+            self.route_goal = None;
+            intent.goal = Some(goal);
+        } else if !stepping_back {
+            self.walk_after(goal, senses, intent);
+        } else {
+            // No room to step back into: stay put and let the robot keep its distance.
+            self.route_goal = None;
+        }
+    }
+
+    /// Heads for a goal that moves (the robot's trail) along a route round walls: planned
+    /// again only once the goal has moved `FOLLOW_REPLAN` from the planned one, the last
+    /// corner always the goal as it is now.
+    fn walk_after(&mut self, goal: Point2<f64>, senses: &Senses<'_>, intent: &mut Intent) {
+        let me = senses.me.position;
+        if self.route_goal.is_none_or(|planned| (planned - goal).norm() > FOLLOW_REPLAN) {
+            self.route_ahead = (senses.route)(me, goal, senses.radius).unwrap_or_else(|| vec![goal]);
+            self.route_goal = Some(goal);
+        }
+        if let Some(last) = self.route_ahead.last_mut() {
+            *last = goal;
+        }
+        while self.route_ahead.len() > 1 && (self.route_ahead[0] - me).norm() < CORNER {
+            self.route_ahead.remove(0);
+        }
+        intent.goal = Some(self.route_ahead.first().copied().unwrap_or(goal));
+        intent.through = self.route_ahead.len() > 1;
+    }
+
+    /// Hears the robot's lines since the last step (when near enough to hear it at all):
+    /// `when_robot_says` sets a person with `follows` after the robot, `until_robot_says`
+    /// sends them on to `then`. Each happens once.
+    pub fn listen(&mut self, spec: &PersonSpec, hears_robot: bool, robot_lines: &[(f64, String)]) {
+        let (Some(follow), Some(mut phase)) = (&spec.follows, self.follow) else { return };
+        if !hears_robot || robot_lines.is_empty() {
+            return;
+        }
+        let start = follow.when_robot_says.to_lowercase();
+        let stop = follow.until_robot_says.as_deref().map(str::to_lowercase);
+        for (_, line) in robot_lines {
+            let line = line.to_lowercase();
+            phase = match phase {
+                FollowPhase::Waiting if line.contains(&start) => FollowPhase::Following,
+                FollowPhase::Following if stop.as_ref().is_some_and(|stop| line.contains(stop)) => FollowPhase::Done,
+                FollowPhase::Waiting | FollowPhase::Following | FollowPhase::Done => phase,
+            };
+        }
+        if self.follow != Some(phase) {
+            self.follow = Some(phase);
+            // What the earlier behaviour was doing is no part of the next one.
+            self.next = 0;
+            self.pause_until = 0.0;
+            self.wander_goal = None;
+            self.route_ahead.clear();
+            self.route_goal = None;
         }
     }
 

@@ -163,6 +163,18 @@ pub struct PersonFile {
     pub behaviour: Option<BehaviourFile>,
     pub says: Option<Vec<SayFile>>,
     pub touch: Option<TouchFile>,
+    pub follows: Option<FollowFile>,
+}
+
+/// `follows: {when_robot_says: "follow me", distance: 1.2, until_robot_says: "here we are", then: {…}}`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FollowFile {
+    pub when_robot_says: String,
+    /// Metres.
+    pub distance: Option<f64>,
+    pub until_robot_says: Option<String>,
+    pub then: Option<BehaviourFile>,
 }
 
 /// Every field of every behaviour kind; `validate` checks which belong to `kind`.

@@ -6,16 +6,16 @@
 
 use super::error::{did_you_mean, suggest};
 use super::file::{
-    ArmFile, BehaviourFile, CameraFile, CommandFile, FacingFile, GridFile, ObstacleFile, PersonFile, PlaceFile,
-    RobotFile, SayFile, ScanFile, Start, SweepFile, TouchKindFile, WallFile, Waypoint, WorldFile, Xy,
+    ArmFile, BehaviourFile, CameraFile, CommandFile, FacingFile, FollowFile, GridFile, ObstacleFile, PersonFile,
+    PlaceFile, RobotFile, SayFile, ScanFile, Start, SweepFile, TouchKindFile, WallFile, Waypoint, WorldFile, Xy,
 };
 use super::locate::{Aim, FieldPath};
 use crate::geometry::{closest_on_segment, Point2, Pose, Vector2};
 use crate::human::mind::interaction_route;
 use crate::rng::hash_name;
 use crate::scenario::{
-    ArmSpec, ArmSweep, Behaviour, CameraSpec, Command, Facing, GridSpec, Interaction, Obstacle, PersonSpec, Place,
-    RobotSpec, ScanSpec, Scenario, Shape, Speech, SpeechTrigger, TimedCommand, Touch, TouchKind, Wall,
+    ArmSpec, ArmSweep, Behaviour, CameraSpec, Command, Facing, Follow, GridSpec, Interaction, Obstacle, PersonSpec,
+    Place, RobotSpec, ScanSpec, Scenario, Shape, Speech, SpeechTrigger, TimedCommand, Touch, TouchKind, Wall,
 };
 use std::collections::HashMap;
 use std::path::Path;
@@ -42,6 +42,10 @@ pub struct Problem {
     pub message: String,
     pub hint: Option<String>,
 }
+
+/// How far a follower keeps from the robot by default, metres: the edge of Hall's
+/// personal zone, where the meeting scenario stops too.
+pub const FOLLOW_DISTANCE: f64 = 1.2;
 
 /// The behaviour kinds other than the interaction scenarios.
 const PLAIN_KINDS: [&str; 4] = ["waypoints", "go_to", "stand", "wander"];
@@ -278,7 +282,7 @@ impl Cx {
 
         let mut people = Vec::new();
         for (i, person) in file.people.unwrap_or_default().into_iter().enumerate() {
-            let person = self.person(&root.key("people").index(i), person, &places, &solids, robot.start);
+            let person = self.person(&root.key("people").index(i), person, &places, &solids, &robot);
             people.push(person);
         }
         self.unique(
@@ -707,8 +711,9 @@ impl Cx {
         person: PersonFile,
         places: &[Place],
         solids: &Solids,
-        robot_start: Pose,
+        robot: &RobotSpec,
     ) -> PersonSpec {
+        let robot_start = robot.start;
         self.name(&path.key("name"), &person.name);
         let radius = self.positive(&path.key("radius"), person.radius, 0.3);
         let behaviour = match person.behaviour {
@@ -773,6 +778,8 @@ impl Cx {
                 Some(TouchKindFile::Feint) => TouchKind::Feint,
             },
         });
+        let follows =
+            person.follows.map(|f| self.follow(&path.key("follows"), f, radius, robot.radius, places, solids));
         PersonSpec {
             face_seed: person.face_seed.unwrap_or_else(|| hash_name(&person.name)),
             name: person.name,
@@ -785,7 +792,58 @@ impl Cx {
             behaviour,
             speech,
             touch,
+            follows,
         }
+    }
+
+    fn follow(
+        &mut self,
+        path: &FieldPath,
+        f: FollowFile,
+        radius: f64,
+        robot_radius: f64,
+        places: &[Place],
+        solids: &Solids,
+    ) -> Follow {
+        for (key, words) in
+            [("when_robot_says", Some(&f.when_robot_says)), ("until_robot_says", f.until_robot_says.as_ref())]
+        {
+            if words.is_some_and(|w| w.trim().is_empty()) {
+                self.problem(&path.key(key), format!("`{key}` is empty"), Some("give words the robot says".into()));
+            }
+        }
+        // Wide bodies keep the usual 0.6 m gap between them by default.
+        let bodies = radius + robot_radius;
+        let default = FOLLOW_DISTANCE.max(bodies + FOLLOW_DISTANCE - 0.6);
+        let mut distance = self.positive(&path.key("distance"), f.distance, default);
+        if distance <= bodies {
+            self.problem(
+                &path.key("distance"),
+                format!("a follower {distance} m from the robot's centre would walk into it"),
+                Some(format!("the robot's radius and theirs add up to {bodies} m; keep more than that, 1.2 is usual")),
+            );
+            distance = default;
+        }
+        let then_path = path.key("then");
+        let then = match f.then {
+            Some(b) => {
+                let behaviour = self.behaviour(&then_path, b, places, solids);
+                if let Behaviour::Interaction { scenario, .. } = behaviour {
+                    self.problem(
+                        &then_path.key("kind"),
+                        format!("`{}` cannot come after following", scenario.name()),
+                        Some(
+                            "the interaction scenarios are laid out around the robot's start; use `go_to`, \
+                             `waypoints`, `wander` or `stand` here"
+                                .into(),
+                        ),
+                    );
+                }
+                behaviour
+            }
+            None => Behaviour::Stand { facing: Facing::Robot },
+        };
+        Follow { when_robot_says: f.when_robot_says, distance, until_robot_says: f.until_robot_says, then }
     }
 
     fn behaviour(&mut self, path: &FieldPath, b: BehaviourFile, places: &[Place], solids: &Solids) -> Behaviour {
