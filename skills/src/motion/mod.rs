@@ -13,5 +13,6 @@
 //! Replanning, the local planner and recovery come later in issue 5.
 
 pub mod costmap;
+pub mod local;
 pub mod metrics;
 pub mod planner;
