@@ -140,7 +140,7 @@ pub fn compile(
         faults: 0,
         input_buf: Vec::new(),
         native_writes: Vec::new(),
-        said: Vec::new(),
+        skill_messages: Vec::new(),
         output: None,
     })
 }

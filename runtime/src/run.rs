@@ -45,7 +45,18 @@ impl RunSummary {
 /// Ticks `tree` from time zero. After each tick, `on_events` gets what happened. When a
 /// limit stops a tree that still runs, everything running is halted (and the halts are
 /// reported too), so skills stop cleanly.
-pub fn run(tree: &mut Tree, options: &RunOptions, mut on_events: impl FnMut(&Tree, Vec<Event>)) -> RunSummary {
+pub fn run(tree: &mut Tree, options: &RunOptions, on_events: impl FnMut(&Tree, Vec<Event>)) -> RunSummary {
+    run_with(tree, options, on_events, |_| {})
+}
+
+/// [`run`], calling `between(next)` after each tick that is followed by another, with the
+/// time of the next tick: where a simulator advances the world to that time.
+pub fn run_with(
+    tree: &mut Tree,
+    options: &RunOptions,
+    mut on_events: impl FnMut(&Tree, Vec<Event>),
+    mut between: impl FnMut(Time),
+) -> RunSummary {
     let mut clock = SimClock::at_rate(options.hz);
     let max_ticks = match (options.max_ticks, options.until) {
         (Some(n), _) => n,
@@ -55,16 +66,23 @@ pub fn run(tree: &mut Tree, options: &RunOptions, mut on_events: impl FnMut(&Tre
     let mut ticks = 0;
     let mut status = Status::Idle;
     let mut time = clock.now();
-    while ticks < max_ticks && options.until.is_none_or(|until| clock.now() <= until) {
+    if max_ticks == 0 {
+        return RunSummary { status, ticks, time, faults: tree.faults() };
+    }
+    loop {
         time = clock.now();
         status = tree.tick(&clock);
         ticks += 1;
         let events = tree.take_events();
         on_events(tree, events);
-        if status.is_finished() {
+        if status.is_finished() || ticks >= max_ticks {
             break;
         }
         clock.advance();
+        if options.until.is_some_and(|until| clock.now() > until) {
+            break;
+        }
+        between(clock.now());
     }
     if status == Status::Running {
         tree.halt(&FixedClock(time));

@@ -10,6 +10,7 @@ use rhai::Dynamic;
 
 use crate::clock::Time;
 use crate::status::Status;
+use crate::trace::EventKind;
 
 /// A skill's declaration: name, typed inputs with defaults, the type it outputs. The
 /// checker, the docs and the REPL read the same value.
@@ -67,7 +68,9 @@ impl Inputs<'_> {
 pub struct SkillContext<'a> {
     pub(crate) now: Time,
     pub(crate) output: &'a mut Option<Dynamic>,
-    pub(crate) said: &'a mut Vec<String>,
+    /// `say`, `log` and failure lines, written to the trace at the skill's node after it
+    /// answers.
+    pub(crate) messages: &'a mut Vec<EventKind>,
 }
 
 impl SkillContext<'_> {
@@ -82,7 +85,19 @@ impl SkillContext<'_> {
 
     /// Something the robot says: a `say` line in the trace.
     pub fn say(&mut self, text: impl Into<String>) {
-        self.said.push(text.into());
+        self.messages.push(EventKind::Say(text.into()));
+    }
+
+    /// A progress line in the trace (`replanned: a person blocks the path`), shown like a
+    /// `log` node's text.
+    pub fn log(&mut self, text: impl Into<String>) {
+        self.messages.push(EventKind::Log(text.into()));
+    }
+
+    /// Why the skill is about to answer FAILURE: a `failed:` line at its node, so a user
+    /// reads the reason next to the status change.
+    pub fn explain_failure(&mut self, why: impl Into<String>) {
+        self.messages.push(EventKind::Failed(why.into()));
     }
 }
 

@@ -203,7 +203,7 @@ pub struct Tree {
     /// Reused buffers, so a tick does not allocate.
     pub(crate) input_buf: Vec<Dynamic>,
     pub(crate) native_writes: Vec<native::Write>,
-    pub(crate) said: Vec<String>,
+    pub(crate) skill_messages: Vec<EventKind>,
     pub(crate) output: Option<Dynamic>,
 }
 
@@ -291,6 +291,12 @@ impl Tree {
         }
         steps.reverse();
         steps.join("/")
+    }
+
+    /// The skill a node calls, if it is a skill leaf.
+    pub fn skill_name(&self, id: NodeId) -> Option<&'static str> {
+        let Op::Skill { index } = self.nodes.get(id.index())?.op else { return None };
+        self.skills.get(index as usize).map(|s| s.spec.name)
     }
 
     /// `file:line:col` of the node's source.
@@ -436,7 +442,7 @@ impl Tree {
             self.halt_node(kid);
         }
         if let Op::Skill { index } = self.nodes[id as usize].op {
-            self.halt_skill(index);
+            self.halt_skill(id, index);
         }
         // What a kind must forget when halted, it re-initialises when it starts again;
         // `count` is kept, because `once`, `cooldown` and `rate` remember across runs.

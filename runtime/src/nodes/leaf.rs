@@ -73,16 +73,16 @@ impl Tree {
             }
             let node = &mut self.skills[index];
             let inputs = Inputs { spec: node.spec, values: &values };
-            let mut ctx = SkillContext { now: self.now, output: &mut self.output, said: &mut self.said };
+            let mut ctx = SkillContext { now: self.now, output: &mut self.output, messages: &mut self.skill_messages };
             let result = node.skill.on_start(&inputs, &mut ctx);
             self.input_buf = values;
             result
         } else {
             let node = &mut self.skills[index];
-            let mut ctx = SkillContext { now: self.now, output: &mut self.output, said: &mut self.said };
+            let mut ctx = SkillContext { now: self.now, output: &mut self.output, messages: &mut self.skill_messages };
             node.skill.on_running(&mut ctx)
         };
-        self.flush_said(id);
+        self.flush_skill_messages(id);
         let status = match result {
             Ok(Status::Idle) => {
                 return self.fault(id, format!("skill `{}` answered IDLE", self.skills[index].spec.name));
@@ -126,21 +126,27 @@ impl Tree {
         status
     }
 
-    pub(crate) fn halt_skill(&mut self, index: u32) {
+    pub(crate) fn halt_skill(&mut self, id: u32, index: u32) {
         let Some(node) = self.skills.get_mut(index as usize) else { return };
-        let mut ctx = SkillContext { now: self.now, output: &mut self.output, said: &mut self.said };
+        let mut ctx = SkillContext { now: self.now, output: &mut self.output, messages: &mut self.skill_messages };
         node.skill.on_halted(&mut ctx);
         self.output = None;
+        self.flush_skill_messages(id);
     }
 
-    fn flush_said(&mut self, id: u32) {
-        if self.said.is_empty() {
+    /// Writes what a skill said and logged to the trace. `say` lines are always kept (a run
+    /// shows what the robot says even with tracing off); logs and reasons only when tracing.
+    fn flush_skill_messages(&mut self, id: u32) {
+        if self.skill_messages.is_empty() {
             return;
         }
-        let said = std::mem::take(&mut self.said);
-        for text in said {
-            self.event(id, EventKind::Say(text));
+        let mut messages = std::mem::take(&mut self.skill_messages);
+        for kind in messages.drain(..) {
+            if self.tracing || matches!(kind, EventKind::Say(_)) {
+                self.event(id, kind);
+            }
         }
+        self.skill_messages = messages;
     }
 }
 
