@@ -23,6 +23,8 @@ pub enum Stream {
     Microphone = 5,
     /// Face identities (from a face seed, not the world seed, so a person keeps their face).
     Face = 6,
+    /// Tools that set worlds up, such as `arbor eval nav` drawing start and goal points.
+    Setup = 7,
 }
 
 /// A seeded generator with the few draws the simulator needs.

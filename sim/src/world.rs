@@ -303,7 +303,8 @@ impl World {
         Recording { interval: every as f64 * self.dt, samples, events: self.events[first_event..].to_vec() }
     }
 
-    fn sample(&self) -> Sample {
+    /// The world now, as a recording keeps it.
+    pub fn sample(&self) -> Sample {
         Sample {
             time: self.time(),
             robot: self.robot.pose,

@@ -12,11 +12,36 @@
 
 pub mod dialogue;
 pub mod motion;
+pub mod robot;
+
+use std::sync::Arc;
 
 use lang::catalog::skills as specs;
+use robot::SharedRobot;
 use runtime::Registry;
 
 /// Registers every skill that runs without a simulator.
 pub fn register_all(registry: &mut Registry) {
     registry.register(&specs::SAY, Box::new(|| Box::new(dialogue::say::Say::new())));
+}
+
+/// Registers the skills that act through `robot`: the motion skills.
+pub fn register_robot(registry: &mut Registry, robot: SharedRobot) {
+    use motion::*;
+    let kit = motion::kit::MotionKit::new(robot);
+    macro_rules! skill {
+        ($spec:expr, $make:path) => {{
+            let kit = Arc::clone(&kit);
+            registry.register(&$spec, Box::new(move || Box::new($make(Arc::clone(&kit)))));
+        }};
+    }
+    skill!(specs::NAVIGATE, navigate::Navigate::new);
+    skill!(specs::GO_HOME, go_home::GoHome::new);
+    skill!(specs::APPROACH, approach::Approach::new);
+    skill!(specs::FOLLOW, approach::Follow::new);
+    skill!(specs::TURN_TO, turn_to::TurnTo::new);
+    skill!(specs::STOP, stop::Stop::new);
+    skill!(specs::COMFORT_DISTANCE, comfort_distance::ComfortDistance::new);
+    skill!(specs::WAIT_FOR_PERSON, wait_for_person::WaitForPerson::new);
+    skill!(specs::GUIDE, guide::Guide::new);
 }

@@ -12,7 +12,18 @@
 //!
 //! Replanning, the local planner and recovery come later in issue 5.
 
+pub mod approach;
+pub mod comfort_distance;
 pub mod costmap;
+pub mod go_home;
+pub mod guide;
+pub mod kit;
 pub mod local;
 pub mod metrics;
+pub mod navigate;
+pub mod navigator;
 pub mod planner;
+pub mod stop;
+pub mod turn_to;
+pub mod values;
+pub mod wait_for_person;

@@ -1,0 +1,97 @@
+//! What every motion skill of a run shares: the robot, and the static costmap built from
+//! its map once (inflating a 40 × 25 m hall at 5 cm takes tens of milliseconds, too long
+//! to repeat for every `navigate`).
+
+use std::sync::{Arc, OnceLock};
+
+use runtime::{SkillContext, SkillError, Time};
+
+use super::costmap::{Costmap, CostmapConfig, CostmapError, InflationConfig, StaticGrid};
+use super::navigator::{NavStatus, Navigator};
+use crate::robot::{self, DriveLimits, SharedRobot};
+
+/// The robot and its costmap, shared by the motion skills of one run.
+pub struct MotionKit {
+    robot: SharedRobot,
+    costmap: OnceLock<Result<Costmap, String>>,
+}
+
+impl MotionKit {
+    pub fn new(robot: SharedRobot) -> Arc<MotionKit> {
+        Arc::new(MotionKit { robot, costmap: OnceLock::new() })
+    }
+
+    pub fn robot(&self) -> &SharedRobot {
+        &self.robot
+    }
+
+    /// The static costmap, inflated for the robot's radius.
+    pub fn costmap(&self) -> Result<&Costmap, SkillError> {
+        let built = self.costmap.get_or_init(|| {
+            let (grid, limits) = {
+                let robot = robot::lock(&self.robot);
+                (robot.static_map(), robot.limits())
+            };
+            build_costmap(&grid, &limits).map_err(|err| format!("the robot's map cannot be made into a costmap: {err}"))
+        });
+        built.as_ref().map_err(|why| SkillError::new(why.clone()))
+    }
+}
+
+/// The static costmap every motion skill plans on: the map inflated for the robot's radius
+/// (a metre of inflation, or the radius if that is larger).
+pub fn build_costmap(grid: &StaticGrid, limits: &DriveLimits) -> Result<Costmap, CostmapError> {
+    let defaults = InflationConfig::default();
+    let inflation = InflationConfig {
+        robot_radius: limits.radius,
+        inflation_radius: defaults.inflation_radius.max(limits.radius),
+        ..defaults
+    };
+    Costmap::new(grid, CostmapConfig { inflation, ..CostmapConfig::default() })
+}
+
+/// The time between two ticks of a skill: the control period the local planner plans for.
+/// The first tick of an activation assumes the default rate of 10 Hz.
+pub struct Period {
+    last: Option<Time>,
+}
+
+impl Period {
+    pub fn new() -> Period {
+        Period { last: None }
+    }
+
+    /// Seconds since the previous call (0.1 on the first), between 1 ms and 1 s.
+    pub fn next(&mut self, now: Time) -> f64 {
+        let period = self.last.map_or(0.1, |last| (now.as_secs_f64() - last.as_secs_f64()).clamp(0.001, 1.0));
+        self.last = Some(now);
+        period
+    }
+
+    pub fn reset(&mut self) {
+        self.last = None;
+    }
+}
+
+impl Default for Period {
+    fn default() -> Self {
+        Period::new()
+    }
+}
+
+/// Steps `navigator` once and writes its log lines to the trace.
+pub fn step_navigator(kit: &MotionKit, navigator: &mut Navigator, period: f64, ctx: &mut SkillContext) -> NavStatus {
+    let status = {
+        let mut robot = robot::lock(kit.robot());
+        navigator.step(&mut *robot, period)
+    };
+    for line in navigator.take_log() {
+        ctx.log(line);
+    }
+    status
+}
+
+/// Stops the robot: what every halted motion skill does.
+pub fn stop_robot(kit: &MotionKit) {
+    robot::lock(kit.robot()).stop();
+}

@@ -1,0 +1,55 @@
+//! `wait_for_person(timeout, within) -> person`: waits until someone comes up to the robot.
+
+use std::sync::Arc;
+
+use runtime::{Inputs, Skill, SkillContext, SkillError, Status, Time};
+
+use super::kit::MotionKit;
+use super::values::person_record;
+use crate::robot;
+
+pub struct WaitForPerson {
+    kit: Arc<MotionKit>,
+    until: Time,
+    within: f64,
+}
+
+impl WaitForPerson {
+    pub fn new(kit: Arc<MotionKit>) -> WaitForPerson {
+        WaitForPerson { kit, until: Time(0), within: 0.0 }
+    }
+
+    fn step(&mut self, ctx: &mut SkillContext) -> Status {
+        let robot = robot::lock(self.kit.robot());
+        let pose = robot.pose();
+        // people come nearest first
+        if let Some(person) = robot.people().into_iter().find(|p| (p.position - pose.position()).norm() <= self.within)
+        {
+            ctx.set_output(person_record(&person, &pose));
+            return Status::Success;
+        }
+        if ctx.now() >= self.until {
+            ctx.explain_failure(format!("nobody came within {:.1} m", self.within));
+            return Status::Failure;
+        }
+        Status::Running
+    }
+}
+
+impl Skill for WaitForPerson {
+    fn on_start(&mut self, inputs: &Inputs, ctx: &mut SkillContext) -> Result<Status, SkillError> {
+        let timeout = inputs.float("timeout")?;
+        self.within = inputs.float("within")?;
+        if !(self.within.is_finite() && self.within > 0.0) {
+            return Err(SkillError::new(format!("`within` should be a distance above 0, found {}", self.within)));
+        }
+        self.until = Time(ctx.now().0.saturating_add(Time::from_secs_f64(timeout.max(0.0)).0));
+        Ok(self.step(ctx))
+    }
+
+    fn on_running(&mut self, ctx: &mut SkillContext) -> Result<Status, SkillError> {
+        Ok(self.step(ctx))
+    }
+
+    fn on_halted(&mut self, _ctx: &mut SkillContext) {}
+}

@@ -1,0 +1,121 @@
+//! `trait Robot`: all a skill may sense and do.
+//!
+//! This is the one seam between the skills and whatever carries them out. The root crate
+//! implements it over the simulator (`src/robot.rs`); a real robot would implement it over
+//! its drivers. Everything is in the world frame: metres, seconds, radians counter-clockwise
+//! with 0 along +x, points `[x, y]` from the map's origin.
+//!
+//! A robot is shared by every skill node of a tree, so skills hold a [`SharedRobot`] and
+//! lock it for the few microseconds of a tick.
+
+use std::sync::{Arc, Mutex, MutexGuard};
+
+use nalgebra::{Point2, Vector2};
+
+use crate::motion::costmap::StaticGrid;
+
+/// Where the robot is: position and heading.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pose {
+    pub x: f64,
+    pub y: f64,
+    /// Radians, counter-clockwise from +x.
+    pub heading: f64,
+}
+
+impl Pose {
+    pub fn new(x: f64, y: f64, heading: f64) -> Pose {
+        Pose { x, y, heading }
+    }
+
+    pub fn position(&self) -> Point2<f64> {
+        Point2::new(self.x, self.y)
+    }
+}
+
+/// The drive's limits, which planners must respect.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DriveLimits {
+    /// Body radius, metres.
+    pub radius: f64,
+    /// Forward speed limit, m/s.
+    pub max_speed: f64,
+    /// Reverse speed limit, m/s (positive).
+    pub max_reverse: f64,
+    /// rad/s.
+    pub max_turn_rate: f64,
+    /// m/s².
+    pub max_accel: f64,
+    /// rad/s².
+    pub max_turn_accel: f64,
+}
+
+/// A named place of the map.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Place {
+    pub name: String,
+    pub at: Point2<f64>,
+    /// The heading to arrive with, when the place has one.
+    pub heading: Option<f64>,
+    /// How close counts as there, metres.
+    pub radius: f64,
+}
+
+/// A person the robot perceives now.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrackedPerson {
+    /// A tracking id, stable for the run: `person_3`.
+    pub id: String,
+    /// Their name when the robot knows it, else "".
+    pub name: String,
+    pub position: Point2<f64>,
+    /// m/s, world frame.
+    pub velocity: Vector2<f64>,
+    /// The direction the body faces.
+    pub heading: f64,
+    /// Body radius, metres.
+    pub radius: f64,
+}
+
+/// All a skill may sense and do.
+pub trait Robot {
+    /// Seconds since the run started, on the robot's own clock.
+    fn time(&self) -> f64;
+
+    fn pose(&self) -> Pose;
+
+    /// Measured forward speed (m/s) and turn rate (rad/s).
+    fn velocity(&self) -> (f64, f64);
+
+    /// The last velocity commanded, which the drive moves towards within its limits.
+    fn commanded(&self) -> (f64, f64);
+
+    fn limits(&self) -> DriveLimits;
+
+    /// Drives at `v` m/s and `w` rad/s (clamped to the limits) until the next command.
+    fn drive(&mut self, v: f64, w: f64);
+
+    /// Commands a standstill: the drive brakes at once, within its acceleration limit.
+    fn stop(&mut self) {
+        self.drive(0.0, 0.0);
+    }
+
+    /// The map's named places.
+    fn places(&self) -> &[Place];
+
+    /// The static map: walls and furniture, as an occupancy grid. It does not change during
+    /// a run, so implementations build it once.
+    fn static_map(&self) -> Arc<StaticGrid>;
+
+    /// The people the robot perceives now (in range and in sight), nearest first.
+    fn people(&self) -> Vec<TrackedPerson>;
+}
+
+/// A robot shared by every skill of a run.
+pub type SharedRobot = Arc<Mutex<dyn Robot + Send>>;
+
+/// Locks a shared robot. A skill that panicked while holding the lock cannot have left the
+/// robot half-changed (every method is one assignment), so a poisoned lock is still used.
+pub fn lock(robot: &SharedRobot) -> MutexGuard<'_, dyn Robot + Send + 'static> {
+    robot.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+}
