@@ -5,4 +5,7 @@
 
 pub mod commands;
 pub mod fs_loader;
+pub mod mission;
+pub mod nav_eval;
 pub mod report;
+pub mod robot;

@@ -50,6 +50,11 @@ enum Command {
     /// summary. Exits with 0 when the world ran, 2 when it cannot be loaded or a picture
     /// cannot be written.
     Sim(commands::sim::Args),
+    /// Measure a skill on generated episodes: `arbor eval nav`
+    ///
+    /// `nav` drives the navigator between random start and goal points among moving people
+    /// and reports the social-navigation metrics, ending with one summary line.
+    Eval(commands::eval::Args),
 }
 
 fn main() -> ExitCode {
@@ -61,6 +66,7 @@ fn main() -> ExitCode {
         Command::Run(args) => return commands::run::run(args),
         Command::Bench(args) => commands::bench::run(args),
         Command::Sim(args) => commands::sim::run(args),
+        Command::Eval(args) => return commands::eval::run(args),
     };
     outcome.into()
 }

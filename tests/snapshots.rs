@@ -139,7 +139,8 @@ fn run() {
     insta::glob!("cases/run/*.tree", |path| {
         let (input, name) = read_case("run", path);
         let rel = name.trim_start_matches("run/");
-        let output = match arbor::commands::run::prepare_in(&root, "run", rel, arbor::report::Style::PLAIN) {
+        let registry = arbor::commands::run::registry();
+        let output = match arbor::commands::run::prepare_in(&root, "run", rel, &registry, arbor::report::Style::PLAIN) {
             Err(not_ready) => format!("not run:\n{}", not_ready.report),
             Ok(mut tree) => {
                 tree.set_trace(runtime::TraceMode::On);

@@ -3,6 +3,7 @@
 
 pub mod bench;
 pub mod check;
+pub mod eval;
 pub mod fmt;
 pub mod run;
 pub mod sim;

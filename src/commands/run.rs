@@ -1,5 +1,7 @@
-//! `arbor run FILE.tree`: checks and compiles a program, then ticks tree `main` with the
-//! built-in leaves and the skills that need no simulator, printing the trace.
+//! `arbor run FILE.tree | MISSION_DIR`: checks and compiles a program, then ticks tree
+//! `main`, printing the trace. A `.tree` file alone runs with the built-in leaves and the
+//! skills that need no simulator; a mission folder (`mission.tree` + `world.yaml`), or a
+//! file with `--world`, runs against the simulator (`crate::mission`).
 //!
 //! Exit codes: 0 the root succeeded, 1 it failed, 3 it was still RUNNING when a limit
 //! stopped it, 2 the program has errors, a file cannot be read, or a fault happened.
@@ -13,14 +15,29 @@ use runtime::{CompileOptions, Registry, Status, Time, TraceMode};
 
 use super::{eprint_str, print_str};
 use crate::fs_loader::{describe_io_error, FsLoader};
+use crate::mission::{self, Mission, MissionOptions, Trace};
 use crate::report::{self, Style, Tally};
 
 /// Run a program's `tree main` and print what happens.
 #[derive(Debug, Clone, clap::Args)]
 pub struct Args {
-    /// The program: a `.tree` file with a `tree main`
-    #[arg(value_name = "FILE.tree")]
+    /// The program: a `.tree` file with a `tree main`, or a mission folder holding
+    /// `mission.tree` and `world.yaml`
+    #[arg(value_name = "FILE.tree|MISSION_DIR")]
     pub file: PathBuf,
+
+    /// Run against this world instead of the mission folder's `world.yaml` (with a `.tree`
+    /// file: run it against this world)
+    #[arg(long, value_name = "WORLD.yaml")]
+    pub world: Option<PathBuf>,
+
+    /// Draw the run against the world into this picture: a `.svg` or `.png` file
+    #[arg(long, value_name = "out.svg|out.png")]
+    pub render: Option<PathBuf>,
+
+    /// Width of the picture in pixels
+    #[arg(long, default_value_t = 1400, value_parser = clap::value_parser!(u32).range(240..=8000))]
+    pub width: u32,
 
     /// Stop after this many ticks [default: when the root finishes, at most 100000 ticks]
     #[arg(long, value_name = "N", conflicts_with = "until")]
@@ -34,10 +51,10 @@ pub struct Args {
     #[arg(long, default_value_t = 10.0, value_parser = parse_hz)]
     pub hz: f64,
 
-    /// Seed for everything random in a run (the simulator's people, noise); the built-in
-    /// leaves use none, so it changes nothing yet
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
+    /// Seed for the simulated world, instead of its own `seed` (people, sensor noise);
+    /// without a world nothing is random, and it changes nothing
+    #[arg(long, value_name = "S")]
+    pub seed: Option<u64>,
 
     /// What to print while running: `text` lines, `json` lines, or `none` (only what the
     /// robot says and faults)
@@ -70,7 +87,7 @@ fn parse_hz(text: &str) -> Result<f64, String> {
     }
 }
 
-/// The skills `arbor run` can use.
+/// The skills `arbor run` can use without a world.
 pub fn registry() -> Registry {
     let mut registry = Registry::new();
     skills::register_all(&mut registry);
@@ -91,18 +108,23 @@ pub fn prepare(path: &Path, style: Style) -> Result<runtime::Tree, NotReady> {
         Some(_) | None => PathBuf::from("."),
     };
     let rel = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    prepare_in(&root, &super::shown(&root), &rel, style)
+    prepare_in(&root, &super::shown(&root), &rel, &registry(), style)
 }
 
 /// [`prepare`] for the file `rel` under `root`, shown in messages as `root_shown/rel`.
-pub fn prepare_in(root: &Path, root_shown: &str, rel: &str, style: Style) -> Result<runtime::Tree, NotReady> {
+pub fn prepare_in(
+    root: &Path,
+    root_shown: &str,
+    rel: &str,
+    registry: &Registry,
+    style: Style,
+) -> Result<runtime::Tree, NotReady> {
     let io_error = |shown: &str, why: &str| NotReady { report: format!("error: cannot read `{shown}`: {why}\n") };
     let loader = FsLoader::new(root).map_err(|err| io_error(root_shown, &describe_io_error(&err)))?;
     let mut project = Project::new(root_shown);
     let entry = project.load_entry(&loader, rel).map_err(|why| io_error(&project.display_path(rel), &why))?;
-    let registry = registry();
     let mut diagnostics = project.diagnostics.clone();
-    diagnostics.extend(lang::check(&project, entry, &registry, &CheckOptions { require_main: true }));
+    diagnostics.extend(lang::check(&project, entry, registry, &CheckOptions { require_main: true }));
     lang::sort_diagnostics(&project, &mut diagnostics);
     let mut tally = Tally { files_checked: project.files.len(), ..Tally::default() };
     tally.add(&diagnostics);
@@ -118,11 +140,26 @@ pub fn prepare_in(root: &Path, root_shown: &str, rel: &str, style: Style) -> Res
     if !report.is_empty() {
         eprint_str(&report);
     }
-    runtime::compile(&project, entry, &registry, &CompileOptions::default())
+    runtime::compile(&project, entry, registry, &CompileOptions::default())
         .map_err(|diags| NotReady { report: report::render(&project.sources, &diags, style) })
 }
 
 pub fn run(args: &Args) -> ExitCode {
+    match Mission::find(&args.file, args.world.as_deref()) {
+        Ok(Some(mission)) => return run_mission(args, &mission),
+        Ok(None) => {}
+        Err(report) => {
+            eprint_str(&report);
+            return ExitCode::from(2);
+        }
+    }
+    if let Some(render) = &args.render {
+        eprint_str(&format!(
+            "error: `--render {}` draws a run against a world\n  = hint: run a mission folder, or add `--world WORLD.yaml`\n",
+            super::shown(render)
+        ));
+        return ExitCode::from(2);
+    }
     let mut tree = match prepare(&args.file, Style::for_stderr()) {
         Ok(tree) => tree,
         Err(not_ready) => {
@@ -161,6 +198,65 @@ pub fn run(args: &Args) -> ExitCode {
         stdout_open = print_str(&out);
     });
     finish(args, &summary)
+}
+
+/// Runs a tree against a world: the trace, the world's summary line, the picture.
+fn run_mission(args: &Args, mission: &Mission) -> ExitCode {
+    let style = Style::for_stderr();
+    let format = match &args.render {
+        Some(path) => match super::sim::Format::of(path) {
+            Some(format) => Some(format),
+            None => {
+                eprint_str(&format!(
+                    "error: cannot tell the picture format of `{}`\n  = hint: name it `….svg` or `….png`\n",
+                    super::shown(path)
+                ));
+                return ExitCode::from(2);
+            }
+        },
+        None => None,
+    };
+    let prepared = match mission::prepare(mission, args.seed, style) {
+        Ok(prepared) => prepared,
+        Err(report) => {
+            eprint_str(&report);
+            return ExitCode::from(2);
+        }
+    };
+    let trace = match args.trace {
+        TraceFormat::Text => Trace::Text,
+        TraceFormat::Json => Trace::Json,
+        TraceFormat::None => Trace::Dialogue,
+    };
+    let options = MissionOptions {
+        run: RunOptions { max_ticks: args.ticks, until: args.until.map(Time::from_secs_f64), hz: args.hz },
+        seed: args.seed,
+        trace,
+    };
+    let mut stdout_open = true;
+    let end = prepared.run(&options, |text| {
+        if stdout_open {
+            stdout_open = print_str(text);
+        }
+    });
+    if args.trace != TraceFormat::Json {
+        print_str(&format!("{}\n", end.world_line));
+    }
+    if let (Some(path), Some(format)) = (&args.render, format) {
+        let options = sim::render::RenderOptions { width_px: args.width, ..sim::render::RenderOptions::default() };
+        let written = super::sim::picture(&end.scenario, &end.recording, &options, format).and_then(|bytes| {
+            super::sim::write_atomically(path, &bytes)
+                .map_err(|err| format!("error: cannot write `{}`: {}\n", super::shown(path), describe_io_error(&err)))
+        });
+        match written {
+            Ok(()) => eprint_str(&format!("wrote {}\n", super::shown(path))),
+            Err(report) => {
+                eprint_str(&report);
+                return ExitCode::from(2);
+            }
+        }
+    }
+    finish(args, &end.summary)
 }
 
 /// Prints the summary and says why a run that still runs stopped; the exit code.

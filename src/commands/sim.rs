@@ -89,7 +89,7 @@ impl Format {
     }
 
     /// The format a file name asks for, by its extension.
-    fn of(path: &Path) -> Option<Format> {
+    pub(crate) fn of(path: &Path) -> Option<Format> {
         let ext = path.extension()?.to_str()?.to_ascii_lowercase();
         match ext.as_str() {
             "svg" => Some(Format::Svg),
@@ -241,7 +241,8 @@ fn world_file(path: &Path) -> Result<PathBuf, String> {
     }
 }
 
-fn load(path: &Path, style: Style) -> Result<Scenario, String> {
+/// Loads a world file, or renders its problems for stderr.
+pub(crate) fn load(path: &Path, style: Style) -> Result<Scenario, String> {
     sim::load::load_world(path).map_err(|err| {
         let mut read = |p: &Path| fs::read_to_string(p).ok();
         let mut report = report::render_world(&err.diagnostics, &mut read, style);
@@ -255,7 +256,7 @@ fn load(path: &Path, style: Style) -> Result<Scenario, String> {
     })
 }
 
-fn picture(
+pub(crate) fn picture(
     scenario: &Scenario,
     recording: &Recording,
     options: &RenderOptions,
@@ -270,7 +271,7 @@ fn picture(
 /// Writes `contents` to `path`, new or not, through a temporary file in the same folder
 /// that is synced and renamed over it: a reader (a browser watching the picture) sees the
 /// old picture or the new one, never half of one.
-fn write_atomically(path: &Path, contents: &[u8]) -> io::Result<()> {
+pub(crate) fn write_atomically(path: &Path, contents: &[u8]) -> io::Result<()> {
     let dir = match path.parent() {
         Some(dir) if !dir.as_os_str().is_empty() => dir,
         Some(_) | None => Path::new("."),

@@ -1,0 +1,267 @@
+//! A mission: a tree ticked against a simulated world.
+//!
+//! `arbor run MISSION_DIR` reads `mission.tree` and `world.yaml` from the folder, puts the
+//! world behind the skills' `Robot` seam, and alternates: one tick of the tree, then the
+//! world's physics steps up to the next tick (the tree at `--hz`, physics at the world's
+//! own rate). The trace interleaves the tree's events with the world's (a person appears,
+//! speaks, touches), and each skill's completion carries the robot's pose.
+
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex, MutexGuard};
+
+use runtime::run::{RunOptions, RunSummary};
+use runtime::{EventKind, Registry, Status, TraceMode, Tree};
+use sim::scenario::Command;
+use sim::state::Event as WorldEvent;
+use sim::{Recording, Scenario, World};
+
+use crate::commands::shown;
+use crate::report::Style;
+use crate::robot::WorldRobot;
+
+/// Seconds between the poses a mission's picture is drawn from.
+const SAMPLE_INTERVAL: f64 = 0.1;
+
+/// The two files of a mission.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Mission {
+    /// The folder imports are resolved in.
+    pub root: PathBuf,
+    /// The tree's file name within `root`.
+    pub tree: String,
+    pub world: PathBuf,
+}
+
+impl Mission {
+    /// The mission `path` names: a folder with `mission.tree` (and `world.yaml`, unless
+    /// `world` is given), or a `.tree` file run against `world`. `None` for a `.tree` file
+    /// without a world: a run without the simulator.
+    pub fn find(path: &Path, world: Option<&Path>) -> Result<Option<Mission>, String> {
+        if path.is_dir() {
+            let tree = path.join("mission.tree");
+            if !tree.is_file() {
+                return Err(format!(
+                    "error: no `mission.tree` in `{}`\n  = hint: a mission folder holds `mission.tree` and `world.yaml`; or run a `.tree` file\n",
+                    shown(path)
+                ));
+            }
+            let world = match world {
+                Some(world) => world.to_owned(),
+                None => {
+                    let world = path.join("world.yaml");
+                    if !world.is_file() {
+                        return Err(format!(
+                            "error: no `world.yaml` in `{}`\n  = hint: add one, or name a world with `--world WORLD.yaml`\n",
+                            shown(path)
+                        ));
+                    }
+                    world
+                }
+            };
+            return Ok(Some(Mission { root: path.to_owned(), tree: "mission.tree".to_owned(), world }));
+        }
+        let Some(world) = world else { return Ok(None) };
+        let root = match path.parent() {
+            Some(parent) if !parent.as_os_str().is_empty() => parent.to_owned(),
+            Some(_) | None => PathBuf::from("."),
+        };
+        let tree = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        Ok(Some(Mission { root, tree, world: world.to_owned() }))
+    }
+}
+
+/// How a mission runs and what it prints.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MissionOptions {
+    pub run: RunOptions,
+    /// Instead of the world's own seed.
+    pub seed: Option<u64>,
+    pub trace: Trace,
+}
+
+/// What the trace shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Trace {
+    Text,
+    Json,
+    /// Only what the robot and people say, and faults.
+    Dialogue,
+}
+
+/// How a mission ended.
+pub struct MissionEnd {
+    pub summary: RunSummary,
+    /// The run, for pictures.
+    pub recording: Recording,
+    pub scenario: Scenario,
+    /// The summary line of the world: where the robot ended, how far it went.
+    pub world_line: String,
+}
+
+/// A mission ready to run: the compiled tree and the world behind it.
+pub struct Prepared {
+    tree: Tree,
+    world: Arc<Mutex<WorldRobot>>,
+}
+
+/// Loads the world and the tree, registering the motion skills over the world.
+pub fn prepare(mission: &Mission, seed: Option<u64>, style: Style) -> Result<Prepared, String> {
+    let mut scenario = crate::commands::sim::load(&mission.world, style)?;
+    if let Some(seed) = seed {
+        scenario.seed = seed;
+    }
+    let robot = WorldRobot::new(World::new(scenario))
+        .map_err(|err| format!("error: the world's map is too large to plan on: {err}\n"))?;
+    let (world, shared) = robot.shared();
+    let mut registry = Registry::new();
+    skills::register_all(&mut registry);
+    skills::register_robot(&mut registry, shared);
+    let tree = crate::commands::run::prepare_in(&mission.root, &shown(&mission.root), &mission.tree, &registry, style)
+        .map_err(|not_ready| not_ready.report)?;
+    Ok(Prepared { tree, world })
+}
+
+fn lock(world: &Mutex<WorldRobot>) -> MutexGuard<'_, WorldRobot> {
+    world.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+impl Prepared {
+    /// Runs the mission, handing each trace line to `out` as it happens.
+    pub fn run(mut self, options: &MissionOptions, mut out: impl FnMut(&str)) -> MissionEnd {
+        let tree = &mut self.tree;
+        tree.set_trace(if options.trace == Trace::Dialogue { TraceMode::Off } else { TraceMode::On });
+        let world = Arc::clone(&self.world);
+        let mut recording = Recording { interval: SAMPLE_INTERVAL, samples: Vec::new(), events: Vec::new() };
+        recording.samples.push(lock(&world).world().sample());
+        let mut next_sample = SAMPLE_INTERVAL;
+        let mut shown_events = 0;
+        let trace = options.trace;
+        let summary = runtime::run::run_with(
+            tree,
+            &options.run,
+            |tree, events| {
+                let mut robot = lock(&world);
+                let mut text = String::new();
+                for event in &events {
+                    if let EventKind::Say(line) = &event.kind {
+                        // people hear the robot and may answer
+                        robot.world_mut().apply(&Command::Say(line.clone()));
+                    }
+                    if let Some(line) = tree_line(tree, event, &robot, trace) {
+                        text.push_str(&line);
+                        text.push('\n');
+                    }
+                }
+                text.push_str(&world_lines(robot.world(), &mut shown_events, trace));
+                if !text.is_empty() {
+                    out(&text);
+                }
+            },
+            |next_tick| {
+                let mut robot = lock(&world);
+                let world = robot.world_mut();
+                let until = next_tick.as_secs_f64() - world.dt() * 0.5;
+                while world.time() < until {
+                    world.apply_due_commands();
+                    world.step();
+                    if world.time() + 1e-9 >= next_sample {
+                        recording.samples.push(world.sample());
+                        next_sample += SAMPLE_INTERVAL;
+                    }
+                }
+            },
+        );
+        let robot = lock(&self.world);
+        let world = robot.world();
+        recording.samples.push(world.sample());
+        recording.events = world.events().to_vec();
+        let tail = world_lines(world, &mut shown_events, trace);
+        if !tail.is_empty() {
+            out(&tail);
+        }
+        MissionEnd {
+            summary,
+            world_line: world_summary(world, &recording),
+            scenario: world.scenario().clone(),
+            recording,
+        }
+    }
+}
+
+/// A tree event as a trace line; a skill's completion carries the robot's pose.
+fn tree_line(tree: &Tree, event: &runtime::Event, robot: &WorldRobot, trace: Trace) -> Option<String> {
+    let finished = matches!(event.kind, EventKind::Status { to: Status::Success | Status::Failure, .. })
+        && tree.skill_name(event.node).is_some();
+    let pose = robot.world().robot().pose;
+    match trace {
+        Trace::Text => {
+            let mut line = tree.format_event(event);
+            if finished {
+                line.push_str(&format!(
+                    " at ({:.2}, {:.2}, {:.0}°)",
+                    pose.position.x,
+                    pose.position.y,
+                    pose.heading.to_degrees()
+                ));
+            }
+            Some(line)
+        }
+        Trace::Json => {
+            let mut value = tree.event_json(event);
+            if let (true, Some(object)) = (finished, value.as_object_mut()) {
+                object.insert("pose".into(), serde_json::json!([pose.position.x, pose.position.y, pose.heading]));
+            }
+            Some(value.to_string())
+        }
+        Trace::Dialogue => match &event.kind {
+            EventKind::Say(text) => Some(format!("t={} robot: {text}", event.time)),
+            EventKind::Fault(_) => Some(tree.format_event(event)),
+            EventKind::Status { .. } | EventKind::Write { .. } | EventKind::Log(_) | EventKind::Failed(_) => None,
+        },
+    }
+}
+
+/// The world's events since the last call, as trace lines. What the robot said is
+/// already in the tree's trace.
+fn world_lines(world: &World, shown: &mut usize, trace: Trace) -> String {
+    let mut text = String::new();
+    for event in &world.events()[*shown..] {
+        let dialogue = matches!(event.event, WorldEvent::Said { .. });
+        if matches!(event.event, WorldEvent::RobotSaid { .. }) || (trace == Trace::Dialogue && !dialogue) {
+            continue;
+        }
+        let line = world.event_line(event);
+        let what = line.split_once("  ").map_or(line.as_str(), |(_, what)| what);
+        let time = runtime::Time::from_secs_f64(event.time);
+        match trace {
+            Trace::Text => text.push_str(&format!("t={time} world {what}\n")),
+            Trace::Dialogue => text.push_str(&format!("t={time} {}\n", what.replacen(" says ", ": ", 1))),
+            Trace::Json => {
+                let value = serde_json::json!({"t": event.time, "event": "world", "text": what});
+                text.push_str(&format!("{value}\n"));
+            }
+        }
+    }
+    *shown = world.events().len();
+    text
+}
+
+/// `world: station seed 7, 61.2 s; robot at (20.00, 7.00, 90°), moved 42.3 m, 0 bumps`.
+fn world_summary(world: &World, recording: &Recording) -> String {
+    let pose = world.robot().pose;
+    let travelled =
+        recording.samples.windows(2).fold(0.0, |sum, w| sum + (w[1].robot.position - w[0].robot.position).norm());
+    let bumps = world.events().iter().filter(|e| matches!(e.event, WorldEvent::Bumped)).count();
+    format!(
+        "world: {} seed {}, {:.1} s; robot at ({:.2}, {:.2}, {:.0}°), moved {:.1} m, {} bump{}",
+        world.scenario().name,
+        world.scenario().seed,
+        world.time(),
+        pose.position.x,
+        pose.position.y,
+        pose.heading.to_degrees(),
+        travelled,
+        bumps,
+        if bumps == 1 { "" } else { "s" }
+    )
+}
