@@ -226,16 +226,21 @@ fn tree_line(tree: &Tree, event: &runtime::Event, robot: &WorldRobot, trace: Tra
 fn world_lines(world: &World, shown: &mut usize, trace: Trace) -> String {
     let mut text = String::new();
     for event in &world.events()[*shown..] {
-        let dialogue = matches!(event.event, WorldEvent::Said { .. });
-        if matches!(event.event, WorldEvent::RobotSaid { .. }) || (trace == Trace::Dialogue && !dialogue) {
+        if matches!(event.event, WorldEvent::RobotSaid { .. }) {
+            continue;
+        }
+        let time = runtime::Time::from_secs_f64(event.time);
+        if trace == Trace::Dialogue {
+            if let WorldEvent::Said { person, text: said } = &event.event {
+                let name = world.people().get(*person).map_or("someone", |p| p.name.as_str());
+                text.push_str(&format!("t={time} {name}: {said}\n"));
+            }
             continue;
         }
         let line = world.event_line(event);
         let what = line.split_once("  ").map_or(line.as_str(), |(_, what)| what);
-        let time = runtime::Time::from_secs_f64(event.time);
         match trace {
-            Trace::Text => text.push_str(&format!("t={time} world {what}\n")),
-            Trace::Dialogue => text.push_str(&format!("t={time} {}\n", what.replacen(" says ", ": ", 1))),
+            Trace::Text | Trace::Dialogue => text.push_str(&format!("t={time} world {what}\n")),
             Trace::Json => {
                 let value = serde_json::json!({"t": event.time, "event": "world", "text": what});
                 text.push_str(&format!("{value}\n"));

@@ -130,3 +130,23 @@ fn halting_navigate_stops_the_robot_within_one_control_step() {
     }
     assert!(world.robot().speed.abs() < 1e-6, "stopped within {braking_steps} physics steps");
 }
+
+/// The pictures in the examples' READMEs are what their commands draw now: a change in
+/// what the robot does must come with redrawn pictures.
+#[test]
+fn the_committed_mission_pictures_are_what_the_readme_commands_draw() {
+    for example in ["guide", "tour"] {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let readme = std::fs::read_to_string(root.join("examples").join(example).join("README.md")).expect("readme");
+        let command = format!("arbor run examples/{example} --render examples/{example}/run.svg");
+        assert!(readme.contains(&command), "{example}/README.md should show `{command}`");
+        let dir = root.join("examples").join(example);
+        let mission = Mission::find(&dir, None).expect("a mission").expect("with a world");
+        let prepared = mission::prepare(&mission, None, Style::PLAIN).expect("loads");
+        let options = MissionOptions { run: RunOptions::default(), seed: None, trace: Trace::Dialogue };
+        let end = prepared.run(&options, |_| {});
+        let drawn = sim::render::svg(&end.scenario, &end.recording, &sim::render::RenderOptions::default());
+        let committed = std::fs::read_to_string(dir.join("run.svg")).expect("committed picture");
+        assert!(committed == drawn, "examples/{example}/run.svg is stale: redraw it with `cargo run --release -- run examples/{example} --render examples/{example}/run.svg`");
+    }
+}

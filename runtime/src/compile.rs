@@ -468,6 +468,18 @@ impl<'a> Compiler<'a> {
             Some(builtin) if builtin.category != NodeCategory::Skill => builtin,
             Some(_) | None => match self.registry.spec(name) {
                 Some(spec) => spec,
+                None if self.registry.robot_attached() => {
+                    self.diags.push(
+                        Diagnostic::error(
+                            "not-implemented",
+                            file,
+                            call.name.span,
+                            format!("skill `{name}` has no implementation yet"),
+                        )
+                        .with_hint("the motion skills run against the simulator today; faces, dialogue, intention and contact skills come in later milestones"),
+                    );
+                    return 0;
+                }
                 None => {
                     self.diags.push(
                         Diagnostic::error(
@@ -476,7 +488,7 @@ impl<'a> Compiler<'a> {
                             call.name.span,
                             format!("skill `{name}` needs the simulator, and this run has none attached"),
                         )
-                        .with_hint("`arbor run` runs trees with the built-in leaves only, for now; replace this skill, or run the mission against the simulator once it lands"),
+                        .with_hint("run it against a world: `arbor run MISSION_DIR` (a folder with `mission.tree` and `world.yaml`), or add `--world WORLD.yaml`"),
                     );
                     return 0;
                 }

@@ -14,6 +14,9 @@ pub type SkillFactory = Box<dyn Fn() -> Box<dyn Skill> + Send + Sync>;
 /// so that a program using them checks, and compiling it says what is missing.
 pub struct Registry {
     skills: BTreeMap<&'static str, (&'static SkillSpec, SkillFactory)>,
+    /// Whether a robot (the simulator) is behind the skills: it decides what compiling a
+    /// skill without an implementation says.
+    robot_attached: bool,
 }
 
 impl Default for Registry {
@@ -25,7 +28,16 @@ impl Default for Registry {
 impl Registry {
     /// The node kinds only, no skills.
     pub fn new() -> Registry {
-        Registry { skills: BTreeMap::new() }
+        Registry { skills: BTreeMap::new(), robot_attached: false }
+    }
+
+    /// Marks the skills as acting on a robot (done by whoever registers the robot's skills).
+    pub fn attach_robot(&mut self) {
+        self.robot_attached = true;
+    }
+
+    pub fn robot_attached(&self) -> bool {
+        self.robot_attached
     }
 
     /// Registers `spec.name`; a later registration of the same name replaces it.

@@ -5,10 +5,10 @@
 //! the root crate plugs in as a `Robot`. Signatures are declared once, in
 //! `lang::catalog::skills`.
 //!
-//! Today: `say` (`dialogue/say.rs`), which needs no world. Issues 5 and 6 add `trait
-//! Robot` and one file per skill under `<area>/` (motion, faces, dialogue, intention,
-//! contact), with the learned models they load — trained by `arbor train` from simulator
-//! data and shipped as safetensors under `skills/models/`.
+//! Today: `say` (`dialogue/say.rs`), which needs no world, and the motion skills
+//! (`motion/`), which act through a `Robot`. Issue 6 adds faces and dialogue, with the
+//! learned models they load — trained by `arbor train` from simulator data and shipped as
+//! safetensors under `skills/models/`.
 
 pub mod dialogue;
 pub mod motion;
@@ -28,6 +28,7 @@ pub fn register_all(registry: &mut Registry) {
 /// Registers the skills that act through `robot`: the motion skills.
 pub fn register_robot(registry: &mut Registry, robot: SharedRobot) {
     use motion::*;
+    registry.attach_robot();
     let kit = motion::kit::MotionKit::new(robot);
     macro_rules! skill {
         ($spec:expr, $make:path) => {{

@@ -1,0 +1,148 @@
+//! `arbor run MISSION_DIR` and `arbor eval nav` as a user meets them: the built binary,
+//! its output and exit codes, and every mistake reported rather than crashed on.
+
+mod support;
+
+use std::fs;
+use std::path::Path;
+use std::process::Command;
+
+use support::temp_dir;
+
+/// A small world: a 12 × 8 m room with a home and a kitchen.
+const ROOM: &str = "size: [12, 8]\nplaces:\n  - {name: home, at: [2, 4], heading: 0}\n  - {name: kitchen, at: [10, 4], heading: 90}\nrobot: {start: home}\n";
+
+/// Runs `arbor args…` in the repository; exit code, stdout, stderr.
+fn arbor(args: &[&str]) -> (Option<i32>, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_arbor"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env("NO_COLOR", "1")
+        .output()
+        .expect("arbor starts");
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn mission(name: &str, tree: &str, world: &str) -> support::TempDir {
+    let dir = temp_dir(name);
+    fs::write(dir.join("mission.tree"), tree).expect("write the tree");
+    fs::write(dir.join("world.yaml"), world).expect("write the world");
+    dir
+}
+
+fn path(dir: &Path) -> &str {
+    dir.to_str().expect("a UTF-8 temp path")
+}
+
+#[test]
+fn a_mission_drives_to_a_place_and_its_trace_shows_where_the_robot_ended() {
+    let dir = mission("drive", "tree main {\n  navigate(to: \"kitchen\")\n}\n", ROOM);
+    let (code, stdout, stderr) = arbor(&["run", path(&dir)]);
+    assert_eq!(code, Some(0), "{stdout}{stderr}");
+    let done = stdout.lines().find(|l| l.contains("main/navigate RUNNING -> SUCCESS")).expect("navigate succeeded");
+    assert!(done.contains(" at (9.") || done.contains(" at (10."), "{done}");
+    assert!(stdout.lines().any(|l| l.starts_with("world: ") && l.contains("; robot at (")), "{stdout}");
+    assert!(stdout.lines().last().is_some_and(|l| l.starts_with("ticks=") && l.contains("status=SUCCESS")), "{stdout}");
+}
+
+#[test]
+fn an_unknown_place_fails_the_skill_with_a_suggestion() {
+    let dir = mission("unknown_place", "tree main {\n  navigate(to: \"kitchn\")\n}\n", ROOM);
+    let (code, stdout, _) = arbor(&["run", path(&dir)]);
+    assert_eq!(code, Some(1), "{stdout}");
+    assert!(stdout.contains("failed: this world has no place named \"kitchn\"; did you mean \"kitchen\"?"), "{stdout}");
+}
+
+#[test]
+fn a_folder_without_a_mission_or_world_is_explained() {
+    let empty = temp_dir("empty_mission");
+    let (code, _, stderr) = arbor(&["run", path(&empty)]);
+    assert_eq!(code, Some(2));
+    assert!(stderr.contains("no `mission.tree`"), "{stderr}");
+    fs::write(empty.join("mission.tree"), "tree main { stop() }\n").expect("write");
+    let (code, _, stderr) = arbor(&["run", path(&empty)]);
+    assert_eq!(code, Some(2));
+    assert!(stderr.contains("no `world.yaml`") && stderr.contains("--world"), "{stderr}");
+    // `--world` names another one
+    let world = empty.join("other.yaml");
+    fs::write(&world, ROOM).expect("write");
+    let (code, stdout, stderr) = arbor(&["run", path(&empty), "--world", world.to_str().expect("utf-8")]);
+    assert_eq!(code, Some(0), "{stdout}{stderr}");
+}
+
+#[test]
+fn a_bad_world_is_shown_with_its_line_and_nothing_runs() {
+    let dir = mission("bad_world", "tree main { stop() }\n", "size: [12, 8]\nrobot: {start: nowhere}\n");
+    let (code, stdout, stderr) = arbor(&["run", path(&dir)]);
+    assert_eq!(code, Some(2));
+    assert!(stdout.is_empty(), "{stdout}");
+    assert!(stderr.contains("world.yaml:2:"), "{stderr}");
+    assert!(stderr.contains("nothing was run"), "{stderr}");
+}
+
+#[test]
+fn a_tree_with_mistakes_is_reported_before_the_world_runs() {
+    let dir = mission("bad_tree", "tree main {\n  navigate(too: \"kitchen\")\n}\n", ROOM);
+    let (code, stdout, stderr) = arbor(&["run", path(&dir)]);
+    assert_eq!(code, Some(2));
+    assert!(stdout.is_empty(), "{stdout}");
+    assert!(stderr.contains("mission.tree:2:"), "{stderr}");
+}
+
+#[test]
+fn a_skill_not_built_yet_is_an_error_that_says_so() {
+    let dir = mission("not_built", "tree main {\n  detect_face() -> face\n}\n", ROOM);
+    let (code, _, stderr) = arbor(&["run", path(&dir)]);
+    assert_eq!(code, Some(2));
+    assert!(stderr.contains("error[not-implemented]") && stderr.contains("detect_face"), "{stderr}");
+}
+
+#[test]
+fn render_needs_a_world_and_draws_a_mission() {
+    let (code, _, stderr) = arbor(&["run", "trees/announcements.tree", "--render", "out.svg"]);
+    assert_eq!(code, Some(2));
+    assert!(stderr.contains("draws a run against a world"), "{stderr}");
+    let dir = mission("render", "tree main {\n  navigate(to: \"kitchen\")\n}\n", ROOM);
+    let picture = dir.join("run.svg");
+    let (code, _, stderr) = arbor(&["run", path(&dir), "--render", picture.to_str().expect("utf-8")]);
+    assert_eq!(code, Some(0), "{stderr}");
+    let svg = fs::read_to_string(&picture).expect("the picture was written");
+    assert!(svg.starts_with("<svg") || svg.starts_with("<?xml"), "{}", &svg[..svg.len().min(80)]);
+    let (code, _, stderr) = arbor(&["run", path(&dir), "--render", "run.gif"]);
+    assert_eq!(code, Some(2));
+    assert!(stderr.contains("cannot tell the picture format"), "{stderr}");
+}
+
+#[test]
+fn the_json_trace_is_one_object_per_line_with_world_events_and_poses() {
+    let (code, stdout, stderr) = arbor(&["run", "examples/tour", "--trace", "json"]);
+    assert_eq!(code, Some(0), "{stderr}");
+    let mut poses = 0;
+    let mut world_events = 0;
+    for line in stdout.lines() {
+        let value: serde_json::Value = serde_json::from_str(line).unwrap_or_else(|e| panic!("{e}: {line}"));
+        poses += usize::from(value.get("pose").is_some());
+        world_events += usize::from(value.get("event").and_then(|e| e.as_str()) == Some("world"));
+    }
+    assert!(poses >= 4, "a pose at each of the four navigations:\n{stdout}");
+    assert!(world_events >= 4, "{stdout}");
+}
+
+#[test]
+fn eval_nav_ends_with_the_summary_line() {
+    let (code, stdout, stderr) = arbor(&["eval", "nav", "--episodes", "2", "--people", "4", "--seed", "9"]);
+    assert_eq!(code, Some(0), "{stderr}");
+    let last = stdout.lines().last().expect("output");
+    assert!(last.starts_with("success: ") && last.ends_with("(2 episodes)"), "{last}");
+    for field in ["collisions: ", "timeouts: ", "path_ratio: ", "intimate_intrusions: "] {
+        assert!(last.contains(field), "{last}");
+    }
+    assert!(stdout.contains("| path_ratio |"), "the summary table:\n{stdout}");
+    let (code, _, stderr) = arbor(&["eval", "nav", "--world", "no/such/world.yaml"]);
+    assert_eq!(code, Some(2));
+    assert!(stderr.contains("cannot read the world file"), "{stderr}");
+}
