@@ -505,3 +505,65 @@ fn navigate_passes_a_person_standing_in_a_corridor_outside_her_intimate_zone() {
     assert_eq!(robot.wall_contact(), None, "{}", run.trace());
     assert!((robot.pose().position() - p(9.0, 1.5)).norm() <= 0.25);
 }
+
+// ---------------------------------------------------------------------------------------
+// Replanning and recovery
+// ---------------------------------------------------------------------------------------
+
+#[test]
+fn the_navigator_replans_when_someone_steps_onto_the_path() {
+    use arbor_skills::motion::kit::build_costmap;
+    use arbor_skills::motion::navigator::{Goal, NavConfig, NavStatus, Navigator};
+    use arbor_skills::robot::Robot as _;
+
+    // An open 10 × 6 m room; ada walks into the middle of the robot's straight line once it
+    // is driving and stays there. The periodic replan is off, so only the blocked path can
+    // make the navigator plan again.
+    let room = Room::new(10.0, 6.0).grid();
+    let places = vec![place("home", 1.0, 3.0, Some(0.0))];
+    let walk = Script::Walk { from: p(6.0, 5.5), to: p(6.0, 3.0), speed: 1.2, start: 1.0 };
+    let mut robot = FakeRobot::new(room.clone(), places, Pose::new(1.0, 3.0, 0.0)).with_person("ada", walk);
+    let costmap = build_costmap(&room, &robot.limits()).expect("a costmap");
+    let config = NavConfig { replan_period: 1000.0, ..NavConfig::default() };
+    let goal = Goal { at: p(9.0, 3.0), heading: None, tolerance: 0.25 };
+    let mut navigator = Navigator::new(&costmap, robot.limits(), config, goal);
+    let mut log = Vec::new();
+    let mut status = NavStatus::Running;
+    for tick in 0..400 {
+        robot.advance_to(f64::from(tick) * 0.1);
+        status = navigator.step(&mut robot, 0.1);
+        log.extend(navigator.take_log());
+        if status != NavStatus::Running {
+            break;
+        }
+    }
+    assert_eq!(status, NavStatus::Arrived, "{log:#?}");
+    assert!(log.iter().any(|l| l == "replanned: a person stands on the path"), "{log:#?}");
+    assert!(robot.closest_to("ada").expect("ada") >= 0.45, "{log:#?}");
+    assert_eq!(robot.person_contact(), None);
+    assert_eq!(robot.wall_contact(), None);
+}
+
+#[test]
+fn navigate_recovers_in_turn_then_fails_with_the_reason_when_a_person_blocks_the_only_way() {
+    // A corridor too narrow to pass ada without entering her intimate zone: the robot
+    // waits, rotates, backs up, waits … and gives up after six recoveries.
+    let corridor = Room::new(12.0, 1.6).grid();
+    let places = vec![place("home", 1.0, 0.8, Some(0.0)), place("end", 11.0, 0.8, None)];
+    let robot = FakeRobot::new(corridor, places, Pose::new(1.0, 0.8, 0.0))
+        .with_person("ada", Script::Stand { at: p(6.0, 0.8), heading: PI });
+    let run = run_tree(robot, r#"tree main { navigate(to: "end") }"#, 200.0);
+    assert_eq!(run.status, Status::Failure, "{}", run.trace());
+    let recoveries: Vec<&String> = run.lines.iter().filter(|l| l.contains("log \"recovery")).collect();
+    assert_eq!(recoveries.len(), 6, "{}", run.trace());
+    for (line, kind) in recoveries.iter().zip(["rotate", "back up", "wait", "rotate", "back up", "wait"]) {
+        assert!(line.contains(&format!(": {kind} (")), "{line}");
+    }
+    let failure = run.failures().join("\n");
+    assert!(failure.contains("cannot reach \"end\": stuck:") && failure.contains("after 6 recoveries"), "{failure}");
+    let robot = run.robot();
+    assert!(robot.closest_to("ada").expect("ada") >= 0.45, "{}", run.trace());
+    assert_eq!(robot.person_contact(), None);
+    assert_eq!(robot.wall_contact(), None);
+    assert_eq!(robot.velocity(), (0.0, 0.0), "the robot stands after giving up");
+}

@@ -324,16 +324,19 @@ impl Navigator {
         if standing.is_empty() {
             return false;
         }
+        // the path from the robot on: smoothed paths have few points, so test segments
         let start = nearest_index(&self.path, pose.position());
+        let mut from = pose.position();
         let mut travelled = 0.0;
-        for pair in self.path[start..].windows(2) {
-            travelled += (pair[1] - pair[0]).norm();
+        for &to in &self.path[start..] {
+            if standing.iter().any(|p| distance_to_segment(p.position, from, to) < p.radius + clear) {
+                return true;
+            }
+            travelled += (to - from).norm();
             if travelled > BLOCK_LOOKAHEAD {
                 break;
             }
-            if standing.iter().any(|p| (p.position - pair[1]).norm() < p.radius + clear) {
-                return true;
-            }
+            from = to;
         }
         false
     }
@@ -456,6 +459,13 @@ impl Navigator {
     fn mark_progress(&mut self, pose: &Pose, now: f64) {
         self.progress = Progress { remaining: (pose.position() - self.goal.at).norm(), at: pose.position(), time: now };
     }
+}
+
+/// The distance from `p` to the segment `a`–`b`.
+fn distance_to_segment(p: Point2<f64>, a: Point2<f64>, b: Point2<f64>) -> f64 {
+    let ab = b - a;
+    let t = if ab.norm_squared() > 0.0 { ((p - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0) } else { 0.0 };
+    (p - (a + ab * t)).norm()
 }
 
 /// The index of the path point nearest `p` (0 for an empty path).
