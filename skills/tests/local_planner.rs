@@ -1,46 +1,20 @@
 //! The dynamic-window local planner on small hand-made maps, mostly in closed loop: a
 //! unicycle robot that obeys the dynamic window drives on the planner's commands.
 
+mod support;
+
 use arbor_skills::motion::costmap::{Costmap, CostmapConfig, PersonCost, StaticGrid, INSCRIBED};
 use arbor_skills::motion::local::{LocalConfig, LocalError, LocalInput, LocalPerson, LocalPlanner, Velocity};
 use arbor_skills::motion::planner::Planner;
 use nalgebra::{Point2, Vector2};
+use support::grids::{fill, room};
 
-const RES: f64 = 0.05;
 const PERIOD: f64 = 0.1;
 /// Where the caller would call it arrived.
 const TOLERANCE: f64 = 0.15;
 
 fn p(x: f64, y: f64) -> Point2<f64> {
     Point2::new(x, y)
-}
-
-/// An empty grid of `w × h` metres.
-fn grid(w: f64, h: f64) -> StaticGrid {
-    let (width, height) = ((w / RES).round() as usize, (h / RES).round() as usize);
-    StaticGrid { width, height, resolution: RES, cells: vec![false; width * height] }
-}
-
-/// Marks every cell whose centre lies in the rectangle `[x0, x1] × [y0, y1]` (metres).
-fn fill(g: &mut StaticGrid, x0: f64, y0: f64, x1: f64, y1: f64) {
-    for row in 0..g.height {
-        for col in 0..g.width {
-            let (x, y) = ((col as f64 + 0.5) * RES, (row as f64 + 0.5) * RES);
-            if x >= x0 && x <= x1 && y >= y0 && y <= y1 {
-                g.cells[row * g.width + col] = true;
-            }
-        }
-    }
-}
-
-/// A room with a one-cell wall all round.
-fn room(w: f64, h: f64) -> StaticGrid {
-    let mut g = grid(w, h);
-    fill(&mut g, 0.0, 0.0, w, RES);
-    fill(&mut g, 0.0, h - RES, w, h);
-    fill(&mut g, 0.0, 0.0, RES, h);
-    fill(&mut g, w - RES, 0.0, w, h);
-    g
 }
 
 fn costmap(g: &StaticGrid) -> Costmap {

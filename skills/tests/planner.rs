@@ -1,41 +1,15 @@
 //! The costmap and the A* global planner on small hand-made maps.
 
+mod support;
+
 use arbor_skills::motion::costmap::{
     is_lethal, Costmap, CostmapConfig, CostmapError, PersonCost, StaticGrid, INSCRIBED, LETHAL,
 };
 use arbor_skills::motion::planner::{Path, PlanError, Planner, PlannerConfig};
 use nalgebra::Point2;
+use support::grids::{fill, grid, room, RES};
 
-const RES: f64 = 0.05;
 const ROBOT_RADIUS: f64 = 0.3;
-
-/// An empty grid of `w × h` metres.
-fn grid(w: f64, h: f64) -> StaticGrid {
-    let (width, height) = ((w / RES).round() as usize, (h / RES).round() as usize);
-    StaticGrid { width, height, resolution: RES, cells: vec![false; width * height] }
-}
-
-/// Marks every cell whose centre lies in the rectangle `[x0, x1] × [y0, y1]` (metres).
-fn fill(g: &mut StaticGrid, x0: f64, y0: f64, x1: f64, y1: f64) {
-    for row in 0..g.height {
-        for col in 0..g.width {
-            let (x, y) = ((col as f64 + 0.5) * RES, (row as f64 + 0.5) * RES);
-            if x >= x0 && x <= x1 && y >= y0 && y <= y1 {
-                g.cells[row * g.width + col] = true;
-            }
-        }
-    }
-}
-
-/// A room with a one-cell wall all round.
-fn room(w: f64, h: f64) -> StaticGrid {
-    let mut g = grid(w, h);
-    fill(&mut g, 0.0, 0.0, w, RES);
-    fill(&mut g, 0.0, h - RES, w, h);
-    fill(&mut g, 0.0, 0.0, RES, h);
-    fill(&mut g, w - RES, 0.0, w, h);
-    g
-}
 
 fn costmap(g: &StaticGrid) -> Costmap {
     Costmap::new(g, CostmapConfig::default()).expect("a valid grid")

@@ -9,8 +9,8 @@ use std::sync::Arc;
 
 use runtime::{Inputs, Skill, SkillContext, SkillError, Status, Time};
 
-use super::kit::{step_navigator, stop_robot, MotionKit, Period};
-use super::navigator::{Goal, NavConfig, NavStatus, Navigator};
+use super::kit::{drive_to_goal, stop_robot, MotionKit, Period};
+use super::navigator::{Goal, NavConfig, Navigator};
 use super::turn_to::turn_rate;
 use super::values::{destination, wrap_angle, PersonKey};
 use crate::robot;
@@ -104,21 +104,7 @@ impl Guide {
             return Ok(Status::Running);
         }
         self.waiting = false;
-        let Some(navigator) = self.navigator.as_mut() else {
-            return Err(SkillError::new("guide was ticked before it started"));
-        };
-        Ok(match step_navigator(&self.kit, navigator, period, ctx) {
-            NavStatus::Running => Status::Running,
-            NavStatus::Arrived => {
-                self.navigator = None;
-                Status::Success
-            }
-            NavStatus::Failed(why) => {
-                ctx.explain_failure(format!("cannot reach {}: {why}", self.label));
-                self.navigator = None;
-                Status::Failure
-            }
-        })
+        drive_to_goal(&self.kit, &mut self.navigator, period, &self.label, ctx)
     }
 }
 

@@ -4,7 +4,7 @@
 
 use std::sync::{Arc, OnceLock};
 
-use runtime::{SkillContext, SkillError, Time};
+use runtime::{SkillContext, SkillError, Status, Time};
 
 use super::costmap::{Costmap, CostmapConfig, CostmapError, InflationConfig, StaticGrid};
 use super::navigator::{NavStatus, Navigator};
@@ -89,6 +89,33 @@ pub fn step_navigator(kit: &MotionKit, navigator: &mut Navigator, period: f64, c
         ctx.log(line);
     }
     status
+}
+
+/// One step of a drive to a goal, as a skill answers it: RUNNING, SUCCESS on arrival, and
+/// FAILURE with "cannot reach `label`: why" in the trace. The navigator is dropped when the
+/// drive ends.
+pub fn drive_to_goal(
+    kit: &MotionKit,
+    navigator: &mut Option<Navigator>,
+    period: f64,
+    label: &str,
+    ctx: &mut SkillContext,
+) -> Result<Status, SkillError> {
+    let Some(active) = navigator.as_mut() else {
+        return Err(SkillError::new("a drive was ticked before it started"));
+    };
+    Ok(match step_navigator(kit, active, period, ctx) {
+        NavStatus::Running => Status::Running,
+        NavStatus::Arrived => {
+            *navigator = None;
+            Status::Success
+        }
+        NavStatus::Failed(why) => {
+            ctx.explain_failure(format!("cannot reach {label}: {why}"));
+            *navigator = None;
+            Status::Failure
+        }
+    })
 }
 
 /// Stops the robot: what every halted motion skill does.

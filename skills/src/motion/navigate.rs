@@ -7,8 +7,8 @@ use std::sync::Arc;
 
 use runtime::{Inputs, Skill, SkillContext, SkillError, Status};
 
-use super::kit::{step_navigator, stop_robot, MotionKit, Period};
-use super::navigator::{Goal, NavConfig, NavStatus, Navigator};
+use super::kit::{drive_to_goal, stop_robot, MotionKit, Period};
+use super::navigator::{Goal, NavConfig, Navigator};
 use super::values::{destination, Destination};
 use crate::robot;
 
@@ -40,22 +40,8 @@ impl Drive {
     }
 
     pub fn step(&mut self, ctx: &mut SkillContext) -> Result<Status, SkillError> {
-        let Some(navigator) = self.navigator.as_mut() else {
-            return Err(SkillError::new("the drive was ticked before it started"));
-        };
         let period = self.period.next(ctx.now());
-        Ok(match step_navigator(&self.kit, navigator, period, ctx) {
-            NavStatus::Running => Status::Running,
-            NavStatus::Arrived => {
-                self.navigator = None;
-                Status::Success
-            }
-            NavStatus::Failed(why) => {
-                ctx.explain_failure(format!("cannot reach {}: {why}", self.label));
-                self.navigator = None;
-                Status::Failure
-            }
-        })
+        drive_to_goal(&self.kit, &mut self.navigator, period, &self.label, ctx)
     }
 
     pub fn halt(&mut self) {

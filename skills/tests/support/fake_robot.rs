@@ -17,7 +17,7 @@ pub const STEP_HZ: f64 = 50.0;
 /// Seconds per integration step.
 pub const DT: f64 = 1.0 / STEP_HZ;
 /// Metres per cell of the hand-drawn rooms.
-pub const RES: f64 = 0.05;
+pub const RES: f64 = super::grids::RES;
 /// A person's body radius, metres.
 pub const PERSON_RADIUS: f64 = 0.25;
 /// How far the robot perceives people (when nothing stands in between), metres.
@@ -62,22 +62,13 @@ pub struct Room {
 impl Room {
     /// A `w × h` m room, walled all round.
     pub fn new(w: f64, h: f64) -> Room {
-        let (width, height) = ((w / RES).round() as usize, (h / RES).round() as usize);
-        let room = Room { grid: StaticGrid { width, height, resolution: RES, cells: vec![false; width * height] } };
+        let room = Room { grid: super::grids::grid(w, h) };
         room.wall(0.0, 0.0, w, 0.1).wall(0.0, h - 0.1, w, h).wall(0.0, 0.0, 0.1, h).wall(w - 0.1, 0.0, w, h)
     }
 
     /// Fills every cell whose centre lies in `[x0, x1] × [y0, y1]` (metres).
     pub fn wall(mut self, x0: f64, y0: f64, x1: f64, y1: f64) -> Room {
-        let g = &mut self.grid;
-        for row in 0..g.height {
-            for col in 0..g.width {
-                let (x, y) = ((col as f64 + 0.5) * RES, (row as f64 + 0.5) * RES);
-                if x >= x0 && x <= x1 && y >= y0 && y <= y1 {
-                    g.cells[row * g.width + col] = true;
-                }
-            }
-        }
+        super::grids::fill(&mut self.grid, x0, y0, x1, y1);
         self
     }
 
