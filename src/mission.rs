@@ -102,6 +102,8 @@ pub struct MissionEnd {
 pub struct Prepared {
     tree: Tree,
     world: Arc<Mutex<WorldRobot>>,
+    /// The world file's scripted robot commands, which a mission does not carry out.
+    pub ignored_commands: usize,
 }
 
 /// Loads the world and the tree, registering the motion skills over the world.
@@ -110,15 +112,19 @@ pub fn prepare(mission: &Mission, seed: Option<u64>, style: Style) -> Result<Pre
     if let Some(seed) = seed {
         scenario.seed = seed;
     }
-    let robot = WorldRobot::new(World::new(scenario))
-        .map_err(|err| format!("error: the world's map is too large to plan on: {err}\n"))?;
+    let ignored_commands = scenario.commands.len();
+    let mut world = World::new(scenario);
+    // people who are there from the start are there for the first tick
+    world.admit_people();
+    let robot =
+        WorldRobot::new(world).map_err(|err| format!("error: the world's map is too large to plan on: {err}\n"))?;
     let (world, shared) = robot.shared();
     let mut registry = Registry::new();
     skills::register_all(&mut registry);
     skills::register_robot(&mut registry, shared);
     let tree = crate::commands::run::prepare_in(&mission.root, &shown(&mission.root), &mission.tree, &registry, style)
         .map_err(|not_ready| not_ready.report)?;
-    Ok(Prepared { tree, world })
+    Ok(Prepared { tree, world, ignored_commands })
 }
 
 fn lock(world: &Mutex<WorldRobot>) -> MutexGuard<'_, WorldRobot> {
@@ -161,8 +167,8 @@ impl Prepared {
                 let mut robot = lock(&world);
                 let world = robot.world_mut();
                 let until = next_tick.as_secs_f64() - world.dt() * 0.5;
+                // The world's scripted `commands` are for `arbor sim`; here the tree drives.
                 while world.time() < until {
-                    world.apply_due_commands();
                     world.step();
                     if world.time() + 1e-9 >= next_sample {
                         recording.samples.push(world.sample());

@@ -145,7 +145,9 @@ impl Arena {
 
     /// Runs one episode and measures it.
     pub fn run(&self, setup: &EpisodeSetup, options: &EvalOptions) -> Result<EpisodeMetrics, String> {
-        let mut robot = WorldRobot::new(World::new(setup.scenario.clone())).map_err(|err| err.to_string())?;
+        let mut world = World::new(setup.scenario.clone());
+        world.admit_people();
+        let mut robot = WorldRobot::new(world).map_err(|err| err.to_string())?;
         let goal = Goal { at: setup.goal, heading: None, tolerance: GOAL_TOLERANCE };
         let mut navigator = Navigator::new(&self.costmap, robot.limits(), NavConfig::default(), goal);
         let period = 1.0 / options.hz;

@@ -91,6 +91,7 @@ impl Robot for WorldRobot {
         DriveLimits {
             radius: spec.radius,
             max_speed: spec.max_speed,
+            // the simulated drive reverses at half its forward limit (docs/WORLD.md)
             max_reverse: spec.max_speed * 0.5,
             max_turn_rate: spec.max_turn_rate,
             max_accel: spec.max_accel,

@@ -1,5 +1,6 @@
 //! Runs the built `arbor` binary on bad input and checks that it reports, never crashes:
-//! exit code 1, a `path:line:col` location, no panic, and an answer within five seconds.
+//! exit code 1, a `path:line:col` location, no panic, and an answer: a watchdog kills a
+//! run that hangs.
 //!
 //! The small corpus lives in `tests/cases/bad/`, each file listed in [`CORPUS`] with where
 //! its first diagnostic points; big inputs (deep nesting, 5 MB) are generated here.
@@ -13,8 +14,10 @@ use std::thread;
 use std::time::{Duration, Instant};
 use support::temp_dir;
 
-/// How long one run of `arbor` may take.
-const TIMEOUT: Duration = Duration::from_secs(5);
+/// How long one run of `arbor` may take before it counts as hung. Generous: this catches
+/// hangs, not slowness (benches measure speed), and CI runs the test binaries side by side
+/// on two cores, where a 5 MB check in a debug build took over 5 s.
+const TIMEOUT: Duration = Duration::from_secs(30);
 
 /// Each corpus file and the `line:col` of its first diagnostic.
 const CORPUS: &[(&str, usize, usize)] = &[

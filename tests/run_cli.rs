@@ -146,3 +146,17 @@ fn eval_nav_ends_with_the_summary_line() {
     assert_eq!(code, Some(2));
     assert!(stderr.contains("cannot read the world file"), "{stderr}");
 }
+
+#[test]
+fn people_who_are_there_from_the_start_are_seen_on_the_first_tick_and_scripted_commands_are_ignored() {
+    let world = format!(
+        "{ROOM}people:\n  - {{name: pat, start: {{at: [6, 4], heading: 180}}, behaviour: {{kind: stand, facing: robot}}}}\ncommands:\n  - {{at: 1, drive: {{speed: 1.0}}}}\n"
+    );
+    let dir = mission("first_tick", "tree main {\n  approach(person: \"pat\")\n}\n", &world);
+    let (code, stdout, stderr) = arbor(&["run", path(&dir)]);
+    assert_eq!(code, Some(0), "{stdout}{stderr}");
+    assert!(stderr.contains("scripted robot command is ignored (they are for `arbor sim`)"), "{stderr}");
+    let done = stdout.lines().find(|l| l.contains("main/approach RUNNING -> SUCCESS")).expect("approached pat");
+    // pat faces the robot, so it stops at the personal-zone edge, 1.2 m in front of her
+    assert!(done.contains(" at (4.7") || done.contains(" at (4.8"), "{done}");
+}

@@ -317,6 +317,12 @@ impl World {
         }
     }
 
+    /// Brings in the people due by now, as the next step would (and it then does nothing
+    /// more for them): a controller that looks before the first step sees who is there.
+    pub fn admit_people(&mut self) {
+        self.update_presence(self.time());
+    }
+
     fn update_presence(&mut self, now: f64) {
         for id in 0..self.people.len() {
             let spec = &self.scenario.people[id];

@@ -561,9 +561,26 @@ fn navigate_recovers_in_turn_then_fails_with_the_reason_when_a_person_blocks_the
     }
     let failure = run.failures().join("\n");
     assert!(failure.contains("cannot reach \"end\": stuck:") && failure.contains("after 6 recoveries"), "{failure}");
+    // she never moves, so her blocking the path is one reason to replan, not one per tick
+    let replans = run.lines.iter().filter(|l| l.contains("replanned: a person stands on the path")).count();
+    assert!(replans <= 1, "{replans} replans for the same blocker\n{}", run.trace());
     let robot = run.robot();
     assert!(robot.closest_to("ada").expect("ada") >= 0.45, "{}", run.trace());
     assert_eq!(robot.person_contact(), None);
     assert_eq!(robot.wall_contact(), None);
     assert_eq!(robot.velocity(), (0.0, 0.0), "the robot stands after giving up");
+}
+
+#[test]
+fn a_robot_that_starts_too_close_to_a_wall_backs_out_and_drives_on() {
+    // 0.35 m from the wall's surface, facing it: inside the inflation, where the local
+    // planner admits no rollout, so the navigator first heads for the nearest free cell.
+    let room = Room::new(10.0, 6.0).grid();
+    let places = vec![place("home", 0.45, 3.0, None), place("end", 5.0, 3.0, None)];
+    let robot = FakeRobot::new(room, places, Pose::new(0.45, 3.0, PI));
+    let run = run_tree(robot, r#"tree main { navigate(to: "end") }"#, 30.0);
+    assert_eq!(run.status, Status::Success, "{}", run.trace());
+    assert!(!run.lines.iter().any(|l| l.contains("recovery")), "{}", run.trace());
+    assert!(run.robot().time() < 12.0, "took {} s\n{}", run.robot().time(), run.trace());
+    assert_eq!(run.robot().wall_contact(), None);
 }

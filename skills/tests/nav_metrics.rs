@@ -85,11 +85,12 @@ fn a_detour_lengthens_the_path_and_counts_its_needless_turn() {
 #[test]
 fn a_person_passed_at_0_3_m_is_one_intimate_intrusion() {
     let m = episode_metrics(&episode(passing(0.3, 0.05, false), 10.0, Outcome::Success));
-    // Inside 0.45 m while |x − 5| < √(0.45² − 0.3²) ≈ 0.335: x = 4.7 … 5.3, seven samples.
+    // Zones are measured to the robot's body (radius 0.2 m): its body is within 0.45 m of
+    // her centre while |x − 5| < √(0.65² − 0.3²) ≈ 0.577: x = 4.5 … 5.5, eleven samples.
     assert_eq!(m.intimate_intrusions, 1);
-    assert!(close(m.intimate_time, 0.7));
-    // Inside 1.2 m while |x − 5| < √(1.2² − 0.3²) ≈ 1.162: x = 3.9 … 6.1, 23 samples.
-    assert!(close(m.personal_time, 2.3));
+    assert!(close(m.intimate_time, 1.1), "{}", m.intimate_time);
+    // Within 1.2 m while |x − 5| < √(1.4² − 0.3²) ≈ 1.367: x = 3.7 … 6.3, 27 samples.
+    assert!(close(m.personal_time, 2.7), "{}", m.personal_time);
     assert!(close(m.min_person_distance, 0.3));
     // The gap is below 0.2 m exactly where the distance is below 0.45 m.
     assert!(close(m.danger_frequency, 7.0 / 101.0));

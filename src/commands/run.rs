@@ -223,6 +223,13 @@ fn run_mission(args: &Args, mission: &Mission) -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    if prepared.ignored_commands > 0 {
+        eprint_str(&format!(
+            "note: the world's {} scripted robot command{} ignored (they are for `arbor sim`): the tree drives the robot\n",
+            prepared.ignored_commands,
+            if prepared.ignored_commands == 1 { " is" } else { "s are" }
+        ));
+    }
     let trace = match args.trace {
         TraceFormat::Text => Trace::Text,
         TraceFormat::Json => Trace::Json,

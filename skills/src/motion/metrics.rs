@@ -13,9 +13,14 @@
 //! - **Time weighting.** A sample stands for the interval up to the next sample:
 //!   `dt_i = time_{i+1} − time_i`, and the last sample weighs nothing. An interval whose
 //!   `dt` is negative or not finite weighs nothing either.
-//! - **Distances.** A person's *distance* is centre to centre (Hall's zones, E.5 of the
-//!   reference: intimate `< 0.45 m`, personal `< 1.2 m`); the *gap* is the distance minus
-//!   both radii, so a gap below zero is contact.
+//! - **Distances.** A person's *distance* is centre to centre; the *gap* is the distance
+//!   minus both radii, so a gap below zero is contact. Hall's zones (E.5 of the reference:
+//!   intimate `< 0.45 m`, personal `< 1.2 m`) are measured from the person's centre to the
+//!   robot's body, its *reach* (the distance minus the robot's radius): Hall measured
+//!   between people, and a robot is in someone's intimate zone when its body is, not its
+//!   centre. Measured centre to centre, a 0.3 m robot could not enter a 0.25 m person's
+//!   intimate zone without touching them, and the zone would say nothing that contact
+//!   does not.
 //! - **Who counts.** Safety metrics (collisions, minimum distance, time to collision) count
 //!   every person; comfort metrics (zone time, intrusions, danger frequency) skip people
 //!   with `is_target`, whom the robot approaches on purpose.
@@ -136,12 +141,12 @@ pub struct EpisodeMetrics {
     /// The least centre-to-centre distance to any person over the episode (m), targets
     /// included; `INFINITY` when nobody was there. SocNavBench `closest_pedestrian_distance`.
     pub min_person_distance: f64,
-    /// Seconds (time-weighted) with at least one non-target person closer than
-    /// [`PERSONAL_DISTANCE`]; includes the intimate time. SEAN "Personal Distance Violation",
+    /// Seconds (time-weighted) with the robot's body closer than [`PERSONAL_DISTANCE`] to
+    /// at least one non-target person's centre; includes the intimate time. SEAN "Personal Distance Violation",
     /// as time.
     pub personal_time: f64,
-    /// Seconds (time-weighted) with at least one non-target person closer than
-    /// [`INTIMATE_DISTANCE`]. SEAN "Intimate Distance Violation", as time.
+    /// Seconds (time-weighted) with the robot's body closer than [`INTIMATE_DISTANCE`] to
+    /// at least one non-target person's centre. SEAN "Intimate Distance Violation", as time.
     pub intimate_time: f64,
     /// Entries of non-target people into the intimate zone: for each person, the samples
     /// where they are inside and were not (or were absent) at the sample before; a person
@@ -225,9 +230,10 @@ pub fn episode_metrics(episode: &Episode) -> EpisodeMetrics {
             if person.is_target {
                 continue;
             }
-            personal |= distance < PERSONAL_DISTANCE;
+            let reach_to_centre = distance - episode.robot_radius;
+            personal |= reach_to_centre < PERSONAL_DISTANCE;
             danger |= gap < DANGER_GAP;
-            if distance < INTIMATE_DISTANCE {
+            if reach_to_centre < INTIMATE_DISTANCE {
                 intimate = true;
                 if !inside_intimate.contains(&person.id) && !intimate_now.contains(&person.id) {
                     intimate_intrusions += 1;
@@ -542,19 +548,19 @@ impl Summary {
                 "personal_time",
                 number(self.mean_personal_time, 2),
                 "s",
-                "mean time with a non-target person within 1.2 m (Hall, SEAN)",
+                "mean time with the robot's body within 1.2 m of a non-target person (Hall, SEAN)",
             ),
             (
                 "intimate_time",
                 number(self.mean_intimate_time, 2),
                 "s",
-                "mean time with a non-target person within 0.45 m (Hall, SEAN)",
+                "mean time with the robot's body within 0.45 m of a non-target person (Hall, SEAN)",
             ),
             (
                 "intimate_intrusions",
                 count(self.intimate_intrusions),
                 "entries",
-                "non-target people entering the 0.45 m zone, in total (SEAN, navmet)",
+                "times the robot's body entered a non-target person's 0.45 m zone (SEAN, navmet)",
             ),
             (
                 "danger_frequency",

@@ -123,6 +123,10 @@ const BACK_UP_DISTANCE: f64 = 0.3;
 const BACK_UP_SPEED: f64 = 0.15;
 /// How far ahead along the path a person counts as blocking it, metres.
 const BLOCK_LOOKAHEAD: f64 = 3.0;
+/// A blocker who moved this far is a new reason to replan, metres.
+const BLOCKER_MOVED: f64 = 0.3;
+/// Escaping from inside the inflation: how fast, m/s.
+const ESCAPE_SPEED: f64 = 0.15;
 
 /// Where and when the robot last made progress.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -157,6 +161,8 @@ pub struct Navigator {
     stuck_because: String,
     /// People not to treat as obstacles to the goal (the one being approached).
     target: Option<String>,
+    /// Where the last person who blocked the path stood.
+    blocker: Option<Point2<f64>>,
     log: Vec<String>,
 }
 
@@ -186,6 +192,7 @@ impl Navigator {
             recoveries: 0,
             stuck_because: String::new(),
             target: None,
+            blocker: None,
             log: Vec::new(),
         }
     }
@@ -226,7 +233,7 @@ impl Navigator {
             self.mark_progress(&pose, now);
         }
         let status = match self.phase {
-            Phase::Recovering { recovery, until } => self.recover(robot, &pose, recovery, until, now),
+            Phase::Recovering { recovery, until } => self.recover(robot, &pose, &people, recovery, until, now),
             Phase::Arriving => self.arrive(robot, &pose, velocity),
             Phase::Driving => self.drive(robot, &pose, velocity, &people, now, period),
         };
@@ -270,6 +277,17 @@ impl Navigator {
                 self.log.push(format!("replanned: {why}"));
             }
         }
+        if self.costmap.cost_at(pose.position()).is_some_and(is_lethal) {
+            // Pushed or started too close to something: the local planner rejects every
+            // rollout from here, so head for the nearest cell the robot fits in (Nav2 users
+            // know this as the "robot is in collision" escape).
+            if let Some(free) = self.costmap.nearest_free(pose.position()) {
+                let error = wrap_angle((free.y - pose.y).atan2(free.x - pose.x) - pose.heading);
+                let v = if error.abs() < 0.3 { ESCAPE_SPEED } else { 0.0 };
+                robot.drive(v, if error.abs() > 0.05 { turn_rate(error, &self.limits) } else { 0.0 });
+                return NavStatus::Running;
+            }
+        }
         let local_people: Vec<LocalPerson> = people
             .iter()
             .filter(|p| self.target.as_ref() != Some(&p.id))
@@ -302,19 +320,25 @@ impl Navigator {
     }
 
     /// Why to plan now, if at all.
-    fn replan_reason(&self, pose: &Pose, people: &[TrackedPerson], now: f64) -> Option<&'static str> {
+    fn replan_reason(&mut self, pose: &Pose, people: &[TrackedPerson], now: f64) -> Option<&'static str> {
         let Some((at, goal)) = self.planned else { return Some("due") };
         if (goal - self.goal.at).norm() > self.config.goal_moved {
             return Some("the goal moved");
         }
-        if self.path_blocked(pose, people) {
-            return Some("a person stands on the path");
+        // People are never lethal, so a new path may still pass someone who has nowhere to
+        // go; replan for a blocker once, and again only when they have moved.
+        if let Some(blocker) = self.path_blocked(pose, people) {
+            let seen = self.blocker.is_some_and(|known| (known - blocker).norm() < BLOCKER_MOVED);
+            if !seen {
+                self.blocker = Some(blocker);
+                return Some("a person stands on the path");
+            }
         }
         (now - at >= self.config.replan_period).then_some("due")
     }
 
-    /// Whether someone other than the target stands on the next few metres of the path.
-    fn path_blocked(&self, pose: &Pose, people: &[TrackedPerson]) -> bool {
+    /// Where someone other than the target stands on the next few metres of the path.
+    fn path_blocked(&self, pose: &Pose, people: &[TrackedPerson]) -> Option<Point2<f64>> {
         let clear = self.limits.radius + 0.2;
         let standing: Vec<&TrackedPerson> = people
             .iter()
@@ -322,15 +346,15 @@ impl Navigator {
             .filter(|p| (p.position - pose.position()).norm() < BLOCK_LOOKAHEAD + 1.0)
             .collect();
         if standing.is_empty() {
-            return false;
+            return None;
         }
         // the path from the robot on: smoothed paths have few points, so test segments
         let start = nearest_index(&self.path, pose.position());
         let mut from = pose.position();
         let mut travelled = 0.0;
         for &to in &self.path[start..] {
-            if standing.iter().any(|p| distance_to_segment(p.position, from, to) < p.radius + clear) {
-                return true;
+            if let Some(p) = standing.iter().find(|p| distance_to_segment(p.position, from, to) < p.radius + clear) {
+                return Some(p.position);
             }
             travelled += (to - from).norm();
             if travelled > BLOCK_LOOKAHEAD {
@@ -338,7 +362,7 @@ impl Navigator {
             }
             from = to;
         }
-        false
+        None
     }
 
     fn plan(&mut self, pose: &Pose, now: f64) -> Result<(), String> {
@@ -423,7 +447,15 @@ impl Navigator {
         NavStatus::Running
     }
 
-    fn recover(&mut self, robot: &mut dyn Robot, pose: &Pose, recovery: Recovery, until: f64, now: f64) -> NavStatus {
+    fn recover(
+        &mut self,
+        robot: &mut dyn Robot,
+        pose: &Pose,
+        people: &[TrackedPerson],
+        recovery: Recovery,
+        until: f64,
+        now: f64,
+    ) -> NavStatus {
         let done = now >= until
             || match recovery {
                 Recovery::Rotate { to } => {
@@ -435,7 +467,10 @@ impl Navigator {
                 }
                 Recovery::BackUp { from, distance } => {
                     let behind = Point2::new(pose.x - 0.4 * pose.heading.cos(), pose.y - 0.4 * pose.heading.sin());
-                    let free_behind = self.costmap.cost_at(behind).is_some_and(|c| !is_lethal(c));
+                    // social costs are never lethal: look for people behind as well
+                    let nobody_behind =
+                        people.iter().all(|p| (p.position - behind).norm() > p.radius + self.limits.radius + 0.3);
+                    let free_behind = nobody_behind && self.costmap.cost_at(behind).is_some_and(|c| !is_lethal(c));
                     let moved = (pose.position() - from).norm() >= distance;
                     if free_behind && !moved {
                         robot.drive(-BACK_UP_SPEED, 0.0);

@@ -47,8 +47,14 @@ impl TurnTo {
                 return Err(format!("{} is not in view", key.label()));
             }
         }
-        let place = destination(target, robot.places())?;
-        Ok(Facing::Point(place.at))
+        match destination(target, robot.places()) {
+            Ok(place) => Ok(Facing::Point(place.at)),
+            // a name may have meant a person
+            Err(why) if target.is_string() => {
+                Err(format!("nobody called {:?} is in view, and {why}", target.to_string()))
+            }
+            Err(why) => Err(why),
+        }
     }
 
     fn step(&mut self, ctx: &mut SkillContext) -> Result<Status, SkillError> {

@@ -39,7 +39,12 @@ pub fn destination(value: &Dynamic, places: &[Place]) -> Result<Destination, Str
     if let Some(map) = value.read_lock::<Map>() {
         let x = map.get("x").and_then(number);
         let y = map.get("y").and_then(number);
-        let heading = map.get("heading").and_then(number);
+        let heading = match map.get("heading") {
+            None => None,
+            Some(h) => Some(
+                number(h).ok_or_else(|| format!("a pose's `heading` should be an angle, found {}", h.type_name()))?,
+            ),
+        };
         return match (x, y) {
             (Some(x), Some(y)) => Ok(point(x, y, heading)),
             _ => Err("a pose should have numbers `x` and `y` (and may have `heading`)".to_owned()),
