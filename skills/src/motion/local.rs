@@ -282,6 +282,12 @@ impl LocalPlanner {
         &self.config
     }
 
+    /// Changes the forward speed limit from the next step on (the navigator slows down
+    /// near people).
+    pub fn set_max_speed(&mut self, max_speed: f64) {
+        self.config.max_speed = max_speed;
+    }
+
     /// The best rollout of the last step, one pose per integration step from the robot's
     /// position; empty after an error.
     pub fn last_trajectory(&self) -> &[Point2<f64>] {

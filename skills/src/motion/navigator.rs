@@ -125,6 +125,10 @@ const BACK_UP_SPEED: f64 = 0.15;
 const BLOCK_LOOKAHEAD: f64 = 3.0;
 /// A blocker who moved this far is a new reason to replan, metres.
 const BLOCKER_MOVED: f64 = 0.3;
+/// Within this gap to a person's body the robot slows down, metres …
+const SLOW_GAP: f64 = 1.0;
+/// … to this speed at contact, m/s.
+const NEAR_PEOPLE_SPEED: f64 = 0.3;
 /// Escaping from inside the inflation: how fast, m/s.
 const ESCAPE_SPEED: f64 = 0.15;
 
@@ -176,6 +180,9 @@ impl Navigator {
             max_accel: limits.max_accel,
             max_turn_accel: limits.max_turn_accel,
             robot_radius: limits.radius,
+            // people walk on after the prediction was made; 0.1 m more than the planner's
+            // default keeps the robot's body outside their intimate zone when they veer
+            people_clearance: LocalConfig::default().people_clearance + 0.1,
             ..LocalConfig::default()
         });
         Navigator {
@@ -293,6 +300,7 @@ impl Navigator {
             .filter(|p| self.target.as_ref() != Some(&p.id))
             .map(|p| LocalPerson { position: p.position, velocity: p.velocity, radius: p.radius })
             .collect();
+        self.local.set_max_speed(self.speed_near(pose, &local_people));
         let input = LocalInput {
             pose: (pose.x, pose.y, pose.heading),
             velocity,
@@ -317,6 +325,18 @@ impl Navigator {
             return self.start_recovery(robot, pose, now, &why);
         }
         NavStatus::Running
+    }
+
+    /// The speed limit among people: full speed with nobody near, slowing linearly to
+    /// [`NEAR_PEOPLE_SPEED`] as the gap to someone's body closes from [`SLOW_GAP`] to 0, so
+    /// the robot never sweeps past a person at a metre a second.
+    fn speed_near(&self, pose: &Pose, people: &[LocalPerson]) -> f64 {
+        let top = self.config.max_speed.map_or(self.limits.max_speed, |cap| cap.min(self.limits.max_speed));
+        people.iter().fold(top, |limit, p| {
+            let gap = (p.position - pose.position()).norm() - p.radius - self.limits.radius;
+            let fraction = (gap / SLOW_GAP).clamp(0.0, 1.0);
+            limit.min(NEAR_PEOPLE_SPEED.min(top) + (top - NEAR_PEOPLE_SPEED).max(0.0) * fraction)
+        })
     }
 
     /// Why to plan now, if at all.
