@@ -1,3 +1,4 @@
 //! Dialogue skills: what the robot says and hears.
 
+pub mod intent_data;
 pub mod say;
