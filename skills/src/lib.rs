@@ -11,6 +11,7 @@
 //! safetensors under `skills/models/`.
 
 pub mod dialogue;
+pub mod faces;
 pub mod motion;
 pub mod robot;
 
