@@ -11,7 +11,7 @@ use sim::map::GridError;
 use sim::scenario::Command;
 use sim::World;
 use skills::motion::costmap::StaticGrid;
-use skills::robot::{DriveLimits, Place, Pose, Robot, SharedRobot, TrackedPerson};
+use skills::robot::{DriveLimits, Heard, Place, Pose, Robot, SeenFace, SharedRobot, TrackedPerson};
 
 /// Metres per cell of the map planners see (Nav2's default resolution).
 pub const MAP_RESOLUTION: f64 = 0.05;
@@ -146,5 +146,48 @@ impl Robot for WorldRobot {
             .collect();
         seen.sort_by(|a, b| a.0.total_cmp(&b.0));
         seen.into_iter().map(|(_, person)| person).collect()
+    }
+
+    fn faces(&self) -> Vec<SeenFace> {
+        self.world
+            .camera()
+            .people
+            .into_iter()
+            .filter_map(|view| {
+                let face = view.face?;
+                Some(SeenFace {
+                    person_id: format!("person_{}", view.person),
+                    confidence: f64::from(face.confidence),
+                    distance: view.distance,
+                    bearing: view.bearing,
+                    embedding: face.embedding,
+                    bbox: face.bbox,
+                })
+            })
+            .collect()
+    }
+
+    fn heard_since(&self, since: f64) -> Vec<Heard> {
+        // the microphone counts physics steps; a line said at `since` itself was heard then
+        let step = (since / self.world.dt()).round().max(0.0) as u64;
+        self.world
+            .heard_since(step)
+            .map(|u| Heard {
+                time: u.time,
+                speaker_id: format!("person_{}", u.person),
+                speaker_name: u.speaker.clone(),
+                text: u.text.clone(),
+                distance: u.distance,
+                bearing: u.bearing,
+            })
+            .collect()
+    }
+
+    fn time_of_day(&self) -> f64 {
+        self.world.time_of_day()
+    }
+
+    fn face_database(&self) -> Option<std::path::PathBuf> {
+        self.world.scenario().face_db.clone()
     }
 }

@@ -77,6 +77,37 @@ pub struct TrackedPerson {
     pub radius: f64,
 }
 
+/// A face in the camera's current frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SeenFace {
+    /// Whose face it is, as the people tracker knows them: `person_3`.
+    pub person_id: String,
+    /// Detection confidence, 0 to 1.
+    pub confidence: f64,
+    /// From the camera, metres.
+    pub distance: f64,
+    /// From the robot's heading, radians, positive to its left.
+    pub bearing: f64,
+    /// The face's embedding from the camera's face model (unit length, noisy).
+    pub embedding: Vec<f32>,
+    /// The face's box in the image: x, y, width, height in pixels.
+    pub bbox: [f32; 4],
+}
+
+/// Something a person said that the robot's microphone picked up.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Heard {
+    /// When, on the robot's clock, seconds.
+    pub time: f64,
+    /// Who said it, as the people tracker knows them: `person_3`.
+    pub speaker_id: String,
+    /// Their name when the robot knows it, else "".
+    pub speaker_name: String,
+    pub text: String,
+    pub distance: f64,
+    pub bearing: f64,
+}
+
 /// All a skill may sense and do.
 pub trait Robot {
     /// Seconds since the run started, on the robot's own clock.
@@ -109,6 +140,27 @@ pub trait Robot {
 
     /// The people the robot perceives now (in range and in sight), nearest first.
     fn people(&self) -> Vec<TrackedPerson>;
+
+    /// The faces in the camera's current frame (none for a robot without a camera).
+    fn faces(&self) -> Vec<SeenFace> {
+        Vec::new()
+    }
+
+    /// What the microphone picked up after `since` (seconds on the robot's clock), in order.
+    fn heard_since(&self, since: f64) -> Vec<Heard> {
+        let _ = since;
+        Vec::new()
+    }
+
+    /// The local time of day, seconds after midnight.
+    fn time_of_day(&self) -> f64 {
+        self.time().rem_euclid(86_400.0)
+    }
+
+    /// Where the face database is, if the robot has one.
+    fn face_database(&self) -> Option<std::path::PathBuf> {
+        None
+    }
 }
 
 /// A robot shared by every skill of a run.
