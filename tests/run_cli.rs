@@ -95,10 +95,10 @@ fn a_tree_with_mistakes_is_reported_before_the_world_runs() {
 
 #[test]
 fn a_skill_not_built_yet_is_an_error_that_says_so() {
-    let dir = mission("not_built", "tree main {\n  detect_face() -> face\n}\n", ROOM);
+    let dir = mission("not_built", "tree main {\n  predict_intention() -> i\n}\n", ROOM);
     let (code, _, stderr) = arbor(&["run", path(&dir)]);
     assert_eq!(code, Some(2));
-    assert!(stderr.contains("error[not-implemented]") && stderr.contains("detect_face"), "{stderr}");
+    assert!(stderr.contains("error[not-implemented]") && stderr.contains("predict_intention"), "{stderr}");
 }
 
 #[test]

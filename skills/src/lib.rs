@@ -46,4 +46,8 @@ pub fn register_robot(registry: &mut Registry, robot: SharedRobot) {
     skill!(specs::COMFORT_DISTANCE, comfort_distance::ComfortDistance::new);
     skill!(specs::WAIT_FOR_PERSON, wait_for_person::WaitForPerson::new);
     skill!(specs::GUIDE, guide::Guide::new);
+    // faces
+    skill!(specs::DETECT_FACE, faces::detect_face::DetectFace::new);
+    skill!(specs::IDENTIFY_FACE, faces::identify_face::IdentifyFace::new);
+    skill!(specs::ENROL, faces::enrol::Enrol::new);
 }

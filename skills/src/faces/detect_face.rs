@@ -1,0 +1,105 @@
+//! `detect_face(min_confidence, max_distance) -> face`: the best face in the camera's
+//! current frame, identified against the face database.
+
+use std::sync::Arc;
+
+use nalgebra::Point2;
+use rhai::{Dynamic, Map};
+use runtime::{Inputs, Skill, SkillContext, SkillError, Status};
+
+use super::{identify, open_database, rounded, Identity};
+use crate::motion::kit::MotionKit;
+use crate::motion::values::{person_record, wrap_angle};
+use crate::robot::{self, Pose, SeenFace, TrackedPerson};
+
+pub struct DetectFace {
+    kit: Arc<MotionKit>,
+}
+
+impl DetectFace {
+    pub fn new(kit: Arc<MotionKit>) -> DetectFace {
+        DetectFace { kit }
+    }
+}
+
+/// The most confident of `faces` with at least `min_confidence` and at most `max_distance`
+/// away; the nearest of equally confident ones.
+pub fn best_face(faces: &[SeenFace], min_confidence: f64, max_distance: f64) -> Option<&SeenFace> {
+    faces
+        .iter()
+        .filter(|f| f.confidence >= min_confidence && f.distance <= max_distance)
+        .min_by(|a, b| b.confidence.total_cmp(&a.confidence).then(a.distance.total_cmp(&b.distance)))
+}
+
+/// The person record of the person a face belongs to, with the face's identity. When the
+/// tracker does not perceive them (the camera may see farther than the tracker), the
+/// record is made from the face: where it is, facing the robot.
+pub fn face_person(face: &SeenFace, people: &[TrackedPerson], pose: &Pose, identity: &Identity) -> Dynamic {
+    let tracked = people.iter().find(|p| p.id == face.person_id).cloned().unwrap_or_else(|| {
+        let direction = pose.heading + face.bearing;
+        TrackedPerson {
+            id: face.person_id.clone(),
+            name: String::new(),
+            position: Point2::new(pose.x + face.distance * direction.cos(), pose.y + face.distance * direction.sin()),
+            velocity: nalgebra::Vector2::zeros(),
+            heading: wrap_angle(direction + std::f64::consts::PI),
+            radius: 0.25,
+        }
+    });
+    let record = person_record(&tracked, pose);
+    let Some(mut map) = record.try_cast::<Map>() else {
+        return Dynamic::UNIT;
+    };
+    map.insert("name".into(), identity.name.clone().into());
+    map.insert("known".into(), identity.known().into());
+    map.into()
+}
+
+/// The face record of FACE_FIELDS.
+pub fn face_record(face: &SeenFace, identity: &Identity, person: Dynamic) -> Dynamic {
+    let mut map = Map::new();
+    map.insert("present".into(), true.into());
+    map.insert("known".into(), identity.known().into());
+    map.insert("name".into(), identity.name.clone().into());
+    map.insert("confidence".into(), rounded(face.confidence));
+    map.insert("distance".into(), rounded(face.distance));
+    map.insert("bearing".into(), rounded(face.bearing));
+    map.insert("person".into(), person);
+    map.into()
+}
+
+impl Skill for DetectFace {
+    fn on_start(&mut self, inputs: &Inputs, ctx: &mut SkillContext) -> Result<Status, SkillError> {
+        let min_confidence = inputs.float("min_confidence")?;
+        let max_distance = inputs.float("max_distance")?;
+        if !min_confidence.is_finite() {
+            return Err(SkillError::new(format!("`min_confidence` should be a number, found {min_confidence}")));
+        }
+        if max_distance.is_nan() || max_distance <= 0.0 {
+            return Err(SkillError::new(format!("`max_distance` should be a distance above 0, found {max_distance}")));
+        }
+        let (faces, people, pose, database) = {
+            let robot = robot::lock(self.kit.robot());
+            (robot.faces(), robot.people(), robot.pose(), robot.face_database())
+        };
+        let Some(face) = best_face(&faces, min_confidence, max_distance) else {
+            ctx.explain_failure(if faces.is_empty() {
+                "no face in view".to_owned()
+            } else {
+                format!("no face within {max_distance:.1} m with confidence {min_confidence:.2} or more")
+            });
+            return Ok(Status::Failure);
+        };
+        let db = open_database(database.as_deref())?;
+        let identity = identify(db.as_ref(), &face.embedding);
+        let person = face_person(face, &people, &pose, &identity);
+        ctx.set_output(face_record(face, &identity, person));
+        Ok(Status::Success)
+    }
+
+    fn on_running(&mut self, _ctx: &mut SkillContext) -> Result<Status, SkillError> {
+        Err(SkillError::new("detect_face answers in the tick it starts; it was ticked again"))
+    }
+
+    fn on_halted(&mut self, _ctx: &mut SkillContext) {}
+}

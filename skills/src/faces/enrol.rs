@@ -1,0 +1,170 @@
+//! `enrol(name, frames, countdown)`: remembers the face in front of the robot.
+//!
+//! - counts down aloud, one number a second (`3`, `2`, `1`), RUNNING
+//! - then captures one frame a tick of the nearest face, and of that person only, RUNNING
+//! - once `frames` frames are captured, averages them and writes the face database
+//!   through [`FaceDb::enrol`] (atomically, under its lock): SUCCESS
+//! - FAILURE, with the reason in the trace, when the face is already known (as the original
+//!   station master did, it is not stored twice), when the name is taken, or when no face
+//!   (or the captured person's face) has been seen for [`LOST_AFTER`] seconds
+//! - a fault (`Err`) when the robot has no face database, the database is corrupt (it is
+//!   left as it is), locked or cannot be written, or the inputs are invalid
+
+use std::sync::Arc;
+
+use runtime::{Inputs, Skill, SkillContext, SkillError, Status};
+
+use super::db::{FaceDb, FaceDbError};
+use super::UNKNOWN_BELOW;
+use crate::motion::kit::MotionKit;
+use crate::robot;
+
+/// Seconds without the face before the capture fails.
+pub const LOST_AFTER: f64 = 2.0;
+
+/// The most frames one enrolment captures.
+pub const MAX_FRAMES: i64 = 100;
+
+/// Where an enrolment is.
+enum Phase {
+    /// Counting down: the number said last, and when it was said (seconds).
+    Countdown { said: i64, at: f64 },
+    /// Capturing: whose face, the frames so far, and when a frame was last captured (or
+    /// capturing began).
+    Capture { person: Option<String>, frames: Vec<Vec<f32>>, last_seen: f64 },
+}
+
+pub struct Enrol {
+    kit: Arc<MotionKit>,
+    name: String,
+    wanted: usize,
+    db: Option<FaceDb>,
+    phase: Phase,
+}
+
+impl Enrol {
+    pub fn new(kit: Arc<MotionKit>) -> Enrol {
+        Enrol {
+            kit,
+            name: String::new(),
+            wanted: 0,
+            db: None,
+            phase: Phase::Capture { person: None, frames: Vec::new(), last_seen: 0.0 },
+        }
+    }
+
+    fn step(&mut self, ctx: &mut SkillContext) -> Result<Status, SkillError> {
+        let now = ctx.now().as_secs_f64();
+        if let Phase::Countdown { said, at } = self.phase {
+            if now - at < 1.0 - 1e-9 {
+                return Ok(Status::Running);
+            }
+            if said > 1 {
+                ctx.say((said - 1).to_string());
+                self.phase = Phase::Countdown { said: said - 1, at: now };
+                return Ok(Status::Running);
+            }
+            self.phase = Phase::Capture { person: None, frames: Vec::new(), last_seen: now };
+        }
+        let Phase::Capture { person, frames, last_seen } = &mut self.phase else {
+            return Ok(Status::Running);
+        };
+        let (faces, time_of_day) = {
+            let robot = robot::lock(self.kit.robot());
+            (robot.faces(), robot.time_of_day())
+        };
+        let face = match person {
+            None => faces.iter().min_by(|a, b| a.distance.total_cmp(&b.distance)),
+            Some(id) => faces.iter().find(|f| f.person_id == *id),
+        };
+        if let Some(face) = face {
+            *person = Some(face.person_id.clone());
+            frames.push(face.embedding.clone());
+            *last_seen = now;
+        } else if now - *last_seen >= LOST_AFTER {
+            ctx.explain_failure(match person {
+                None => format!("no face in view for {LOST_AFTER:.0} s"),
+                Some(id) => {
+                    format!("lost the face of {id} after {} of {} frames", frames.len(), self.wanted)
+                }
+            });
+            return Ok(Status::Failure);
+        }
+        if frames.len() < self.wanted {
+            return Ok(Status::Running);
+        }
+        let db = self.db.as_mut().ok_or_else(|| SkillError::new("enrol was ticked before it started"))?;
+        match db.enrol(&self.name, frames, &clock_time(time_of_day), UNKNOWN_BELOW) {
+            Ok(enrolled) => {
+                let nearest = match &enrolled.nearest {
+                    Some((name, similarity)) => format!("; nearest known face {name:?} at {similarity:.3}"),
+                    None => String::new(),
+                };
+                ctx.log(format!("enrolled {:?} from {} frames{nearest}", enrolled.name, enrolled.samples));
+                Ok(Status::Success)
+            }
+            Err(err @ (FaceDbError::AlreadyKnown { .. } | FaceDbError::NameTaken { .. })) => {
+                ctx.explain_failure(err.to_string());
+                Ok(Status::Failure)
+            }
+            Err(
+                err @ (FaceDbError::Corrupt { .. }
+                | FaceDbError::InvalidName { .. }
+                | FaceDbError::InvalidEmbedding { .. }
+                | FaceDbError::Locked { .. }
+                | FaceDbError::Io { .. }),
+            ) => Err(SkillError::new(err.to_string())),
+        }
+    }
+}
+
+/// Seconds after midnight as `HH:MM:SS`.
+pub fn clock_time(seconds: f64) -> String {
+    let s = if seconds.is_finite() { seconds.rem_euclid(86_400.0).floor() as u64 } else { 0 };
+    format!("{:02}:{:02}:{:02}", s / 3600, s / 60 % 60, s % 60)
+}
+
+impl Skill for Enrol {
+    fn on_start(&mut self, inputs: &Inputs, ctx: &mut SkillContext) -> Result<Status, SkillError> {
+        let name = inputs.string("name")?;
+        let frames = inputs.int("frames")?;
+        let countdown = inputs.int("countdown")?;
+        if name.trim().is_empty() {
+            return Err(SkillError::new("`name` should not be blank"));
+        }
+        if !(1..=MAX_FRAMES).contains(&frames) {
+            return Err(SkillError::new(format!("`frames` should be from 1 to {MAX_FRAMES}, found {frames}")));
+        }
+        if countdown < 0 {
+            return Err(SkillError::new(format!("`countdown` should be 0 or more, found {countdown}")));
+        }
+        let path = robot::lock(self.kit.robot()).face_database().ok_or_else(|| {
+            SkillError::new("this robot has no face database to enrol into (a world names one with `faces: FILE`)")
+        })?;
+        // a corrupt database is found before anyone is asked to pose
+        let db = FaceDb::open(&path).map_err(|err| SkillError::new(err.to_string()))?;
+        self.db = Some(db);
+        self.name = name;
+        self.wanted = frames as usize;
+        let now = ctx.now().as_secs_f64();
+        self.phase = if countdown > 0 {
+            ctx.say(countdown.to_string());
+            Phase::Countdown { said: countdown, at: now }
+        } else {
+            Phase::Capture { person: None, frames: Vec::new(), last_seen: now }
+        };
+        if countdown > 0 {
+            return Ok(Status::Running);
+        }
+        self.step(ctx)
+    }
+
+    fn on_running(&mut self, ctx: &mut SkillContext) -> Result<Status, SkillError> {
+        self.step(ctx)
+    }
+
+    fn on_halted(&mut self, _ctx: &mut SkillContext) {
+        self.db = None;
+        self.phase = Phase::Capture { person: None, frames: Vec::new(), last_seen: 0.0 };
+    }
+}

@@ -1,0 +1,308 @@
+//! The face skills through real trees, on a minimal fake robot whose camera sees a fixed
+//! list of faces: detecting known and unknown faces, no face, enrolling and then being
+//! recognised, refusing a face already known, and a corrupt database as a fault.
+
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
+
+use arbor_skills::faces::db::{FaceDb, FACE_DIM};
+use arbor_skills::motion::costmap::StaticGrid;
+use arbor_skills::robot::{DriveLimits, Place, Pose, Robot, SeenFace, SharedRobot, TrackedPerson};
+use nalgebra::{Point2, Vector2};
+use rhai::{Dynamic, Map};
+use runtime::run::{run_with, RunOptions};
+use runtime::{CompileOptions, EventKind, Registry, Status, Time, TraceMode};
+
+/// A robot at the origin facing +x that sees `faces` and tracks `people`.
+struct FaceRobot {
+    time: f64,
+    faces: Vec<SeenFace>,
+    people: Vec<TrackedPerson>,
+    database: Option<PathBuf>,
+    places: Vec<Place>,
+    /// The faces leave the camera's view at this time (seconds).
+    faces_until: f64,
+}
+
+impl Robot for FaceRobot {
+    fn time(&self) -> f64 {
+        self.time
+    }
+    fn pose(&self) -> Pose {
+        Pose::new(0.0, 0.0, 0.0)
+    }
+    fn velocity(&self) -> (f64, f64) {
+        (0.0, 0.0)
+    }
+    fn commanded(&self) -> (f64, f64) {
+        (0.0, 0.0)
+    }
+    fn limits(&self) -> DriveLimits {
+        DriveLimits {
+            radius: 0.3,
+            max_speed: 1.0,
+            max_reverse: 0.5,
+            max_turn_rate: 1.5,
+            max_accel: 1.0,
+            max_turn_accel: 3.0,
+        }
+    }
+    fn drive(&mut self, _v: f64, _w: f64) {}
+    fn places(&self) -> &[Place] {
+        &self.places
+    }
+    fn static_map(&self) -> Arc<StaticGrid> {
+        Arc::new(StaticGrid { width: 10, height: 10, resolution: 0.1, cells: vec![false; 100] })
+    }
+    fn people(&self) -> Vec<TrackedPerson> {
+        self.people.clone()
+    }
+    fn faces(&self) -> Vec<SeenFace> {
+        if self.time < self.faces_until {
+            self.faces.clone()
+        } else {
+            Vec::new()
+        }
+    }
+    fn time_of_day(&self) -> f64 {
+        9.0 * 3600.0 + 42.0 * 60.0 + self.time
+    }
+    fn face_database(&self) -> Option<PathBuf> {
+        self.database.clone()
+    }
+}
+
+/// A unit embedding along axis `axis`, tilted a little towards axis `axis + 1` by `wobble`.
+fn embedding(axis: usize, wobble: f32) -> Vec<f32> {
+    let mut e = vec![0.0; FACE_DIM];
+    e[axis] = 1.0;
+    e[axis + 1] = wobble;
+    let norm = (1.0 + wobble * wobble).sqrt();
+    e.iter().map(|x| x / norm).collect()
+}
+
+fn seen(id: usize, axis: usize, confidence: f64, distance: f64) -> SeenFace {
+    SeenFace {
+        person_id: format!("person_{id}"),
+        confidence,
+        distance,
+        bearing: 0.1,
+        embedding: embedding(axis, 0.05),
+        bbox: [300.0, 200.0, 40.0, 50.0],
+    }
+}
+
+fn tracked(id: usize, distance: f64) -> TrackedPerson {
+    TrackedPerson {
+        id: format!("person_{id}"),
+        name: String::new(),
+        position: Point2::new(distance, 0.0),
+        velocity: Vector2::zeros(),
+        heading: std::f64::consts::PI,
+        radius: 0.25,
+    }
+}
+
+/// A fresh folder for a database.
+fn folder(test: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("arbor-face-skills-{}-{test}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("a temporary folder");
+    dir
+}
+
+/// A database at `dir/faces.yaml` knowing Alice (axis 0).
+fn alice_db(dir: &std::path::Path) -> PathBuf {
+    let path = dir.join("faces.yaml");
+    let mut db = FaceDb::open(&path).expect("an empty database");
+    db.insert("Alice", &[embedding(0, 0.0)], "09:00:00").expect("Alice");
+    db.save().expect("saved");
+    path
+}
+
+struct Outcome {
+    status: Status,
+    lines: Vec<String>,
+    writes: Vec<(String, Dynamic)>,
+}
+
+impl Outcome {
+    fn trace(&self) -> String {
+        self.lines.join("\n")
+    }
+
+    fn record(&self, name: &str) -> Map {
+        let value = self.writes.iter().rev().find(|(n, _)| n == name).map(|(_, v)| v.clone());
+        value.and_then(|v| v.try_cast::<Map>()).unwrap_or_else(|| panic!("no record {name}\n{}", self.trace()))
+    }
+}
+
+fn run_tree(robot: FaceRobot, source: &str, seconds: f64) -> Outcome {
+    let concrete = Arc::new(Mutex::new(robot));
+    let shared: SharedRobot = concrete.clone();
+    let mut registry = Registry::new();
+    arbor_skills::register_all(&mut registry);
+    arbor_skills::register_robot(&mut registry, shared);
+    let mut tree = match runtime::compile_source("main.tree", source, &registry, &CompileOptions::default()) {
+        Ok(tree) => tree,
+        Err(diags) => panic!("{source}\n{diags:#?}"),
+    };
+    tree.set_trace(TraceMode::On);
+    let options = RunOptions { max_ticks: None, until: Some(Time::from_secs_f64(seconds)), hz: 10.0 };
+    let (mut lines, mut writes) = (Vec::new(), Vec::new());
+    let summary = run_with(
+        &mut tree,
+        &options,
+        |tree, events| {
+            for event in &events {
+                lines.push(tree.format_event(event));
+                if let EventKind::Write { name, value } = &event.kind {
+                    writes.push((name.clone(), value.clone()));
+                }
+            }
+        },
+        |next| concrete.lock().expect("the robot").time = next.as_secs_f64(),
+    );
+    Outcome { status: summary.status, lines, writes }
+}
+
+fn robot(faces: Vec<SeenFace>, database: Option<PathBuf>) -> FaceRobot {
+    let people = faces.iter().enumerate().map(|(i, f)| tracked(i + 1, f.distance)).collect();
+    FaceRobot { time: 0.0, faces, people, database, places: Vec::new(), faces_until: f64::INFINITY }
+}
+
+fn get<T: Clone + 'static>(map: &Map, key: &str) -> T {
+    map.get(key).and_then(|v| v.clone().try_cast::<T>()).unwrap_or_else(|| panic!("no {key} in {map:?}"))
+}
+
+#[test]
+fn detect_face_names_a_known_face_and_its_person() {
+    let dir = folder("known");
+    let db = alice_db(&dir);
+    let run = run_tree(robot(vec![seen(1, 0, 0.9, 1.2)], Some(db)), "tree main { detect_face() -> face }", 1.0);
+    assert_eq!(run.status, Status::Success, "{}", run.trace());
+    let face = run.record("face");
+    assert!(get::<bool>(&face, "present") && get::<bool>(&face, "known"), "{face:?}");
+    assert_eq!(get::<String>(&face, "name"), "Alice");
+    assert_eq!((get::<f64>(&face, "confidence"), get::<f64>(&face, "distance")), (0.9, 1.2));
+    assert_eq!(get::<f64>(&face, "bearing"), 0.1);
+    let person: Map = get(&face, "person");
+    assert_eq!(get::<String>(&person, "id"), "person_1");
+    assert_eq!(get::<String>(&person, "name"), "Alice");
+    assert!(get::<bool>(&person, "known"));
+}
+
+#[test]
+fn detect_face_takes_the_most_confident_face_and_leaves_strangers_unknown() {
+    let dir = folder("unknown");
+    let db = alice_db(&dir);
+    // Alice is less sure than the stranger, and a third face is too far away.
+    let faces = vec![seen(1, 0, 0.6, 1.0), seen(2, 10, 0.8, 2.0), seen(3, 20, 0.95, 6.0)];
+    let run = run_tree(robot(faces, Some(db)), "tree main { detect_face() -> face }", 1.0);
+    assert_eq!(run.status, Status::Success, "{}", run.trace());
+    let face = run.record("face");
+    assert!(!get::<bool>(&face, "known"), "{face:?}");
+    assert_eq!(get::<String>(&face, "name"), "");
+    assert_eq!(get::<String>(&get::<Map>(&face, "person"), "id"), "person_2");
+    // With no database nobody is known.
+    let run = run_tree(robot(vec![seen(1, 0, 0.9, 1.0)], None), "tree main { detect_face() -> face }", 1.0);
+    assert!(!get::<bool>(&run.record("face"), "known"));
+}
+
+#[test]
+fn no_face_in_view_is_a_failure_with_a_reason() {
+    let run = run_tree(robot(Vec::new(), None), "tree main { detect_face() -> face }", 1.0);
+    assert_eq!(run.status, Status::Failure, "{}", run.trace());
+    assert!(run.lines.iter().any(|l| l.contains("failed: no face in view")), "{}", run.trace());
+    let faint = run_tree(robot(vec![seen(1, 0, 0.3, 1.0)], None), "tree main { detect_face() -> face }", 1.0);
+    assert_eq!(faint.status, Status::Failure, "{}", faint.trace());
+}
+
+#[test]
+fn identify_face_finds_the_face_again_by_its_person() {
+    let dir = folder("identify");
+    let db = alice_db(&dir);
+    let source = "tree main { sequence { detect_face() -> face  identify_face(face: face) -> who } }";
+    let run = run_tree(robot(vec![seen(1, 0, 0.9, 1.0)], Some(db)), source, 1.0);
+    assert_eq!(run.status, Status::Success, "{}", run.trace());
+    let who = run.record("who");
+    assert!(get::<bool>(&who, "known"));
+    assert_eq!(get::<String>(&who, "name"), "Alice");
+    assert!(get::<f64>(&who, "similarity") > 0.99, "{who:?}");
+}
+
+#[test]
+fn identify_face_fails_once_the_face_has_left_the_view() {
+    let dir = folder("left");
+    let db = alice_db(&dir);
+    let source = "tree main { sequence { detect_face() -> face  wait(1s)  identify_face(face: face) -> who } }";
+    let mut robot = robot(vec![seen(1, 0, 0.9, 1.0)], Some(db));
+    robot.faces_until = 0.5;
+    let run = run_tree(robot, source, 3.0);
+    assert_eq!(run.status, Status::Failure, "{}", run.trace());
+    assert!(run.lines.iter().any(|l| l.contains("no longer in view")), "{}", run.trace());
+}
+
+#[test]
+fn enrol_fails_when_the_face_is_lost_during_the_capture() {
+    let dir = folder("lost");
+    let db = alice_db(&dir);
+    let mut robot = robot(vec![seen(1, 5, 0.9, 1.0)], Some(db.clone()));
+    robot.faces_until = 0.25;
+    let run = run_tree(robot, r#"tree main { enrol(name: "Bob", countdown: 0, frames: 10) }"#, 5.0);
+    assert_eq!(run.status, Status::Failure, "{}", run.trace());
+    assert!(run.lines.iter().any(|l| l.contains("lost the face of person_1 after 3 of 10 frames")), "{}", run.trace());
+    assert!(!FaceDb::open(&db).expect("the database").contains_name("Bob"));
+}
+
+#[test]
+fn enrol_counts_down_stores_the_face_and_it_is_known_afterwards() {
+    let dir = folder("enrol");
+    let db = alice_db(&dir);
+    let source = r#"tree main { sequence { enrol(name: "Bob", frames: 4) detect_face() -> face } }"#;
+    let run = run_tree(robot(vec![seen(1, 5, 0.9, 1.0)], Some(db.clone())), source, 10.0);
+    assert_eq!(run.status, Status::Success, "{}", run.trace());
+    let said: Vec<&String> = run.lines.iter().filter(|l| l.contains("say")).collect();
+    assert_eq!(said.len(), 3, "{}", run.trace());
+    let face = run.record("face");
+    assert_eq!(get::<String>(&face, "name"), "Bob");
+    let stored = FaceDb::open(&db).expect("the database");
+    let bob = stored.get("Bob").expect("Bob is stored");
+    assert_eq!((bob.samples(), bob.enrolled_at()), (4, "09:42:03"));
+    assert!(stored.contains_name("Alice"));
+}
+
+#[test]
+fn enrol_refuses_a_face_already_known() {
+    let dir = folder("refuse");
+    let db = alice_db(&dir);
+    let before = std::fs::read_to_string(&db).expect("the database");
+    let source = r#"tree main { enrol(name: "Alicia", countdown: 0) }"#;
+    let run = run_tree(robot(vec![seen(1, 0, 0.9, 1.0)], Some(db.clone())), source, 5.0);
+    assert_eq!(run.status, Status::Failure, "{}", run.trace());
+    assert!(run.lines.iter().any(|l| l.contains("already known as \"Alice\"")), "{}", run.trace());
+    assert_eq!(std::fs::read_to_string(&db).expect("the database"), before);
+}
+
+#[test]
+fn enrol_without_a_face_fails_once_it_gives_up() {
+    let dir = folder("noface");
+    let db = alice_db(&dir);
+    let run = run_tree(robot(Vec::new(), Some(db)), r#"tree main { enrol(name: "Bob", countdown: 0) }"#, 5.0);
+    assert_eq!(run.status, Status::Failure, "{}", run.trace());
+    assert!(run.lines.iter().any(|l| l.contains("no face in view")), "{}", run.trace());
+}
+
+#[test]
+fn a_corrupt_database_is_a_fault_and_is_not_overwritten() {
+    let dir = folder("corrupt");
+    let db = dir.join("faces.yaml");
+    let garbage = "version: 1\ncount: 3\nentries: [ {name: \n";
+    std::fs::write(&db, garbage).expect("written");
+    for source in [r#"tree main { enrol(name: "Bob", countdown: 0) }"#, "tree main { detect_face() -> face }"] {
+        let run = run_tree(robot(vec![seen(1, 5, 0.9, 1.0)], Some(db.clone())), source, 3.0);
+        assert_eq!(run.status, Status::Failure, "{}", run.trace());
+        assert!(run.lines.iter().any(|l| l.contains("corrupt")), "{}", run.trace());
+        assert_eq!(std::fs::read_to_string(&db).expect("still there"), garbage);
+    }
+}
