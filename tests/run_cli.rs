@@ -160,3 +160,21 @@ fn people_who_are_there_from_the_start_are_seen_on_the_first_tick_and_scripted_c
     // pat faces the robot, so it stops at the personal-zone edge, 1.2 m in front of her
     assert!(done.contains(" at (4.7") || done.contains(" at (4.8"), "{done}");
 }
+
+#[test]
+fn listen_hears_a_visitor_once_and_ask_waits_for_the_answer() {
+    let world = format!(
+        "{ROOM}people:\n  - name: pat\n    start: {{at: [4, 4], heading: 180}}\n    behaviour: {{kind: stand, facing: robot}}\n    says:\n      - {{at: 1, text: \"Hello robot\"}}\n      - {{when_robot_says: \"your name\", text: \"I am Pat\"}}\n"
+    );
+    let tree = "tree main {\n  listen(timeout: 5s) -> heard\n  log(text: \"{heard.speaker.name} said {heard.text}\")\n  ask(question: \"What is your name?\", timeout: 5s) -> answer\n  say(text: \"Nice to meet you. You said: {answer.text}\")\n  fallback {\n    listen(timeout: 2s)\n    log(text: \"nothing more\")\n  }\n}\n";
+    let dir = mission("listen", tree, &world);
+    let (code, stdout, stderr) = arbor(&["run", path(&dir)]);
+    assert_eq!(code, Some(0), "{stdout}{stderr}");
+    assert!(stdout.contains(r#"log "pat said Hello robot""#), "{stdout}");
+    assert!(stdout.contains(r#"say "Nice to meet you. You said: I am Pat""#), "{stdout}");
+    // the earlier lines were taken: the last listen hears nothing and fails
+    assert!(stdout.contains("main/fallback/listen failed: nobody spoke"), "{stdout}");
+    assert!(stdout.contains(r#"log "nothing more""#), "{stdout}");
+    let (_, dialogue, _) = arbor(&["run", path(&dir), "--trace", "none"]);
+    assert!(dialogue.contains("pat: Hello robot") && dialogue.contains("robot: What is your name?"), "{dialogue}");
+}

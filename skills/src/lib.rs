@@ -50,4 +50,17 @@ pub fn register_robot(registry: &mut Registry, robot: SharedRobot) {
     skill!(specs::DETECT_FACE, faces::detect_face::DetectFace::new);
     skill!(specs::IDENTIFY_FACE, faces::identify_face::IdentifyFace::new);
     skill!(specs::ENROL, faces::enrol::Enrol::new);
+    // dialogue: `say` needs no robot (the mission passes what it says to the world)
+    let ears = dialogue::listen::Ears::new();
+    {
+        let (kit, ears) = (Arc::clone(&kit), Arc::clone(&ears));
+        registry.register(
+            &specs::LISTEN,
+            Box::new(move || Box::new(dialogue::listen::Listen::new(Arc::clone(&kit), Arc::clone(&ears)))),
+        );
+    }
+    registry.register(
+        &specs::ASK,
+        Box::new(move || Box::new(dialogue::listen::Ask::new(Arc::clone(&kit), Arc::clone(&ears)))),
+    );
 }

@@ -1,4 +1,5 @@
 //! Dialogue skills: what the robot says and hears.
 
 pub mod intent_data;
+pub mod listen;
 pub mod say;

@@ -1,0 +1,191 @@
+//! `listen(timeout, from) -> utterance` and `ask(question, timeout) -> answer`: what the
+//! robot hears.
+//!
+//! The microphone is `Robot::heard_since`. Every line is heard once: the skills of a run
+//! share [`Ears`], which remembers the last line a `listen` or an `ask` took, so a line is
+//! never the answer to two questions. A listener also takes a line said up to
+//! [`BACKLOG`] before it started (a visitor often speaks as the robot turns to them, a tick
+//! before the tree listens), as a speech recogniser's buffer would.
+
+use std::sync::{Arc, Mutex};
+
+use nalgebra::Point2;
+use rhai::{Dynamic, Map};
+use runtime::{Inputs, Skill, SkillContext, SkillError, Status, Time};
+
+use super::say::speaking_time;
+use crate::motion::kit::MotionKit;
+use crate::motion::values::{person_record, PersonKey};
+use crate::robot::{self, Heard, Robot, TrackedPerson};
+
+/// How long before listening started a line may have been said and still be heard, seconds.
+pub const BACKLOG: f64 = 2.0;
+
+/// What the dialogue skills of one run have heard already.
+#[derive(Debug, Default)]
+pub struct Ears {
+    /// The time of the last line taken, seconds on the robot's clock.
+    taken_until: Mutex<f64>,
+}
+
+impl Ears {
+    pub fn new() -> Arc<Ears> {
+        Arc::new(Ears { taken_until: Mutex::new(f64::NEG_INFINITY) })
+    }
+
+    /// The first line after `since` that nobody has taken, from someone `from` matches;
+    /// taking it.
+    fn take(&self, robot: &dyn Robot, since: f64, from: &PersonKey) -> Option<Heard> {
+        let mut taken = self.taken_until.lock().unwrap_or_else(|p| p.into_inner());
+        let after = since.max(*taken);
+        let people = robot.people();
+        let line = robot.heard_since(after).into_iter().find(|line| {
+            line.time > after
+                && (from.0.is_empty()
+                    || line.speaker_id == from.0
+                    || (!line.speaker_name.is_empty() && line.speaker_name.eq_ignore_ascii_case(&from.0))
+                    || from.find(&people).is_some_and(|p| p.id == line.speaker_id))
+        })?;
+        *taken = line.time;
+        Some(line)
+    }
+}
+
+/// The utterance record: `{text, speaker}`, the speaker as a person record.
+fn utterance(line: &Heard, robot: &dyn Robot) -> Dynamic {
+    let pose = robot.pose();
+    let speaker = match robot.people().into_iter().find(|p| p.id == line.speaker_id) {
+        Some(person) => person,
+        // heard but not seen: place them where the microphone array heard them from
+        None => {
+            let direction = pose.heading + line.bearing;
+            let at = Point2::new(pose.x + line.distance * direction.cos(), pose.y + line.distance * direction.sin());
+            TrackedPerson {
+                id: line.speaker_id.clone(),
+                name: line.speaker_name.clone(),
+                position: at,
+                velocity: nalgebra::Vector2::zeros(),
+                heading: direction + std::f64::consts::PI,
+                radius: 0.25,
+            }
+        }
+    };
+    let mut map = Map::new();
+    map.insert("text".into(), line.text.clone().into());
+    map.insert("speaker".into(), person_record(&speaker, &pose));
+    map.into()
+}
+
+/// Listening: from when, until when, to whom.
+struct Listening {
+    kit: Arc<MotionKit>,
+    ears: Arc<Ears>,
+    since: f64,
+    until: Time,
+    from: PersonKey,
+}
+
+impl Listening {
+    fn step(&self, ctx: &mut SkillContext) -> Status {
+        let robot = robot::lock(self.kit.robot());
+        if let Some(line) = self.ears.take(&*robot, self.since, &self.from) {
+            ctx.set_output(utterance(&line, &*robot));
+            return Status::Success;
+        }
+        if ctx.now() >= self.until {
+            let who = if self.from.0.is_empty() { "nobody".to_owned() } else { self.from.label() };
+            ctx.explain_failure(format!("{who} spoke"));
+            return Status::Failure;
+        }
+        Status::Running
+    }
+}
+
+fn after(now: Time, seconds: f64) -> Time {
+    Time(now.0.saturating_add(Time::from_secs_f64(seconds.max(0.0)).0))
+}
+
+pub struct Listen {
+    kit: Arc<MotionKit>,
+    ears: Arc<Ears>,
+    listening: Option<Listening>,
+}
+
+impl Listen {
+    pub fn new(kit: Arc<MotionKit>, ears: Arc<Ears>) -> Listen {
+        Listen { kit, ears, listening: None }
+    }
+}
+
+impl Skill for Listen {
+    fn on_start(&mut self, inputs: &Inputs, ctx: &mut SkillContext) -> Result<Status, SkillError> {
+        let timeout = inputs.float("timeout")?;
+        let from = PersonKey::from_value(&inputs.get("from").cloned().unwrap_or_default()).map_err(SkillError::new)?;
+        let now = robot::lock(self.kit.robot()).time();
+        let listening = Listening {
+            kit: Arc::clone(&self.kit),
+            ears: Arc::clone(&self.ears),
+            since: now - BACKLOG,
+            until: after(ctx.now(), timeout),
+            from,
+        };
+        let status = listening.step(ctx);
+        self.listening = Some(listening);
+        Ok(status)
+    }
+
+    fn on_running(&mut self, ctx: &mut SkillContext) -> Result<Status, SkillError> {
+        match &self.listening {
+            Some(listening) => Ok(listening.step(ctx)),
+            None => Err(SkillError::new("listen was ticked before it started")),
+        }
+    }
+
+    fn on_halted(&mut self, _ctx: &mut SkillContext) {
+        self.listening = None;
+    }
+}
+
+pub struct Ask {
+    kit: Arc<MotionKit>,
+    ears: Arc<Ears>,
+    listening: Option<Listening>,
+}
+
+impl Ask {
+    pub fn new(kit: Arc<MotionKit>, ears: Arc<Ears>) -> Ask {
+        Ask { kit, ears, listening: None }
+    }
+}
+
+impl Skill for Ask {
+    /// Says the question, then listens: the answer may start while the robot is still
+    /// speaking, and the timeout counts from when it has finished.
+    fn on_start(&mut self, inputs: &Inputs, ctx: &mut SkillContext) -> Result<Status, SkillError> {
+        let question = inputs.string("question")?;
+        let timeout = inputs.float("timeout")?;
+        let now = robot::lock(self.kit.robot()).time();
+        let listening = Listening {
+            kit: Arc::clone(&self.kit),
+            ears: Arc::clone(&self.ears),
+            // what was said before the question is not its answer
+            since: now,
+            until: after(ctx.now(), speaking_time(&question) + timeout),
+            from: PersonKey(String::new()),
+        };
+        ctx.say(question);
+        self.listening = Some(listening);
+        Ok(Status::Running)
+    }
+
+    fn on_running(&mut self, ctx: &mut SkillContext) -> Result<Status, SkillError> {
+        match &self.listening {
+            Some(listening) => Ok(listening.step(ctx)),
+            None => Err(SkillError::new("ask was ticked before it started")),
+        }
+    }
+
+    fn on_halted(&mut self, _ctx: &mut SkillContext) {
+        self.listening = None;
+    }
+}
