@@ -90,10 +90,8 @@ impl Arena {
     pub fn setup(&self, options: &EvalOptions, index: usize) -> Option<EpisodeSetup> {
         let mut rng = SimRng::new(options.seed, Stream::Setup, index as u64);
         let mut planner = Planner::new(PlannerConfig::default());
-        let pick =
-            |rng: &mut SimRng| self.free[((rng.uniform() * self.free.len() as f64) as usize).min(self.free.len() - 1)];
         for _ in 0..200 {
-            let (start, goal) = (pick(&mut rng), pick(&mut rng));
+            let (start, goal) = (self.pick_free(&mut rng), self.pick_free(&mut rng));
             if (goal - start).norm() < MIN_SEPARATION {
                 continue;
             }
@@ -113,13 +111,18 @@ impl Arena {
         None
     }
 
+    /// A free point drawn uniformly from the lattice (`new` makes sure there is one).
+    fn pick_free(&self, rng: &mut SimRng) -> Point2<f64> {
+        self.free[((rng.uniform() * self.free.len() as f64) as usize).min(self.free.len() - 1)]
+    }
+
     /// People who wander the whole map, starting at least 2 m from the start and the goal.
     fn wanderers(&self, rng: &mut SimRng, count: usize, start: Point2<f64>, goal: Point2<f64>) -> Vec<PersonSpec> {
         let mut people: Vec<PersonSpec> = Vec::with_capacity(count);
         let mut tries = 0;
         while people.len() < count && tries < 100 * count.max(1) {
             tries += 1;
-            let at = self.free[((rng.uniform() * self.free.len() as f64) as usize).min(self.free.len() - 1)];
+            let at = self.pick_free(rng);
             let crowded = people.iter().any(|p| (p.start.position - at).norm() < 1.0);
             if (at - start).norm() < 2.0 || (at - goal).norm() < 2.0 || crowded {
                 continue;

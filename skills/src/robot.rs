@@ -108,6 +108,23 @@ pub struct Heard {
     pub bearing: f64,
 }
 
+impl TrackedPerson {
+    /// Someone a sensor picked up at `distance` and `bearing` from the robot (a face the
+    /// camera sees, a voice the microphone hears) whom the tracker does not perceive:
+    /// standing there, facing the robot.
+    pub fn sensed_at(id: &str, name: &str, robot: &Pose, distance: f64, bearing: f64) -> TrackedPerson {
+        let direction = robot.heading + bearing;
+        TrackedPerson {
+            id: id.to_owned(),
+            name: name.to_owned(),
+            position: Point2::new(robot.x + distance * direction.cos(), robot.y + distance * direction.sin()),
+            velocity: Vector2::zeros(),
+            heading: crate::motion::values::wrap_angle(direction + std::f64::consts::PI),
+            radius: 0.25,
+        }
+    }
+}
+
 /// All a skill may sense and do.
 pub trait Robot {
     /// Seconds since the run started, on the robot's own clock.

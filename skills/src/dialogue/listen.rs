@@ -9,7 +9,6 @@
 
 use std::sync::{Arc, Mutex};
 
-use nalgebra::Point2;
 use rhai::{Dynamic, Map};
 use runtime::{Inputs, Skill, SkillContext, SkillError, Status, Time};
 
@@ -57,18 +56,7 @@ fn utterance(line: &Heard, robot: &dyn Robot) -> Dynamic {
     let speaker = match robot.people().into_iter().find(|p| p.id == line.speaker_id) {
         Some(person) => person,
         // heard but not seen: place them where the microphone array heard them from
-        None => {
-            let direction = pose.heading + line.bearing;
-            let at = Point2::new(pose.x + line.distance * direction.cos(), pose.y + line.distance * direction.sin());
-            TrackedPerson {
-                id: line.speaker_id.clone(),
-                name: line.speaker_name.clone(),
-                position: at,
-                velocity: nalgebra::Vector2::zeros(),
-                heading: direction + std::f64::consts::PI,
-                radius: 0.25,
-            }
-        }
+        None => TrackedPerson::sensed_at(&line.speaker_id, &line.speaker_name, &pose, line.distance, line.bearing),
     };
     let mut map = Map::new();
     map.insert("text".into(), line.text.clone().into());

@@ -3,13 +3,12 @@
 
 use std::sync::Arc;
 
-use nalgebra::Point2;
 use rhai::{Dynamic, Map};
 use runtime::{Inputs, Skill, SkillContext, SkillError, Status};
 
 use super::{identify, open_database, rounded, Identity};
 use crate::motion::kit::MotionKit;
-use crate::motion::values::{person_record, wrap_angle};
+use crate::motion::values::person_record;
 use crate::robot::{self, Pose, SeenFace, TrackedPerson};
 
 pub struct DetectFace {
@@ -35,17 +34,11 @@ pub fn best_face(faces: &[SeenFace], min_confidence: f64, max_distance: f64) -> 
 /// tracker does not perceive them (the camera may see farther than the tracker), the
 /// record is made from the face: where it is, facing the robot.
 pub fn face_person(face: &SeenFace, people: &[TrackedPerson], pose: &Pose, identity: &Identity) -> Dynamic {
-    let tracked = people.iter().find(|p| p.id == face.person_id).cloned().unwrap_or_else(|| {
-        let direction = pose.heading + face.bearing;
-        TrackedPerson {
-            id: face.person_id.clone(),
-            name: String::new(),
-            position: Point2::new(pose.x + face.distance * direction.cos(), pose.y + face.distance * direction.sin()),
-            velocity: nalgebra::Vector2::zeros(),
-            heading: wrap_angle(direction + std::f64::consts::PI),
-            radius: 0.25,
-        }
-    });
+    let tracked = people
+        .iter()
+        .find(|p| p.id == face.person_id)
+        .cloned()
+        .unwrap_or_else(|| TrackedPerson::sensed_at(&face.person_id, "", pose, face.distance, face.bearing));
     let record = person_record(&tracked, pose);
     let Some(mut map) = record.try_cast::<Map>() else {
         return Dynamic::UNIT;
