@@ -247,8 +247,10 @@ pub struct Follow {
 pub enum Behaviour {
     /// Stay put, facing `facing` (default: towards the robot).
     Stand { facing: Facing },
-    /// Walk through the points in order; with `repeat`, start over after the last.
-    Waypoints { points: Vec<Point2<f64>>, repeat: bool, pause: f64 },
+    /// Walk through the points in order, pausing `pause` at each; with `repeat`, start
+    /// over after the last; with `leave_at_end` (never with `repeat`), leave the world
+    /// there, after its pause, as at a `leave` time.
+    Waypoints { points: Vec<Point2<f64>>, repeat: bool, pause: f64, leave_at_end: bool },
     /// Walk to a named place (already resolved to its point), then stand there.
     GoTo { place: String, at: Point2<f64> },
     /// Walk to random free points within `area` (default: the whole map), pausing between.
@@ -333,6 +335,11 @@ pub struct Speech {
     pub when: SpeechTrigger,
     /// Say it every time the trigger fires again (default: once).
     pub repeat: bool,
+    /// What they do from the moment they say it, if it changes anything (default: none).
+    /// It replaces whatever they were doing, following included, and starts afresh each
+    /// time the line is said. The loader refuses an interaction scenario here, as with
+    /// `Follow::then`; given one in code, the person stands facing the robot.
+    pub then: Option<Behaviour>,
 }
 
 #[derive(Clone, Debug, PartialEq)]

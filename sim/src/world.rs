@@ -326,7 +326,10 @@ impl World {
     fn update_presence(&mut self, now: f64) {
         for id in 0..self.people.len() {
             let spec = &self.scenario.people[id];
-            let should = now + 1e-9 >= spec.appear && spec.leave.is_none_or(|leave| now < leave);
+            // Someone leaves at their `leave` time, or at the end of a `leave_at_end` walk,
+            // and does not come back.
+            let should =
+                now + 1e-9 >= spec.appear && spec.leave.is_none_or(|leave| now < leave) && !self.minds[id].departing();
             let is = self.people[id].present();
             if should && !is {
                 let start = spec.start;

@@ -234,8 +234,12 @@ fn asked_from_behind_a_wall_a_follower_walks_round_it() {
 fn a_follower_who_also_talks_keeps_talking() {
     use arbor_sim::scenario::{Speech, SpeechTrigger};
     let mut scenario = station();
-    scenario.people[0].speech =
-        vec![Speech { text: "Thank you!".into(), when: SpeechTrigger::RobotSaid("follow me".into()), repeat: false }];
+    scenario.people[0].speech = vec![Speech {
+        text: "Thank you!".into(),
+        when: SpeechTrigger::RobotSaid("follow me".into()),
+        repeat: false,
+        then: None,
+    }];
     let mut world = World::new(scenario);
     world.apply(&Command::Say("Please follow me".into()));
     world.apply(&Command::Drive { v: 0.6, w: 0.0 });
@@ -262,4 +266,63 @@ fn guiding_replays_exactly() {
     let first = trace();
     assert!(first.contains("vera ("));
     assert_eq!(first, trace());
+}
+
+/// A line whose `then` sends the speaker off.
+fn line_then(text: &str, when: arbor_sim::scenario::SpeechTrigger, then: Behaviour) -> arbor_sim::scenario::Speech {
+    arbor_sim::scenario::Speech { text: text.into(), when, repeat: false, then: Some(then) }
+}
+
+#[test]
+fn a_line_with_then_ends_following_and_the_stop_phrase_no_longer_counts() {
+    use arbor_sim::scenario::SpeechTrigger;
+    // Vera follows; on "goodbye" she says so and goes to the toilets. Had she still been
+    // following when the robot says "here we are", she would stand (her `follows.then`).
+    let mut scenario = station();
+    let toilets = Point2::new(16.0, 8.5);
+    let to_toilets = Behaviour::GoTo { place: "toilets".into(), at: toilets };
+    scenario.people[0].follows = Some(guided(stand()));
+    scenario.people[0].speech = vec![line_then("Bye!", SpeechTrigger::RobotSaid("goodbye".into()), to_toilets)];
+    let mut world = World::new(scenario);
+    world.apply(&Command::Say("Please follow me".into()));
+    world.apply(&Command::Drive { v: 0.6, w: 0.0 });
+    world.run_for(4.0);
+    world.apply(&Command::Stop);
+    world.run_for(2.0);
+    assert!(world.following(0));
+    world.apply(&Command::Say("Goodbye for now".into()));
+    world.run_for(0.5);
+    assert!(world.following(0), "she answers after 0.6 s, and only then goes");
+    world.run_for(0.2);
+    assert!(!world.following(0));
+    world.run_for(2.0);
+    world.apply(&Command::Say("Here we are".into()));
+    world.run_for(15.0);
+    assert!(!world.following(0));
+    let vera = world.people()[0].position;
+    assert!((vera - toilets).norm() < 0.8, "vera ended at {vera:?}");
+    let lines: Vec<String> = world.events().iter().map(|e| world.event_line(e)).collect();
+    assert!(lines.contains(&"t=6.60s  vera says \"Bye!\"".to_string()), "{lines:#?}");
+}
+
+#[test]
+fn asked_to_follow_after_a_lines_then_a_visitor_follows() {
+    use arbor_sim::scenario::SpeechTrigger;
+    // At 1 s Vera sets off for the cafe; at 3 s the robot asks her to follow, which is the
+    // later plan, and she follows it instead.
+    let mut scenario = station();
+    let cafe = Behaviour::GoTo { place: "cafe".into(), at: Point2::new(15.0, 5.0) };
+    scenario.people[0].follows = Some(Follow { until_robot_says: None, ..guided(stand()) });
+    scenario.people[0].speech = vec![line_then("Off to the cafe", SpeechTrigger::At(1.0), cafe)];
+    scenario.people[0].start = Pose::new(5.0, 2.0, 0.0);
+    let mut world = World::new(scenario);
+    world.run_for(3.0);
+    let walked = world.people()[0].position;
+    assert!(walked.x > 6.0, "vera did not set off for the cafe: {walked:?}");
+    world.apply(&Command::Say("Please follow me".into()));
+    world.run_for(0.1);
+    assert!(world.following(0));
+    world.run_for(8.0);
+    let d = gap(&world, 0);
+    assert!((0.95..1.6).contains(&d), "vera is {d:.2} m from the robot, at {:?}", world.people()[0].position);
 }

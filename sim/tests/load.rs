@@ -139,6 +139,8 @@ fn the_docs_example_loads() {
     assert_eq!(world.name, "station");
     assert_eq!(world.people.len(), 5);
     assert_eq!(world.people[2].follows.as_ref().map(|f| f.distance), Some(1.2));
+    let goodbye = world.people[0].speech.last().and_then(|line| line.then.as_ref());
+    assert!(matches!(goodbye, Some(Behaviour::Waypoints { leave_at_end: true, .. })), "{goodbye:?}");
 }
 
 /// Each ```yaml block of docs/WORLD.md that a ```text block of diagnostics follows must
@@ -270,6 +272,7 @@ fn the_station_fixture_converts_units_and_applies_defaults() {
             points: vec![Point2::new(5.0, 5.0), Point2::new(30.0, 18.0), Point2::new(8.0, 2.0)],
             repeat: true,
             pause: 1.0,
+            leave_at_end: false,
         }
     );
     let whens: Vec<&SpeechTrigger> = alice.speech.iter().map(|s| &s.when).collect();
@@ -283,6 +286,13 @@ fn the_station_fixture_converts_units_and_applies_defaults() {
         ]
     );
     assert_eq!(alice.speech.iter().map(|s| s.repeat).collect::<Vec<_>>(), [false, true, false, false]);
+    let out = Behaviour::Waypoints {
+        points: vec![Point2::new(36.0, 3.0), Point2::new(2.0, 12.0)],
+        repeat: false,
+        pause: 0.0,
+        leave_at_end: true,
+    };
+    assert_eq!(alice.speech.iter().map(|s| s.then.as_ref()).collect::<Vec<_>>(), [None, None, None, Some(&out)]);
     assert_eq!(alice.touch.map(|t| (t.at, t.kind)), Some((10.0, TouchKind::Feint)));
 
     let bob = &w.people[1];
@@ -361,6 +371,49 @@ people:
     // A wider body keeps the usual 0.6 m between the two bodies.
     assert_eq!(w.people[2].follows.as_ref().map(|f| f.distance), Some(0.5 + 0.3 + 0.6));
     assert_eq!(w.people[0].behaviour, Behaviour::Stand { facing: Facing::Robot });
+}
+
+#[test]
+fn a_line_may_change_what_comes_next_and_a_walk_may_end_by_leaving() {
+    let text = r#"
+size: [20, 10]
+places:
+  - {name: entrance, at: [1, 5]}
+  - {name: cafe, at: [15, 5]}
+people:
+  - name: vera
+    start: {at: [8, 5]}
+    behaviour: {kind: waypoints, points: [cafe, [12, 8]], pause: 1, leave_at_end: true}
+    says:
+      - {when_robot_within: 2.5, text: "Hello!"}
+      - {when_robot_says: "goodbye", text: "Bye!", then: {kind: waypoints, points: [entrance], leave_at_end: true}}
+      - {after: 1, text: "Coffee first", then: {kind: go_to, place: cafe}, repeat: true}
+  - name: walt
+    start: {at: [3, 8]}
+    follows: {when_robot_says: "follow me", then: {kind: waypoints, points: [entrance], leave_at_end: false}}
+"#;
+    let w = parse_world(text, Path::new("world.yaml")).unwrap_or_else(|e| panic!("{e}"));
+    let vera = &w.people[0];
+    assert_eq!(
+        vera.behaviour,
+        Behaviour::Waypoints {
+            points: vec![Point2::new(15.0, 5.0), Point2::new(12.0, 8.0)],
+            repeat: false,
+            pause: 1.0,
+            leave_at_end: true,
+        }
+    );
+    let thens: Vec<Option<&Behaviour>> = vera.speech.iter().map(|s| s.then.as_ref()).collect();
+    let out =
+        Behaviour::Waypoints { points: vec![Point2::new(1.0, 5.0)], repeat: false, pause: 0.0, leave_at_end: true };
+    let cafe = Behaviour::GoTo { place: "cafe".into(), at: Point2::new(15.0, 5.0) };
+    assert_eq!(thens, [None, Some(&out), Some(&cafe)]);
+    assert_eq!(vera.speech[2].when, SpeechTrigger::After(1.0));
+    assert!(vera.speech[2].repeat);
+    let walt = w.people[1].follows.as_ref().map(|f| &f.then);
+    let back =
+        Behaviour::Waypoints { points: vec![Point2::new(1.0, 5.0)], repeat: false, pause: 0.0, leave_at_end: false };
+    assert_eq!(walt, Some(&back));
 }
 
 #[test]

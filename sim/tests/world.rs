@@ -86,6 +86,7 @@ fn people_appear_walk_their_waypoints_and_leave_on_time() {
             points: vec![Point2::new(10.0, 2.0), Point2::new(10.0, 8.0)],
             repeat: false,
             pause: 0.0,
+            leave_at_end: false,
         },
     );
     walker.appear = 1.0;
@@ -122,7 +123,7 @@ fn people_steer_around_the_robot_instead_of_through_it() {
     scenario.people.push(person(
         "cara",
         (1.0, 5.02),
-        Behaviour::Waypoints { points: vec![Point2::new(9.0, 5.0)], repeat: false, pause: 0.0 },
+        Behaviour::Waypoints { points: vec![Point2::new(9.0, 5.0)], repeat: false, pause: 0.0, leave_at_end: false },
     ));
     let mut world = World::new(scenario);
     let mut closest = f64::MAX;
@@ -140,12 +141,18 @@ fn speech_follows_times_distances_and_the_robots_words() {
     let mut scenario = room();
     let mut talker = person("dora", (8.0, 5.0), stand());
     talker.speech = vec![
-        Speech { text: "Good morning".into(), when: SpeechTrigger::At(1.0), repeat: false },
-        Speech { text: "Is anyone there?".into(), when: SpeechTrigger::After(2.0), repeat: false },
-        Speech { text: "Where are the toilets?".into(), when: SpeechTrigger::RobotSaid("hello".into()), repeat: false },
+        Speech { text: "Good morning".into(), when: SpeechTrigger::At(1.0), repeat: false, then: None },
+        Speech { text: "Is anyone there?".into(), when: SpeechTrigger::After(2.0), repeat: false, then: None },
+        Speech {
+            text: "Where are the toilets?".into(),
+            when: SpeechTrigger::RobotSaid("hello".into()),
+            repeat: false,
+            then: None,
+        },
     ];
     let mut far = person("eli", (18.0, 9.0), stand());
-    far.speech = vec![Speech { text: "Hi robot".into(), when: SpeechTrigger::RobotWithin(2.0), repeat: false }];
+    far.speech =
+        vec![Speech { text: "Hi robot".into(), when: SpeechTrigger::RobotWithin(2.0), repeat: false, then: None }];
     scenario.people = vec![talker, far];
     let mut world = World::new(scenario);
     world.run_for(5.0);
@@ -394,7 +401,12 @@ fn busy_world(seed: u64) -> Scenario {
     scenario.seed = seed;
     for (i, name) in ["kim", "lou", "max", "ned"].iter().enumerate() {
         let mut p = person(name, (2.0 + 3.0 * i as f64, 2.0), Behaviour::Wander { area: None, pause: 0.5 });
-        p.speech = vec![Speech { text: format!("{name} here"), when: SpeechTrigger::RobotWithin(2.5), repeat: true }];
+        p.speech = vec![Speech {
+            text: format!("{name} here"),
+            when: SpeechTrigger::RobotWithin(2.5),
+            repeat: true,
+            then: None,
+        }];
         scenario.people.push(p);
     }
     scenario.commands = vec![TimedCommand { at: 0.5, command: Command::Drive { v: 0.4, w: 0.2 } }];
@@ -481,9 +493,9 @@ fn the_map_edge_stops_the_robot_where_there_is_no_wall() {
 fn the_microphone_gives_the_speakers_bearing_left_positive() {
     let mut scenario = room();
     let mut left = person("nia", (5.0, 7.0), stand());
-    left.speech = vec![Speech { text: "left".into(), when: SpeechTrigger::At(0.5), repeat: false }];
+    left.speech = vec![Speech { text: "left".into(), when: SpeechTrigger::At(0.5), repeat: false, then: None }];
     let mut right = person("oz", (5.0, 3.0), stand());
-    right.speech = vec![Speech { text: "right".into(), when: SpeechTrigger::At(0.5), repeat: false }];
+    right.speech = vec![Speech { text: "right".into(), when: SpeechTrigger::At(0.5), repeat: false, then: None }];
     scenario.people = vec![left, right];
     let mut world = World::new(scenario);
     world.run_for(1.0);
@@ -603,4 +615,126 @@ fn depth_grid_noise_touches_only_what_stands_and_replays() {
     assert!(person != 1.7 && (person - 1.7).abs() < 0.3, "{person}");
     world.step();
     assert_ne!(a.heights, world.local_grid().heights, "the next step draws new noise");
+}
+
+/// The room with a door at (1, 8.5) and a visitor who walks up to the robot (`meeting`),
+/// greets it, and answers its goodbye by walking out through the door, round by (8, 8.5).
+fn farewell() -> Scenario {
+    let mut scenario = room();
+    let mut visitor = person("gil", (0.0, 0.0), Behaviour::Interaction { scenario: Interaction::Meet, distance: 5.0 });
+    let out = Behaviour::Waypoints {
+        points: vec![Point2::new(8.0, 8.5), Point2::new(1.0, 8.5)],
+        repeat: false,
+        pause: 0.0,
+        leave_at_end: true,
+    };
+    visitor.speech = vec![
+        Speech { text: "Hello!".into(), when: SpeechTrigger::RobotWithin(2.5), repeat: false, then: None },
+        Speech {
+            text: "Bye!".into(),
+            when: SpeechTrigger::RobotSaid("goodbye".into()),
+            repeat: false,
+            then: Some(out),
+        },
+    ];
+    scenario.people.push(visitor);
+    scenario
+}
+
+/// Runs `farewell`: 8 s of meeting, the robot's goodbye, then until the visitor is gone
+/// (at most 30 s). Returns the world, a state line every 10 steps, and the visitor's last
+/// position before they left.
+fn say_farewell() -> (World, Vec<String>, Point2<f64>) {
+    let mut world = World::new(farewell());
+    let mut states = Vec::new();
+    world.run_for(8.0);
+    world.apply(&Command::Say("Goodbye, and have a nice day".into()));
+    let mut last = world.people()[0].position;
+    for _ in 0..1500 {
+        world.step();
+        if world.steps().is_multiple_of(10) {
+            states.push(world.state_line());
+        }
+        if !world.people()[0].present() {
+            break;
+        }
+        last = world.people()[0].position;
+    }
+    (world, states, last)
+}
+
+#[test]
+fn a_visitor_answers_the_robots_goodbye_by_walking_out_and_leaving() {
+    let mut world = World::new(farewell());
+    world.run_for(8.0);
+    // Met and greeted: standing 1.2 m ahead of the robot, as `meeting` ends.
+    let met = world.people()[0].position;
+    assert!((met - Point2::new(6.2, 5.0)).norm() < 0.3, "gil stands at {met:?}");
+    assert!(world.people()[0].velocity.norm() < 0.05);
+
+    let (mut world, _, last) = say_farewell();
+    let lines = events(&world);
+    assert_eq!(lines.len(), 5, "{lines:#?}");
+    // `meeting` starts 5 m ahead, its side offset varied by the seed.
+    assert!(lines[0].starts_with("t=0.00s  gil appears at (10.00, "), "{lines:?}");
+    assert!(lines[1].ends_with("gil says \"Hello!\""), "{lines:?}");
+    assert_eq!(lines[2..4], ["t=8.00s  robot says \"Goodbye, and have a nice day\"", "t=8.60s  gil says \"Bye!\""]);
+    assert!(lines[4].ends_with("gil leaves"), "{lines:?}");
+    // Out by the door, having gone round by (8, 8.5) rather than straight at it.
+    assert!((last - Point2::new(1.0, 8.5)).norm() < 0.8, "gil left from {last:?}");
+    assert!(!world.people()[0].present());
+    assert_eq!(world.sample().people, [None]);
+    // Gone for good.
+    world.run_for(10.0);
+    assert!(!world.people()[0].present());
+    assert_eq!(events(&world).len(), 5);
+}
+
+#[test]
+fn a_visitor_who_is_told_goodbye_replays_exactly() {
+    let (first, first_states, _) = say_farewell();
+    let (second, second_states, _) = say_farewell();
+    assert!(first_states.iter().any(|l| l.contains("gil (")));
+    assert_eq!(first_states, second_states);
+    assert_eq!(events(&first), events(&second));
+}
+
+#[test]
+fn a_walk_with_leave_at_end_leaves_at_its_last_point_after_the_pause() {
+    let mut scenario = room();
+    let walk = |y: f64, leave_at_end: bool| Behaviour::Waypoints {
+        points: vec![Point2::new(6.0, y), Point2::new(10.0, y)],
+        repeat: false,
+        pause: 1.0,
+        leave_at_end,
+    };
+    scenario.people = vec![person("hana", (2.0, 2.0), walk(2.0, true)), person("ivo", (2.0, 8.0), walk(8.0, false))];
+    let mut world = World::new(scenario);
+    world.admit_people();
+    let mut arrived = None;
+    let mut last = world.people()[0].position;
+    while world.people()[0].present() && world.time() < 30.0 {
+        world.step();
+        if world.people()[0].present() {
+            last = world.people()[0].position;
+            if arrived.is_none() && (last - Point2::new(10.0, 2.0)).norm() < 0.25 {
+                arrived = Some(world.time());
+            }
+        }
+    }
+    let arrived = arrived.expect("hana reached (10, 2)");
+    let left = world.events().iter().find(|e| e.event == Event::Left { person: 0 }).map(|e| e.time);
+    let left = left.expect("hana left");
+    // One step to see she is there, her 1 s pause, one step to see it is over.
+    assert!((left - arrived - 1.0).abs() < 0.1, "arrived at {arrived:.2} s, left at {left:.2} s");
+    assert!((last - Point2::new(10.0, 2.0)).norm() < 0.3, "hana left from {last:?}");
+    let lines = events(&world);
+    assert_eq!(lines.len(), 3, "{lines:?}");
+    assert!(lines[2].ends_with("hana leaves"), "{lines:?}");
+    assert!(!world.people()[0].present());
+    // Without `leave_at_end`, Ivo stays where his walk ended.
+    world.run_for(5.0);
+    assert!(world.people()[1].present());
+    assert!((world.people()[1].position - Point2::new(10.0, 8.0)).norm() < 0.3);
+    assert_eq!(events(&world).len(), 3);
 }

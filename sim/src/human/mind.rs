@@ -109,7 +109,8 @@ enum FollowPhase {
     Waiting,
     /// Walking after the robot.
     Following,
-    /// Told they have arrived: doing `then`.
+    /// Told they have arrived: doing `then`. Also where a line's `then` leaves a follower:
+    /// following is over, and `until_robot_says` no longer matters.
     Done,
 }
 
@@ -148,6 +149,10 @@ pub struct Mind {
     route_goal: Option<Point2<f64>>,
     /// For a person with `follows`: where they are in it.
     follow: Option<FollowPhase>,
+    /// The line whose `then` they do now, when the last change of plan was a line's.
+    line_then: Option<usize>,
+    /// Set at the end of a `leave_at_end` walk; the world takes them out of it.
+    departing: bool,
 }
 
 impl Mind {
@@ -176,12 +181,28 @@ impl Mind {
             route_ahead: Vec::new(),
             route_goal: None,
             follow: spec.follows.as_ref().map(|_| FollowPhase::Waiting),
+            line_then: None,
+            departing: false,
         }
     }
 
     /// Whether this person is walking after the robot now.
     pub fn following(&self) -> bool {
         self.follow == Some(FollowPhase::Following)
+    }
+
+    /// Whether this person has walked to the end of a `leave_at_end` walk, and so leaves.
+    pub fn departing(&self) -> bool {
+        self.departing
+    }
+
+    /// Forgets what the behaviour so far was doing, for the next one to start afresh.
+    fn start_afresh(&mut self) {
+        self.next = 0;
+        self.pause_until = 0.0;
+        self.wander_goal = None;
+        self.route_ahead.clear();
+        self.route_goal = None;
     }
 
     /// Decides this step's intent.
@@ -196,15 +217,14 @@ impl Mind {
             robot_weight: 1.0,
         };
         if !self.touch_intent(spec, senses, &mut intent) {
-            match (&spec.follows, self.follow) {
-                (Some(follow), Some(FollowPhase::Following)) => self.follow_intent(follow, senses, &mut intent),
-                // The interaction scenarios are laid out around the robot's start: after
-                // following, one of them is no plan, and the person stands facing the robot.
-                (Some(follow), Some(FollowPhase::Done)) if matches!(follow.then, Behaviour::Interaction { .. }) => {
-                    face(&Facing::Robot, senses, &mut intent);
-                }
-                (Some(follow), Some(FollowPhase::Done)) => self.behaviour_intent(&follow.then, senses, &mut intent),
-                (Some(_), Some(FollowPhase::Waiting) | None) | (None, _) => {
+            // The latest change of plan holds: following, a line's `then`, or the `then`
+            // after following; before any, the person's own behaviour.
+            let line_then = self.line_then.and_then(|i| spec.speech.get(i)).and_then(|line| line.then.as_ref());
+            match (&spec.follows, self.follow, line_then) {
+                (Some(follow), Some(FollowPhase::Following), _) => self.follow_intent(follow, senses, &mut intent),
+                (_, _, Some(then)) => self.later_intent(then, senses, &mut intent),
+                (Some(follow), Some(FollowPhase::Done), None) => self.later_intent(&follow.then, senses, &mut intent),
+                (Some(_), Some(FollowPhase::Waiting) | None, None) | (None, _, None) => {
                     self.behaviour_intent(&spec.behaviour, senses, &mut intent);
                 }
             }
@@ -292,6 +312,21 @@ impl Mind {
         }
     }
 
+    /// A behaviour taken up during the run. The interaction scenarios are laid out around
+    /// the robot's start: taken up later, one of them is no plan, and the person stands
+    /// facing the robot.
+    fn later_intent(&mut self, behaviour: &Behaviour, senses: &Senses<'_>, intent: &mut Intent) {
+        match behaviour {
+            Behaviour::Interaction { .. } => face(&Facing::Robot, senses, intent),
+            Behaviour::Stand { .. }
+            | Behaviour::Waypoints { .. }
+            | Behaviour::GoTo { .. }
+            | Behaviour::Wander { .. } => {
+                self.behaviour_intent(behaviour, senses, intent);
+            }
+        }
+    }
+
     fn behaviour_intent(&mut self, behaviour: &Behaviour, senses: &Senses<'_>, intent: &mut Intent) {
         let now = senses.time;
         match behaviour {
@@ -303,7 +338,7 @@ impl Mind {
                     intent.face_towards = Some(senses.robot.position);
                 }
             }
-            Behaviour::Waypoints { points, repeat, pause } => {
+            Behaviour::Waypoints { points, repeat, pause, leave_at_end } => {
                 if now < self.pause_until {
                     return;
                 }
@@ -311,6 +346,8 @@ impl Mind {
                     if *repeat && !points.is_empty() {
                         self.next = 0;
                     } else {
+                        // At the end, after its pause: out through the door, or stay.
+                        self.departing |= *leave_at_end;
                         return;
                     }
                 }
@@ -438,12 +475,9 @@ impl Mind {
         }
         if self.follow != Some(phase) {
             self.follow = Some(phase);
-            // What the earlier behaviour was doing is no part of the next one.
-            self.next = 0;
-            self.pause_until = 0.0;
-            self.wander_goal = None;
-            self.route_ahead.clear();
-            self.route_goal = None;
+            // Following, or what comes after it, is the latest plan now.
+            self.line_then = None;
+            self.start_afresh();
         }
     }
 
@@ -484,7 +518,9 @@ impl Mind {
     }
 
     /// The lines this person says this step, in file order. `hears_robot` says whether
-    /// the robot is near enough for this person to hear what it says.
+    /// the robot is near enough for this person to hear what it says. A line with a
+    /// `then` makes that their plan from the next step, afresh, and ends any following;
+    /// of two such lines in one step, the later in the file holds.
     pub fn speak(
         &mut self,
         spec: &PersonSpec,
@@ -494,6 +530,7 @@ impl Mind {
         robot_lines: &[(f64, String)],
     ) -> Vec<String> {
         let mut said = Vec::new();
+        let mut taken_up = None;
         for (i, line) in spec.speech.iter().enumerate() {
             let previous = i.checked_sub(1).and_then(|p| self.lines[p].said_at);
             let state = &mut self.lines[i];
@@ -534,7 +571,17 @@ impl Mind {
                 let words = line.text.split_whitespace().count().max(1) as f64;
                 self.speaking_until = self.speaking_until.max(time) + 0.4 * words;
                 said.push(line.text.clone());
+                if line.then.is_some() {
+                    taken_up = Some(i);
+                }
             }
+        }
+        if taken_up.is_some() {
+            self.line_then = taken_up;
+            if self.follow == Some(FollowPhase::Following) {
+                self.follow = Some(FollowPhase::Done);
+            }
+            self.start_afresh();
         }
         said
     }

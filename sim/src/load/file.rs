@@ -185,13 +185,14 @@ pub struct BehaviourFile {
     pub points: Option<Vec<Waypoint>>,
     pub repeat: Option<bool>,
     pub pause: Option<f64>,
+    pub leave_at_end: Option<bool>,
     pub place: Option<String>,
     pub facing: Option<FacingFile>,
     pub area: Option<(Xy, Xy)>,
     pub distance: Option<f64>,
 }
 
-/// One line of speech; exactly one of the four triggers.
+/// One line of speech; exactly one of the four triggers, and what to do next (`then`).
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SayFile {
@@ -201,6 +202,7 @@ pub struct SayFile {
     pub when_robot_says: Option<String>,
     pub after: Option<f64>,
     pub repeat: Option<bool>,
+    pub then: Option<BehaviourFile>,
 }
 
 #[derive(Debug, Deserialize)]

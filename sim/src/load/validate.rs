@@ -767,7 +767,7 @@ impl Cx {
         let speed = self.positive_at_most(&path.key("speed"), person.speed, 1.34, MAX_PERSON_SPEED, "m/s");
         let mut speech = Vec::with_capacity(person.says.as_ref().map_or(0, Vec::len));
         for (i, say) in person.says.unwrap_or_default().into_iter().enumerate() {
-            if let Some(line) = self.say(&path.key("says").index(i), say, i == 0) {
+            if let Some(line) = self.say(&path.key("says").index(i), say, i == 0, places, solids) {
                 speech.push(line);
             }
         }
@@ -824,33 +824,44 @@ impl Cx {
             );
             distance = default;
         }
-        let then_path = path.key("then");
         let then = match f.then {
-            Some(b) => {
-                let behaviour = self.behaviour(&then_path, b, places, solids);
-                if let Behaviour::Interaction { scenario, .. } = behaviour {
-                    self.problem(
-                        &then_path.key("kind"),
-                        format!("`{}` cannot come after following", scenario.name()),
-                        Some(
-                            "the interaction scenarios are laid out around the robot's start; use `go_to`, \
-                             `waypoints`, `wander` or `stand` here"
-                                .into(),
-                        ),
-                    );
-                }
-                behaviour
-            }
+            Some(b) => self.later_behaviour(&path.key("then"), b, "following", places, solids),
             None => Behaviour::Stand { facing: Facing::Robot },
         };
         Follow { when_robot_says: f.when_robot_says, distance, until_robot_says: f.until_robot_says, then }
+    }
+
+    /// A behaviour taken up during the run (`follows.then`, a line's `then`): any but the
+    /// interaction scenarios, which are laid out around the robot's start. `after` names
+    /// what it comes after, for the message.
+    fn later_behaviour(
+        &mut self,
+        path: &FieldPath,
+        b: BehaviourFile,
+        after: &str,
+        places: &[Place],
+        solids: &Solids,
+    ) -> Behaviour {
+        let behaviour = self.behaviour(path, b, places, solids);
+        if let Behaviour::Interaction { scenario, .. } = behaviour {
+            self.problem(
+                &path.key("kind"),
+                format!("`{}` cannot come after {after}", scenario.name()),
+                Some(
+                    "the interaction scenarios are laid out around the robot's start; use `go_to`, \
+                     `waypoints`, `wander` or `stand` here"
+                        .into(),
+                ),
+            );
+        }
+        behaviour
     }
 
     fn behaviour(&mut self, path: &FieldPath, b: BehaviourFile, places: &[Place], solids: &Solids) -> Behaviour {
         let kind = b.kind.as_str();
         let interaction = Interaction::from_name(kind);
         let allowed: &[&str] = match (kind, interaction) {
-            ("waypoints", _) => &["points", "repeat", "pause"],
+            ("waypoints", _) => &["points", "repeat", "pause", "leave_at_end"],
             ("go_to", _) => &["place"],
             ("stand", _) => &["facing"],
             ("wander", _) => &["area", "pause"],
@@ -866,6 +877,7 @@ impl Cx {
             ("points", b.points.is_some()),
             ("repeat", b.repeat.is_some()),
             ("pause", b.pause.is_some()),
+            ("leave_at_end", b.leave_at_end.is_some()),
             ("place", b.place.is_some()),
             ("facing", b.facing.is_some()),
             ("area", b.area.is_some()),
@@ -904,7 +916,17 @@ impl Cx {
                     ),
                 }
                 let pause = self.non_negative(&path.key("pause"), b.pause, 0.0);
-                Behaviour::Waypoints { points, repeat: b.repeat.unwrap_or(false), pause }
+                let repeat = b.repeat.unwrap_or(false);
+                let mut leave_at_end = b.leave_at_end.unwrap_or(false);
+                if repeat && leave_at_end {
+                    self.key_problem(
+                        &path.key("leave_at_end"),
+                        "a walk with `repeat: true` has no end to leave at",
+                        Some("drop `repeat`, or `leave_at_end`".into()),
+                    );
+                    leave_at_end = false;
+                }
+                Behaviour::Waypoints { points, repeat, pause, leave_at_end }
             }
             "go_to" => match b.place {
                 Some(name) => {
@@ -973,10 +995,18 @@ impl Cx {
         }
     }
 
-    fn say(&mut self, path: &FieldPath, say: SayFile, first: bool) -> Option<Speech> {
+    fn say(
+        &mut self,
+        path: &FieldPath,
+        say: SayFile,
+        first: bool,
+        places: &[Place],
+        solids: &Solids,
+    ) -> Option<Speech> {
         if say.text.trim().is_empty() {
             self.problem(&path.key("text"), "the line is empty", None);
         }
+        let then = say.then.map(|b| self.later_behaviour(&path.key("then"), b, "a line", places, solids));
         let mut triggers: Vec<(&'static str, SpeechTrigger)> = Vec::new();
         if let Some(at) = say.at {
             triggers.push(("at", SpeechTrigger::At(self.non_negative(&path.key("at"), Some(at), 0.0))));
@@ -1010,7 +1040,12 @@ impl Cx {
                 );
                 None
             }
-            [_] => triggers.pop().map(|(_, when)| Speech { text: say.text, when, repeat: say.repeat.unwrap_or(false) }),
+            [_] => triggers.pop().map(|(_, when)| Speech {
+                text: say.text,
+                when,
+                repeat: say.repeat.unwrap_or(false),
+                then,
+            }),
             [(first_name, _), (second, _), ..] => {
                 self.key_problem(
                     &path.key(second),
