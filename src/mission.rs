@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, MutexGuard};
 
 use runtime::run::{RunOptions, RunSummary};
-use runtime::{EventKind, Registry, Status, TraceMode, Tree};
+use runtime::{EventKind, NodeId, Registry, Status, TraceMode, Tree};
 use sim::scenario::Command;
 use sim::state::Event as WorldEvent;
 use sim::{Recording, Scenario, World};
@@ -70,6 +70,17 @@ impl Mission {
     }
 }
 
+/// What a mission is set up with, beyond its files.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Setup {
+    /// Instead of the world's own seed.
+    pub seed: Option<u64>,
+    /// The face database to use in place, instead of a scratch copy of the world's.
+    pub faces: Option<PathBuf>,
+    /// The intent backend; `None`: the sentence encoder when installed, else the built-in.
+    pub intents: Option<skills::dialogue::intent::Backend>,
+}
+
 /// How a mission runs and what it prints.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MissionOptions {
@@ -104,13 +115,84 @@ pub struct Prepared {
     world: Arc<Mutex<WorldRobot>>,
     /// The world file's scripted robot commands, which a mission does not carry out.
     pub ignored_commands: usize,
+    /// Which intent model `classify_intent` uses, when the tree calls it.
+    pub intent_backend: Option<String>,
+    /// The run's copy of the world's face database, removed when the run ends.
+    scratch: Option<ScratchFaces>,
 }
 
-/// Loads the world and the tree, registering the motion skills over the world.
-pub fn prepare(mission: &Mission, seed: Option<u64>, style: Style) -> Result<Prepared, String> {
+/// A copy of a face database in a fresh temporary folder, removed on drop.
+struct ScratchFaces {
+    /// The world's database, as the world file names it.
+    original: PathBuf,
+    /// The copy: the same file name in the temporary folder (which may not exist yet, as
+    /// the original need not).
+    path: PathBuf,
+    dir: PathBuf,
+}
+
+impl ScratchFaces {
+    fn copy_of(original: &Path) -> std::io::Result<ScratchFaces> {
+        let name = original.file_name().map_or_else(|| "faces.yaml".into(), |n| n.to_owned());
+        let mut attempt = 0u32;
+        let dir = loop {
+            let dir = std::env::temp_dir().join(format!("arbor-faces-{}-{attempt}", std::process::id()));
+            match std::fs::create_dir(&dir) {
+                Ok(()) => break dir,
+                Err(err) if err.kind() == std::io::ErrorKind::AlreadyExists && attempt < 1000 => attempt += 1,
+                Err(err) => return Err(err),
+            }
+        };
+        let path = dir.join(name);
+        if original.is_file() {
+            if let Err(err) = std::fs::copy(original, &path) {
+                let _ = std::fs::remove_dir_all(&dir);
+                return Err(err);
+            }
+        }
+        Ok(ScratchFaces { original: original.to_owned(), path, dir })
+    }
+}
+
+impl Drop for ScratchFaces {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.dir);
+    }
+}
+
+impl Prepared {
+    /// When the run works on a copy of the world's face database: a line saying so.
+    pub fn faces_note(&self) -> Option<String> {
+        self.scratch.as_ref().map(|scratch| {
+            format!(
+                "faces: enrolments go to a scratch copy of `{}` (`--faces FILE` keeps them)",
+                shown(&scratch.original)
+            )
+        })
+    }
+}
+
+/// Loads the world and the tree, registering the skills over the world.
+///
+/// The face database is `faces` when given, read and written in place. Otherwise it is a
+/// scratch copy of the world's, so that a run's enrolments do not change the next run
+/// (`Prepared::faces_note` says so).
+pub fn prepare(mission: &Mission, setup: &Setup, style: Style) -> Result<Prepared, String> {
+    let (seed, faces) = (setup.seed, setup.faces.as_deref());
     let mut scenario = crate::commands::sim::load(&mission.world, style)?;
     if let Some(seed) = seed {
         scenario.seed = seed;
+    }
+    let mut scratch = None;
+    match (faces, &scenario.face_db) {
+        (Some(faces), _) => scenario.face_db = Some(faces.to_owned()),
+        (None, Some(world_faces)) => {
+            let copy = ScratchFaces::copy_of(world_faces)
+                .map_err(|why| format!("error: cannot make a scratch copy of the face database: {why}\n"))?;
+            scenario.face_db = Some(copy.path.clone());
+            scratch = Some(copy);
+        }
+        (None, None) => {}
     }
     let ignored_commands = scenario.commands.len();
     let mut world = World::new(scenario);
@@ -121,10 +203,23 @@ pub fn prepare(mission: &Mission, seed: Option<u64>, style: Style) -> Result<Pre
     let (world, shared) = robot.shared();
     let mut registry = Registry::new();
     skills::register_all(&mut registry);
+    skills::register_intents(&mut registry, setup.intents);
     skills::register_robot(&mut registry, shared);
-    let tree = crate::commands::run::prepare_in(&mission.root, &shown(&mission.root), &mission.tree, &registry, style)
-        .map_err(|not_ready| not_ready.report)?;
-    Ok(Prepared { tree, world, ignored_commands })
+    let mut tree =
+        crate::commands::run::prepare_in(&mission.root, &shown(&mission.root), &mission.tree, &registry, style)
+            .map_err(|not_ready| not_ready.report)?;
+    // `clock.hh_mm` reads the world's clock
+    tree.set_start_of_day(lock(&world).world().time_of_day());
+    let uses_intents = (0..tree.node_count()).any(|i| tree.skill_name(NodeId(i as u32)) == Some("classify_intent"));
+    let intent_backend = match (uses_intents, setup.intents) {
+        (true, None) => Some(match skills::dialogue::intent::load_preferred() {
+            Ok((_, note)) => note,
+            Err(why) => format!("intents: no model loads: {why}"),
+        }),
+        (true, Some(backend)) => Some(format!("intents: the {} model (--intents)", backend.name())),
+        (false, _) => None,
+    };
+    Ok(Prepared { tree, world, ignored_commands, intent_backend, scratch })
 }
 
 fn lock(world: &Mutex<WorldRobot>) -> MutexGuard<'_, WorldRobot> {

@@ -10,11 +10,16 @@ use arbor::report::Style;
 use runtime::run::RunOptions;
 use runtime::Status;
 
+/// The built-in intent model, so that the traces do not depend on what is installed.
+fn setup(seed: Option<u64>) -> mission::Setup {
+    mission::Setup { seed, faces: None, intents: Some(skills::dialogue::intent::Backend::Builtin) }
+}
+
 /// The trace, the world's summary line and the run's, as `arbor run DIR --seed S` prints them.
 fn run_mission(dir: &str, seed: u64) -> (Status, String) {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join(dir);
     let mission = Mission::find(&dir, None).expect("a mission folder").expect("with a world");
-    let prepared = mission::prepare(&mission, Some(seed), Style::PLAIN).expect("the mission loads");
+    let prepared = mission::prepare(&mission, &setup(Some(seed)), Style::PLAIN).expect("the mission loads");
     let options = MissionOptions { run: RunOptions::default(), seed: Some(seed), trace: Trace::Text };
     let mut text = String::new();
     let end = prepared.run(&options, |lines| text.push_str(lines));
@@ -49,6 +54,52 @@ fn the_tour_visits_three_stops_and_ends_at_home_seed_1() {
 #[test]
 fn the_tour_visits_three_stops_and_ends_at_home_seed_2() {
     check("examples/tour", 2);
+}
+
+#[test]
+fn the_station_master_serves_five_visitors_seed_1() {
+    check("examples/station_master", 1);
+}
+
+#[test]
+fn the_station_master_serves_five_visitors_seed_2() {
+    check("examples/station_master", 2);
+}
+
+/// Every case of the station master's dialogue happens, in order, and the scratch copy of
+/// the face database leaves the example's own file as it was.
+#[test]
+fn the_station_master_covers_every_case_and_leaves_its_face_database_alone() {
+    let faces = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/station_master/faces.yaml");
+    let before = std::fs::read(&faces).expect("the example's face database");
+    let (status, trace) = run_mission("examples/station_master", 1);
+    assert_eq!(status, Status::Success, "{trace}");
+    let said: Vec<&str> = trace.lines().filter(|l| l.contains(" say \"")).collect();
+    let said = said.join("\n");
+    let expected = [
+        "Hello Alice! How can I help you?",
+        "It is 10:40.",
+        "I already know you, Alice.",
+        "Goodbye, Alice!",
+        "Please follow me.",
+        "Sorry, I am busy. I will be back in a moment.",
+        "Here we are: the toilets are through this door.",
+        "This is the ticket office",
+        "That was the tour.",
+        "What is your name?",
+        "Thank you, Dan. I will remember you.",
+        "Sorry, I did not understand. Could you say that again?",
+        "It is 10:4",
+        "Hello Dan! How can I help you?",
+    ];
+    let mut from = 0;
+    for line in expected {
+        let at =
+            said[from..].find(line).unwrap_or_else(|| panic!("`{line}` is not said after the earlier lines:\n{said}"));
+        from += at + line.len();
+    }
+    assert!(trace.contains("main/go_home RUNNING -> SUCCESS"), "{trace}");
+    assert_eq!(std::fs::read(&faces).expect("still there"), before, "the run wrote to the example's database");
 }
 
 #[test]
@@ -135,18 +186,36 @@ fn halting_navigate_stops_the_robot_within_one_control_step() {
 /// what the robot does must come with redrawn pictures.
 #[test]
 fn the_committed_mission_pictures_are_what_the_readme_commands_draw() {
-    for example in ["guide", "tour"] {
+    for (example, flags) in [("guide", ""), ("tour", ""), ("station_master", " --intents builtin")] {
         let root = Path::new(env!("CARGO_MANIFEST_DIR"));
         let readme = std::fs::read_to_string(root.join("examples").join(example).join("README.md")).expect("readme");
-        let command = format!("arbor run examples/{example} --render examples/{example}/run.svg");
+        let command = format!("arbor run examples/{example}{flags} --render examples/{example}/run.svg");
         assert!(readme.contains(&command), "{example}/README.md should show `{command}`");
         let dir = root.join("examples").join(example);
         let mission = Mission::find(&dir, None).expect("a mission").expect("with a world");
-        let prepared = mission::prepare(&mission, None, Style::PLAIN).expect("loads");
+        let prepared = mission::prepare(&mission, &setup(None), Style::PLAIN).expect("loads");
         let options = MissionOptions { run: RunOptions::default(), seed: None, trace: Trace::Dialogue };
         let end = prepared.run(&options, |_| {});
         let drawn = sim::render::svg(&end.scenario, &end.recording, &sim::render::RenderOptions::default());
         let committed = std::fs::read_to_string(dir.join("run.svg")).expect("committed picture");
-        assert!(committed == drawn, "examples/{example}/run.svg is stale: redraw it with `cargo run --release -- run examples/{example} --render examples/{example}/run.svg`");
+        assert!(committed == drawn, "examples/{example}/run.svg is stale: redraw it with `cargo run --release -- run examples/{example}{flags} --render examples/{example}/run.svg`");
     }
+}
+
+/// `arbor check` on the station master, as a user sees it (JSON, so that the snapshot does
+/// not depend on colours), and its canonical layout, which is the committed file.
+#[test]
+fn the_station_master_checks_clean_and_is_in_canonical_layout() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let output = std::process::Command::new(env!("CARGO_BIN_EXE_arbor"))
+        .args(["check", "--format", "json", "examples/station_master"])
+        .current_dir(root)
+        .output()
+        .expect("arbor runs");
+    assert_eq!(output.status.code(), Some(0), "{}", String::from_utf8_lossy(&output.stderr));
+    insta::assert_snapshot!("station_master_check", String::from_utf8_lossy(&output.stdout));
+    let source = std::fs::read_to_string(root.join("examples/station_master/mission.tree")).expect("the tree");
+    let formatted = lang::fmt::format_source(&source).expect("it parses");
+    assert_eq!(formatted, source, "`arbor fmt` would change examples/station_master/mission.tree");
+    insta::assert_snapshot!("station_master_fmt", formatted);
 }

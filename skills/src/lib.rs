@@ -5,10 +5,10 @@
 //! the root crate plugs in as a `Robot`. Signatures are declared once, in
 //! `lang::catalog::skills`.
 //!
-//! Today: `say` (`dialogue/say.rs`), which needs no world, and the motion skills
-//! (`motion/`), which act through a `Robot`. Issue 6 adds faces and dialogue, with the
-//! learned models they load — trained by `arbor train` from simulator data and shipped as
-//! safetensors under `skills/models/`.
+//! Today: `say` and `classify_intent` (`dialogue/`), which need no world, and the motion,
+//! face and listening skills, which act through a `Robot`. Learned models are trained by
+//! `arbor train` from the repository's data and shipped as safetensors under
+//! `skills/models/`.
 
 pub mod dialogue;
 pub mod faces;
@@ -24,6 +24,17 @@ use runtime::Registry;
 /// Registers every skill that runs without a simulator.
 pub fn register_all(registry: &mut Registry) {
     registry.register(&specs::SAY, Box::new(|| Box::new(dialogue::say::Say::new())));
+    register_intents(registry, None);
+}
+
+/// Registers `classify_intent` over `backend`'s model, or with `None` the sentence encoder
+/// when it is installed, else the built-in model (replacing an earlier registration).
+pub fn register_intents(registry: &mut Registry, backend: Option<dialogue::intent::Backend>) {
+    let intents = dialogue::classify_intent::SharedModel::new(backend);
+    registry.register(
+        &specs::CLASSIFY_INTENT,
+        Box::new(move || Box::new(dialogue::classify_intent::ClassifyIntent::new(Arc::clone(&intents)))),
+    );
 }
 
 /// Registers the skills that act through `robot`: the motion skills.

@@ -1,4 +1,5 @@
-//! `arbor eval nav`: measures navigation over many random episodes (`crate::nav_eval`).
+//! `arbor eval nav`: measures navigation over many random episodes (`crate::nav_eval`);
+//! `arbor eval intents`: measures intent recognition on labelled sentences.
 //!
 //! Prints one row per episode as it finishes (in episode order), the summary table, and
 //! last the summary line: `success: 0.99 collisions: 0 timeouts: 0 path_ratio: 1.08
@@ -9,6 +10,12 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Mutex;
 
+use std::sync::Arc;
+
+use skills::dialogue::intent::builtin::BuiltinModel;
+use skills::dialogue::intent::evaluation::Evaluation;
+use skills::dialogue::intent::{self, Backend, IntentModel};
+use skills::dialogue::intent_data;
 use skills::motion::metrics::{self, EpisodeMetrics};
 
 use super::{eprint_str, print_str};
@@ -30,6 +37,48 @@ pub struct Args {
 pub enum What {
     /// Navigation among moving people: success, collisions, path ratio, Hall-zone intrusions
     Nav(NavArgs),
+    /// Intent recognition on labelled sentences: precision, recall, confusion, accuracy
+    ///
+    /// Each FILE is a TSV with a header naming the columns `text` and `intent` (or
+    /// `label`). Ends with the line `accuracy: 0.xxx (N sentences)`.
+    Intents(IntentsArgs),
+}
+
+#[derive(Debug, Clone, clap::Args)]
+pub struct IntentsArgs {
+    /// TSV files of labelled sentences, measured together
+    #[arg(required = true, value_name = "FILE.tsv")]
+    pub files: Vec<PathBuf>,
+
+    /// Which model answers [default: the sentence encoder when installed, else builtin]
+    #[arg(long, value_enum)]
+    pub backend: Option<BackendArg>,
+
+    /// Weights to measure instead of the shipped ones (as `arbor train intent` writes them)
+    #[arg(long, value_name = "FILE.safetensors")]
+    pub model: Option<PathBuf>,
+
+    /// How many wrongly labelled sentences to list
+    #[arg(long, default_value_t = 20)]
+    pub mistakes: usize,
+}
+
+/// An intent backend on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum BackendArg {
+    /// Hashed word and character n-grams into a small network, shipped in the binary
+    Builtin,
+    /// The all-MiniLM-L6-v2 sentence encoder with a trained head (`arbor models install minilm`)
+    Minilm,
+}
+
+impl BackendArg {
+    pub fn backend(self) -> Backend {
+        match self {
+            BackendArg::Builtin => Backend::Builtin,
+            BackendArg::Minilm => Backend::Minilm,
+        }
+    }
 }
 
 #[derive(Debug, Clone, clap::Args)]
@@ -62,6 +111,61 @@ pub struct NavArgs {
 pub fn run(args: &Args) -> ExitCode {
     match &args.what {
         What::Nav(nav) => run_nav(nav),
+        What::Intents(intents) => run_intents(intents),
+    }
+}
+
+fn run_intents(args: &IntentsArgs) -> ExitCode {
+    let mut examples = Vec::new();
+    for file in &args.files {
+        match intent_data::read_file(file) {
+            Ok(read) => examples.extend(read),
+            Err(err) => {
+                eprint_str(&format!("error: {err}\n"));
+                return ExitCode::from(2);
+            }
+        }
+    }
+    let model = match load_intent_model(args.backend.map(BackendArg::backend), args.model.as_deref()) {
+        Ok(model) => model,
+        Err(why) => {
+            eprint_str(&format!("error: {why}\n"));
+            return ExitCode::from(2);
+        }
+    };
+    let texts: Vec<&str> = examples.iter().map(|e| e.text.as_str()).collect();
+    let predicted = match model.classify(&texts) {
+        Ok(predicted) => predicted,
+        Err(why) => {
+            eprint_str(&format!("error: the model failed: {why}\n"));
+            return ExitCode::from(2);
+        }
+    };
+    let evaluation = Evaluation::new(&examples, &predicted);
+    print_str(&format!(
+        "backend: {} (unknown below {:.3})\n\n{}",
+        model.backend().name(),
+        model.threshold(),
+        evaluation.render(args.mistakes)
+    ));
+    ExitCode::SUCCESS
+}
+
+/// The model to measure: weights from `weights` for `backend` (builtin when unnamed), the
+/// shipped model of `backend`, or the preferred one.
+fn load_intent_model(backend: Option<Backend>, weights: Option<&Path>) -> Result<Arc<dyn IntentModel>, String> {
+    match (backend, weights) {
+        (Some(Backend::Minilm), Some(path)) => {
+            let bytes = std::fs::read(path).map_err(|e| format!("cannot read `{}`: {e}", path.display()))?;
+            intent::minilm_with_head(&bytes).map_err(|e| e.to_string())
+        }
+        (Some(Backend::Builtin) | None, Some(path)) => {
+            let bytes = std::fs::read(path).map_err(|e| format!("cannot read `{}`: {e}", path.display()))?;
+            let model = BuiltinModel::from_bytes(&bytes).map_err(|e| format!("`{}`: {e}", path.display()))?;
+            Ok(Arc::new(model))
+        }
+        (Some(backend), None) => intent::load(backend).map_err(|e| e.to_string()),
+        (None, None) => intent::load_preferred().map(|(model, _)| model).map_err(|e| e.to_string()),
     }
 }
 

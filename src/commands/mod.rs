@@ -5,8 +5,10 @@ pub mod bench;
 pub mod check;
 pub mod eval;
 pub mod fmt;
+pub mod models;
 pub mod run;
 pub mod sim;
+pub mod train;
 pub mod tree;
 
 use std::fs;

@@ -31,9 +31,14 @@ pub struct Args {
     #[arg(long, value_name = "WORLD.yaml")]
     pub world: Option<PathBuf>,
 
-    /// Draw the run against the world into this picture: a `.svg` or `.png` file
+    /// Draw the run against the world into this picture: a `.svg` or `.png` file [default
+    /// for a mission folder: `last_run.svg` in the folder]
     #[arg(long, value_name = "out.svg|out.png")]
     pub render: Option<PathBuf>,
+
+    /// Draw no picture of a mission folder's run
+    #[arg(long, conflicts_with = "render")]
+    pub no_render: bool,
 
     /// Width of the picture in pixels
     #[arg(long, default_value_t = 1400, value_parser = clap::value_parser!(u32).range(240..=8000))]
@@ -55,6 +60,16 @@ pub struct Args {
     /// without a world nothing is random, and it changes nothing
     #[arg(long, value_name = "S")]
     pub seed: Option<u64>,
+
+    /// The face database to read and enrol into, kept after the run [default: a scratch
+    /// copy of the world's `faces` file, so every run starts alike]
+    #[arg(long, value_name = "FILE.yaml")]
+    pub faces: Option<PathBuf>,
+
+    /// The model behind `classify_intent` [default: the sentence encoder when installed
+    /// (`arbor models install minilm`), else the built-in one]
+    #[arg(long, value_enum)]
+    pub intents: Option<super::eval::BackendArg>,
 
     /// What to print while running: `text` lines, `json` lines, or `none` (only what the
     /// robot says and faults)
@@ -200,10 +215,20 @@ pub fn run(args: &Args) -> ExitCode {
     finish(args, &summary)
 }
 
+/// The picture of a mission folder's last run, in the folder.
+pub const LAST_RUN: &str = "last_run.svg";
+
 /// Runs a tree against a world: the trace, the world's summary line, the picture.
 fn run_mission(args: &Args, mission: &Mission) -> ExitCode {
     let style = Style::for_stderr();
-    let format = match &args.render {
+    // a mission folder's run is drawn unless asked not to: the picture is half of what
+    // happened
+    let render = match (&args.render, args.no_render || !args.file.is_dir()) {
+        (Some(path), _) => Some(path.clone()),
+        (None, false) => Some(mission.root.join(LAST_RUN)),
+        (None, true) => None,
+    };
+    let format = match &render {
         Some(path) => match super::sim::Format::of(path) {
             Some(format) => Some(format),
             None => {
@@ -216,7 +241,12 @@ fn run_mission(args: &Args, mission: &Mission) -> ExitCode {
         },
         None => None,
     };
-    let prepared = match mission::prepare(mission, args.seed, style) {
+    let setup = mission::Setup {
+        seed: args.seed,
+        faces: args.faces.clone(),
+        intents: args.intents.map(super::eval::BackendArg::backend),
+    };
+    let prepared = match mission::prepare(mission, &setup, style) {
         Ok(prepared) => prepared,
         Err(report) => {
             eprint_str(&report);
@@ -229,6 +259,9 @@ fn run_mission(args: &Args, mission: &Mission) -> ExitCode {
             prepared.ignored_commands,
             if prepared.ignored_commands == 1 { " is" } else { "s are" }
         ));
+    }
+    for note in prepared.intent_backend.iter().cloned().chain(prepared.faces_note()) {
+        eprint_str(&format!("note: {note}\n"));
     }
     let trace = match args.trace {
         TraceFormat::Text => Trace::Text,
@@ -249,7 +282,7 @@ fn run_mission(args: &Args, mission: &Mission) -> ExitCode {
     if args.trace != TraceFormat::Json {
         print_str(&format!("{}\n", end.world_line));
     }
-    if let (Some(path), Some(format)) = (&args.render, format) {
+    if let (Some(path), Some(format)) = (&render, format) {
         let options = sim::render::RenderOptions { width_px: args.width, ..sim::render::RenderOptions::default() };
         let written = super::sim::picture(&end.scenario, &end.recording, &options, format).and_then(|bytes| {
             super::sim::write_atomically(path, &bytes)

@@ -19,7 +19,8 @@ pub const INTENTS: [&str; 6] = ["greeting", "goodbye", "bathroom", "tour", "time
 pub const UNKNOWN: &str = "unknown";
 
 /// The names of the shipped files, for [`builtin_split`].
-pub const SPLITS: [&str; 5] = ["train", "validation", "test", "out_of_scope_validation", "out_of_scope_test"];
+pub const SPLITS: [&str; 6] =
+    ["train", "validation", "test", "out_of_scope_train", "out_of_scope_validation", "out_of_scope_test"];
 
 /// One labelled sentence.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -208,13 +209,15 @@ fn describe_io_error(err: &std::io::Error) -> String {
 }
 
 /// A shipped file, by its name in [`SPLITS`]: `train`, `validation`, `test` (the six
-/// intents) or `out_of_scope_validation`, `out_of_scope_test` (all `unknown`). The files
+/// intents) or `out_of_scope_train`, `out_of_scope_validation`, `out_of_scope_test` (all
+/// `unknown`). The files
 /// are compiled in, so this works from any folder.
 pub fn builtin_split(name: &str) -> Result<Vec<Example>, DataError> {
     let text = match name {
         "train" => include_str!("../../data/intents/train.tsv"),
         "validation" => include_str!("../../data/intents/validation.tsv"),
         "test" => include_str!("../../data/intents/test.tsv"),
+        "out_of_scope_train" => include_str!("../../data/intents/out_of_scope_train.tsv"),
         "out_of_scope_validation" => include_str!("../../data/intents/out_of_scope_validation.tsv"),
         "out_of_scope_test" => include_str!("../../data/intents/out_of_scope_test.tsv"),
         _ => {

@@ -18,7 +18,7 @@ use crate::motion::values::{person_record, PersonKey};
 use crate::robot::{self, Heard, Robot, TrackedPerson};
 
 /// How long before listening started a line may have been said and still be heard, seconds.
-pub const BACKLOG: f64 = 2.0;
+pub const BACKLOG: f64 = 5.0;
 
 /// What the dialogue skills of one run have heard already.
 #[derive(Debug, Default)]

@@ -1,0 +1,74 @@
+//! `classify_intent(text) -> intent`: what a sentence asks for, as `{label, confidence}`.
+//!
+//! The model is loaded once per run, on the first call, and shared by every
+//! `classify_intent` node of the run: the sentence encoder when it is installed, else the
+//! built-in model (see [`intent::load_preferred`]).
+
+use std::sync::{Arc, OnceLock};
+
+use rhai::{Dynamic, Map};
+use runtime::{Inputs, Skill, SkillContext, SkillError, Status};
+
+use super::intent::{self, Backend, Intent, IntentModel};
+
+/// The model of a run, loaded on first use.
+#[derive(Default)]
+pub struct SharedModel {
+    model: OnceLock<Result<Arc<dyn IntentModel>, String>>,
+    /// The backend asked for; `None`: the one `load_preferred` picks.
+    backend: Option<Backend>,
+}
+
+impl SharedModel {
+    /// `backend`'s model, or with `None` the one `load_preferred` picks, loaded on the first
+    /// call.
+    pub fn new(backend: Option<Backend>) -> Arc<SharedModel> {
+        Arc::new(SharedModel { model: OnceLock::new(), backend })
+    }
+
+    fn get(&self) -> Result<Arc<dyn IntentModel>, SkillError> {
+        let loaded = self.model.get_or_init(|| {
+            let model = match self.backend {
+                Some(backend) => intent::load(backend),
+                None => intent::load_preferred().map(|(model, _)| model),
+            };
+            model.map_err(|e| e.to_string())
+        });
+        loaded.clone().map_err(SkillError::new)
+    }
+}
+
+pub struct ClassifyIntent {
+    model: Arc<SharedModel>,
+}
+
+impl ClassifyIntent {
+    pub fn new(model: Arc<SharedModel>) -> ClassifyIntent {
+        ClassifyIntent { model }
+    }
+}
+
+/// The intent record: `{label, confidence}`, the confidence to three decimals.
+pub fn intent_record(intent: &Intent) -> Dynamic {
+    let mut map = Map::new();
+    map.insert("label".into(), intent.label.into());
+    map.insert("confidence".into(), ((f64::from(intent.confidence) * 1000.0).round() / 1000.0).into());
+    map.into()
+}
+
+impl Skill for ClassifyIntent {
+    fn on_start(&mut self, inputs: &Inputs, ctx: &mut SkillContext) -> Result<Status, SkillError> {
+        let text = inputs.string("text")?;
+        let model = self.model.get()?;
+        let intents = model.classify(&[&text]).map_err(|e| SkillError::new(e.to_string()))?;
+        let intent = intents.first().ok_or_else(|| SkillError::new("the intent model answered nothing"))?;
+        ctx.set_output(intent_record(intent));
+        Ok(Status::Success)
+    }
+
+    fn on_running(&mut self, _ctx: &mut SkillContext) -> Result<Status, SkillError> {
+        Err(SkillError::new("classify_intent finishes in the tick it starts"))
+    }
+
+    fn on_halted(&mut self, _ctx: &mut SkillContext) {}
+}

@@ -1,0 +1,177 @@
+//! Measuring an intent model on labelled sentences: the confusion matrix, each label's
+//! precision and recall, and the accuracy, as `arbor eval intents` prints them.
+
+use std::fmt::Write as _;
+
+use super::Intent;
+use crate::dialogue::intent_data::{Example, INTENTS, UNKNOWN};
+
+/// The labels in table order: the intents, then `unknown`.
+fn labels() -> Vec<&'static str> {
+    INTENTS.iter().copied().chain([UNKNOWN]).collect()
+}
+
+fn index_of(label: &str) -> usize {
+    labels().iter().position(|l| *l == label).unwrap_or(INTENTS.len())
+}
+
+/// The counts behind every figure.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Evaluation {
+    /// `confusion[truth][predicted]`, in [`labels`] order.
+    pub confusion: Vec<Vec<usize>>,
+    /// The sentences the model got wrong: text, truth, prediction.
+    pub mistakes: Vec<(String, &'static str, &'static str)>,
+}
+
+impl Evaluation {
+    /// Compares `predicted` with the labels of `examples` (in the same order).
+    pub fn new(examples: &[Example], predicted: &[Intent]) -> Evaluation {
+        let n = labels().len();
+        let mut confusion = vec![vec![0; n]; n];
+        let mut mistakes = Vec::new();
+        for (example, intent) in examples.iter().zip(predicted) {
+            let truth = index_of(&example.label);
+            let guess = index_of(intent.label);
+            confusion[truth][guess] += 1;
+            if truth != guess {
+                mistakes.push((example.text.clone(), labels()[truth], labels()[guess]));
+            }
+        }
+        Evaluation { confusion, mistakes }
+    }
+
+    pub fn sentences(&self) -> usize {
+        self.confusion.iter().flatten().sum()
+    }
+
+    fn right(&self, rows: std::ops::Range<usize>) -> (usize, usize) {
+        let right = rows.clone().map(|i| self.confusion[i][i]).sum();
+        let all = rows.map(|i| self.confusion[i].iter().sum::<usize>()).sum();
+        (right, all)
+    }
+
+    /// The share labelled right, of all sentences.
+    pub fn accuracy(&self) -> f64 {
+        share(self.right(0..labels().len()))
+    }
+
+    /// The share labelled right, of the sentences that are one of the intents; `None`
+    /// when there are none.
+    pub fn in_scope_accuracy(&self) -> Option<f64> {
+        let (right, all) = self.right(0..INTENTS.len());
+        (all > 0).then(|| share((right, all)))
+    }
+
+    /// The share of `unknown` sentences labelled `unknown`; `None` when there are none.
+    pub fn unknown_recall(&self) -> Option<f64> {
+        let (right, all) = self.right(INTENTS.len()..labels().len());
+        (all > 0).then(|| share((right, all)))
+    }
+
+    /// Precision and recall of a label (`None` when nothing was predicted as it, or when
+    /// no sentence is it).
+    pub fn precision_recall(&self, label: usize) -> (Option<f64>, Option<f64>) {
+        let predicted: usize = self.confusion.iter().map(|row| row[label]).sum();
+        let actual: usize = self.confusion[label].iter().sum();
+        let right = self.confusion[label][label];
+        ((predicted > 0).then(|| share((right, predicted))), (actual > 0).then(|| share((right, actual))))
+    }
+
+    /// The report: per-label precision and recall, the confusion matrix, the mistakes
+    /// (at most `show_mistakes`), and last `accuracy: 0.xxx (N sentences)`.
+    pub fn render(&self, show_mistakes: usize) -> String {
+        let labels = labels();
+        let width = labels.iter().map(|l| l.len()).max().unwrap_or(7).max(9);
+        let figure = |x: Option<f64>| x.map_or_else(|| "-".to_string(), |x| format!("{x:.3}"));
+        let mut out = String::new();
+        let _ = writeln!(out, "{:<width$}  precision  recall  sentences", "label");
+        for (i, label) in labels.iter().enumerate() {
+            let (precision, recall) = self.precision_recall(i);
+            let actual: usize = self.confusion[i].iter().sum();
+            let _ = writeln!(out, "{label:<width$}  {:>9}  {:>6}  {actual:>9}", figure(precision), figure(recall));
+        }
+        let _ = writeln!(out, "\nconfusion (rows: the truth, columns: the answer)");
+        let short: Vec<String> = labels.iter().map(|l| l.chars().take(8).collect()).collect();
+        let _ = write!(out, "{:<width$}", "");
+        for name in &short {
+            let _ = write!(out, " {name:>8}");
+        }
+        out.push('\n');
+        for (label, row) in labels.iter().zip(&self.confusion) {
+            let _ = write!(out, "{label:<width$}");
+            for count in row {
+                let _ = write!(out, " {count:>8}");
+            }
+            out.push('\n');
+        }
+        if !self.mistakes.is_empty() && show_mistakes > 0 {
+            let _ = writeln!(out, "\nmistakes ({}):", self.mistakes.len());
+            for (text, truth, guess) in self.mistakes.iter().take(show_mistakes) {
+                let _ = writeln!(out, "  {truth} read as {guess}: {text}");
+            }
+            if self.mistakes.len() > show_mistakes {
+                let _ = writeln!(out, "  … and {} more", self.mistakes.len() - show_mistakes);
+            }
+        }
+        out.push('\n');
+        if let Some(x) = self.in_scope_accuracy() {
+            let (right, all) = self.right(0..INTENTS.len());
+            let _ = writeln!(out, "in-scope accuracy: {x:.3} ({right} of {all})");
+        }
+        if let Some(x) = self.unknown_recall() {
+            let (right, all) = self.right(INTENTS.len()..labels.len());
+            let _ = writeln!(out, "unknown recall: {x:.3} ({right} of {all})");
+        }
+        let _ = writeln!(out, "accuracy: {:.3} ({} sentences)", self.accuracy(), self.sentences());
+        out
+    }
+}
+
+fn share((n, of): (usize, usize)) -> f64 {
+    if of == 0 {
+        0.0
+    } else {
+        n as f64 / of as f64
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn example(text: &str, label: &str) -> Example {
+        Example { text: text.to_string(), label: label.to_string() }
+    }
+
+    fn intent(label: &'static str) -> Intent {
+        Intent { label, confidence: 0.9 }
+    }
+
+    #[test]
+    fn figures_follow_from_the_counts() {
+        let examples = [
+            example("hi", "greeting"),
+            example("hello", "greeting"),
+            example("bye", "goodbye"),
+            example("tickets?", "unknown"),
+        ];
+        let predicted = [intent("greeting"), intent("goodbye"), intent("goodbye"), intent("unknown")];
+        let evaluation = Evaluation::new(&examples, &predicted);
+        assert_eq!(evaluation.sentences(), 4);
+        assert!((evaluation.accuracy() - 0.75).abs() < 1e-12);
+        assert_eq!(evaluation.in_scope_accuracy(), Some(2.0 / 3.0));
+        assert_eq!(evaluation.unknown_recall(), Some(1.0));
+        // goodbye: predicted twice, right once; every goodbye found
+        assert_eq!(evaluation.precision_recall(1), (Some(0.5), Some(1.0)));
+        // greeting: precision 1, recall 1/2
+        assert_eq!(evaluation.precision_recall(0), (Some(1.0), Some(0.5)));
+        // no tour at all
+        assert_eq!(evaluation.precision_recall(3), (None, None));
+        assert_eq!(evaluation.mistakes, vec![("hello".to_string(), "greeting", "goodbye")]);
+        let report = evaluation.render(10);
+        assert!(report.ends_with("accuracy: 0.750 (4 sentences)\n"), "{report}");
+        assert!(report.contains("greeting read as goodbye: hello"), "{report}");
+        assert!(report.contains("in-scope accuracy: 0.667 (2 of 3)"), "{report}");
+    }
+}

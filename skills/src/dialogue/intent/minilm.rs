@@ -1,0 +1,337 @@
+//! The sentence-encoder intent backend: all-MiniLM-L6-v2 (a 6-layer BERT, 384-dimensional
+//! sentence embeddings) and a small trained [`Classifier`], the head, over its embeddings.
+//!
+//! The head reads a sentence's embedding followed by the built-in backend's hashed n-grams
+//! ([`features`]): on the validation files that linear model beat the embedding alone by
+//! 4 to 6 points of accuracy (0.88 against 0.84), the n-grams catching the words the
+//! frozen encoder blurs ("hey robot, what time is it" is close to a greeting for it). Like
+//! the built-in model it has seven classes, the intents and `unknown`.
+//!
+//! The encoder's three files (`config.json`, `tokenizer.json`, `model.safetensors`, 87 MiB)
+//! are not in the repository: `arbor models install minilm` puts them in [`install_dir`].
+//! The head is small (31,000 weights) and ships in the binary, from
+//! `skills/models/intent_minilm_head.safetensors`, which `arbor train intent --backend
+//! minilm` writes through [`MinilmModel::train_final`] and [`MinilmModel::save_head`].
+//!
+//! An embedding is what sentence-transformers computes for this model: the token vectors of
+//! the last layer, averaged over the sentence's tokens (padding left out), scaled to length 1.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use candle_core::{DType, Device, Tensor};
+use candle_nn::VarBuilder;
+use candle_transformers::models::bert::{BertModel, Config};
+use tokenizers::{PaddingStrategy, Tokenizer, TruncationParams};
+
+use super::builtin::{class_of, threshold_for};
+use super::classifier::{Classifier, Training};
+use super::features::{features, BUCKETS};
+use super::{Backend, IntentError, IntentModel};
+use crate::dialogue::intent_data::{Example, INTENTS};
+
+/// The files of an installed encoder, all in one folder.
+pub const MODEL_FILES: [&str; 3] = ["config.json", "tokenizer.json", "model.safetensors"];
+
+/// What the user runs to get the encoder.
+pub const INSTALL_COMMAND: &str = "arbor models install minilm";
+
+/// Longer sentences are cut to this many tokens (the model was trained on 128).
+pub const MAX_TOKENS: usize = 128;
+
+/// Sentences encoded in one forward pass.
+const BATCH: usize = 64;
+
+/// The head `arbor train intent --backend minilm` wrote last, compiled in.
+const SHIPPED_HEAD: &[u8] = include_bytes!("../../../models/intent_minilm_head.safetensors");
+
+/// The training `arbor train intent --backend minilm` does, chosen on the validation files
+/// (ours and CLINC150's; `docs/SKILLS.md` has the sweep): a linear head, a fifth of its
+/// inputs dropped in each step. A hidden layer of 64 did no better.
+pub const TRAINING: Training =
+    Training { hidden: 0, steps: 300, learning_rate: 0.01, weight_decay: 0.1, input_dropout: 0.2, seed: 1 };
+
+/// The folder that holds every model `arbor models install` fetches: `$ARBOR_MODELS` when it
+/// is set, else `$XDG_CACHE_HOME/arbor/models`, else `$HOME/.cache/arbor/models` (and
+/// `.arbor/models` in the current folder when even `HOME` is unset).
+pub fn models_dir() -> PathBuf {
+    let var = |name: &str| std::env::var_os(name).filter(|v| !v.is_empty()).map(PathBuf::from);
+    if let Some(dir) = var("ARBOR_MODELS") {
+        return dir;
+    }
+    if let Some(cache) = var("XDG_CACHE_HOME") {
+        return cache.join("arbor").join("models");
+    }
+    match var("HOME") {
+        Some(home) => home.join(".cache").join("arbor").join("models"),
+        None => PathBuf::from(".arbor").join("models"),
+    }
+}
+
+/// Where the encoder lives: `minilm` in [`models_dir`].
+pub fn install_dir() -> PathBuf {
+    models_dir().join("minilm")
+}
+
+/// Whether [`install_dir`] holds the encoder's three files (it may still be damaged: only
+/// [`Encoder::load`] tells).
+pub fn is_installed() -> bool {
+    let dir = install_dir();
+    MODEL_FILES.iter().all(|name| dir.join(name).is_file())
+}
+
+/// A sentence encoder: a BERT model and its tokenizer.
+pub struct Encoder {
+    bert: BertModel,
+    tokenizer: Tokenizer,
+    dimensions: usize,
+    device: Device,
+}
+
+impl Encoder {
+    /// Loads the encoder in `dir`. A missing or damaged file is an error that names it and
+    /// says to run `arbor models install minilm`.
+    #[allow(clippy::wildcard_enum_match_arm, reason = "`io::ErrorKind` is std's and non-exhaustive")]
+    pub fn load(dir: &Path) -> Result<Encoder, IntentError> {
+        let read = |name: &str| -> Result<Vec<u8>, IntentError> {
+            std::fs::read(dir.join(name)).map_err(|e| {
+                let why = match e.kind() {
+                    std::io::ErrorKind::NotFound => "is missing".to_string(),
+                    // std's enum, non-exhaustive: every other kind in its own words
+                    _ => format!("cannot be read: {}", plain(&e.to_string())),
+                };
+                damaged(dir, name, &why)
+            })
+        };
+        let config = read("config.json")?;
+        let config: Config = serde_json::from_slice(&config)
+            .map_err(|e| damaged(dir, "config.json", &format!("is not a BERT configuration: {e}")))?;
+        let mut tokenizer = Tokenizer::from_bytes(read("tokenizer.json")?).map_err(|e| {
+            damaged(dir, "tokenizer.json", &format!("is not a tokenizer: {}", first_line(&e.to_string())))
+        })?;
+        // the file pads every sentence to 128 tokens; a batch needs only its longest
+        let mut padding = tokenizer.get_padding().cloned().unwrap_or_default();
+        padding.strategy = PaddingStrategy::BatchLongest;
+        tokenizer.with_padding(Some(padding));
+        let limit = MAX_TOKENS.min(config.max_position_embeddings);
+        let truncation = TruncationParams { max_length: limit, ..TruncationParams::default() };
+        tokenizer
+            .with_truncation(Some(truncation))
+            .map_err(|e| damaged(dir, "tokenizer.json", &format!("cannot truncate: {}", first_line(&e.to_string()))))?;
+        let device = Device::Cpu;
+        let weights = read("model.safetensors")?;
+        let not_weights = |e: candle_core::Error| {
+            damaged(dir, "model.safetensors", &format!("does not hold the model's weights: {}", IntentError::from(e)))
+        };
+        let vb = VarBuilder::from_slice_safetensors(&weights, DType::F32, &device).map_err(not_weights)?;
+        let bert = BertModel::load(vb, &config).map_err(not_weights)?;
+        let encoder = Encoder { bert, tokenizer, dimensions: config.hidden_size, device };
+        // the weights' names and shapes fit the configuration; one sentence shows they run
+        encoder.encode(&["hello"]).map_err(|e| damaged(dir, "model.safetensors", &format!("does not run: {e}")))?;
+        Ok(encoder)
+    }
+
+    /// The installed encoder, from [`install_dir`].
+    pub fn installed() -> Result<Encoder, IntentError> {
+        Encoder::load(&install_dir())
+    }
+
+    /// The length of an embedding (384 for all-MiniLM-L6-v2).
+    pub fn dimensions(&self) -> usize {
+        self.dimensions
+    }
+
+    /// The embedding of each text, in order: unit vectors, [`Encoder::dimensions`] long.
+    pub fn encode(&self, texts: &[&str]) -> Result<Vec<Vec<f32>>, IntentError> {
+        let mut embeddings = Vec::with_capacity(texts.len());
+        for batch in texts.chunks(BATCH) {
+            embeddings.extend(self.encode_batch(batch)?);
+        }
+        Ok(embeddings)
+    }
+
+    fn encode_batch(&self, texts: &[&str]) -> Result<Vec<Vec<f32>>, IntentError> {
+        let encodings = self
+            .tokenizer
+            .encode_batch(texts.to_vec(), true)
+            .map_err(|e| IntentError::new(format!("cannot tokenise: {}", first_line(&e.to_string()))))?;
+        let stack = |field: fn(&tokenizers::Encoding) -> &[u32]| -> Result<Tensor, IntentError> {
+            let rows = encodings.iter().map(|e| Tensor::new(field(e), &self.device)).collect::<Result<Vec<_>, _>>()?;
+            Ok(Tensor::stack(&rows, 0)?)
+        };
+        let ids = stack(tokenizers::Encoding::get_ids)?;
+        let types = stack(tokenizers::Encoding::get_type_ids)?;
+        let mask = stack(tokenizers::Encoding::get_attention_mask)?;
+        let tokens = self.bert.forward(&ids, &types, Some(&mask))?; // (sentences, tokens, dimensions)
+        let mask = mask.to_dtype(DType::F32)?.unsqueeze(2)?;
+        // a sentence has at least its [CLS] and [SEP] tokens, so no count is zero
+        let mean = tokens.broadcast_mul(&mask)?.sum(1)?.broadcast_div(&mask.sum(1)?)?;
+        let length = mean.sqr()?.sum_keepdim(1)?.sqrt()?.clamp(1e-12, f64::MAX)?;
+        Ok(mean.broadcast_div(&length)?.to_vec2::<f32>()?)
+    }
+}
+
+/// The error for a file of the encoder that is missing or unusable.
+fn damaged(dir: &Path, file: &str, why: &str) -> IntentError {
+    IntentError::new(format!(
+        "the sentence encoder's `{file}` in `{}` {why}; run `{INSTALL_COMMAND}`",
+        dir.to_string_lossy().replace('\\', "/")
+    ))
+}
+
+fn first_line(text: &str) -> &str {
+    text.lines().next().unwrap_or(text)
+}
+
+/// An OS message without its error number, lower-case.
+fn plain(text: &str) -> String {
+    let text = text.split(" (os error").next().unwrap_or(text);
+    let mut chars = text.chars();
+    match chars.next() {
+        Some(first) => first.to_lowercase().chain(chars).collect(),
+        None => String::new(),
+    }
+}
+
+/// The sentence-encoder backend: an [`Encoder`] and a head over what it reads.
+pub struct MinilmModel {
+    encoder: Arc<Encoder>,
+    head: Classifier,
+}
+
+impl MinilmModel {
+    /// The installed encoder with the shipped head.
+    pub fn installed() -> Result<MinilmModel, IntentError> {
+        MinilmModel::installed_with_head(SHIPPED_HEAD).map_err(|e| match Encoder::installed() {
+            Ok(_) => IntentError::new(format!(
+                "the sentence encoder's shipped intent head is damaged ({e}); run `arbor train intent --backend minilm`"
+            )),
+            Err(_) => e,
+        })
+    }
+
+    /// The installed encoder with the head in `head` (the bytes of a file [`save_head`]
+    /// wrote).
+    ///
+    /// [`save_head`]: MinilmModel::save_head
+    pub fn installed_with_head(head: &[u8]) -> Result<MinilmModel, IntentError> {
+        MinilmModel::with_head(Arc::new(Encoder::installed()?), head)
+    }
+
+    /// `encoder` with the head in `head`.
+    pub fn with_head(encoder: impl Into<Arc<Encoder>>, head: &[u8]) -> Result<MinilmModel, IntentError> {
+        MinilmModel::new(encoder, Classifier::from_bytes(head)?)
+    }
+
+    /// An encoder and a head trained for it.
+    pub fn new(encoder: impl Into<Arc<Encoder>>, head: Classifier) -> Result<MinilmModel, IntentError> {
+        let encoder = encoder.into();
+        let inputs = head_inputs(&encoder);
+        if head.inputs() != inputs || head.classes() != INTENTS.len() + 1 {
+            return Err(IntentError::new(format!(
+                "the head is for {} inputs and {} classes, not {inputs} and {} (the intents and `unknown`)",
+                head.inputs(),
+                head.classes(),
+                INTENTS.len() + 1
+            )));
+        }
+        Ok(MinilmModel { encoder, head })
+    }
+
+    /// Trains a head on `train` (the six intents, and `unknown` as a class of its own), then
+    /// chooses its `unknown` threshold on `validation` (intents and `unknown` sentences
+    /// mixed).
+    pub fn train(
+        encoder: impl Into<Arc<Encoder>>,
+        train: &[Example],
+        validation: &[Example],
+        training: &Training,
+    ) -> Result<MinilmModel, IntentError> {
+        MinilmModel::train_with_extra(encoder, train, &[], validation, training)
+    }
+
+    /// [`train`](Self::train) on `train` and `extra_train` together: `extra_train` is for
+    /// sentences from elsewhere (the shipped head also learnt from CLINC150's training
+    /// split, which is not in the repository).
+    pub fn train_with_extra(
+        encoder: impl Into<Arc<Encoder>>,
+        train: &[Example],
+        extra_train: &[Example],
+        validation: &[Example],
+        training: &Training,
+    ) -> Result<MinilmModel, IntentError> {
+        let encoder = encoder.into();
+        let all: Vec<&Example> = train.iter().chain(extra_train).collect();
+        let mut head = train_head(&encoder, &all, training)?;
+        head.threshold = threshold_for(validation, |texts| head.probabilities(&inputs(&encoder, texts)?))?;
+        MinilmModel::new(encoder, head)
+    }
+
+    /// The model to measure and the model to ship, as the built-in backend's
+    /// `train_final`: the first is [`train_with_extra`](Self::train_with_extra)'s; the
+    /// second is trained again,
+    /// with the same settings, on `train`, `extra_train` and `validation` together, and
+    /// keeps the first one's threshold.
+    pub fn train_final(
+        encoder: impl Into<Arc<Encoder>>,
+        train: &[Example],
+        extra_train: &[Example],
+        validation: &[Example],
+        training: &Training,
+    ) -> Result<(MinilmModel, MinilmModel), IntentError> {
+        let encoder = encoder.into();
+        let measured = MinilmModel::train_with_extra(Arc::clone(&encoder), train, extra_train, validation, training)?;
+        let all: Vec<&Example> = train.iter().chain(extra_train).chain(validation).collect();
+        let mut head = train_head(&encoder, &all, training)?;
+        head.threshold = measured.head.threshold;
+        let shipped = MinilmModel::new(encoder, head)?;
+        Ok((measured, shipped))
+    }
+
+    /// Writes the head (not the encoder) to `path`, as [`Classifier::save`] does.
+    pub fn save_head(&self, path: &Path) -> Result<(), IntentError> {
+        self.head.save(path)
+    }
+
+    pub fn encoder(&self) -> &Arc<Encoder> {
+        &self.encoder
+    }
+
+    pub fn head(&self) -> &Classifier {
+        &self.head
+    }
+}
+
+/// The length of the head's input for `encoder`: the embedding, then the n-grams.
+pub fn head_inputs(encoder: &Encoder) -> usize {
+    encoder.dimensions() + BUCKETS
+}
+
+/// What the head reads for each text: its embedding, then its n-gram features.
+fn inputs(encoder: &Encoder, texts: &[&str]) -> Result<Vec<Vec<f32>>, IntentError> {
+    let mut rows = encoder.encode(texts)?;
+    for (row, text) in rows.iter_mut().zip(texts) {
+        row.extend(features(text));
+    }
+    Ok(rows)
+}
+
+fn train_head(encoder: &Encoder, examples: &[&Example], training: &Training) -> Result<Classifier, IntentError> {
+    let labels = examples.iter().map(|e| class_of(&e.label)).collect::<Result<Vec<_>, _>>()?;
+    let rows = inputs(encoder, &examples.iter().map(|e| e.text.as_str()).collect::<Vec<_>>())?;
+    Classifier::train(&rows, &labels, INTENTS.len() + 1, training)
+}
+
+impl IntentModel for MinilmModel {
+    fn backend(&self) -> Backend {
+        Backend::Minilm
+    }
+
+    fn probabilities(&self, texts: &[&str]) -> Result<Vec<Vec<f32>>, IntentError> {
+        self.head.probabilities(&inputs(&self.encoder, texts)?)
+    }
+
+    fn threshold(&self) -> f32 {
+        self.head.threshold
+    }
+}

@@ -1,0 +1,187 @@
+//! Intent recognition: what a visitor's sentence asks for, one of
+//! [`INTENTS`](crate::dialogue::intent_data::INTENTS) or `unknown`.
+//!
+//! Two backends behind [`IntentModel`]: the built-in one ([`builtin`], hashed n-grams and
+//! a small network, shipped in the binary) and the sentence encoder ([`minilm`],
+//! all-MiniLM-L6-v2 with a trained head, when its files are installed). Both end in a
+//! [`classifier::Classifier`] whose top probability, below its threshold, makes the
+//! answer `unknown`.
+
+pub mod builtin;
+pub mod classifier;
+pub mod evaluation;
+pub mod features;
+pub mod minilm;
+
+use std::fmt;
+use std::path::Path;
+use std::sync::Arc;
+
+use crate::dialogue::intent_data::{Example, INTENTS, UNKNOWN};
+
+/// What a sentence asks for.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Intent {
+    /// One of `INTENTS`, or `unknown`.
+    pub label: &'static str,
+    /// The probability of `label`; for `unknown`, one minus the top intent's.
+    pub confidence: f32,
+}
+
+impl Intent {
+    /// The decision for one row of probabilities over `INTENTS`, and optionally
+    /// `unknown` after them: the likeliest intent, unless `unknown` is likelier or the
+    /// intent's probability is below `threshold`.
+    pub fn decide(probabilities: &[f32], threshold: f32) -> Intent {
+        let intents = &probabilities[..probabilities.len().min(INTENTS.len())];
+        let best = classifier::argmax(intents);
+        let top = intents.get(best).copied().unwrap_or(0.0);
+        let unknown = probabilities.get(INTENTS.len()).copied().unwrap_or(0.0);
+        match INTENTS.get(best) {
+            Some(label) if top >= threshold && top >= unknown => Intent { label, confidence: top },
+            Some(_) | None => Intent { label: UNKNOWN, confidence: 1.0 - top },
+        }
+    }
+}
+
+/// Which backend answers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Backend {
+    Builtin,
+    Minilm,
+}
+
+impl Backend {
+    /// As `--backend` spells it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Backend::Builtin => "builtin",
+            Backend::Minilm => "minilm",
+        }
+    }
+}
+
+/// A trained intent classifier.
+pub trait IntentModel: Send + Sync {
+    fn backend(&self) -> Backend;
+
+    /// The probabilities over `INTENTS` (and, for a model that learnt it as a class,
+    /// `unknown` after them), one row per text, in order.
+    fn probabilities(&self, texts: &[&str]) -> Result<Vec<Vec<f32>>, IntentError>;
+
+    /// Below this top probability the answer is `unknown`.
+    fn threshold(&self) -> f32;
+
+    /// The intents of `texts`, in order.
+    fn classify(&self, texts: &[&str]) -> Result<Vec<Intent>, IntentError> {
+        let threshold = self.threshold();
+        Ok(self.probabilities(texts)?.iter().map(|p| Intent::decide(p, threshold)).collect())
+    }
+}
+
+/// A model that cannot be trained, loaded or run; the message says why.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct IntentError(String);
+
+impl IntentError {
+    pub fn new(message: impl Into<String>) -> IntentError {
+        IntentError(message.into())
+    }
+
+    fn io(err: std::io::Error) -> IntentError {
+        IntentError(err.to_string())
+    }
+}
+
+impl fmt::Display for IntentError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for IntentError {}
+
+impl From<candle_core::Error> for IntentError {
+    /// candle's message, without the backtrace it carries when `RUST_BACKTRACE` is set.
+    fn from(err: candle_core::Error) -> IntentError {
+        let text = err.to_string();
+        IntentError(text.lines().next().unwrap_or("candle failed").to_string())
+    }
+}
+
+/// The model of `backend`.
+pub fn load(backend: Backend) -> Result<Arc<dyn IntentModel>, IntentError> {
+    match backend {
+        Backend::Builtin => Ok(Arc::new(builtin::BuiltinModel::shipped()?)),
+        Backend::Minilm => Ok(Arc::new(minilm::MinilmModel::installed()?)),
+    }
+}
+
+/// The sentence encoder when it is installed and loads, else the built-in model; and a
+/// line saying which, for `arbor run` to print.
+pub fn load_preferred() -> Result<(Arc<dyn IntentModel>, String), IntentError> {
+    match load(Backend::Minilm) {
+        Ok(model) => Ok((model, "intents: the sentence encoder (all-MiniLM-L6-v2)".to_string())),
+        Err(why) => {
+            let model = load(Backend::Builtin)?;
+            Ok((model, format!("intents: the built-in model (the sentence encoder is not in use: {why})")))
+        }
+    }
+}
+
+/// The sentence encoder with the head in `head` (safetensors bytes) instead of the shipped
+/// one.
+pub fn minilm_with_head(head: &[u8]) -> Result<Arc<dyn IntentModel>, IntentError> {
+    let encoder = minilm::Encoder::installed()?;
+    let head = classifier::Classifier::from_bytes(head)?;
+    Ok(Arc::new(minilm::MinilmModel::new(encoder, head)?))
+}
+
+/// A freshly trained model, to be measured and written.
+pub trait TrainedModel: IntentModel {
+    /// Writes the weights atomically.
+    fn save(&self, path: &Path) -> Result<(), IntentError>;
+}
+
+/// A training's result.
+pub struct Trained {
+    /// The model to write, which may also have learnt from validation.
+    pub final_model: Box<dyn TrainedModel>,
+    /// When the final model learnt from validation: the model trained on the training
+    /// sentences only, whose validation figures are honest.
+    pub measured: Option<Box<dyn IntentModel>>,
+}
+
+impl Trained {
+    /// The model whose validation figures are honest.
+    pub fn measured(&self) -> &dyn IntentModel {
+        match &self.measured {
+            Some(model) => model.as_ref(),
+            None => self.final_model.as_ref(),
+        }
+    }
+}
+
+impl TrainedModel for minilm::MinilmModel {
+    fn save(&self, path: &Path) -> Result<(), IntentError> {
+        self.save_head(path)
+    }
+}
+
+/// Trains `backend`'s model on `train` (intents, and `unknown` sentences as a class of
+/// their own), choosing its `unknown` threshold on `validation`.
+pub fn train(backend: Backend, train: &[Example], validation: &[Example]) -> Result<Trained, IntentError> {
+    match backend {
+        Backend::Builtin => {
+            let (measured, final_model) = builtin::BuiltinModel::train_final(train, validation, &builtin::TRAINING)?;
+            Ok(Trained { final_model: Box::new(final_model), measured: Some(Box::new(measured)) })
+        }
+        Backend::Minilm => {
+            // the head learns the intents; `unknown` is its threshold alone
+            let intents: Vec<Example> = train.iter().filter(|e| e.label != UNKNOWN).cloned().collect();
+            let encoder = minilm::Encoder::installed()?;
+            let model = minilm::MinilmModel::train(encoder, &intents, validation, &minilm::TRAINING)?;
+            Ok(Trained { final_model: Box::new(model), measured: None })
+        }
+    }
+}

@@ -1,0 +1,72 @@
+//! The built-in intent model: the shipped weights load and answer, and `arbor train
+//! intent`'s training reproduces them from the shipped data.
+
+use arbor_skills::dialogue::intent::builtin::{BuiltinModel, TRAINING};
+use arbor_skills::dialogue::intent::evaluation::Evaluation;
+use arbor_skills::dialogue::intent::{Intent, IntentModel};
+use arbor_skills::dialogue::intent_data::{builtin_split, Example};
+
+fn validation() -> Vec<Example> {
+    let mut validation = builtin_split("validation").expect("shipped");
+    validation.extend(builtin_split("out_of_scope_validation").expect("shipped"));
+    validation
+}
+
+fn accuracy(model: &dyn IntentModel, examples: &[Example]) -> Evaluation {
+    let texts: Vec<&str> = examples.iter().map(|e| e.text.as_str()).collect();
+    Evaluation::new(examples, &model.classify(&texts).expect("classifies"))
+}
+
+#[test]
+fn the_shipped_model_understands_plain_requests() {
+    let model = BuiltinModel::shipped().expect("the shipped weights load");
+    let cases = [
+        ("Excuse me, where are the toilets?", "bathroom"),
+        ("Could you show me around the station?", "tour"),
+        ("What time is it, please?", "time"),
+        ("Can you remember me?", "add_to_db"),
+        ("Thanks, goodbye!", "goodbye"),
+        ("hello there", "greeting"),
+        ("I think I left my umbrella on the train.", "unknown"),
+    ];
+    for (text, label) in cases {
+        let intent = &model.classify(&[text]).expect("classifies")[0];
+        assert_eq!(intent.label, label, "{text}: {intent:?}");
+        assert!((0.0..=1.0).contains(&intent.confidence), "{intent:?}");
+    }
+    // nothing to go on is unknown, not a panic
+    assert_eq!(model.classify(&["?!"]).expect("classifies")[0].label, "unknown");
+    assert!(model.classify(&[]).expect("classifies").is_empty());
+}
+
+#[test]
+fn training_from_the_shipped_data_is_deterministic_and_as_good_as_the_shipped_model() {
+    let mut train = builtin_split("train").expect("shipped");
+    train.extend(builtin_split("out_of_scope_train").expect("shipped"));
+    let validation = validation();
+    let (measured, final_model) = BuiltinModel::train_final(&train, &validation, &TRAINING).expect("trains");
+    let again = BuiltinModel::train(&train, &validation, &TRAINING).expect("trains");
+    let texts: Vec<&str> = validation.iter().map(|e| e.text.as_str()).collect();
+    assert_eq!(measured.probabilities(&texts).expect("runs"), again.probabilities(&texts).expect("runs"));
+    let figures = accuracy(&measured, &validation);
+    // the figure `arbor train intent` prints for the shipped settings (docs/SKILLS.md)
+    assert!(figures.accuracy() >= 0.80, "validation accuracy {}", figures.accuracy());
+    // the shipped weights are what this training writes
+    let shipped = BuiltinModel::shipped().expect("loads");
+    assert_eq!(shipped.threshold(), final_model.threshold());
+    let all = builtin_split("test").expect("shipped");
+    let texts: Vec<&str> = all.iter().map(|e| e.text.as_str()).collect();
+    let a = shipped.probabilities(&texts).expect("runs");
+    let b = final_model.probabilities(&texts).expect("runs");
+    for (x, y) in a.iter().flatten().zip(b.iter().flatten()) {
+        assert!((x - y).abs() < 1e-4, "the shipped weights are stale: run `arbor train intent` ({x} vs {y})");
+    }
+}
+
+#[test]
+fn unknown_wins_below_the_threshold_or_when_it_is_likeliest() {
+    let confident = Intent::decide(&[0.9, 0.02, 0.02, 0.02, 0.02, 0.02], 0.5);
+    assert_eq!((confident.label, confident.confidence), ("greeting", 0.9));
+    assert_eq!(Intent::decide(&[0.4, 0.3, 0.1, 0.1, 0.05, 0.05], 0.5).label, "unknown");
+    assert_eq!(Intent::decide(&[0.3, 0.0, 0.0, 0.0, 0.0, 0.0, 0.7], 0.2).label, "unknown");
+}

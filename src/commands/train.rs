@@ -1,0 +1,145 @@
+//! `arbor train intent`: trains an intent model from labelled sentences and writes its
+//! weights.
+//!
+//! The data is a folder holding `train.tsv` (the intents), optionally
+//! `out_of_scope_train.tsv` (`unknown` as a class), and `validation.tsv` and
+//! `out_of_scope_validation.tsv` (for choosing the `unknown` threshold): by default the project's
+//! own, `skills/data/intents/`, read from disk when run in a checkout (so edits count), else
+//! the copy compiled into `arbor`. Test files are never read. Exit codes: 0 trained and
+//! written, 2 the data cannot be read, training failed or the weights cannot be written.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use skills::dialogue::intent::evaluation::Evaluation;
+use skills::dialogue::intent::{self, Backend};
+use skills::dialogue::intent_data::{self, DataError, Example};
+
+use super::eval::BackendArg;
+use super::{eprint_str, print_str, shown};
+
+/// Train a learned skill from the project's data.
+#[derive(Debug, Clone, clap::Args)]
+pub struct Args {
+    #[command(subcommand)]
+    pub what: What,
+}
+
+#[derive(Debug, Clone, clap::Subcommand)]
+pub enum What {
+    /// The intent classifier behind `classify_intent`
+    Intent(IntentArgs),
+}
+
+#[derive(Debug, Clone, clap::Args)]
+pub struct IntentArgs {
+    /// Which model to train: the built-in one, or the sentence encoder's head
+    #[arg(long, value_enum, default_value = "builtin")]
+    pub backend: BackendArg,
+
+    /// A folder with train.tsv, validation.tsv and out_of_scope_validation.tsv
+    /// [default: skills/data/intents]
+    #[arg(long, value_name = "DIR")]
+    pub data: Option<PathBuf>,
+
+    /// Where to write the weights [default: the shipped file under skills/models/]
+    #[arg(long, value_name = "FILE.safetensors")]
+    pub out: Option<PathBuf>,
+}
+
+/// The folder of the project's own sentences, from a checkout's root.
+const DATA_DIR: &str = "skills/data/intents";
+
+pub fn run(args: &Args) -> ExitCode {
+    match &args.what {
+        What::Intent(intent) => run_intent(intent),
+    }
+}
+
+fn run_intent(args: &IntentArgs) -> ExitCode {
+    match train_intent(args) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(why) => {
+            eprint_str(&format!("error: {why}\n"));
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn train_intent(args: &IntentArgs) -> Result<(), String> {
+    let backend = args.backend.backend();
+    let (train, validation, origin) = read_data(args.data.as_deref()).map_err(|e| e.to_string())?;
+    let out = match &args.out {
+        Some(out) => out.clone(),
+        None => {
+            let shipped = Path::new("skills/models").join(shipped_name(backend));
+            if !shipped.parent().is_some_and(Path::is_dir) {
+                return Err("no folder `skills/models` here to hold the shipped weights (run in a checkout of arbor, or name a file with `--out`)".to_string());
+            }
+            shipped
+        }
+    };
+    print_str(&format!(
+        "training the {} intent model on {} sentences from {origin} (then again with the {} of validation)\n",
+        backend.name(),
+        train.len(),
+        validation.len()
+    ));
+    let trained = intent::train(backend, &train, &validation).map_err(|e| format!("training failed: {e}"))?;
+    let texts: Vec<&str> = validation.iter().map(|e| e.text.as_str()).collect();
+    let predicted = trained.measured().classify(&texts).map_err(|e| format!("the trained model failed: {e}"))?;
+    let evaluation = Evaluation::new(&validation, &predicted);
+    let figure = |x: Option<f64>| x.map_or_else(|| "-".to_string(), |x| format!("{x:.3}"));
+    print_str(&format!(
+        "validation ({} sentences): in-scope accuracy {}, unknown recall {}, accuracy {:.3}; unknown below {:.3}\n",
+        evaluation.sentences(),
+        figure(evaluation.in_scope_accuracy()),
+        figure(evaluation.unknown_recall()),
+        evaluation.accuracy(),
+        trained.measured().threshold()
+    ));
+    let model = trained.final_model;
+    model.save(&out).map_err(|e| format!("cannot write `{}`: {e}", shown(&out)))?;
+    let size = std::fs::metadata(&out).map(|m| m.len()).unwrap_or(0);
+    let ship = match args.out {
+        None => "; rebuild `arbor` to ship it",
+        Some(_) => "",
+    };
+    print_str(&format!("wrote {} ({} KB){ship}\n", shown(&out), size.div_ceil(1024)));
+    Ok(())
+}
+
+fn shipped_name(backend: Backend) -> &'static str {
+    match backend {
+        Backend::Builtin => "intent_builtin.safetensors",
+        Backend::Minilm => "intent_minilm_head.safetensors",
+    }
+}
+
+/// The training sentences, the validation sentences (intents and `unknown` together), and
+/// where they came from.
+fn read_data(dir: Option<&Path>) -> Result<(Vec<Example>, Vec<Example>, String), DataError> {
+    let dir = match dir {
+        Some(dir) => Some(dir.to_path_buf()),
+        None => Some(PathBuf::from(DATA_DIR)).filter(|d| d.join("train.tsv").is_file()),
+    };
+    match dir {
+        Some(dir) => {
+            let mut train = intent_data::read_file(dir.join("train.tsv"))?;
+            let out_of_scope = dir.join("out_of_scope_train.tsv");
+            if out_of_scope.is_file() {
+                train.extend(intent_data::read_file(out_of_scope)?);
+            }
+            let mut validation = intent_data::read_file(dir.join("validation.tsv"))?;
+            validation.extend(intent_data::read_file(dir.join("out_of_scope_validation.tsv"))?);
+            Ok((train, validation, format!("{}/", shown(&dir))))
+        }
+        None => {
+            let mut train = intent_data::builtin_split("train")?;
+            train.extend(intent_data::builtin_split("out_of_scope_train")?);
+            let mut validation = intent_data::builtin_split("validation")?;
+            validation.extend(intent_data::builtin_split("out_of_scope_validation")?);
+            Ok((train, validation, "the data built into arbor".to_string()))
+        }
+    }
+}

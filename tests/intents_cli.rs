@@ -1,0 +1,80 @@
+//! `arbor eval intents` and `arbor train intent` through the binary.
+
+use std::path::Path;
+use std::process::Command;
+
+fn arbor(args: &[&str]) -> (Option<i32>, String, String) {
+    let output = Command::new(env!("CARGO_BIN_EXE_arbor"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env("ARBOR_MODELS", std::env::temp_dir().join("arbor-no-models-here"))
+        .output()
+        .expect("arbor runs");
+    (
+        output.status.code(),
+        String::from_utf8_lossy(&output.stdout).into(),
+        String::from_utf8_lossy(&output.stderr).into(),
+    )
+}
+
+fn temp_dir(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("arbor-intents-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir
+}
+
+#[test]
+fn eval_reports_per_intent_figures_and_ends_with_the_accuracy_line() {
+    let (code, stdout, stderr) = arbor(&[
+        "eval",
+        "intents",
+        "skills/data/intents/test.tsv",
+        "skills/data/intents/out_of_scope_test.tsv",
+        "--backend",
+        "builtin",
+    ]);
+    assert_eq!(code, Some(0), "{stderr}");
+    let last = stdout.lines().last().expect("output");
+    // the figure in docs/SKILLS.md
+    assert_eq!(last, "accuracy: 0.784 (111 sentences)", "{stdout}");
+    for label in ["greeting", "goodbye", "bathroom", "tour", "time", "add_to_db", "unknown"] {
+        assert!(stdout.lines().any(|l| l.starts_with(label)), "no row for {label}:\n{stdout}");
+    }
+    assert!(stdout.contains("confusion (rows: the truth, columns: the answer)"), "{stdout}");
+    assert!(stdout.contains("unknown recall: "), "{stdout}");
+}
+
+#[test]
+fn a_bad_file_is_a_located_error() {
+    let dir = temp_dir("bad");
+    let file = dir.join("bad.tsv");
+    std::fs::write(&file, "text\tlabel\nhello\tgreting\nno tab here\n").expect("write");
+    let (code, stdout, stderr) = arbor(&["eval", "intents", file.to_str().expect("utf-8"), "--backend", "builtin"]);
+    assert_eq!(code, Some(2), "{stdout}");
+    assert!(stderr.contains("bad.tsv:2: unknown label `greting` (did you mean `greeting`?)"), "{stderr}");
+    assert!(stderr.contains("bad.tsv:3:"), "{stderr}");
+    let (code, _, stderr) = arbor(&["eval", "intents", "nowhere.tsv"]);
+    assert_eq!(code, Some(2));
+    assert!(stderr.contains("nowhere.tsv: cannot read the file: no such file or folder"), "{stderr}");
+}
+
+#[test]
+fn train_writes_weights_that_eval_measures_as_train_reported() {
+    let dir = temp_dir("train");
+    let out = dir.join("model.safetensors");
+    let (code, stdout, stderr) = arbor(&["train", "intent", "--out", out.to_str().expect("utf-8")]);
+    assert_eq!(code, Some(0), "{stderr}");
+    assert!(stdout.contains("validation (100 sentences): in-scope accuracy 0."), "{stdout}");
+    assert!(Path::new(&out).is_file());
+    let (code, stdout, stderr) =
+        arbor(&["eval", "intents", "skills/data/intents/train.tsv", "--model", out.to_str().expect("utf-8")]);
+    assert_eq!(code, Some(0), "{stderr}");
+    assert!(stdout.starts_with("backend: builtin"), "{stdout}");
+    // damaged weights are an error, not a panic
+    std::fs::write(&out, b"not weights").expect("write");
+    let (code, _, stderr) =
+        arbor(&["eval", "intents", "skills/data/intents/test.tsv", "--model", out.to_str().expect("utf-8")]);
+    assert_eq!(code, Some(2), "{stderr}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
