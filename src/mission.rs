@@ -7,6 +7,7 @@
 //! speaks, touches), and each skill's completion carries the robot's pose.
 
 use std::path::{Path, PathBuf};
+use std::sync::mpsc::Receiver;
 use std::sync::{Arc, Mutex, MutexGuard};
 
 use runtime::run::{RunOptions, RunSummary};
@@ -228,7 +229,22 @@ fn lock(world: &Mutex<WorldRobot>) -> MutexGuard<'_, WorldRobot> {
 
 impl Prepared {
     /// Runs the mission, handing each trace line to `out` as it happens.
-    pub fn run(mut self, options: &MissionOptions, mut out: impl FnMut(&str)) -> MissionEnd {
+    pub fn run(self, options: &MissionOptions, out: impl FnMut(&str)) -> MissionEnd {
+        self.run_with_input(options, None, out)
+    }
+
+    /// Runs the mission; with `typed`, in real time, each line received from it said by the
+    /// person nearest the robot (`arbor run --interactive`).
+    pub fn run_with_input(
+        mut self,
+        options: &MissionOptions,
+        typed: Option<Receiver<String>>,
+        mut out: impl FnMut(&str),
+    ) -> MissionEnd {
+        // only `--interactive` reads it, to keep to the wall clock so that a person typing
+        // can answer in time; a run without typed input never looks at it
+        #[allow(clippy::disallowed_methods, reason = "pacing a run to a person, not a result")]
+        let started = std::time::Instant::now();
         let tree = &mut self.tree;
         tree.set_trace(if options.trace == Trace::Dialogue { TraceMode::Off } else { TraceMode::On });
         let world = Arc::clone(&self.world);
@@ -242,7 +258,8 @@ impl Prepared {
             &options.run,
             |tree, events| {
                 let mut robot = lock(&world);
-                let mut text = String::new();
+                // what happened in the world since the last tick came before this tick
+                let mut text = world_lines(robot.world(), &mut shown_events, trace);
                 for event in &events {
                     if let EventKind::Say(line) = &event.kind {
                         // people hear the robot and may answer
@@ -253,7 +270,6 @@ impl Prepared {
                         text.push('\n');
                     }
                 }
-                text.push_str(&world_lines(robot.world(), &mut shown_events, trace));
                 if !text.is_empty() {
                     out(&text);
                 }
@@ -261,6 +277,23 @@ impl Prepared {
             |next_tick| {
                 let mut robot = lock(&world);
                 let world = robot.world_mut();
+                if let Some(typed) = &typed {
+                    // keep to the wall clock, so that a person can answer in time
+                    let ahead = next_tick.as_secs_f64() - started.elapsed().as_secs_f64();
+                    if ahead > 0.0 {
+                        std::thread::sleep(std::time::Duration::from_secs_f64(ahead));
+                    }
+                    while let Ok(line) = typed.try_recv() {
+                        let line = line.trim();
+                        if line.is_empty() {
+                            continue;
+                        }
+                        let said = world.nearest_person().is_some_and(|person| world.say_as(person, line));
+                        if !said {
+                            crate::commands::eprint_str("note: nobody is near the robot to say that\n");
+                        }
+                    }
+                }
                 let until = next_tick.as_secs_f64() - world.dt() * 0.5;
                 // The world's scripted `commands` are for `arbor sim`; here the tree drives.
                 while world.time() < until {

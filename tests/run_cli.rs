@@ -178,3 +178,48 @@ fn listen_hears_a_visitor_once_and_ask_waits_for_the_answer() {
     let (_, dialogue, _) = arbor(&["run", path(&dir), "--trace", "none"]);
     assert!(dialogue.contains("pat: Hello robot") && dialogue.contains("robot: What is your name?"), "{dialogue}");
 }
+
+/// `--interactive`: a line typed on stdin is said by the person nearest the robot, whom
+/// the tree hears and answers; the mission keeps to the wall clock so that the line comes
+/// in time, and the trace is the dialogue.
+#[test]
+fn interactive_lines_are_said_by_the_nearest_person() {
+    use std::io::Write as _;
+    use std::process::Stdio;
+
+    let world = "size: [10, 6]\nplaces:\n  - {name: home, at: [2, 3], heading: 0}\nrobot: {start: home}\npeople:\n  - name: you\n    start: {at: [3.5, 3], heading: 180}\n";
+    let tree = "tree main {\n  listen(timeout: 20s) -> utterance\n  classify_intent(text: utterance.text) -> intent\n  say(text: \"You asked about {intent.label}.\")\n}\n";
+    let dir = mission("interactive", tree, world);
+    let mut child = Command::new(env!("CARGO_BIN_EXE_arbor"))
+        .args(["run", path(&dir), "--interactive", "--intents", "builtin", "--no-render"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("arbor starts");
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let mut stdin = child.stdin.take().expect("a pipe");
+    stdin.write_all(b"where are the toilets please\n").expect("typed");
+    drop(stdin);
+    let out = child.wait_with_output().expect("arbor ends");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stdout}\n{stderr}");
+    let heard = stdout.lines().position(|l| l.ends_with("you: where are the toilets please"));
+    let answer = stdout.lines().position(|l| l.ends_with("robot: You asked about bathroom."));
+    assert!(heard.is_some() && answer > heard, "{stdout}");
+    // it waited for the line in real time: the line came after a second of simulated time
+    let at: f64 = stdout
+        .lines()
+        .find(|l| l.ends_with("you: where are the toilets please"))
+        .and_then(|l| l.strip_prefix("t="))
+        .and_then(|l| l.split('s').next())
+        .and_then(|t| t.parse().ok())
+        .expect("a time");
+    assert!(at >= 1.0, "said at {at} s");
+    assert!(!stdout.contains("IDLE -> RUNNING"), "the dialogue only:\n{stdout}");
+    let (code, _, stderr) = arbor(&["run", "trees/announcements.tree", "--interactive"]);
+    assert_eq!(code, Some(2));
+    assert!(stderr.contains("`--interactive` speaks for a person in a world"), "{stderr}");
+}

@@ -189,6 +189,37 @@ impl World {
         &self.utterances
     }
 
+    /// The present person nearest the robot, if anyone is there.
+    pub fn nearest_person(&self) -> Option<usize> {
+        let robot = self.robot.pose.position;
+        (0..self.people.len()).filter(|&id| self.people[id].present()).min_by(|&a, &b| {
+            let d = |id: usize| (self.people[id].position - robot).norm();
+            d(a).total_cmp(&d(b))
+        })
+    }
+
+    /// Has `person` say `text` now, as if their script said it (a user typing for them,
+    /// `arbor run --interactive`); their own script is not triggered by it. `false` when
+    /// they are not present.
+    pub fn say_as(&mut self, person: usize, text: &str) -> bool {
+        if !self.people.get(person).is_some_and(|p| p.present()) {
+            return false;
+        }
+        let offset = self.people[person].position - self.robot.pose.position;
+        let bearing = wrap_angle(offset.y.atan2(offset.x) - self.robot.pose.heading);
+        self.utterances.push(Utterance {
+            step: self.step,
+            time: self.time(),
+            person,
+            speaker: self.people[person].name.clone(),
+            text: text.to_string(),
+            distance: offset.norm(),
+            bearing,
+        });
+        self.push(Event::Said { person, text: text.to_string() });
+        true
+    }
+
     /// What the robot's microphone picked up after step `since` (exclusive): utterances of
     /// people within earshot when they spoke.
     pub fn heard_since(&self, since: u64) -> impl Iterator<Item = &Utterance> {

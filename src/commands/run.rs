@@ -40,6 +40,12 @@ pub struct Args {
     #[arg(long, conflicts_with = "render")]
     pub no_render: bool,
 
+    /// Speak for the visitor: each line typed on stdin is said by the person nearest the
+    /// robot, and the mission runs in real time; the trace is the dialogue (or JSON lines,
+    /// with `--trace json`)
+    #[arg(long)]
+    pub interactive: bool,
+
     /// Width of the picture in pixels
     #[arg(long, default_value_t = 1400, value_parser = clap::value_parser!(u32).range(240..=8000))]
     pub width: u32,
@@ -175,6 +181,10 @@ pub fn run(args: &Args) -> ExitCode {
         ));
         return ExitCode::from(2);
     }
+    if args.interactive {
+        eprint_str("error: `--interactive` speaks for a person in a world\n  = hint: run a mission folder, or add `--world WORLD.yaml`\n");
+        return ExitCode::from(2);
+    }
     let mut tree = match prepare(&args.file, Style::for_stderr()) {
         Ok(tree) => tree,
         Err(not_ready) => {
@@ -263,18 +273,32 @@ fn run_mission(args: &Args, mission: &Mission) -> ExitCode {
     for note in prepared.intent_backend.iter().cloned().chain(prepared.faces_note()) {
         eprint_str(&format!("note: {note}\n"));
     }
-    let trace = match args.trace {
-        TraceFormat::Text => Trace::Text,
-        TraceFormat::Json => Trace::Json,
-        TraceFormat::None => Trace::Dialogue,
+    // typing with every status change scrolling past is no conversation
+    let trace = match (args.trace, args.interactive) {
+        (TraceFormat::Json, _) => Trace::Json,
+        (TraceFormat::Text | TraceFormat::None, true) | (TraceFormat::None, false) => Trace::Dialogue,
+        (TraceFormat::Text, false) => Trace::Text,
     };
+    let typed = args.interactive.then(|| {
+        eprint_str("note: interactive: type what the visitor nearest the robot says, one line at a time\n");
+        let (send, receive) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            for line in std::io::stdin().lines() {
+                let Ok(line) = line else { break };
+                if send.send(line).is_err() {
+                    break;
+                }
+            }
+        });
+        receive
+    });
     let options = MissionOptions {
         run: RunOptions { max_ticks: args.ticks, until: args.until.map(Time::from_secs_f64), hz: args.hz },
         seed: args.seed,
         trace,
     };
     let mut stdout_open = true;
-    let end = prepared.run(&options, |text| {
+    let end = prepared.run_with_input(&options, typed, |text| {
         if stdout_open {
             stdout_open = print_str(text);
         }
