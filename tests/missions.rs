@@ -17,7 +17,9 @@ fn setup(seed: Option<u64>) -> mission::Setup {
 
 /// The trace, the world's summary line and the run's, as `arbor run DIR --seed S` prints them.
 fn run_mission(dir: &str, seed: u64) -> (Status, String) {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join(dir);
+    // relative to the package root (the tests' folder), so that the trace's locations are
+    // the same on every machine
+    let dir = Path::new(dir);
     let mission = Mission::find(&dir, None).expect("a mission folder").expect("with a world");
     let prepared = mission::prepare(&mission, &setup(Some(seed)), Style::PLAIN).expect("the mission loads");
     let options = MissionOptions { run: RunOptions::default(), seed: Some(seed), trace: Trace::Text };
