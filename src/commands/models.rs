@@ -121,7 +121,8 @@ fn install(args: &InstallArgs) -> Result<(), String> {
         Some(from) => from_path(from, &staging.0)?,
         None => download(&staging.0)?,
     };
-    let encoder = Encoder::load(&staging.0).map_err(|e| format!("the files from {source} do not work: {e}"))?;
+    let encoder =
+        Encoder::load_files(&staging.0).map_err(|fault| format!("the files from {source} do not work: {fault}"))?;
     encoder
         .encode(&["hello, where are the toilets?"])
         .map_err(|e| format!("the model from {source} does not run: {e}"))?;

@@ -2,16 +2,17 @@
 //! sentence embeddings) and a small trained [`Classifier`], the head, over its embeddings.
 //!
 //! The head reads a sentence's embedding followed by the built-in backend's hashed n-grams
-//! ([`features`]): on the validation files that linear model beat the embedding alone by
-//! 4 to 6 points of accuracy (0.88 against 0.84), the n-grams catching the words the
-//! frozen encoder blurs ("hey robot, what time is it" is close to a greeting for it). Like
+//! ([`features`]): on our validation files that linear model beat the embedding alone
+//! (accuracy 0.87 against 0.79 with the shipped settings; 0.87 against 0.81 at the median
+//! of a 32-setting sweep), the n-grams catching the words the frozen encoder blurs ("hey robot, what time is it" is close to a greeting for it). Like
 //! the built-in model it has seven classes, the intents and `unknown`.
 //!
 //! The encoder's three files (`config.json`, `tokenizer.json`, `model.safetensors`, 87 MiB)
 //! are not in the repository: `arbor models install minilm` puts them in [`install_dir`].
 //! The head is small (31,000 weights) and ships in the binary, from
-//! `skills/models/intent_minilm_head.safetensors`, which `arbor train intent --backend
-//! minilm` writes through [`MinilmModel::train_final`] and [`MinilmModel::save_head`].
+//! `skills/models/intent_minilm_head.safetensors`, made by [`MinilmModel::train_final`]
+//! and [`MinilmModel::save_head`] from the project's sentences and CLINC150's training
+//! split (`skills/tests/intent_minilm.rs` remakes it and checks that it is current).
 //!
 //! An embedding is what sentence-transformers computes for this model: the token vectors of
 //! the last layer, averaged over the sentence's tokens (padding left out), scaled to length 1.
@@ -42,12 +43,12 @@ pub const MAX_TOKENS: usize = 128;
 /// Sentences encoded in one forward pass.
 const BATCH: usize = 64;
 
-/// The head `arbor train intent --backend minilm` wrote last, compiled in.
+/// The shipped head, compiled in.
 const SHIPPED_HEAD: &[u8] = include_bytes!("../../../models/intent_minilm_head.safetensors");
 
-/// The training `arbor train intent --backend minilm` does, chosen on the validation files
-/// (ours and CLINC150's; `docs/SKILLS.md` has the sweep): a linear head, a fifth of its
-/// inputs dropped in each step. A hidden layer of 64 did no better.
+/// How the head is trained, chosen on the validation files (ours and CLINC150's;
+/// `docs/SKILLS.md` has the sweep): a linear head, a fifth of its inputs dropped in each
+/// step. A hidden layer of 64 was no better by more than a sentence in a hundred.
 pub const TRAINING: Training =
     Training { hidden: 0, steps: 300, learning_rate: 0.01, weight_decay: 0.1, input_dropout: 0.2, seed: 1 };
 
@@ -91,24 +92,34 @@ pub struct Encoder {
 impl Encoder {
     /// Loads the encoder in `dir`. A missing or damaged file is an error that names it and
     /// says to run `arbor models install minilm`.
-    #[allow(clippy::wildcard_enum_match_arm, reason = "`io::ErrorKind` is std's and non-exhaustive")]
     pub fn load(dir: &Path) -> Result<Encoder, IntentError> {
-        let read = |name: &str| -> Result<Vec<u8>, IntentError> {
-            std::fs::read(dir.join(name)).map_err(|e| {
-                let why = match e.kind() {
+        Encoder::load_files(dir).map_err(|fault| {
+            IntentError::new(format!(
+                "the sentence encoder's `{}` in `{}` {}; run `{INSTALL_COMMAND}`",
+                fault.file,
+                dir.to_string_lossy().replace('\\', "/"),
+                fault.problem
+            ))
+        })
+    }
+
+    /// [`load`](Self::load), with the fault as data: which file, and what is wrong with it.
+    #[allow(clippy::wildcard_enum_match_arm, reason = "`io::ErrorKind` is std's and non-exhaustive")]
+    pub fn load_files(dir: &Path) -> Result<Encoder, FileFault> {
+        let fault = |file: &'static str, problem: String| FileFault { file, problem };
+        let read = |file: &'static str| -> Result<Vec<u8>, FileFault> {
+            std::fs::read(dir.join(file)).map_err(|e| {
+                let problem = match e.kind() {
                     std::io::ErrorKind::NotFound => "is missing".to_string(),
-                    // std's enum, non-exhaustive: every other kind in its own words
                     _ => format!("cannot be read: {}", plain(&e.to_string())),
                 };
-                damaged(dir, name, &why)
+                fault(file, problem)
             })
         };
-        let config = read("config.json")?;
-        let config: Config = serde_json::from_slice(&config)
-            .map_err(|e| damaged(dir, "config.json", &format!("is not a BERT configuration: {e}")))?;
-        let mut tokenizer = Tokenizer::from_bytes(read("tokenizer.json")?).map_err(|e| {
-            damaged(dir, "tokenizer.json", &format!("is not a tokenizer: {}", first_line(&e.to_string())))
-        })?;
+        let config: Config = serde_json::from_slice(&read("config.json")?)
+            .map_err(|e| fault("config.json", format!("is not a BERT configuration: {e}")))?;
+        let mut tokenizer = Tokenizer::from_bytes(read("tokenizer.json")?)
+            .map_err(|e| fault("tokenizer.json", format!("is not a tokenizer: {}", first_line(&e.to_string()))))?;
         // the file pads every sentence to 128 tokens; a batch needs only its longest
         let mut padding = tokenizer.get_padding().cloned().unwrap_or_default();
         padding.strategy = PaddingStrategy::BatchLongest;
@@ -117,17 +128,17 @@ impl Encoder {
         let truncation = TruncationParams { max_length: limit, ..TruncationParams::default() };
         tokenizer
             .with_truncation(Some(truncation))
-            .map_err(|e| damaged(dir, "tokenizer.json", &format!("cannot truncate: {}", first_line(&e.to_string()))))?;
+            .map_err(|e| fault("tokenizer.json", format!("cannot truncate: {}", first_line(&e.to_string()))))?;
         let device = Device::Cpu;
         let weights = read("model.safetensors")?;
         let not_weights = |e: candle_core::Error| {
-            damaged(dir, "model.safetensors", &format!("does not hold the model's weights: {}", IntentError::from(e)))
+            fault("model.safetensors", format!("does not hold the model's weights: {}", IntentError::from(e)))
         };
         let vb = VarBuilder::from_slice_safetensors(&weights, DType::F32, &device).map_err(not_weights)?;
         let bert = BertModel::load(vb, &config).map_err(not_weights)?;
         let encoder = Encoder { bert, tokenizer, dimensions: config.hidden_size, device };
         // the weights' names and shapes fit the configuration; one sentence shows they run
-        encoder.encode(&["hello"]).map_err(|e| damaged(dir, "model.safetensors", &format!("does not run: {e}")))?;
+        encoder.encode(&["hello"]).map_err(|e| fault("model.safetensors", format!("does not run: {e}")))?;
         Ok(encoder)
     }
 
@@ -171,12 +182,19 @@ impl Encoder {
     }
 }
 
-/// The error for a file of the encoder that is missing or unusable.
-fn damaged(dir: &Path, file: &str, why: &str) -> IntentError {
-    IntentError::new(format!(
-        "the sentence encoder's `{file}` in `{}` {why}; run `{INSTALL_COMMAND}`",
-        dir.to_string_lossy().replace('\\', "/")
-    ))
+/// A file of the encoder that is missing or unusable.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct FileFault {
+    /// One of [`MODEL_FILES`].
+    pub file: &'static str,
+    /// What is wrong with it, as the end of a sentence: `is missing`, `is not a tokenizer: …`.
+    pub problem: String,
+}
+
+impl std::fmt::Display for FileFault {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "`{}` {}", self.file, self.problem)
+    }
 }
 
 fn first_line(text: &str) -> &str {
