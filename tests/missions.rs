@@ -20,7 +20,7 @@ fn run_mission(dir: &str, seed: u64) -> (Status, String) {
     // relative to the package root (the tests' folder), so that the trace's locations are
     // the same on every machine
     let dir = Path::new(dir);
-    let mission = Mission::find(&dir, None).expect("a mission folder").expect("with a world");
+    let mission = Mission::find(dir, None).expect("a mission folder").expect("with a world");
     let prepared = mission::prepare(&mission, &setup(Some(seed)), Style::PLAIN).expect("the mission loads");
     let options = MissionOptions { run: RunOptions::default(), seed: Some(seed), trace: Trace::Text };
     let mut text = String::new();
