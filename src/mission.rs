@@ -204,7 +204,7 @@ pub fn prepare(mission: &Mission, setup: &Setup, style: Style) -> Result<Prepare
     let (world, shared) = robot.shared();
     let mut registry = Registry::new();
     skills::register_all(&mut registry);
-    skills::register_intents(&mut registry, setup.intents);
+    let intents = skills::register_intents(&mut registry, setup.intents);
     skills::register_robot(&mut registry, shared);
     let mut tree =
         crate::commands::run::prepare_in(&mission.root, &shown(&mission.root), &mission.tree, &registry, style)
@@ -212,11 +212,9 @@ pub fn prepare(mission: &Mission, setup: &Setup, style: Style) -> Result<Prepare
     // `clock.hh_mm` reads the world's clock
     tree.set_start_of_day(lock(&world).world().time_of_day());
     let uses_intents = (0..tree.node_count()).any(|i| tree.skill_name(NodeId(i as u32)) == Some("classify_intent"));
+    // loads the model the tree's `classify_intent` nodes will use, and says which
     let intent_backend = match (uses_intents, setup.intents) {
-        (true, None) => Some(match skills::dialogue::intent::load_preferred() {
-            Ok((_, note)) => note,
-            Err(why) => format!("intents: no model loads: {why}"),
-        }),
+        (true, None) => Some(intents.note()),
         (true, Some(backend)) => Some(format!("intents: the {} model (--intents)", backend.name())),
         (false, _) => None,
     };

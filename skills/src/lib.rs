@@ -24,17 +24,23 @@ use runtime::Registry;
 /// Registers every skill that runs without a simulator.
 pub fn register_all(registry: &mut Registry) {
     registry.register(&specs::SAY, Box::new(|| Box::new(dialogue::say::Say::new())));
-    register_intents(registry, None);
+    let _ = register_intents(registry, None);
 }
 
 /// Registers `classify_intent` over `backend`'s model, or with `None` the sentence encoder
-/// when it is installed, else the built-in model (replacing an earlier registration).
-pub fn register_intents(registry: &mut Registry, backend: Option<dialogue::intent::Backend>) {
+/// when it is installed, else the built-in model (replacing an earlier registration). The
+/// model is the returned one, loaded once for every `classify_intent` of the registry.
+pub fn register_intents(
+    registry: &mut Registry,
+    backend: Option<dialogue::intent::Backend>,
+) -> Arc<dialogue::classify_intent::SharedModel> {
     let intents = dialogue::classify_intent::SharedModel::new(backend);
+    let shared = Arc::clone(&intents);
     registry.register(
         &specs::CLASSIFY_INTENT,
-        Box::new(move || Box::new(dialogue::classify_intent::ClassifyIntent::new(Arc::clone(&intents)))),
+        Box::new(move || Box::new(dialogue::classify_intent::ClassifyIntent::new(Arc::clone(&shared)))),
     );
+    intents
 }
 
 /// Registers the skills that act through `robot`: the motion skills.

@@ -11,10 +11,13 @@ use runtime::{Inputs, Skill, SkillContext, SkillError, Status};
 
 use super::intent::{self, Backend, Intent, IntentModel};
 
+/// A loaded model and the line saying which one it is, or why none loads.
+type Loaded = Result<(Arc<dyn IntentModel>, String), String>;
+
 /// The model of a run, loaded on first use.
 #[derive(Default)]
 pub struct SharedModel {
-    model: OnceLock<Result<Arc<dyn IntentModel>, String>>,
+    model: OnceLock<Loaded>,
     /// The backend asked for; `None`: the one `load_preferred` picks.
     backend: Option<Backend>,
 }
@@ -26,15 +29,32 @@ impl SharedModel {
         Arc::new(SharedModel { model: OnceLock::new(), backend })
     }
 
-    fn get(&self) -> Result<Arc<dyn IntentModel>, SkillError> {
-        let loaded = self.model.get_or_init(|| {
+    fn loaded(&self) -> &Loaded {
+        self.model.get_or_init(|| {
             let model = match self.backend {
-                Some(backend) => intent::load(backend),
-                None => intent::load_preferred().map(|(model, _)| model),
+                Some(backend) => intent::load(backend).map(|model| {
+                    let note = format!("intents: the {} model", backend.name());
+                    (model, note)
+                }),
+                None => intent::load_preferred(),
             };
             model.map_err(|e| e.to_string())
-        });
-        loaded.clone().map_err(SkillError::new)
+        })
+    }
+
+    /// Which model answers (loading it now, once for the run), or why none loads.
+    pub fn note(&self) -> String {
+        match self.loaded() {
+            Ok((_, note)) => note.clone(),
+            Err(why) => format!("intents: no model loads: {why}"),
+        }
+    }
+
+    fn get(&self) -> Result<Arc<dyn IntentModel>, SkillError> {
+        match self.loaded() {
+            Ok((model, _)) => Ok(Arc::clone(model)),
+            Err(why) => Err(SkillError::new(why.clone())),
+        }
     }
 }
 
