@@ -37,7 +37,7 @@ fn eval_reports_per_intent_figures_and_ends_with_the_accuracy_line() {
     assert_eq!(code, Some(0), "{stderr}");
     let last = stdout.lines().last().expect("output");
     // the figure in docs/SKILLS.md
-    assert_eq!(last, "accuracy: 0.784 (111 sentences)", "{stdout}");
+    assert_eq!(last, "accuracy: 0.847 (111 sentences)", "{stdout}");
     for label in ["greeting", "goodbye", "bathroom", "tour", "time", "add_to_db", "unknown"] {
         assert!(stdout.lines().any(|l| l.starts_with(label)), "no row for {label}:\n{stdout}");
     }
@@ -76,5 +76,35 @@ fn train_writes_weights_that_eval_measures_as_train_reported() {
     let (code, _, stderr) =
         arbor(&["eval", "intents", "skills/data/intents/test.tsv", "--model", out.to_str().expect("utf-8")]);
     assert_eq!(code, Some(2), "{stderr}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn train_takes_extra_sentences_leaves_their_repeats_out_and_refuses_a_bad_file() {
+    let dir = temp_dir("extra");
+    let write = |name: &str, text: &str| std::fs::write(dir.join(name), text).expect("write");
+    write("train.tsv", "text\tlabel\nhello\tgreeting\nbye\tgoodbye\nwhere is the toilet\tbathroom\n");
+    write("validation.tsv", "text\tlabel\nhi\tgreeting\nsee you\tgoodbye\n");
+    write("out_of_scope_validation.tsv", "text\tlabel\nmy train is late\tunknown\n");
+    write(
+        "more.tsv",
+        "text\tlabel\tsource\ngood morning\tgreeting\tx\nGood morning!\tgreeting\ty\nwhat time is it\ttime\tx\n",
+    );
+    write("bad.tsv", "text\tlabel\nhey\tgreting\n");
+    let path = |name: &str| dir.join(name).to_str().expect("utf-8").to_string();
+    let out = path("model.safetensors");
+    let data = dir.to_str().expect("utf-8").to_string();
+    let (code, stdout, stderr) =
+        arbor(&["train", "intent", "--data", &data, "--extra-train", &path("more.tsv"), "--out", &out]);
+    assert_eq!(code, Some(0), "{stderr}");
+    assert!(stdout.contains("on 3 sentences from"), "{stdout}");
+    assert!(stdout.contains("and 2 from") && stdout.contains("more.tsv, 1 repeated left out"), "{stdout}");
+    assert!(Path::new(&out).is_file());
+    std::fs::remove_file(&out).expect("remove");
+    let (code, _, stderr) =
+        arbor(&["train", "intent", "--data", &data, "--extra-train", &path("bad.tsv"), "--out", &out]);
+    assert_eq!(code, Some(2));
+    assert!(stderr.contains("bad.tsv:2: unknown label `greting` (did you mean `greeting`?)"), "{stderr}");
+    assert!(!Path::new(&out).exists(), "nothing is written when the data is bad");
     let _ = std::fs::remove_dir_all(&dir);
 }

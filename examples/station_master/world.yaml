@@ -100,7 +100,7 @@ people:
       - {when_robot_says: "how can I help", text: "Hi! Can you remember me?"}
       - {when_robot_says: "what is your name", text: "My name is Dan."}
       - {when_robot_says: "I will remember you", text: "Great, see you later!", then: {kind: waypoints, points: [[30, 14], [15.6, 11.2]], pause: 25}}
-      - {when_robot_says: "hello dan", text: "You remembered me! Goodbye for now.", then: {kind: waypoints, points: [entrance], leave_at_end: true}}
+      - {when_robot_says: "hello dan", text: "Thank you. Goodbye for now.", then: {kind: waypoints, points: [entrance], leave_at_end: true}}
   # Says something the robot cannot help with, then asks the time.
   - name: Fay
     start: entrance

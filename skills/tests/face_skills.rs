@@ -103,12 +103,28 @@ fn tracked(id: usize, distance: f64) -> TrackedPerson {
     }
 }
 
-/// A fresh folder for a database.
-fn folder(test: &str) -> PathBuf {
+/// A fresh folder for a database, removed when the test ends (pass or fail).
+fn folder(test: &str) -> Folder {
     let dir = std::env::temp_dir().join(format!("arbor-face-skills-{}-{test}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).expect("a temporary folder");
-    dir
+    Folder(dir)
+}
+
+struct Folder(PathBuf);
+
+impl std::ops::Deref for Folder {
+    type Target = std::path::Path;
+
+    fn deref(&self) -> &std::path::Path {
+        &self.0
+    }
+}
+
+impl Drop for Folder {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
 }
 
 /// A database at `dir/faces.yaml` knowing Alice (axis 0).

@@ -4,12 +4,10 @@
 use arbor_skills::dialogue::intent::builtin::{BuiltinModel, TRAINING};
 use arbor_skills::dialogue::intent::evaluation::Evaluation;
 use arbor_skills::dialogue::intent::{Intent, IntentModel};
-use arbor_skills::dialogue::intent_data::{builtin_split, Example};
+use arbor_skills::dialogue::intent_data::{builtin_split, builtin_splits, Example, TRAINING_SPLITS, VALIDATION_SPLITS};
 
 fn validation() -> Vec<Example> {
-    let mut validation = builtin_split("validation").expect("shipped");
-    validation.extend(builtin_split("out_of_scope_validation").expect("shipped"));
-    validation
+    builtin_splits(&VALIDATION_SPLITS).expect("shipped")
 }
 
 fn accuracy(model: &dyn IntentModel, examples: &[Example]) -> Evaluation {
@@ -40,18 +38,15 @@ fn the_shipped_model_understands_plain_requests() {
 }
 
 #[test]
-fn training_from_the_shipped_data_is_deterministic_and_as_good_as_the_shipped_model() {
-    let mut train = builtin_split("train").expect("shipped");
-    train.extend(builtin_split("out_of_scope_train").expect("shipped"));
+fn training_from_the_shipped_data_is_deterministic_and_remakes_the_shipped_model() {
+    let train = builtin_splits(&TRAINING_SPLITS).expect("shipped");
     let validation = validation();
     let (measured, final_model) = BuiltinModel::train_final(&train, &validation, &TRAINING).expect("trains");
-    let again = BuiltinModel::train(&train, &validation, &TRAINING).expect("trains");
-    let texts: Vec<&str> = validation.iter().map(|e| e.text.as_str()).collect();
-    assert_eq!(measured.probabilities(&texts).expect("runs"), again.probabilities(&texts).expect("runs"));
     let figures = accuracy(&measured, &validation);
     // the figure `arbor train intent` prints for the shipped settings (docs/SKILLS.md)
-    assert!(figures.accuracy() >= 0.80, "validation accuracy {}", figures.accuracy());
-    // the shipped weights are what this training writes
+    assert!(figures.accuracy() >= 0.90, "validation accuracy {}", figures.accuracy());
+    // the shipped weights are what this training writes: `arbor train intent`, run in
+    // another process (and maybe on another machine), made the same weights
     let shipped = BuiltinModel::shipped().expect("loads");
     assert_eq!(shipped.threshold(), final_model.threshold());
     let all = builtin_split("test").expect("shipped");

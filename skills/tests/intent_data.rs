@@ -4,7 +4,7 @@
 use std::collections::HashMap;
 
 use arbor_skills::dialogue::intent_data::{
-    builtin_split, normalise, read_file, read_tsv, DataError, Example, INTENTS, SPLITS, UNKNOWN,
+    builtin_split, normalise, read_extra_file, read_file, read_tsv, DataError, Example, INTENTS, SPLITS, UNKNOWN,
 };
 
 fn split(name: &str) -> Vec<Example> {
@@ -48,6 +48,16 @@ fn each_intent_has_25_train_10_validation_10_test() {
         assert_eq!(counts.len(), INTENTS.len(), "only the six intents in {name}");
         assert_eq!(examples.len(), per_intent * INTENTS.len());
     }
+}
+
+#[test]
+fn the_extra_training_sentences_cover_every_intent_and_unknown() {
+    let extra = split("extra_train");
+    let counts = counts(&extra);
+    for label in INTENTS.iter().chain([&UNKNOWN]) {
+        assert!(counts.get(label).is_some_and(|&n| n >= 50), "{label}: {:?} in extra_train", counts.get(label));
+    }
+    assert_eq!(counts.len(), INTENTS.len() + 1);
 }
 
 #[test]
@@ -102,6 +112,21 @@ fn normalise_lower_cases_strips_punctuation_and_collapses_spaces() {
     assert_eq!(normalise("Don\u{2019}t forget me"), "dont forget me");
     assert_eq!(normalise("Größe ÉTÉ"), "größe été");
     assert_eq!(normalise("?!"), "");
+}
+
+#[test]
+fn a_file_from_elsewhere_loses_its_repeats_and_keeps_its_line_numbers() {
+    let dir = std::env::temp_dir().join(format!("arbor-intent-extra-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("extra.tsv");
+    // the text is the second column: a repeated label is no repeat
+    std::fs::write(&path, "label\ttext\ntime\twhat time is it\ntime\tWhat time is it?\ntime\tthe time\n").unwrap();
+    let read = read_extra_file(&path).map_err(|e| e.to_string());
+    assert_eq!(read, Ok((vec![ex("what time is it", "time"), ex("the time", "time")], 1)));
+    std::fs::write(&path, "text\tlabel\nhi\tgreeting\nhi!\tgreeting\nbye\tgodbye\n").unwrap();
+    let e = read_extra_file(&path).err().map(|e| e.to_string()).unwrap_or_default();
+    assert!(e.contains(":4: unknown label `godbye`"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]

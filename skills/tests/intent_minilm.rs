@@ -13,7 +13,9 @@ use arbor_skills::dialogue::intent::classifier::Training;
 use arbor_skills::dialogue::intent::evaluation::Evaluation;
 use arbor_skills::dialogue::intent::minilm::{self, head_inputs, Encoder, MinilmModel, TRAINING};
 use arbor_skills::dialogue::intent::{Backend, IntentModel};
-use arbor_skills::dialogue::intent_data::{builtin_split, normalise, read_tsv, Example};
+use arbor_skills::dialogue::intent_data::{
+    builtin_split, builtin_splits, read_extra_file, Example, TRAINING_SPLITS, VALIDATION_SPLITS,
+};
 use candle_core::{DType, Device};
 use candle_nn::{VarBuilder, VarMap};
 use candle_transformers::models::bert::{BertModel, Config};
@@ -308,31 +310,23 @@ fn the_shipped_head_understands_the_test_sentences() {
         );
     }
     // the figure in docs/SKILLS.md (the goal, 0.97, is not met)
-    assert!(evaluation.accuracy() >= 0.85, "test accuracy {}", evaluation.accuracy());
+    assert!(evaluation.accuracy() >= 0.91, "test accuracy {}", evaluation.accuracy());
 }
 
-/// CLINC150's subset in the shared folder beside the repository (not in a user's clone).
+/// CLINC150's subset in the shared folder beside the repository (not in a user's clone),
+/// read as `arbor train intent --extra-train` reads it: its training split repeats six
+/// sentences (up to case and punctuation), and the repeats are left out.
 fn clinc(file: &str) -> Option<Vec<Example>> {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/datasets/clinc150-subset").join(file);
-    let text = fs::read_to_string(&path).ok()?;
-    // its training split repeats six sentences (up to case and punctuation): keep the first
-    let mut seen = std::collections::HashSet::new();
-    let lines: Vec<&str> = text
-        .lines()
-        .enumerate()
-        .filter(|(i, line)| *i == 0 || seen.insert(normalise(line.split('\t').next().unwrap_or(""))))
-        .map(|(_, line)| line)
-        .collect();
-    Some(read_tsv(&lines.join("\n"), &path.to_string_lossy()).unwrap_or_else(|e| panic!("{e}")))
+    if !path.is_file() {
+        return None;
+    }
+    Some(read_extra_file(&path).unwrap_or_else(|e| panic!("{e}")).0)
 }
 
 /// The project's training sentences (intents and `unknown`) and validation sentences.
 fn our_train_and_validation() -> (Vec<Example>, Vec<Example>) {
-    let mut train = builtin_split("train").expect("shipped");
-    train.extend(builtin_split("out_of_scope_train").expect("shipped"));
-    let mut validation = builtin_split("validation").expect("shipped");
-    validation.extend(builtin_split("out_of_scope_validation").expect("shipped"));
-    (train, validation)
+    (builtin_splits(&TRAINING_SPLITS).expect("shipped"), builtin_splits(&VALIDATION_SPLITS).expect("shipped"))
 }
 
 /// `skills/models/intent_minilm_head.safetensors` is what `MinilmModel::train_final` makes

@@ -2,8 +2,9 @@
 //! weights.
 //!
 //! The data is a folder holding `train.tsv` (the intents), optionally
-//! `out_of_scope_train.tsv` (`unknown` as a class), and `validation.tsv` and
-//! `out_of_scope_validation.tsv` (for choosing the `unknown` threshold): by default the project's
+//! `out_of_scope_train.tsv` (`unknown` as a class) and `extra_train.tsv` (more of both),
+//! and `validation.tsv` and `out_of_scope_validation.tsv` (for choosing the `unknown`
+//! threshold; the model written then learns from them too): by default the project's
 //! own, `skills/data/intents/`, read from disk when run in a checkout (so edits count), else
 //! the copy compiled into `arbor`. Test files are never read. Exit codes: 0 trained and
 //! written, 2 the data cannot be read, training failed or the weights cannot be written.
@@ -42,6 +43,12 @@ pub struct IntentArgs {
     #[arg(long, value_name = "DIR")]
     pub data: Option<PathBuf>,
 
+    /// More labelled sentences to train on, from elsewhere (a TSV file with the columns
+    /// `text` and `label`, such as CLINC150's training split); repeated sentences are left
+    /// out. May be given more than once
+    #[arg(long = "extra-train", value_name = "FILE.tsv")]
+    pub extra_train: Vec<PathBuf>,
+
     /// Where to write the weights [default: the shipped file under skills/models/]
     #[arg(long, value_name = "FILE.safetensors")]
     pub out: Option<PathBuf>,
@@ -79,15 +86,26 @@ fn train_intent(args: &IntentArgs) -> Result<(), String> {
             shipped
         }
     };
+    let mut extra = Vec::new();
+    let mut from_extra = String::new();
+    for path in &args.extra_train {
+        let (examples, repeats) = intent_data::read_extra_file(path).map_err(|e| e.to_string())?;
+        let left_out = match repeats {
+            0 => String::new(),
+            n => format!(", {n} repeated left out"),
+        };
+        from_extra.push_str(&format!(" and {} from {}{left_out}", examples.len(), shown(path)));
+        extra.extend(examples);
+    }
     print_str(&format!(
-        "training the {} intent model on {} sentences from {origin} (then again with the {} of validation)\n",
+        "training the {} intent model on {} sentences from {origin}{from_extra} (then again with the {} of validation)\n",
         backend.name(),
         train.len(),
         validation.len()
     ));
-    let trained = intent::train(backend, &train, &validation).map_err(|e| format!("training failed: {e}"))?;
+    let trained = intent::train(backend, &train, &extra, &validation).map_err(|e| format!("training failed: {e}"))?;
     let texts: Vec<&str> = validation.iter().map(|e| e.text.as_str()).collect();
-    let predicted = trained.measured().classify(&texts).map_err(|e| format!("the trained model failed: {e}"))?;
+    let predicted = trained.measured.classify(&texts).map_err(|e| format!("the trained model failed: {e}"))?;
     let evaluation = Evaluation::new(&validation, &predicted);
     let figure = |x: Option<f64>| x.map_or_else(|| "-".to_string(), |x| format!("{x:.3}"));
     print_str(&format!(
@@ -96,7 +114,7 @@ fn train_intent(args: &IntentArgs) -> Result<(), String> {
         figure(evaluation.in_scope_accuracy()),
         figure(evaluation.unknown_recall()),
         evaluation.accuracy(),
-        trained.measured().threshold()
+        trained.measured.threshold()
     ));
     let model = trained.final_model;
     model.save(&out).map_err(|e| format!("cannot write `{}`: {e}", shown(&out)))?;
@@ -125,21 +143,24 @@ fn read_data(dir: Option<&Path>) -> Result<(Vec<Example>, Vec<Example>, String),
     };
     match dir {
         Some(dir) => {
-            let mut train = intent_data::read_file(dir.join("train.tsv"))?;
-            let out_of_scope = dir.join("out_of_scope_train.tsv");
-            if out_of_scope.is_file() {
-                train.extend(intent_data::read_file(out_of_scope)?);
+            let mut train = Vec::new();
+            for name in intent_data::TRAINING_SPLITS {
+                let path = dir.join(format!("{name}.tsv"));
+                // only `train.tsv` must be there
+                if name == "train" || path.is_file() {
+                    train.extend(intent_data::read_file(path)?);
+                }
             }
-            let mut validation = intent_data::read_file(dir.join("validation.tsv"))?;
-            validation.extend(intent_data::read_file(dir.join("out_of_scope_validation.tsv"))?);
+            let mut validation = Vec::new();
+            for name in intent_data::VALIDATION_SPLITS {
+                validation.extend(intent_data::read_file(dir.join(format!("{name}.tsv")))?);
+            }
             Ok((train, validation, format!("{}/", shown(&dir))))
         }
-        None => {
-            let mut train = intent_data::builtin_split("train")?;
-            train.extend(intent_data::builtin_split("out_of_scope_train")?);
-            let mut validation = intent_data::builtin_split("validation")?;
-            validation.extend(intent_data::builtin_split("out_of_scope_validation")?);
-            Ok((train, validation, "the data built into arbor".to_string()))
-        }
+        None => Ok((
+            intent_data::builtin_splits(&intent_data::TRAINING_SPLITS)?,
+            intent_data::builtin_splits(&intent_data::VALIDATION_SPLITS)?,
+            "the data built into arbor".to_string(),
+        )),
     }
 }

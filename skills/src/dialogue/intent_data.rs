@@ -19,8 +19,23 @@ pub const INTENTS: [&str; 6] = ["greeting", "goodbye", "bathroom", "tour", "time
 pub const UNKNOWN: &str = "unknown";
 
 /// The names of the shipped files, for [`builtin_split`].
-pub const SPLITS: [&str; 6] =
-    ["train", "validation", "test", "out_of_scope_train", "out_of_scope_validation", "out_of_scope_test"];
+pub const SPLITS: [&str; 7] = [
+    "train",
+    "extra_train",
+    "validation",
+    "test",
+    "out_of_scope_train",
+    "out_of_scope_validation",
+    "out_of_scope_test",
+];
+
+/// The files a model learns from, in the order they are read: the original's shape (25
+/// sentences an intent), the out-of-scope sentences, and the further sentences written
+/// for training (both kinds).
+pub const TRAINING_SPLITS: [&str; 3] = ["train", "out_of_scope_train", "extra_train"];
+
+/// The files hyper-parameters and the `unknown` threshold are chosen on.
+pub const VALIDATION_SPLITS: [&str; 2] = ["validation", "out_of_scope_validation"];
 
 /// One labelled sentence.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -209,12 +224,13 @@ fn describe_io_error(err: &std::io::Error) -> String {
 }
 
 /// A shipped file, by its name in [`SPLITS`]: `train`, `validation`, `test` (the six
-/// intents) or `out_of_scope_train`, `out_of_scope_validation`, `out_of_scope_test` (all
-/// `unknown`). The files
+/// intents), `out_of_scope_train`, `out_of_scope_validation`, `out_of_scope_test` (all
+/// `unknown`) or `extra_train` (both). The files
 /// are compiled in, so this works from any folder.
 pub fn builtin_split(name: &str) -> Result<Vec<Example>, DataError> {
     let text = match name {
         "train" => include_str!("../../data/intents/train.tsv"),
+        "extra_train" => include_str!("../../data/intents/extra_train.tsv"),
         "validation" => include_str!("../../data/intents/validation.tsv"),
         "test" => include_str!("../../data/intents/test.tsv"),
         "out_of_scope_train" => include_str!("../../data/intents/out_of_scope_train.tsv"),
@@ -272,4 +288,59 @@ impl Columns {
     fn needed(&self) -> usize {
         self.text.max(self.label) + 1
     }
+}
+
+/// The shipped files named by `names`, one after another.
+pub fn builtin_splits(names: &[&str]) -> Result<Vec<Example>, DataError> {
+    let mut examples = Vec::new();
+    for name in names {
+        examples.extend(builtin_split(name)?);
+    }
+    Ok(examples)
+}
+
+/// Reads a TSV file from elsewhere (such as CLINC150's training split) to train on: as
+/// [`read_file`], except that a sentence repeating an earlier one (once [`normalise`]d) is
+/// left out instead of being an error. Returns the sentences and how many were left out.
+pub fn read_extra_file(path: impl AsRef<Path>) -> Result<(Vec<Example>, usize), DataError> {
+    let path = path.as_ref();
+    let origin = path.display().to_string();
+    let text = std::fs::read(path)
+        .map_err(|e| DataError::one(&origin, 0, format!("cannot read the file: {}", describe_io_error(&e)), None))
+        .and_then(|bytes| {
+            String::from_utf8(bytes)
+                .map_err(|_| DataError::one(&origin, 0, "not UTF-8 text", Some("save the file as UTF-8".to_string())))
+        })?;
+    let (kept, dropped) = without_repeats(&text);
+    Ok((read_tsv(&kept, &origin)?, dropped))
+}
+
+/// `text` with each line whose sentence repeats an earlier one (normalised) made blank,
+/// so that the reader skips it and the other lines keep their numbers; and how many were.
+/// A text whose header cannot be read is returned as it is, for the reader to report.
+fn without_repeats(text: &str) -> (String, usize) {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let lines: Vec<&str> = text.split('\n').collect();
+    let Some(header) = lines.iter().position(|l| !l.trim().is_empty()) else {
+        return (text.to_string(), 0);
+    };
+    let Ok(columns) = Columns::find(lines[header].strip_suffix('\r').unwrap_or(lines[header])) else {
+        return (text.to_string(), 0);
+    };
+    let mut seen = std::collections::HashSet::new();
+    let mut dropped = 0;
+    let kept: Vec<&str> = lines
+        .iter()
+        .enumerate()
+        .map(|(index, line)| {
+            let sentence = normalise(line.split('\t').nth(columns.text).unwrap_or(""));
+            if index <= header || sentence.is_empty() || seen.insert(sentence) {
+                *line
+            } else {
+                dropped += 1;
+                ""
+            }
+        })
+        .collect();
+    (kept.join("\n"), dropped)
 }

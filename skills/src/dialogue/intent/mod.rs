@@ -132,9 +132,7 @@ pub fn load_preferred() -> Result<(Arc<dyn IntentModel>, String), IntentError> {
 /// The sentence encoder with the head in `head` (safetensors bytes) instead of the shipped
 /// one.
 pub fn minilm_with_head(head: &[u8]) -> Result<Arc<dyn IntentModel>, IntentError> {
-    let encoder = minilm::Encoder::installed()?;
-    let head = classifier::Classifier::from_bytes(head)?;
-    Ok(Arc::new(minilm::MinilmModel::new(encoder, head)?))
+    Ok(Arc::new(minilm::MinilmModel::installed_with_head(head)?))
 }
 
 /// A freshly trained model, to be measured and written.
@@ -145,21 +143,11 @@ pub trait TrainedModel: IntentModel {
 
 /// A training's result.
 pub struct Trained {
-    /// The model to write, which may also have learnt from validation.
+    /// The model to write, which has also learnt from validation.
     pub final_model: Box<dyn TrainedModel>,
-    /// When the final model learnt from validation: the model trained on the training
-    /// sentences only, whose validation figures are honest.
-    pub measured: Option<Box<dyn IntentModel>>,
-}
-
-impl Trained {
-    /// The model whose validation figures are honest.
-    pub fn measured(&self) -> &dyn IntentModel {
-        match &self.measured {
-            Some(model) => model.as_ref(),
-            None => self.final_model.as_ref(),
-        }
-    }
+    /// The same training on the training sentences only: its validation figures are
+    /// honest, and the final model keeps its threshold.
+    pub measured: Box<dyn IntentModel>,
 }
 
 impl TrainedModel for minilm::MinilmModel {
@@ -168,20 +156,29 @@ impl TrainedModel for minilm::MinilmModel {
     }
 }
 
-/// Trains `backend`'s model on `train` (intents, and `unknown` sentences as a class of
-/// their own), choosing its `unknown` threshold on `validation`.
-pub fn train(backend: Backend, train: &[Example], validation: &[Example]) -> Result<Trained, IntentError> {
-    match backend {
+/// Trains `backend`'s model on `train` and `extra_train` (intents, and `unknown`
+/// sentences as a class of their own), choosing its `unknown` threshold on `validation`;
+/// the model to ship then learns from `validation` too, keeping that threshold.
+/// `extra_train` is for sentences from elsewhere (the shipped MiniLM head also learnt from
+/// CLINC150's training split).
+pub fn train(
+    backend: Backend,
+    train: &[Example],
+    extra_train: &[Example],
+    validation: &[Example],
+) -> Result<Trained, IntentError> {
+    let (measured, final_model): (Box<dyn IntentModel>, Box<dyn TrainedModel>) = match backend {
         Backend::Builtin => {
-            let (measured, final_model) = builtin::BuiltinModel::train_final(train, validation, &builtin::TRAINING)?;
-            Ok(Trained { final_model: Box::new(final_model), measured: Some(Box::new(measured)) })
+            let all: Vec<Example> = train.iter().chain(extra_train).cloned().collect();
+            let (measured, final_model) = builtin::BuiltinModel::train_final(&all, validation, &builtin::TRAINING)?;
+            (Box::new(measured), Box::new(final_model))
         }
         Backend::Minilm => {
-            // the head learns the intents; `unknown` is its threshold alone
-            let intents: Vec<Example> = train.iter().filter(|e| e.label != UNKNOWN).cloned().collect();
             let encoder = minilm::Encoder::installed()?;
-            let model = minilm::MinilmModel::train(encoder, &intents, validation, &minilm::TRAINING)?;
-            Ok(Trained { final_model: Box::new(model), measured: None })
+            let (measured, final_model) =
+                minilm::MinilmModel::train_final(encoder, train, extra_train, validation, &minilm::TRAINING)?;
+            (Box::new(measured), Box::new(final_model))
         }
-    }
+    };
+    Ok(Trained { final_model, measured })
 }
