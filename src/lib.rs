@@ -7,5 +7,6 @@ pub mod commands;
 pub mod fs_loader;
 pub mod mission;
 pub mod nav_eval;
+pub mod repl;
 pub mod report;
 pub mod robot;

@@ -38,6 +38,13 @@ enum Command {
     /// Exits with 0 when `main` succeeded, 1 when it failed, 3 when it was still RUNNING
     /// at the limit, and 2 on errors in the program or faults during the run.
     Run(commands::run::Args),
+    /// Write, tick and inspect trees against a live world
+    ///
+    /// Opens on a mission folder (its world, and `mission.tree` loaded), a world file, or
+    /// `.tree` files. Type a node to run it, an expression to see its value, `:help` for
+    /// the commands. When stdin is not a terminal, reads commands line by line and prints
+    /// a plain transcript. See docs/REPL.md.
+    Repl(arbor::repl::Args),
     /// Tick the benchmark workloads W1–W5 and print a RESULT line for each
     ///
     /// The method of shared/bench/WORKLOADS.md: a warm-up, then BENCH_RUNS runs (default 7)
@@ -75,6 +82,7 @@ fn main() -> ExitCode {
         Command::Fmt(args) => commands::fmt::run(args),
         Command::Tree(args) => commands::tree::run(args),
         Command::Run(args) => return commands::run::run(args),
+        Command::Repl(args) => return arbor::repl::run(args),
         Command::Bench(args) => commands::bench::run(args),
         Command::Sim(args) => commands::sim::run(args),
         Command::Eval(args) => return commands::eval::run(args),

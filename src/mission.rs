@@ -123,7 +123,7 @@ pub struct Prepared {
 }
 
 /// A copy of a face database in a fresh temporary folder, removed on drop.
-struct ScratchFaces {
+pub(crate) struct ScratchFaces {
     /// The world's database, as the world file names it.
     original: PathBuf,
     /// The copy: the same file name in the temporary folder (which may not exist yet, as
@@ -179,13 +179,45 @@ impl Prepared {
 /// scratch copy of the world's, so that a run's enrolments do not change the next run
 /// (`Prepared::faces_note` says so).
 pub fn prepare(mission: &Mission, setup: &Setup, style: Style) -> Result<Prepared, String> {
-    let (seed, faces) = (setup.seed, setup.faces.as_deref());
-    let mut scenario = crate::commands::sim::load(&mission.world, style)?;
-    if let Some(seed) = seed {
+    let OpenWorld { world, registry, intents, scratch, ignored_commands } = open_world(&mission.world, setup, style)?;
+    let mut tree =
+        crate::commands::run::prepare_in(&mission.root, &shown(&mission.root), &mission.tree, &registry, style)
+            .map_err(|not_ready| not_ready.report)?;
+    // `clock.hh_mm` reads the world's clock
+    tree.set_start_of_day(lock(&world).world().time_of_day());
+    let uses_intents = (0..tree.node_count()).any(|i| tree.skill_name(NodeId(i as u32)) == Some("classify_intent"));
+    // loads the model the tree's `classify_intent` nodes will use, and says which
+    let intent_backend = match (uses_intents, setup.intents) {
+        (true, None) => Some(intents.note()),
+        (true, Some(backend)) => Some(format!("intents: the {} model (--intents)", backend.name())),
+        (false, _) => None,
+    };
+    Ok(Prepared { tree, world, ignored_commands, intent_backend, scratch })
+}
+
+/// A world loaded from its file, behind the skills' `Robot` seam, and the skills over it.
+pub(crate) struct OpenWorld {
+    pub world: Arc<Mutex<WorldRobot>>,
+    /// Every skill, the robot's bound to `world`.
+    pub registry: Registry,
+    /// The model `classify_intent` uses.
+    pub intents: Arc<skills::dialogue::classify_intent::SharedModel>,
+    /// The run's copy of the world's face database, removed on drop.
+    pub scratch: Option<ScratchFaces>,
+    /// The world file's scripted robot commands, which a tree run does not carry out.
+    pub ignored_commands: usize,
+}
+
+/// Loads the world file `path` with `setup`'s seed and face database, and registers
+/// the skills over it. Without `setup.faces`, enrolments go to a scratch copy of the
+/// world's face database.
+pub(crate) fn open_world(path: &Path, setup: &Setup, style: Style) -> Result<OpenWorld, String> {
+    let mut scenario = crate::commands::sim::load(path, style)?;
+    if let Some(seed) = setup.seed {
         scenario.seed = seed;
     }
     let mut scratch = None;
-    match (faces, &scenario.face_db) {
+    match (setup.faces.as_deref(), &scenario.face_db) {
         (Some(faces), _) => scenario.face_db = Some(faces.to_owned()),
         (None, Some(world_faces)) => {
             let copy = ScratchFaces::copy_of(world_faces)
@@ -206,22 +238,10 @@ pub fn prepare(mission: &Mission, setup: &Setup, style: Style) -> Result<Prepare
     skills::register_all(&mut registry);
     let intents = skills::register_intents(&mut registry, setup.intents);
     skills::register_robot(&mut registry, shared);
-    let mut tree =
-        crate::commands::run::prepare_in(&mission.root, &shown(&mission.root), &mission.tree, &registry, style)
-            .map_err(|not_ready| not_ready.report)?;
-    // `clock.hh_mm` reads the world's clock
-    tree.set_start_of_day(lock(&world).world().time_of_day());
-    let uses_intents = (0..tree.node_count()).any(|i| tree.skill_name(NodeId(i as u32)) == Some("classify_intent"));
-    // loads the model the tree's `classify_intent` nodes will use, and says which
-    let intent_backend = match (uses_intents, setup.intents) {
-        (true, None) => Some(intents.note()),
-        (true, Some(backend)) => Some(format!("intents: the {} model (--intents)", backend.name())),
-        (false, _) => None,
-    };
-    Ok(Prepared { tree, world, ignored_commands, intent_backend, scratch })
+    Ok(OpenWorld { world, registry, intents, scratch, ignored_commands })
 }
 
-fn lock(world: &Mutex<WorldRobot>) -> MutexGuard<'_, WorldRobot> {
+pub(crate) fn lock(world: &Mutex<WorldRobot>) -> MutexGuard<'_, WorldRobot> {
     world.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
 }
 
@@ -321,7 +341,7 @@ impl Prepared {
 }
 
 /// A tree event as a trace line; a skill's completion carries the robot's pose.
-fn tree_line(tree: &Tree, event: &runtime::Event, robot: &WorldRobot, trace: Trace) -> Option<String> {
+pub(crate) fn tree_line(tree: &Tree, event: &runtime::Event, robot: &WorldRobot, trace: Trace) -> Option<String> {
     let finished = matches!(event.kind, EventKind::Status { to: Status::Success | Status::Failure, .. })
         && tree.skill_name(event.node).is_some();
     let pose = robot.world().robot().pose;
@@ -355,7 +375,7 @@ fn tree_line(tree: &Tree, event: &runtime::Event, robot: &WorldRobot, trace: Tra
 
 /// The world's events since the last call, as trace lines. What the robot said is
 /// already in the tree's trace.
-fn world_lines(world: &World, shown: &mut usize, trace: Trace) -> String {
+pub(crate) fn world_lines(world: &World, shown: &mut usize, trace: Trace) -> String {
     let mut text = String::new();
     for event in &world.events()[*shown..] {
         if matches!(event.event, WorldEvent::RobotSaid { .. }) {

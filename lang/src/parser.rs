@@ -52,6 +52,37 @@ pub fn parse(file: FileId, text: &str) -> (File, Vec<Diagnostic>) {
     (builder.ast, builder.diags)
 }
 
+/// Parses nodes written without a tree around them (what the REPL's user types): the
+/// nodes, in order, with spans into `text`, and the syntax errors.
+pub fn parse_nodes(file: FileId, text: &str) -> (Vec<Node>, Vec<Diagnostic>) {
+    let diags = scan::scan(file, text);
+    if !diags.is_empty() {
+        return (Vec::new(), diags);
+    }
+    let mut builder = Builder::new(file);
+    let parsed = TreeParser::parse(Rule::nodes_alone, text).or_else(|_| {
+        pest::set_error_detail(true);
+        let detailed = TreeParser::parse(Rule::nodes_alone, text);
+        pest::set_error_detail(false);
+        detailed
+    });
+    let mut nodes = Vec::new();
+    match parsed {
+        Ok(pairs) => {
+            for whole in pairs {
+                for pair in builder.inner(whole) {
+                    match pair.as_rule() {
+                        Rule::EOI => {}
+                        _ => nodes.extend(builder.node(pair)),
+                    }
+                }
+            }
+        }
+        Err(err) => builder.diags.push(syntax_error(file, text, 0, &err)),
+    }
+    (nodes, builder.diags)
+}
+
 /// Parses large files item by item on every core. Each item alone parses exactly as
 /// it does inside the whole file, because an item always ends at its own `}` or
 /// string. `None` when the file is small, or any piece fails to parse — a syntax
@@ -276,6 +307,7 @@ fn rule_word(rule: Rule) -> &'static str {
         | Rule::tree_def
         | Rule::kw_import
         | Rule::kw_tree => "`tree` or `import`",
+        Rule::nodes_alone => "a node",
         Rule::params => "parameters `(…)`",
         Rule::param => "a parameter",
         Rule::type_name => "a type name",

@@ -91,6 +91,50 @@ impl Project {
         Ok(self.add_bytes(loader, &rel, &bytes))
     }
 
+    /// Adds nodes typed without a tree around them (the REPL's input) as the body of a
+    /// tree `tree` with `params`, in a file known and shown as `rel_path` (`<input>`).
+    /// The file imports `imports` (root-relative paths), so the nodes may call their
+    /// trees. Diagnostics point into `text`, as typed.
+    pub fn add_nodes(
+        &mut self,
+        loader: &dyn Loader,
+        rel_path: &str,
+        text: &str,
+        tree: &str,
+        params: Vec<crate::ast::Param>,
+        imports: &[String],
+    ) -> FileId {
+        use crate::ast::{Block, Ident, Import, ItemRef, TreeDef};
+        let id = FileId(u32::try_from(self.files.len()).unwrap_or(u32::MAX));
+        let added = self.sources.add(rel_path.to_owned(), text.to_owned());
+        debug_assert_eq!(added, id);
+        let (nodes, mut diags) = parser::parse_nodes(id, text);
+        self.diagnostics.append(&mut diags);
+        let whole = Span::new(0, text.len());
+        let none = Span::new(0, 0);
+        let mut ast = File::default();
+        for path in imports {
+            ast.order.push(ItemRef::Import(ast.imports.len()));
+            ast.imports.push(Import { path: path.clone(), path_span: none, span: none });
+        }
+        ast.order.push(ItemRef::Tree(0));
+        ast.trees.push(TreeDef {
+            doc: Vec::new(),
+            name: Ident { name: tree.to_owned(), span: none },
+            params,
+            body: Block { nodes, span: whole },
+            span: whole,
+        });
+        self.by_path.insert(rel_path.to_owned(), id);
+        self.files.push(ParsedFile { id, path: rel_path.to_owned(), ast, imports: Vec::new() });
+        let mut resolved = Vec::with_capacity(imports.len());
+        for path in imports {
+            resolved.push(self.load_import(loader, id, rel_path, path, none));
+        }
+        self.files[id.0 as usize].imports = resolved;
+        id
+    }
+
     fn add_bytes(&mut self, loader: &dyn Loader, rel: &str, bytes: &[u8]) -> FileId {
         let id = FileId(u32::try_from(self.files.len()).unwrap_or(u32::MAX));
         let (text, bad_utf8) = scan::decode(id, bytes);

@@ -52,6 +52,18 @@ pub fn compile(
     registry: &Registry,
     options: &CompileOptions,
 ) -> Result<Tree, Vec<Diagnostic>> {
+    compile_root(project, entry, "main", registry, options)
+}
+
+/// [`compile`] with the tree called `root` at the root instead of `main` (the REPL's
+/// `:run TREE`); every parameter of `root` needs a default.
+pub fn compile_root(
+    project: &Project,
+    entry: FileId,
+    root: &str,
+    registry: &Registry,
+    options: &CompileOptions,
+) -> Result<Tree, Vec<Diagnostic>> {
     let mut trees = HashMap::new();
     for file_id in project.reachable(entry) {
         let Some(file) = project.file(file_id) else { continue };
@@ -59,8 +71,19 @@ pub fn compile(
             trees.entry(def.name.name.as_str()).or_insert((file_id, def));
         }
     }
-    let Some(&(main_file, main)) = trees.get("main") else {
+    let Some(&(main_file, main)) = trees.get(root) else {
         let path = project.file(entry).map_or("", |f| f.path.as_str());
+        if root != "main" {
+            let mut names: Vec<&str> = trees.keys().copied().collect();
+            names.sort_unstable();
+            return Err(vec![Diagnostic::error(
+                "no-tree",
+                entry,
+                Span::new(0, 0),
+                format!("no tree `{root}` to run in `{path}` or what it imports"),
+            )
+            .with_hint(format!("the trees are {}", names.join(", ")))]);
+        }
         return Err(vec![Diagnostic::error(
             "no-main",
             entry,
@@ -69,7 +92,7 @@ pub fn compile(
         )
         .with_hint("add `tree main { … }`: it is where a run starts")]);
     };
-    let depth = program_depth(&trees, "main");
+    let depth = program_depth(&trees, root);
     if depth > MAX_DEPTH {
         return Err(vec![Diagnostic::error(
             "too-deep",
@@ -101,6 +124,7 @@ pub fn compile(
         depths: Vec::new(),
         too_deep: false,
         defaults: HashMap::new(),
+        slot_names: Vec::new(),
     };
     for param in &main.params {
         if param.default.is_none() {
@@ -109,7 +133,7 @@ pub fn compile(
                     "main-parameter",
                     main_file,
                     param.name.span,
-                    format!("`main` parameter `{}` has no default, and a run has nobody to pass it", param.name.name),
+                    format!("`{root}` parameter `{}` has no default, and a run has nobody to pass it", param.name.name),
                 )
                 .with_hint(format!("give it a default: `{}: … = …`", param.name.name)),
             );
@@ -119,7 +143,9 @@ pub fn compile(
     if !compiler.diags.is_empty() {
         return Err(compiler.diags);
     }
-    let Compiler { nodes, kids, sites, args, scripts, skills, frames, switches, loops, slots, engine, .. } = compiler;
+    let Compiler {
+        nodes, kids, sites, args, scripts, skills, frames, switches, loops, slots, engine, slot_names, ..
+    } = compiler;
     Ok(Tree {
         nodes,
         kids,
@@ -142,6 +168,7 @@ pub fn compile(
         native_writes: Vec::new(),
         skill_messages: Vec::new(),
         output: None,
+        slot_names,
     })
 }
 
@@ -190,6 +217,8 @@ struct Compiler<'a> {
     too_deep: bool,
     /// Port defaults, parsed.
     defaults: HashMap<&'static str, ast::Value>,
+    /// For each parameter and binding slot: the tree call's node and the name.
+    slot_names: Vec<(u32, u32, String)>,
 }
 
 /// The names visible while compiling one tree call.
@@ -312,8 +341,11 @@ impl<'a> Compiler<'a> {
         collect_bindings(&def.body.nodes, &mut names, &mut loops);
         let start = self.slots;
         let mut scope = Scope { file, names: Vec::new(), loop_vars: Vec::new(), next_loop_slot: 0 };
+        let first_name = self.slot_names.len();
         for name in names {
             if !scope.names.iter().any(|(n, _)| *n == name) {
+                // the call's node is pushed below; its id is filled in then
+                self.slot_names.push((self.slots, u32::MAX, name.clone()));
                 scope.names.push((name, self.slots));
                 self.slots += 1;
             }
@@ -336,6 +368,9 @@ impl<'a> Compiler<'a> {
         let frame = self.frames.len() as u32;
         self.frames.push(Frame { start, len: self.slots - start, params });
         let id = self.push(Op::Call { frame }, parent, def.name.name.clone(), file, span, true);
+        for entry in &mut self.slot_names[first_name..] {
+            entry.1 = id;
+        }
         let body = self.block(&def.body, id, &mut scope);
         self.set_kids(id, &[body]);
         id

@@ -30,7 +30,7 @@ mod tree;
 pub mod workloads;
 
 pub use clock::{Clock, SimClock, Time};
-pub use compile::{compile, compile_source, CompileOptions, MAX_DEPTH, MAX_NODES};
+pub use compile::{compile, compile_root, compile_source, CompileOptions, MAX_DEPTH, MAX_NODES};
 pub use registry::Registry;
 pub use skill::{Inputs, Skill, SkillContext, SkillError, SkillSpec};
 pub use status::Status;

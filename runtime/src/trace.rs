@@ -62,7 +62,7 @@ pub(crate) fn quote(text: &str) -> String {
 }
 
 /// A value as the trace shows it: rhai's own notation, with strings quoted.
-pub(crate) fn show_value(value: &Dynamic) -> String {
+pub fn show_value(value: &Dynamic) -> String {
     if value.is_string() {
         quote(&value.to_string())
     } else {

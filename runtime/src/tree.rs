@@ -205,6 +205,9 @@ pub struct Tree {
     pub(crate) native_writes: Vec<native::Write>,
     pub(crate) skill_messages: Vec<EventKind>,
     pub(crate) output: Option<Dynamic>,
+    /// For each parameter and binding slot: the tree call's node and the name (the REPL's
+    /// `:bb`).
+    pub(crate) slot_names: Vec<(u32, u32, String)>,
 }
 
 impl Tree {
@@ -264,9 +267,27 @@ impl Tree {
         self.bb.set_global(name, value);
     }
 
+    /// All of `global`, for the REPL.
+    pub fn global_map(&self) -> rhai::Map {
+        self.bb.global()
+    }
+
     /// The value of `global.name`.
     pub fn global(&self, name: &str) -> Option<Dynamic> {
         self.bb.global().get(name).cloned()
+    }
+
+    /// The names bound now in each tree call, for the REPL: `(the call's path, name,
+    /// value)`, calls in tree order, names in the order the tree writes them. Unset names
+    /// are left out.
+    pub fn variables(&self) -> Vec<(String, String, Dynamic)> {
+        self.slot_names
+            .iter()
+            .filter_map(|(slot, call, name)| {
+                let value = self.bb.local(*slot)?.clone();
+                Some((self.path(NodeId(*call)), name.clone(), value))
+            })
+            .collect()
     }
 
     /// The status of every node, for tests and the REPL: `(id, path, status)`.

@@ -90,7 +90,7 @@ pub enum TraceFormat {
     None,
 }
 
-fn parse_duration(text: &str) -> Result<f64, String> {
+pub(crate) fn parse_duration(text: &str) -> Result<f64, String> {
     let split = text.find(|c: char| !(c.is_ascii_digit() || c == '.')).unwrap_or(text.len());
     let (number, unit) = text.split_at(split);
     let amount: f64 = number.parse().map_err(|_| format!("`{text}` is not a duration such as `30s`"))?;
