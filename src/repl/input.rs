@@ -56,8 +56,9 @@ pub fn classify(text: &str, is_node: &dyn Fn(&str) -> bool) -> Input {
     }
 }
 
-/// Whether `text` may be run as it is: every `(`, `[` and `{` closed, no string or block
-/// comment left open. The prompt asks for more lines until it is.
+/// Whether `text` may be run as it is: every `{` closed, no string or block comment left
+/// open. The prompt asks for more lines until it is. Only braces carry input over to the
+/// next line: an unclosed `(` is a mistake to show at once, not a reason to wait.
 pub fn is_complete(text: &str) -> bool {
     let mut depth = 0i64;
     let mut chars = text.chars().peekable();
@@ -99,8 +100,8 @@ pub fn is_complete(text: &str) -> bool {
                     return false;
                 }
             }
-            '(' | '[' | '{' => depth += 1,
-            ')' | ']' | '}' => depth -= 1,
+            '{' => depth += 1,
+            '}' => depth -= 1,
             _ => {}
         }
     }
@@ -159,5 +160,6 @@ mod tests {
         assert!(is_complete("succeed // a { in a comment"));
         assert!(!is_complete("succeed /* open"));
         assert!(is_complete("}"));
+        assert!(is_complete("sequence { say(text: \"hi\" }"));
     }
 }

@@ -133,7 +133,7 @@ fn scripted_loop(session: &mut Session) -> ExitCode {
         }
     }
     if !pending.trim().is_empty() {
-        print_str("error: the input ended inside an open `{`, `(` or string\n");
+        print_str("error: the input ended inside an open `{`, string or comment\n");
         return ExitCode::from(1);
     }
     ExitCode::SUCCESS

@@ -31,8 +31,6 @@ use crate::robot::WorldRobot;
 
 /// The tree the nodes typed at the prompt become; trace paths start with it.
 const INPUT_TREE: &str = "prompt";
-/// Where typed trees live in the session's project.
-const DEFS_FILE: &str = "<repl>.tree";
 /// The file typed nodes are parsed as, and the name diagnostics show for it.
 const INPUT_FILE: &str = "<input>";
 
@@ -98,8 +96,8 @@ pub struct Session {
     root: PathBuf,
     /// Root-relative paths of the loaded files, in load order.
     files: Vec<String>,
-    /// Trees typed at the prompt, each as typed.
-    defs: Vec<String>,
+    /// Trees typed at the prompt: the name of the file each is kept in, and the text.
+    defs: Vec<(String, String)>,
     world: Option<WorldState>,
     registry: Registry,
     active: Option<Active>,
@@ -312,14 +310,14 @@ impl Session {
     /// as the body of tree `_input` in an entry file that imports the rest.
     fn project(&self, typed: Option<&str>) -> (Project, lang::FileId) {
         let mut memory = MemoryLoader::default();
-        memory.files.insert(DEFS_FILE.to_owned(), self.defs.join("\n\n"));
+        for (file, text) in &self.defs {
+            memory.files.insert(file.clone(), text.clone());
+        }
         let disk = FsLoader::new(&self.root).ok();
         let loader = SessionLoader { memory, disk };
         let mut project = Project::new(crate::commands::shown(&self.root));
         let mut imports = self.files.clone();
-        if !self.defs.is_empty() {
-            imports.push(DEFS_FILE.to_owned());
-        }
+        imports.extend(self.defs.iter().map(|(file, _)| file.clone()));
         let params = match typed {
             Some(_) => self.visible_vars().iter().filter_map(|(name, value)| parameter(name, value)).collect(),
             None => Vec::new(),
@@ -404,9 +402,13 @@ impl Session {
         let names: Vec<String> = parsed.trees.iter().map(|t| t.name.name.clone()).collect();
         // a tree typed again replaces the one typed before
         let before = self.defs.clone();
-        self.defs.retain(|def| lang::parse(lang::FileId(0), def).0.trees.iter().all(|t| !names.contains(&t.name.name)));
-        self.defs.push(text.trim().to_owned());
+        self.defs
+            .retain(|(_, def)| lang::parse(lang::FileId(0), def).0.trees.iter().all(|t| !names.contains(&t.name.name)));
+        let file = format!("<tree {}>", names.join(", "));
+        self.defs.push((file.clone(), text.trim().to_owned()));
         let (report, errors) = self.check_program();
+        // the diagnostics of what was just typed point into it
+        let report = report.replace(&Project::new(crate::commands::shown(&self.root)).display_path(&file), INPUT_FILE);
         if errors {
             self.defs = before;
             return report;
@@ -421,7 +423,9 @@ impl Session {
         }
         let mut text = format!("{report}reloaded {}\n", plural(self.files.len(), "file", &self.files));
         if let Some(origin) = self.active.as_ref().map(|a| a.origin.clone()) {
-            text.push_str(&self.halt(out));
+            if self.active.as_ref().is_some_and(|a| a.tree.status() == Status::Running) {
+                text.push_str(&self.halt(out));
+            }
             let (project, entry) = match &origin {
                 Origin::Tree(_) => self.project(None),
                 Origin::Typed { text, .. } => self.project(Some(text)),
@@ -446,7 +450,10 @@ impl Session {
 
     fn compile(&self, project: &Project, entry: lang::FileId, root: &str) -> Result<Tree, String> {
         let mut diags = project.diagnostics.clone();
-        diags.extend(lang::check(project, entry, &self.registry, &CheckOptions { require_main: false }));
+        // after a syntax error, what the checker would add about the broken input is noise
+        if !diags.iter().any(lang::Diagnostic::is_error) {
+            diags.extend(lang::check(project, entry, &self.registry, &CheckOptions { require_main: false }));
+        }
         diags.retain(lang::Diagnostic::is_error);
         lang::sort_diagnostics(project, &mut diags);
         if !diags.is_empty() {
@@ -488,6 +495,17 @@ impl Session {
     }
 
     fn run_tree(&mut self, name: &str, out: &mut dyn FnMut(&str)) -> String {
+        let trees = self.tree_names();
+        if !trees.iter().any(|t| t == name) {
+            let hint = match lang::diag::did_you_mean(name, trees.iter().map(String::as_str)) {
+                Some(near) => format!("did you mean `{near}`?"),
+                None if trees.is_empty() => {
+                    "no trees are loaded: `:load FILE.tree`, or type `tree name { … }`".to_owned()
+                }
+                None => format!("the trees are {}", trees.join(", ")),
+            };
+            return format!("error: no tree `{name}`\n  = hint: {hint}\n");
+        }
         let (project, entry) = self.project(None);
         match self.compile(&project, entry, name) {
             Ok(tree) => {
@@ -561,12 +579,15 @@ impl Session {
                 halted = true;
                 break;
             }
+            // what happened in the world since (a `:say`) comes before the tick that hears it
+            self.show_world_events(out);
             status = active.tree.tick(&FixedClock(self.now));
             ticks += 1;
             let events = active.tree.take_events();
             self.show_events(&active.tree, &events, out);
             self.step_world(out);
-            if status.is_finished() && !matches!(limit, Limit::Ticks(_)) {
+            // a finished root would start again on the next tick: let the user ask for that
+            if status.is_finished() {
                 break;
             }
         }
@@ -627,6 +648,14 @@ impl Session {
         while inner.time() < until {
             inner.step();
         }
+        drop(robot);
+        self.show_world_events(out);
+    }
+
+    /// The world's events not shown yet.
+    fn show_world_events(&mut self, out: &mut dyn FnMut(&str)) {
+        let Some(world) = &mut self.world else { return };
+        let robot = mission::lock(&world.world);
         let text = mission::world_lines(robot.world(), &mut world.shown_events, Trace::Text);
         drop(robot);
         if !text.is_empty() {
@@ -904,12 +933,21 @@ impl Session {
 
     /// The trees typed at the prompt and the last nodes typed, as a `.tree` file.
     fn fmt(&self) -> String {
-        let mut source = self.defs.join("\n\n");
+        let mut source = self.defs.iter().map(|(_, text)| text.as_str()).collect::<Vec<_>>().join("\n\n");
         if let Some(typed) = &self.last_typed {
             if !source.is_empty() {
                 source.push_str("\n\n");
             }
-            source.push_str(&format!("tree main {{\n{typed}\n}}\n"));
+            // the session's names it reads become parameters, their values the defaults
+            let words: Vec<&str> = typed.split(|c: char| !(c.is_ascii_alphanumeric() || c == '_')).collect();
+            let params: Vec<String> = self
+                .vars
+                .iter()
+                .filter(|(name, _)| words.contains(&name.as_str()))
+                .filter_map(|(name, value)| Some(format!("{name} = {}", lang::fmt::value_text(&literal(value)?))))
+                .collect();
+            let params = if params.is_empty() { String::new() } else { format!("({})", params.join(", ")) };
+            source.push_str(&format!("tree main{params} {{\n{typed}\n}}\n"));
         }
         if source.is_empty() {
             return "nothing typed yet: `:fmt` shows the trees and nodes typed here as a `.tree` file\n".to_owned();
