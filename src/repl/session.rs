@@ -134,7 +134,14 @@ impl Session {
                 if target.join("mission.tree").is_file() {
                     files.push(target.join("mission.tree"));
                 }
-                (target.clone(), Some(world))
+                // files load from the current folder when the mission is in it (so that
+                // `:load trees/x.tree` works beside it), else from the mission's folder
+                let inside = |dir: &Path| {
+                    let real = |p: &Path| std::fs::canonicalize(p).ok();
+                    real(dir).zip(real(Path::new("."))).is_some_and(|(dir, here)| dir.starts_with(here))
+                };
+                let root = if inside(target) { PathBuf::from(".") } else { target.clone() };
+                (root, Some(world))
             }
             Some(target) if is_tree_file(target) => {
                 files.push(target.clone());
