@@ -172,3 +172,72 @@ fn a_session_that_cannot_open_is_an_error_not_a_prompt() {
     assert_eq!(code, Some(2));
     assert!(stderr.contains("nowhere"), "{stderr}");
 }
+
+/// Whatever is typed, a session answers and goes on: token soup of the language and the
+/// commands, fed to a session without a world.
+#[test]
+fn no_input_panics_the_session() {
+    use arbor::repl::session::{Opening, Session};
+    const TOKENS: [&str; 40] = [
+        "sequence",
+        "{",
+        "}",
+        "(",
+        ")",
+        "say",
+        "text:",
+        "\"hi\"",
+        "\"{x}\"",
+        "retry",
+        "3",
+        "-1",
+        "->",
+        "x",
+        "x.y",
+        "if",
+        "else",
+        "while",
+        "for",
+        "in",
+        "[1, 2]",
+        "#{a: 1}",
+        ":tick",
+        ":until",
+        "5s",
+        ":set",
+        "=",
+        ":run",
+        ":bb",
+        ":tree",
+        ":fmt",
+        ":check",
+        ":halt",
+        ":reset",
+        "tree",
+        "t",
+        "wait(1s)",
+        "do",
+        "{ global.n = 1; }",
+        "//",
+    ];
+    let dir = support::temp_dir("repl-soup");
+    let here = std::env::current_dir().expect("a current folder");
+    std::env::set_current_dir(&dir).expect("cd");
+    let interrupt = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let (mut session, _) = Session::open(&Opening::default(), arbor::report::Style::PLAIN, interrupt).expect("opens");
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    for _ in 0..1500 {
+        let length = 1 + next() % 8;
+        let text: Vec<&str> = (0..length).map(|_| TOKENS[(next() % TOKENS.len() as u64) as usize]).collect();
+        let text = text.join(" ");
+        let reply = session.handle(&text, &mut |_| {});
+        assert!(!reply.quit, "{text}");
+    }
+    std::env::set_current_dir(here).expect("cd back");
+}

@@ -7,6 +7,9 @@ use lang::{CheckOptions, Severity};
 /// formatting succeeds and that formatting the result again changes nothing. Texts with
 /// semantic errors but valid syntax are formatted too, and must be fixed points as well.
 pub fn exercise(text: &str) {
+    // the REPL parses what is typed as nodes alone; every span must lie inside the text
+    let (_, node_diags) = lang::parser::parse_nodes(lang::FileId(0), text);
+    assert!(node_diags.iter().all(|d| d.span.end <= text.len()), "a node diagnostic points outside the text");
     let (_project, diags) = lang::check_source("fuzz.tree", text, &CheckOptions::default());
     let clean = !diags.iter().any(|d| d.severity == Severity::Error);
     let once = match lang::fmt::format_source(text) {

@@ -57,9 +57,10 @@ pub fn run(args: &Args) -> ExitCode {
     let no_color = std::env::var_os("NO_COLOR").is_some_and(|v| !v.is_empty());
     let style = if interactive && !no_color { Style { color: true, per_file_limit: Some(10) } } else { Style::PLAIN };
     let interrupt = Arc::new(AtomicBool::new(false));
-    {
+    if interactive {
         let interrupt = Arc::clone(&interrupt);
-        // Ctrl-C while a tree runs; at the prompt rustyline reads it as a key instead
+        // Ctrl-C while a tree runs; at the prompt rustyline reads it as a key instead. A
+        // scripted session keeps the default: Ctrl-C ends it.
         let _ = ctrlc::set_handler(move || interrupt.store(true, Ordering::SeqCst));
     }
     let (mut session, opened) = match Session::open(&opening, style, Arc::clone(&interrupt)) {
@@ -158,6 +159,9 @@ fn interactive_loop(session: &mut Session, interrupt: &AtomicBool, color: bool) 
     let history = history_file();
     if let Some(file) = &history {
         let _ = editor.load_history(file);
+        if let Some(dir) = file.parent() {
+            let _ = std::fs::create_dir_all(dir);
+        }
     }
     loop {
         match editor.readline(PROMPT) {
@@ -167,6 +171,10 @@ fn interactive_loop(session: &mut Session, interrupt: &AtomicBool, color: bool) 
                     print_str(t);
                 });
                 print_str(&reply.text);
+                // kept after every input, so a session that is killed loses nothing typed
+                if let Some(file) = &history {
+                    let _ = editor.save_history(file);
+                }
                 if reply.quit {
                     break;
                 }
@@ -195,9 +203,6 @@ fn interactive_loop(session: &mut Session, interrupt: &AtomicBool, color: bool) 
         }
     }
     if let Some(file) = &history {
-        if let Some(dir) = file.parent() {
-            let _ = std::fs::create_dir_all(dir);
-        }
         let _ = editor.save_history(file);
     }
     ExitCode::SUCCESS

@@ -552,7 +552,8 @@ impl Session {
             while self.now.as_secs_f64() + 1e-9 < until && !self.interrupted() {
                 self.step_world(out);
             }
-            return format!("the active tree has finished ({status}); the world ran to t={}\n", self.now);
+            let stopped = if self.interrupted() { "interrupted: " } else { "" };
+            return format!("{stopped}the active tree has finished ({status}); the world ran to t={}\n", self.now);
         }
         let Some(mut active) = self.active.take() else {
             return match limit {
@@ -562,7 +563,8 @@ impl Session {
                     while self.now.as_secs_f64() + 1e-9 < until && !self.interrupted() {
                         self.step_world(out);
                     }
-                    format!("no active tree; the world ran to t={}\n", self.now)
+                    let stopped = if self.interrupted() { "interrupted: " } else { "" };
+                    format!("{stopped}no active tree; the world ran to t={}\n", self.now)
                 }
                 Limit::For(_) | Limit::Ticks(_) | Limit::Finished => {
                     "no active tree: type a node, or `:run TREE`\n".to_owned()
