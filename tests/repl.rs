@@ -79,6 +79,7 @@ greeting
 :world
 :halt
 :tree
+:until 2s
 :quit
 ";
     let (code, stdout, stderr) = repl(repo(), &["examples/station_master", "--intents", "builtin"], script);
@@ -86,6 +87,8 @@ greeting
     assert!(stdout.contains("say \"Hello Alice! How can I help you?\""), "{stdout}");
     assert!(stdout.contains("\"Hello Alice\""), "{stdout}");
     assert!(stdout.contains("halted input 2"), "{stdout}");
+    // time passes after a halt without starting the tree again
+    assert!(stdout.contains("the active tree is not running; the world ran to t="), "{stdout}");
     insta::assert_snapshot!("repl_inspect", stdout);
 }
 

@@ -543,17 +543,21 @@ impl Session {
     /// Ticks the active tree until `limit`, printing what happens as it happens. The text
     /// is the summary line.
     fn advance(&mut self, limit: Limit, out: &mut dyn FnMut(&str)) -> String {
-        // time passes for a finished tree without starting it again (a tick would)
-        let finished = self.active.as_ref().is_some_and(|a| a.tree.status().is_finished());
-        if finished && matches!(limit, Limit::For(_)) {
+        // time passes for a finished or halted tree without starting it again (a tick would)
+        let stopped = self.active.as_ref().is_some_and(|a| a.tree.status() != Status::Running);
+        if stopped && matches!(limit, Limit::For(_)) {
             let status = self.active.as_ref().map_or(Status::Idle, |a| a.tree.status());
             let Limit::For(seconds) = limit else { return String::new() };
             let until = self.now.as_secs_f64() + seconds;
             while self.now.as_secs_f64() + 1e-9 < until && !self.interrupted() {
                 self.step_world(out);
             }
-            let stopped = if self.interrupted() { "interrupted: " } else { "" };
-            return format!("{stopped}the active tree has finished ({status}); the world ran to t={}\n", self.now);
+            let interrupted = if self.interrupted() { "interrupted: " } else { "" };
+            let state = match status {
+                Status::Idle => "is not running".to_owned(),
+                Status::Running | Status::Success | Status::Failure => format!("has finished ({status})"),
+            };
+            return format!("{interrupted}the active tree {state}; the world ran to t={}\n", self.now);
         }
         let Some(mut active) = self.active.take() else {
             return match limit {
