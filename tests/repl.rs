@@ -21,7 +21,8 @@ fn repl(dir: &Path, args: &[&str], script: &str) -> (Option<i32>, String, String
         .stderr(Stdio::piped())
         .spawn()
         .expect("arbor starts");
-    child.stdin.take().expect("stdin").write_all(script.as_bytes()).expect("write the script");
+    // a session that cannot open exits before it reads: the script may meet a closed pipe
+    let _ = child.stdin.take().expect("stdin").write_all(script.as_bytes());
     let out = child.wait_with_output().expect("arbor ends");
     (
         out.status.code(),
