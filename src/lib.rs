@@ -6,6 +6,7 @@
 pub mod commands;
 pub mod fs_loader;
 pub mod mission;
+pub mod mock_rules;
 pub mod nav_eval;
 pub mod repl;
 pub mod report;

@@ -45,6 +45,12 @@ enum Command {
     /// the commands. When stdin is not a terminal, reads commands line by line and prints
     /// a plain transcript. See docs/REPL.md.
     Repl(arbor::repl::Args),
+    /// Run mission tests without a robot: each `NAME.tree` with mock rules `NAME.mock.yaml`
+    ///
+    /// Compares each trace with `NAME.expected` and reports like a test runner; `--bless`
+    /// writes the expectations. Exits with 0 when all passed, 1 when some failed, 2 when the
+    /// folder cannot be read. See docs/TESTING.md.
+    Test(commands::test::Args),
     /// Tick the benchmark workloads W1–W5 and print a RESULT line for each
     ///
     /// The method of shared/bench/WORKLOADS.md: a warm-up, then BENCH_RUNS runs (default 7)
@@ -83,6 +89,7 @@ fn main() -> ExitCode {
         Command::Tree(args) => commands::tree::run(args),
         Command::Run(args) => return commands::run::run(args),
         Command::Repl(args) => return arbor::repl::run(args),
+        Command::Test(args) => return commands::test::run(args),
         Command::Bench(args) => commands::bench::run(args),
         Command::Sim(args) => commands::sim::run(args),
         Command::Eval(args) => return commands::eval::run(args),

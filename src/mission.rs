@@ -368,7 +368,11 @@ pub(crate) fn tree_line(tree: &Tree, event: &runtime::Event, robot: &WorldRobot,
         Trace::Dialogue => match &event.kind {
             EventKind::Say(text) => Some(format!("t={} robot: {text}", event.time)),
             EventKind::Fault(_) => Some(tree.format_event(event)),
-            EventKind::Status { .. } | EventKind::Write { .. } | EventKind::Log(_) | EventKind::Failed(_) => None,
+            EventKind::Status { .. }
+            | EventKind::Write { .. }
+            | EventKind::Log(_)
+            | EventKind::Failed(_)
+            | EventKind::Mock(_) => None,
         },
     }
 }

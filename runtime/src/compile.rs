@@ -260,6 +260,39 @@ impl<'a> Compiler<'a> {
     }
 
     /// Adds a node with no children yet; returns its id.
+    /// Why a skill the catalog declares cannot run here.
+    fn missing_skill(&self, name: &str, file: FileId, span: Span) -> Diagnostic {
+        if self.registry.robot_attached() {
+            Diagnostic::error("not-implemented", file, span, format!("skill `{name}` has no implementation yet"))
+                .with_hint("the motion skills run against the simulator today; faces, dialogue, intention and contact skills come in later milestones")
+        } else {
+            Diagnostic::error(
+                "needs-simulator",
+                file,
+                span,
+                format!("skill `{name}` needs the simulator, and this run has none attached"),
+            )
+            .with_hint("run it against a world: `arbor run MISSION_DIR` (a folder with `mission.tree` and `world.yaml`), or add `--world WORLD.yaml`, or mock it with `--mock RULES.yaml`")
+        }
+    }
+
+    /// The path of node `id` as the trace shows it (`main/serve/detect_face`), as
+    /// `Tree::path` computes it.
+    fn path_of(&self, id: u32) -> String {
+        let mut steps = Vec::new();
+        let mut at = id;
+        while let Some(node) = self.nodes.get(at as usize) {
+            if node.traced {
+                if let Some(site) = self.sites.get(at as usize) {
+                    steps.push(site.segment.as_str());
+                }
+            }
+            at = node.parent;
+        }
+        steps.reverse();
+        steps.join("/")
+    }
+
     fn push(&mut self, op: Op, parent: u32, segment: String, file: FileId, span: Span, traced: bool) -> u32 {
         if self.nodes.len() >= MAX_NODES {
             if !self.too_large {
@@ -503,28 +536,8 @@ impl<'a> Compiler<'a> {
             Some(builtin) if builtin.category != NodeCategory::Skill => builtin,
             Some(_) | None => match self.registry.spec(name) {
                 Some(spec) => spec,
-                None if self.registry.robot_attached() => {
-                    self.diags.push(
-                        Diagnostic::error(
-                            "not-implemented",
-                            file,
-                            call.name.span,
-                            format!("skill `{name}` has no implementation yet"),
-                        )
-                        .with_hint("the motion skills run against the simulator today; faces, dialogue, intention and contact skills come in later milestones"),
-                    );
-                    return 0;
-                }
                 None => {
-                    self.diags.push(
-                        Diagnostic::error(
-                            "needs-simulator",
-                            file,
-                            call.name.span,
-                            format!("skill `{name}` needs the simulator, and this run has none attached"),
-                        )
-                        .with_hint("run it against a world: `arbor run MISSION_DIR` (a folder with `mission.tree` and `world.yaml`), or add `--world WORLD.yaml`"),
-                    );
+                    self.diags.push(self.missing_skill(name, file, call.name.span));
                     return 0;
                 }
             },
@@ -572,7 +585,15 @@ impl<'a> Compiler<'a> {
             "running" => Op::Running,
             "log" => Op::Log { text: arg(self, "text") },
             _ => {
-                let Some((spec, skill)) = self.registry.instantiate(name) else { return 0 };
+                let path = match self.path_of(parent) {
+                    parent_path if parent_path.is_empty() => segment.clone(),
+                    parent_path => format!("{parent_path}/{segment}"),
+                };
+                let Some((spec, skill)) = self.registry.instantiate_at(name, &path) else {
+                    // a mock rule's glob made the spec known, but matches another path
+                    self.diags.push(self.missing_skill(name, file, call.name.span));
+                    return 0;
+                };
                 let inputs: Vec<ArgSrc> =
                     spec.inputs.iter().map(|port| source(self, port).unwrap_or(ArgSrc::Const(Dynamic::UNIT))).collect();
                 let output = call.output.as_ref().and_then(|out| match scope.resolve(&out.name) {

@@ -19,6 +19,7 @@ mod blackboard;
 pub mod clock;
 mod compile;
 pub mod expr;
+pub mod mock;
 pub mod native;
 mod nodes;
 pub mod registry;
@@ -34,5 +35,5 @@ pub use compile::{compile, compile_root, compile_source, CompileOptions, MAX_DEP
 pub use registry::Registry;
 pub use skill::{Inputs, Skill, SkillContext, SkillError, SkillSpec};
 pub use status::Status;
-pub use trace::{Event, EventKind, NodeId, TraceMode};
+pub use trace::{Event, EventKind, MockCall, NodeId, TraceMode};
 pub use tree::Tree;

@@ -4,6 +4,9 @@ use std::collections::BTreeMap;
 
 use lang::catalog::{self, Catalog, NodeSpec};
 
+use std::sync::Arc;
+
+use crate::mock::{self, Matcher, Mocks};
 use crate::skill::{Skill, SkillSpec};
 
 /// Makes a fresh instance of a skill for each node that calls it.
@@ -14,6 +17,10 @@ pub type SkillFactory = Box<dyn Fn() -> Box<dyn Skill> + Send + Sync>;
 /// so that a program using them checks, and compiling it says what is missing.
 pub struct Registry {
     skills: BTreeMap<&'static str, (&'static SkillSpec, SkillFactory)>,
+    /// Test doubles, consulted before `skills` for every skill node.
+    mocks: Option<Arc<Mocks>>,
+    /// Skills that only mock rules declare (names no catalog knows).
+    declared: BTreeMap<&'static str, &'static SkillSpec>,
     /// Whether a robot (the simulator) is behind the skills: it decides what compiling a
     /// skill without an implementation says.
     robot_attached: bool,
@@ -28,7 +35,7 @@ impl Default for Registry {
 impl Registry {
     /// The node kinds only, no skills.
     pub fn new() -> Registry {
-        Registry { skills: BTreeMap::new(), robot_attached: false }
+        Registry { skills: BTreeMap::new(), mocks: None, declared: BTreeMap::new(), robot_attached: false }
     }
 
     /// Marks the skills as acting on a robot (done by whoever registers the robot's skills).
@@ -45,12 +52,49 @@ impl Registry {
         self.skills.insert(spec.name, (spec, factory));
     }
 
-    /// The spec of a registered skill.
-    pub(crate) fn spec(&self, name: &str) -> Option<&'static SkillSpec> {
-        self.skills.get(name).map(|(spec, _)| *spec)
+    /// Replaces skills by test doubles: a rule's first matching node calls its double
+    /// instead. A rule naming a skill that no catalog knows declares it (no inputs, an
+    /// output record of its `writes`). Returns the names so declared.
+    pub fn set_mocks(&mut self, mocks: Arc<Mocks>) -> Vec<String> {
+        let mut declared = Vec::new();
+        for rule in mocks.rules() {
+            if let Matcher::Skill(name) = &rule.matcher {
+                if self.lookup(name).is_none() {
+                    let spec = mock::declared_spec(name, &rule.writes);
+                    self.declared.insert(spec.name, spec);
+                    declared.push(name.clone());
+                }
+            }
+        }
+        self.mocks = Some(mocks);
+        declared
     }
 
-    pub(crate) fn instantiate(&self, name: &str) -> Option<(&'static SkillSpec, Box<dyn Skill>)> {
+    /// The doubles of the run, if any.
+    pub fn mocks(&self) -> Option<&Arc<Mocks>> {
+        self.mocks.as_ref()
+    }
+
+    /// The spec of a skill that a node may call: registered, declared by a mock rule, or
+    /// in the built-in catalog when a rule may replace it (a double needs no simulator).
+    pub(crate) fn spec(&self, name: &str) -> Option<&'static SkillSpec> {
+        if let Some((spec, _)) = self.skills.get(name) {
+            return Some(*spec);
+        }
+        if let Some(spec) = self.declared.get(name) {
+            return Some(*spec);
+        }
+        let mockable = self.mocks.as_ref().is_some_and(|m| m.may_replace(name));
+        catalog::builtin().lookup(name).filter(|_| mockable)
+    }
+
+    /// The skill for the node at `path` calling `name`: a double when a rule matches,
+    /// else a fresh instance of the registered skill.
+    pub(crate) fn instantiate_at(&self, name: &str, path: &str) -> Option<(&'static SkillSpec, Box<dyn Skill>)> {
+        let spec = self.spec(name)?;
+        if let Some(double) = self.mocks.as_ref().and_then(|m| m.double_for(name, path)) {
+            return Some((spec, Box::new(double)));
+        }
         self.skills.get(name).map(|(spec, make)| (*spec, make()))
     }
 
@@ -62,15 +106,17 @@ impl Registry {
 
 impl Catalog for Registry {
     fn lookup(&self, name: &str) -> Option<&NodeSpec> {
-        match self.skills.get(name) {
-            Some((spec, _)) => Some(spec),
-            None => catalog::builtin().lookup(name),
+        match (self.skills.get(name), self.declared.get(name)) {
+            (Some((spec, _)), _) => Some(spec),
+            (None, Some(spec)) => Some(spec),
+            (None, None) => catalog::builtin().lookup(name),
         }
     }
 
     fn names(&self) -> Vec<&str> {
         let mut names = catalog::builtin().names();
         names.extend(self.skills.keys().copied().filter(|n| catalog::builtin().lookup(n).is_none()));
+        names.extend(self.declared.keys().copied());
         names
     }
 }

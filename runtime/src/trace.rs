@@ -45,6 +45,20 @@ pub enum EventKind {
     /// A skill error or a script that hit a limit: the node failed, and the run's exit
     /// code says something went wrong.
     Fault(String),
+    /// A mocked node was ticked or halted (recorded every time, changed status or not).
+    Mock(MockCall),
+}
+
+/// What happened to a mocked node.
+#[derive(Debug, Clone, PartialEq)]
+pub enum MockCall {
+    /// Ticked, and answered this; on a fresh start, with the inputs it was given
+    /// (`text: "hi"`), empty otherwise.
+    Tick(crate::status::Status, String),
+    /// Ticked, and answered with the rule's skill error.
+    Fault(String),
+    /// Halted while RUNNING.
+    Halt,
 }
 
 /// How a run prints its trace.

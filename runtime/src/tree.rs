@@ -344,6 +344,18 @@ impl Tree {
             EventKind::Fault(why) => {
                 format!("{head} fault: {} at {}: {why}", self.path(event.node), self.location(event.node))
             }
+            EventKind::Mock(call) => match call {
+                trace::MockCall::Tick(status, inputs) if inputs.is_empty() => {
+                    format!("{head} mock tick {} -> {status}", self.path(event.node))
+                }
+                trace::MockCall::Tick(status, inputs) => {
+                    format!("{head} mock tick {}({inputs}) -> {status}", self.path(event.node))
+                }
+                trace::MockCall::Fault(why) => {
+                    format!("{head} mock tick {} -> fault {}", self.path(event.node), trace::quote(why))
+                }
+                trace::MockCall::Halt => format!("{head} mock halt {}", self.path(event.node)),
+            },
         }
     }
 
@@ -369,6 +381,13 @@ impl Tree {
             EventKind::Fault(why) => {
                 serde_json::json!({"event": "fault", "reason": why, "location": self.location(event.node)})
             }
+            EventKind::Mock(call) => match call {
+                trace::MockCall::Tick(status, inputs) => {
+                    serde_json::json!({"event": "mock", "call": "tick", "status": status.name(), "inputs": inputs})
+                }
+                trace::MockCall::Fault(why) => serde_json::json!({"event": "mock", "call": "tick", "fault": why}),
+                trace::MockCall::Halt => serde_json::json!({"event": "mock", "call": "halt"}),
+            },
         };
         if let (Some(object), serde_json::Value::Object(extra)) = (object.as_object_mut(), extra) {
             object.extend(extra);

@@ -8,6 +8,7 @@ pub mod fmt;
 pub mod models;
 pub mod run;
 pub mod sim;
+pub mod test;
 pub mod train;
 pub mod tree;
 

@@ -77,6 +77,12 @@ pub struct Args {
     #[arg(long, value_enum)]
     pub intents: Option<super::eval::BackendArg>,
 
+    /// Replace skills by test doubles from this rules file (docs/TESTING.md): scripted
+    /// statuses and outputs, every call recorded in the trace; a rule for a skill nobody
+    /// declares declares it for the run
+    #[arg(long, value_name = "RULES.yaml")]
+    pub mock: Option<PathBuf>,
+
     /// What to print while running: `text` lines, `json` lines, or `none` (only what the
     /// robot says and faults)
     #[arg(long, value_enum, default_value_t = TraceFormat::Text)]
@@ -124,12 +130,17 @@ pub struct NotReady {
 /// Loads, checks and compiles the program `path` with the skills of [`registry`]; the
 /// folder it is in is the root its imports may not leave.
 pub fn prepare(path: &Path, style: Style) -> Result<runtime::Tree, NotReady> {
+    prepare_with(path, &registry(), style)
+}
+
+/// [`prepare`] with the skills of `registry`.
+pub fn prepare_with(path: &Path, registry: &Registry, style: Style) -> Result<runtime::Tree, NotReady> {
     let root = match path.parent() {
         Some(parent) if !parent.as_os_str().is_empty() => parent.to_owned(),
         Some(_) | None => PathBuf::from("."),
     };
     let rel = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    prepare_in(&root, &super::shown(&root), &rel, &registry(), style)
+    prepare_in(&root, &super::shown(&root), &rel, registry, style)
 }
 
 /// [`prepare`] for the file `rel` under `root`, shown in messages as `root_shown/rel`.
@@ -185,13 +196,36 @@ pub fn run(args: &Args) -> ExitCode {
         eprint_str("error: `--interactive` speaks for a person in a world\n  = hint: run a mission folder, or add `--world WORLD.yaml`\n");
         return ExitCode::from(2);
     }
-    let mut tree = match prepare(&args.file, Style::for_stderr()) {
+    let mut registry = registry();
+    if let Some(rules) = &args.mock {
+        match crate::mock_rules::load(rules) {
+            Ok(rules) => {
+                for name in registry.set_mocks(std::sync::Arc::new(runtime::mock::Mocks::new(rules))) {
+                    eprint_str(&format!("note: `{name}` is declared by a mock rule for this run\n"));
+                }
+            }
+            Err(report) => {
+                eprint_str(&report);
+                return ExitCode::from(2);
+            }
+        }
+    }
+    let mut tree = match prepare_with(&args.file, &registry, Style::for_stderr()) {
         Ok(tree) => tree,
         Err(not_ready) => {
             eprint_str(&not_ready.report);
             return ExitCode::from(2);
         }
     };
+    if let (Some(mocks), Some(rules)) = (registry.mocks(), &args.mock) {
+        for rule in mocks.unmatched() {
+            eprint_str(&format!(
+                "warning: the mock rule for {} in `{}` matches no node\n",
+                rule.describe(),
+                super::shown(rules)
+            ));
+        }
+    }
     tree.set_trace(if args.trace == TraceFormat::None { TraceMode::Off } else { TraceMode::On });
     let options = RunOptions { max_ticks: args.ticks, until: args.until.map(Time::from_secs_f64), hz: args.hz };
     let mut stdout_open = true;
@@ -216,7 +250,8 @@ pub fn run(args: &Args) -> ExitCode {
                     runtime::EventKind::Status { .. }
                     | runtime::EventKind::Write { .. }
                     | runtime::EventKind::Log(_)
-                    | runtime::EventKind::Failed(_) => {}
+                    | runtime::EventKind::Failed(_)
+                    | runtime::EventKind::Mock(_) => {}
                 },
             }
         }

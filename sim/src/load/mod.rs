@@ -13,7 +13,7 @@
 
 mod error;
 mod file;
-mod locate;
+pub mod locate;
 mod scan;
 mod validate;
 

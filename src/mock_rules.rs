@@ -1,0 +1,303 @@
+//! Reads a mock rules file (YAML) into `runtime::mock` rules, every mistake located.
+//!
+//! ```yaml
+//! - skill: detect_face                 # every node calling detect_face
+//!   statuses: [RUNNING, SUCCESS]       # one per tick, in order
+//!   writes: {present: true, known: true, name: Alice}   # the output on SUCCESS
+//! - path: "main/serve/*"               # or: the skill nodes whose path fits the glob
+//!   statuses: [FAILURE]
+//!   then: cycle                        # after the list: `last` (the default) or `cycle`
+//!   restart: true                      # a fresh activation starts the list again
+//! - skill: open_gripper                # a name nothing declares: declared for the run
+//!   fault: "the gripper is jammed"     # every tick is this skill error
+//! ```
+//!
+//! The file is a list of rules; the first rule that matches a node wins. Mistakes are
+//! reported all at once as `file:line:col: message`, with a hint where one helps.
+
+use std::path::Path;
+
+use runtime::mock::{Matcher, MockRule, Then};
+use runtime::Status;
+use serde::Deserialize;
+use sim::load::locate::{locate_all, Aim, FieldPath};
+
+/// The largest rules file read: rules are a few lines each.
+const MAX_BYTES: u64 = 1024 * 1024;
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RuleFile {
+    skill: Option<String>,
+    path: Option<String>,
+    statuses: Option<Vec<String>>,
+    then: Option<String>,
+    restart: Option<bool>,
+    writes: Option<serde_yaml::Mapping>,
+    fault: Option<String>,
+}
+
+/// The rules in the file at `path`, or every problem in it, rendered.
+pub fn load(path: &Path) -> Result<Vec<MockRule>, String> {
+    let shown = crate::commands::shown(path);
+    let size = std::fs::metadata(path)
+        .map_err(|e| format!("error: cannot read `{shown}`: {}\n", crate::fs_loader::describe_io_error(&e)))?
+        .len();
+    if size > MAX_BYTES {
+        return Err(format!("error: `{shown}` is {size} bytes; a rules file is at most {MAX_BYTES}\n"));
+    }
+    let bytes = std::fs::read(path)
+        .map_err(|e| format!("error: cannot read `{shown}`: {}\n", crate::fs_loader::describe_io_error(&e)))?;
+    let text = String::from_utf8(bytes).map_err(|_| format!("error: `{shown}` is not UTF-8 text\n"))?;
+    parse(&text, &shown)
+}
+
+/// One problem: where (a field path, or a line and column serde gave) and what.
+struct Problem {
+    at: Place,
+    message: String,
+    hint: Option<String>,
+}
+
+enum Place {
+    Field(FieldPath, Aim),
+    Mark(usize, usize),
+}
+
+/// The rules in `text`, shown as `shown` in messages.
+pub fn parse(text: &str, shown: &str) -> Result<Vec<MockRule>, String> {
+    let files: Vec<RuleFile> = match serde_yaml::from_str::<Option<Vec<RuleFile>>>(text) {
+        Ok(Some(files)) => files,
+        Ok(None) => Vec::new(),
+        Err(err) => {
+            let (line, column) = err.location().map_or((1, 1), |l| (l.line(), l.column()));
+            let message = err.to_string();
+            let message = message.split(" at line ").next().unwrap_or(&message).to_owned();
+            let hint = if message.contains("invalid type") && line == 1 {
+                Some(
+                    "the file is a list of rules: `- skill: NAME` or `- path: GLOB`, then `statuses: [...]`".to_owned(),
+                )
+            } else if message.contains("unknown field") {
+                Some("a rule has `skill` or `path`, and `statuses`, `then`, `restart`, `writes`, `fault`".to_owned())
+            } else {
+                None
+            };
+            let problem = Problem { at: Place::Mark(line, column), message, hint };
+            return Err(render(text, shown, &[problem]));
+        }
+    };
+    let mut rules = Vec::new();
+    let mut problems = Vec::new();
+    for (i, file) in files.into_iter().enumerate() {
+        let at = FieldPath::root().index(i);
+        let problem = |path: FieldPath, aim: Aim, message: String, hint: Option<&str>| Problem {
+            at: Place::Field(path, aim),
+            message,
+            hint: hint.map(str::to_owned),
+        };
+        let matcher = match (file.skill, file.path) {
+            (Some(skill), None) if is_identifier(&skill) => Some(Matcher::Skill(skill)),
+            (Some(skill), None) => {
+                problems.push(problem(
+                    at.key("skill"),
+                    Aim::Value,
+                    format!("`{skill}` is not a skill name"),
+                    Some("a letter or `_`, then letters, digits and `_`; to match paths, use `path:`"),
+                ));
+                None
+            }
+            (None, Some(glob)) if !glob.trim().is_empty() => Some(Matcher::Path(glob)),
+            (None, Some(_)) => {
+                problems.push(problem(at.key("path"), Aim::Value, "the path glob is empty".to_owned(), None));
+                None
+            }
+            (Some(_), Some(_)) => {
+                problems.push(problem(
+                    at.key("path"),
+                    Aim::Key,
+                    "a rule matches by `skill` or by `path`, not both".to_owned(),
+                    None,
+                ));
+                None
+            }
+            (None, None) => {
+                problems.push(problem(
+                    at.clone(),
+                    Aim::Value,
+                    "the rule matches nothing: it has no `skill` or `path`".to_owned(),
+                    Some("`skill: detect_face`, or `path: \"main/serve/*\"`"),
+                ));
+                None
+            }
+        };
+        let mut statuses = Vec::new();
+        match (&file.statuses, &file.fault) {
+            (Some(_), Some(_)) => problems.push(problem(
+                at.key("fault"),
+                Aim::Key,
+                "a rule with `fault` answers no statuses: every tick is the fault".to_owned(),
+                Some("keep `statuses` or `fault`"),
+            )),
+            (Some(list), None) if list.is_empty() => problems.push(problem(
+                at.key("statuses"),
+                Aim::Value,
+                "`statuses` is empty".to_owned(),
+                Some("one status per tick: `[RUNNING, SUCCESS]`"),
+            )),
+            (Some(list), None) => {
+                for (j, name) in list.iter().enumerate() {
+                    match name.to_ascii_uppercase().as_str() {
+                        "RUNNING" => statuses.push(Status::Running),
+                        "SUCCESS" => statuses.push(Status::Success),
+                        "FAILURE" => statuses.push(Status::Failure),
+                        _ => problems.push(problem(
+                            at.key("statuses").index(j),
+                            Aim::Value,
+                            format!("`{name}` is not a status a skill answers"),
+                            Some("RUNNING, SUCCESS or FAILURE"),
+                        )),
+                    }
+                }
+            }
+            (None, _) => statuses.push(Status::Success),
+        }
+        let then = match file.then.as_deref() {
+            None | Some("last") => Then::Last,
+            Some("cycle") => Then::Cycle,
+            Some(other) => {
+                problems.push(problem(
+                    at.key("then"),
+                    Aim::Value,
+                    format!("`then: {other}` is neither `last` nor `cycle`"),
+                    Some("`last` keeps answering the last status; `cycle` starts the list over"),
+                ));
+                Then::Last
+            }
+        };
+        let mut writes = Vec::new();
+        for (key, value) in file.writes.iter().flatten() {
+            let name = key.as_str().map(str::to_owned);
+            match (name, dynamic_of(value)) {
+                (Some(name), Ok(value)) => writes.push((name, value)),
+                (None, _) => problems.push(problem(
+                    at.key("writes"),
+                    Aim::Value,
+                    "a key of `writes` is not a name".to_owned(),
+                    None,
+                )),
+                (Some(name), Err(why)) => {
+                    problems.push(problem(at.key("writes"), Aim::Value, format!("`{name}`: {why}"), None));
+                }
+            }
+        }
+        if let Some(matcher) = matcher {
+            rules.push(MockRule {
+                matcher,
+                statuses,
+                then,
+                restart: file.restart.unwrap_or(false),
+                writes,
+                fault: file.fault,
+            });
+        }
+    }
+    if problems.is_empty() {
+        Ok(rules)
+    } else {
+        Err(render(text, shown, &problems))
+    }
+}
+
+/// A YAML value as a rule keeps it.
+fn dynamic_of(value: &serde_yaml::Value) -> Result<serde_json::Value, String> {
+    use serde_json::Value as Json;
+    use serde_yaml::Value;
+    Ok(match value {
+        Value::Bool(b) => Json::Bool(*b),
+        Value::Number(n) => match (n.as_i64(), n.as_f64()) {
+            (Some(i), _) => Json::from(i),
+            (None, Some(f)) => {
+                serde_json::Number::from_f64(f).map(Json::Number).ok_or_else(|| "a number must be finite".to_owned())?
+            }
+            (None, None) => return Err("a number must be finite".to_owned()),
+        },
+        Value::String(s) => Json::String(s.clone()),
+        Value::Sequence(items) => Json::Array(items.iter().map(dynamic_of).collect::<Result<_, _>>()?),
+        Value::Mapping(map) => {
+            let mut out = serde_json::Map::new();
+            for (key, item) in map {
+                let key = key.as_str().ok_or_else(|| "a map key must be text".to_owned())?;
+                out.insert(key.to_owned(), dynamic_of(item)?);
+            }
+            Json::Object(out)
+        }
+        Value::Tagged(tagged) => dynamic_of(&tagged.value)?,
+        Value::Null => return Err("a value cannot be empty (null)".to_owned()),
+    })
+}
+
+fn is_identifier(text: &str) -> bool {
+    let mut chars = text.chars();
+    chars.next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+}
+
+/// `file:line:col: error: message`, then `  = hint: …`, one problem after another.
+fn render(text: &str, shown: &str, problems: &[Problem]) -> String {
+    let fields: Vec<(&FieldPath, Aim)> = problems
+        .iter()
+        .filter_map(|p| match &p.at {
+            Place::Field(path, aim) => Some((path, *aim)),
+            Place::Mark(..) => None,
+        })
+        .collect();
+    let mut marks = locate_all(text, &fields).into_iter();
+    let mut out = String::new();
+    for problem in problems {
+        let (line, column) = match &problem.at {
+            Place::Mark(line, column) => (*line, *column),
+            Place::Field(..) => marks.next().flatten().unwrap_or((1, 1)),
+        };
+        out.push_str(&format!("error: {shown}:{line}:{column}: {}\n", problem.message));
+        if let Some(hint) = &problem.hint {
+            out.push_str(&format!("  = hint: {hint}\n"));
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_rules_file_reads_into_rules() {
+        let text = "- skill: detect_face\n  statuses: [running, SUCCESS]\n  writes: {name: Alice, known: true, n: 2}\n- path: \"main/*\"\n  statuses: [FAILURE]\n  then: cycle\n  restart: true\n- skill: open_gripper\n  fault: jammed\n";
+        let rules = parse(text, "r.yaml").expect("reads");
+        assert_eq!(rules.len(), 3);
+        assert_eq!(rules[0].matcher, Matcher::Skill("detect_face".into()));
+        assert_eq!(rules[0].statuses, [Status::Running, Status::Success]);
+        assert_eq!(rules[0].writes.len(), 3);
+        assert_eq!((rules[1].then, rules[1].restart), (Then::Cycle, true));
+        assert_eq!(rules[2].fault.as_deref(), Some("jammed"));
+        assert_eq!(parse("", "r.yaml").map(|r| r.len()), Ok(0));
+    }
+
+    #[test]
+    fn every_mistake_is_located() {
+        let text = "- skill: detect_face\n  statuses: [RUNNING, DONE]\n- path: \"x\"\n  skill: y\n- statuses: [SUCCESS]\n- skill: z\n  then: forever\n";
+        let report = parse(text, "r.yaml").err().unwrap_or_default();
+        assert!(report.contains("r.yaml:2:23: `DONE` is not a status a skill answers"), "{report}");
+        assert!(
+            report.contains("r.yaml:4:3: a rule matches by `skill` or by `path`, not both")
+                || report.contains("r.yaml:3:3: a rule matches by `skill` or by `path`, not both"),
+            "{report}"
+        );
+        assert!(report.contains("r.yaml:5:3: the rule matches nothing"), "{report}");
+        assert!(report.contains("r.yaml:7:9: `then: forever`"), "{report}");
+        let report = parse("- skill: a\n  statuss: [SUCCESS]\n", "r.yaml").err().unwrap_or_default();
+        assert!(report.contains("r.yaml:2:3: unknown field `statuss`"), "{report}");
+        let report = parse("skill: a\n", "r.yaml").err().unwrap_or_default();
+        assert!(report.contains("the file is a list of rules"), "{report}");
+    }
+}
