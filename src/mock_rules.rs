@@ -73,12 +73,15 @@ pub fn parse(text: &str, shown: &str) -> Result<Vec<MockRule>, String> {
             let (line, column) = err.location().map_or((1, 1), |l| (l.line(), l.column()));
             let message = err.to_string();
             let message = message.split(" at line ").next().unwrap_or(&message).to_owned();
+            // serde_yaml starts with the path of the value (`.[0]: …`); the line says where
+            let message = match message.split_once(": ") {
+                Some((head, rest)) if head.starts_with(['.', '[']) && !head.contains(' ') => rest.to_owned(),
+                Some(_) | None => message,
+            };
             let hint = if message.contains("invalid type") && line == 1 {
                 Some(
                     "the file is a list of rules: `- skill: NAME` or `- path: GLOB`, then `statuses: [...]`".to_owned(),
                 )
-            } else if message.contains("unknown field") {
-                Some("a rule has `skill` or `path`, and `statuses`, `then`, `restart`, `writes`, `fault`".to_owned())
             } else {
                 None
             };
