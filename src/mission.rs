@@ -72,7 +72,7 @@ impl Mission {
 }
 
 /// What a mission is set up with, beyond its files.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default)]
 pub struct Setup {
     /// Instead of the world's own seed.
     pub seed: Option<u64>,
@@ -80,6 +80,8 @@ pub struct Setup {
     pub faces: Option<PathBuf>,
     /// The intent backend; `None`: the sentence encoder when installed, else the built-in.
     pub intents: Option<skills::dialogue::intent::Backend>,
+    /// Test doubles in place of skills (`--mock RULES.yaml`).
+    pub mocks: Option<Arc<runtime::mock::Mocks>>,
 }
 
 /// How a mission runs and what it prints.
@@ -238,6 +240,9 @@ pub(crate) fn open_world(path: &Path, setup: &Setup, style: Style) -> Result<Ope
     skills::register_all(&mut registry);
     let intents = skills::register_intents(&mut registry, setup.intents);
     skills::register_robot(&mut registry, shared);
+    if let Some(mocks) = &setup.mocks {
+        registry.set_mocks(Arc::clone(mocks));
+    }
     Ok(OpenWorld { world, registry, intents, scratch, ignored_commands })
 }
 

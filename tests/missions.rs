@@ -12,7 +12,7 @@ use runtime::Status;
 
 /// The built-in intent model, so that the traces do not depend on what is installed.
 fn setup(seed: Option<u64>) -> mission::Setup {
-    mission::Setup { seed, faces: None, intents: Some(skills::dialogue::intent::Backend::Builtin) }
+    mission::Setup { seed, faces: None, intents: Some(skills::dialogue::intent::Backend::Builtin), mocks: None }
 }
 
 /// The trace, the world's summary line and the run's, as `arbor run DIR --seed S` prints them.

@@ -131,3 +131,18 @@ fn a_malformed_rules_file_is_a_located_error_and_nothing_runs() {
     assert_eq!(code, Some(2));
     assert!(stderr.contains("unknown node `open_gripper`"), "{stderr}");
 }
+
+#[test]
+fn a_mission_runs_against_its_world_with_a_skill_mocked() {
+    let dir = support::temp_dir("mock-mission");
+    let rules = dir.join("rules.yaml");
+    fs::write(&rules, "- skill: classify_intent\n  writes: {label: goodbye, confidence: 1.0}\n").expect("write");
+    let rules = rules.to_str().expect("UTF-8").to_owned();
+    let (code, stdout, stderr) = arbor_in(
+        repo(),
+        &["run", "examples/station_master", "--mock", &rules, "--no-render", "--trace", "none", "--until", "20s"],
+    );
+    assert_eq!(code, Some(3), "{stderr}");
+    // whatever Alice asks, the double hears goodbye
+    assert!(stdout.contains("t=14.90s Alice: Hi! What time is it?\nt=17.10s robot: Goodbye, Alice!"), "{stdout}");
+}

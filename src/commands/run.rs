@@ -197,17 +197,16 @@ pub fn run(args: &Args) -> ExitCode {
         return ExitCode::from(2);
     }
     let mut registry = registry();
-    if let Some(rules) = &args.mock {
-        match crate::mock_rules::load(rules) {
-            Ok(rules) => {
-                for name in registry.set_mocks(std::sync::Arc::new(runtime::mock::Mocks::new(rules))) {
-                    eprint_str(&format!("note: `{name}` is declared by a mock rule for this run\n"));
-                }
+    match load_mocks(args) {
+        Ok(Some(mocks)) => {
+            for name in registry.set_mocks(mocks) {
+                eprint_str(&format!("note: `{name}` is declared by a mock rule for this run\n"));
             }
-            Err(report) => {
-                eprint_str(&report);
-                return ExitCode::from(2);
-            }
+        }
+        Ok(None) => {}
+        Err(report) => {
+            eprint_str(&report);
+            return ExitCode::from(2);
         }
     }
     let mut tree = match prepare_with(&args.file, &registry, Style::for_stderr()) {
@@ -217,15 +216,7 @@ pub fn run(args: &Args) -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    if let (Some(mocks), Some(rules)) = (registry.mocks(), &args.mock) {
-        for rule in mocks.unmatched() {
-            eprint_str(&format!(
-                "warning: the mock rule for {} in `{}` matches no node\n",
-                rule.describe(),
-                super::shown(rules)
-            ));
-        }
-    }
+    warn_unmatched(registry.mocks(), args);
     tree.set_trace(if args.trace == TraceFormat::None { TraceMode::Off } else { TraceMode::On });
     let options = RunOptions { max_ticks: args.ticks, until: args.until.map(Time::from_secs_f64), hz: args.hz };
     let mut stdout_open = true;
@@ -260,6 +251,25 @@ pub fn run(args: &Args) -> ExitCode {
     finish(args, &summary)
 }
 
+/// The rules of `--mock`, read.
+fn load_mocks(args: &Args) -> Result<Option<std::sync::Arc<runtime::mock::Mocks>>, String> {
+    let Some(rules) = &args.mock else { return Ok(None) };
+    let rules = crate::mock_rules::load(rules)?;
+    Ok(Some(std::sync::Arc::new(runtime::mock::Mocks::new(rules))))
+}
+
+/// A warning for each `--mock` rule that replaced no node.
+fn warn_unmatched(mocks: Option<&std::sync::Arc<runtime::mock::Mocks>>, args: &Args) {
+    let (Some(mocks), Some(rules)) = (mocks, &args.mock) else { return };
+    for rule in mocks.unmatched() {
+        eprint_str(&format!(
+            "warning: the mock rule for {} in `{}` matches no node\n",
+            rule.describe(),
+            super::shown(rules)
+        ));
+    }
+}
+
 /// The picture of a mission folder's last run, in the folder.
 pub const LAST_RUN: &str = "last_run.svg";
 
@@ -286,10 +296,18 @@ fn run_mission(args: &Args, mission: &Mission) -> ExitCode {
         },
         None => None,
     };
+    let mocks = match load_mocks(args) {
+        Ok(mocks) => mocks,
+        Err(report) => {
+            eprint_str(&report);
+            return ExitCode::from(2);
+        }
+    };
     let setup = mission::Setup {
         seed: args.seed,
         faces: args.faces.clone(),
         intents: args.intents.map(super::eval::BackendArg::backend),
+        mocks: mocks.clone(),
     };
     let prepared = match mission::prepare(mission, &setup, style) {
         Ok(prepared) => prepared,
@@ -298,6 +316,7 @@ fn run_mission(args: &Args, mission: &Mission) -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    warn_unmatched(mocks.as_ref(), args);
     if prepared.ignored_commands > 0 {
         eprint_str(&format!(
             "note: the world's {} scripted robot command{} ignored (they are for `arbor sim`): the tree drives the robot\n",

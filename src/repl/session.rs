@@ -184,7 +184,7 @@ impl Session {
 
     /// Loads `file` into a fresh world, replacing the one there was.
     fn open_world(&mut self, file: &Path) -> Result<String, String> {
-        let setup = Setup { seed: self.seed, faces: None, intents: self.intents };
+        let setup = Setup { seed: self.seed, faces: None, intents: self.intents, mocks: None };
         let OpenWorld { world, registry, scratch, .. } = mission::open_world(file, &setup, Style::PLAIN)?;
         let line = {
             let robot = mission::lock(&world);
