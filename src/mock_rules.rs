@@ -287,6 +287,51 @@ mod tests {
     }
 
     #[test]
+    fn no_text_panics_the_reader() {
+        const TOKENS: [&str; 24] = [
+            "- ",
+            "skill: ",
+            "path: ",
+            "statuses: ",
+            "[",
+            "]",
+            "{",
+            "}",
+            ", ",
+            "RUNNING",
+            "x",
+            "\n",
+            "  ",
+            "writes: ",
+            "a: 1",
+            "fault: ",
+            "then: ",
+            "cycle",
+            "restart: ",
+            "true",
+            "\"",
+            "'",
+            ": ",
+            "~",
+        ];
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        for _ in 0..3000 {
+            let mut text = String::new();
+            for _ in 0..(state % 24) {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                text.push_str(TOKENS[(state % TOKENS.len() as u64) as usize]);
+            }
+            state = state.wrapping_add(1);
+            match parse(&text, "r.yaml") {
+                Ok(_) => {}
+                Err(report) => assert!(report.starts_with("error: r.yaml:"), "{text:?}: {report}"),
+            }
+        }
+    }
+
+    #[test]
     fn every_mistake_is_located() {
         let text = "- skill: detect_face\n  statuses: [RUNNING, DONE]\n- path: \"x\"\n  skill: y\n- statuses: [SUCCESS]\n- skill: z\n  then: forever\n";
         let report = parse(text, "r.yaml").err().unwrap_or_default();

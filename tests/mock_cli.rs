@@ -146,3 +146,13 @@ fn a_mission_runs_against_its_world_with_a_skill_mocked() {
     // whatever Alice asks, the double hears goodbye
     assert!(stdout.contains("t=14.90s Alice: Hi! What time is it?\nt=17.10s robot: Goodbye, Alice!"), "{stdout}");
 }
+
+#[test]
+fn check_knows_the_leaves_that_mock_rules_declare() {
+    let tree = "examples/testing/foreign_leaves.tree";
+    let (code, _, stderr) = arbor_in(repo(), &["check", tree]);
+    assert_eq!(code, Some(1));
+    assert!(stderr.contains("unknown node `open_gripper`"), "{stderr}");
+    let (code, _, stderr) = arbor_in(repo(), &["check", tree, "--mock", "examples/testing/foreign_leaves.mock.yaml"]);
+    assert_eq!(code, Some(0), "{stderr}");
+}

@@ -28,6 +28,10 @@ pub struct Args {
     /// How to print diagnostics: `human` on stderr, or `json`, one object per line on stdout
     #[arg(long, value_enum, default_value_t = Format::Human)]
     pub format: Format,
+
+    /// Check with these mock rules: the skills they declare (foreign leaves) are known
+    #[arg(long, value_name = "RULES.yaml")]
+    pub mock: Option<PathBuf>,
 }
 
 /// The output formats of `arbor check`.
@@ -56,6 +60,18 @@ pub struct Checked {
 }
 
 pub fn run(args: &Args) -> Outcome {
+    let mut registry = runtime::Registry::new();
+    if let Some(rules) = &args.mock {
+        match crate::mock_rules::load(rules) {
+            Ok(rules) => {
+                registry.set_mocks(std::sync::Arc::new(runtime::mock::Mocks::new(rules)));
+            }
+            Err(report) => {
+                super::eprint_str(&report);
+                return Outcome::Failed;
+            }
+        }
+    }
     let (inputs, mut outcome) = collect_inputs(&args.paths);
     let (plans, planned) = plan(&inputs, args.root.as_deref());
     outcome = outcome.and(planned);
@@ -64,7 +80,7 @@ pub fn run(args: &Args) -> Outcome {
     let mut tally = Tally::default();
     let mut stdout_open = true;
     for plan in &plans {
-        let (checked, loaded) = check_plan(plan);
+        let (checked, loaded) = check_plan(plan, &registry);
         outcome = outcome.and(loaded);
         let Some(checked) = checked else { continue };
         tally.files_checked += checked.project.files.len();
@@ -169,7 +185,7 @@ fn slash_path(path: &Path) -> String {
 }
 
 /// Loads and checks every entry of a plan. `None` when the root itself cannot be read.
-fn check_plan(plan: &Plan) -> (Option<Checked>, Outcome) {
+fn check_plan(plan: &Plan, catalog: &dyn lang::catalog::Catalog) -> (Option<Checked>, Outcome) {
     let loader = match FsLoader::new(&plan.root) {
         Ok(loader) => loader,
         Err(err) => {
@@ -193,15 +209,25 @@ fn check_plan(plan: &Plan) -> (Option<Checked>, Outcome) {
             }
         }
     }
-    let diagnostics = check_entries(&project, &entries, &CheckOptions::default());
+    let diagnostics = check_entries_with(&project, &entries, &CheckOptions::default(), catalog);
     (Some(Checked { project, diagnostics }), outcome)
 }
 
 /// The load and parse diagnostics of `project` and the check diagnostics of each entry, sorted.
 pub fn check_entries(project: &Project, entries: &[FileId], options: &CheckOptions) -> Vec<Diagnostic> {
+    check_entries_with(project, entries, options, lang::catalog::builtin())
+}
+
+/// [`check_entries`] with the node kinds and skills of `catalog`.
+pub fn check_entries_with(
+    project: &Project,
+    entries: &[FileId],
+    options: &CheckOptions,
+    catalog: &dyn lang::catalog::Catalog,
+) -> Vec<Diagnostic> {
     let mut diagnostics = project.diagnostics.clone();
     for &entry in entries {
-        diagnostics.extend(lang::check(project, entry, lang::catalog::builtin(), options));
+        diagnostics.extend(lang::check(project, entry, catalog, options));
     }
     lang::sort_diagnostics(project, &mut diagnostics);
     diagnostics
