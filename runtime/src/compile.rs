@@ -276,21 +276,9 @@ impl<'a> Compiler<'a> {
         }
     }
 
-    /// The path of node `id` as the trace shows it (`main/serve/detect_face`), as
-    /// `Tree::path` computes it.
+    /// The path of node `id` as the trace shows it (`main/serve/detect_face`).
     fn path_of(&self, id: u32) -> String {
-        let mut steps = Vec::new();
-        let mut at = id;
-        while let Some(node) = self.nodes.get(at as usize) {
-            if node.traced {
-                if let Some(site) = self.sites.get(at as usize) {
-                    steps.push(site.segment.as_str());
-                }
-            }
-            at = node.parent;
-        }
-        steps.reverse();
-        steps.join("/")
+        crate::tree::node_path(&self.nodes, &self.sites, id)
     }
 
     fn push(&mut self, op: Op, parent: u32, segment: String, file: FileId, span: Span, traced: bool) -> u32 {

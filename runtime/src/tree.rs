@@ -181,6 +181,23 @@ pub(crate) struct Loop {
     pub items: Vec<Dynamic>,
 }
 
+/// The path of node `id` in an arena: the segments of its traced ancestors and itself,
+/// from the root (also used while compiling, before the tree exists).
+pub(crate) fn node_path(nodes: &[Node], sites: &[Site], id: u32) -> String {
+    let mut steps = Vec::new();
+    let mut at = id;
+    while let Some(node) = nodes.get(at as usize) {
+        if node.traced {
+            if let Some(site) = sites.get(at as usize) {
+                steps.push(site.segment.as_str());
+            }
+        }
+        at = node.parent;
+    }
+    steps.reverse();
+    steps.join("/")
+}
+
 /// A compiled program, ready to tick.
 pub struct Tree {
     pub(crate) nodes: Vec<Node>,
@@ -300,18 +317,7 @@ impl Tree {
 
     /// `main/serve/detect_face`: the node's steps from the root.
     pub fn path(&self, id: NodeId) -> String {
-        let mut steps = Vec::new();
-        let mut at = id.0;
-        while let Some(node) = self.nodes.get(at as usize) {
-            if node.traced {
-                if let Some(site) = self.sites.get(at as usize) {
-                    steps.push(site.segment.as_str());
-                }
-            }
-            at = node.parent;
-        }
-        steps.reverse();
-        steps.join("/")
+        node_path(&self.nodes, &self.sites, id.0)
     }
 
     /// The skill a node calls, if it is a skill leaf.

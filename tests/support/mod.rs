@@ -1,4 +1,5 @@
-//! What the command-line tests share: scratch folders that clean up after themselves.
+//! What the command-line tests share: scratch folders that clean up after themselves, and
+//! running the built `arbor`.
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -35,4 +36,20 @@ pub fn temp_dir(name: &str) -> TempDir {
     let _ = fs::remove_dir_all(&dir);
     fs::create_dir_all(&dir).expect("create temp dir");
     TempDir(dir)
+}
+
+/// Runs the built `arbor args…` in `dir`, without colour: exit code, stdout, stderr.
+#[allow(dead_code, reason = "each test binary compiles this module; not all of them run arbor this way")]
+pub fn arbor_in(dir: &Path, args: &[&str]) -> (Option<i32>, String, String) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_arbor"))
+        .args(args)
+        .current_dir(dir)
+        .env("NO_COLOR", "1")
+        .output()
+        .expect("arbor starts");
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
 }
