@@ -76,6 +76,12 @@ fn train_writes_weights_that_eval_measures_as_train_reported() {
     let (code, _, stderr) =
         arbor(&["eval", "intents", "skills/data/intents/test.tsv", "--model", out.to_str().expect("utf-8")]);
     assert_eq!(code, Some(2), "{stderr}");
+    // only the sentence encoder can be fine-tuned, and nothing is written when refused
+    std::fs::remove_file(&out).expect("remove");
+    let (code, _, stderr) = arbor(&["train", "intent", "--tune", "--out", out.to_str().expect("utf-8")]);
+    assert_eq!(code, Some(2), "{stderr}");
+    assert_eq!(stderr, "error: `--tune` fine-tunes the sentence encoder: use it with `--backend minilm`\n");
+    assert!(!out.exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -9,16 +9,17 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+use arbor_skills::dialogue::intent::bert::{Bert, BertConfig};
 use arbor_skills::dialogue::intent::classifier::Training;
 use arbor_skills::dialogue::intent::evaluation::Evaluation;
 use arbor_skills::dialogue::intent::minilm::{self, head_inputs, Encoder, MinilmModel, TRAINING};
+use arbor_skills::dialogue::intent::tuning::Tuning;
 use arbor_skills::dialogue::intent::{Backend, IntentModel};
 use arbor_skills::dialogue::intent_data::{
     builtin_split, builtin_splits, read_extra_file, Example, TRAINING_SPLITS, VALIDATION_SPLITS,
 };
-use candle_core::{DType, Device};
+use candle_core::{DType, Device, Tensor};
 use candle_nn::{VarBuilder, VarMap};
-use candle_transformers::models::bert::{BertModel, Config};
 
 /// A scratch folder, removed when dropped.
 struct Scratch(PathBuf);
@@ -91,9 +92,17 @@ fn write_tiny_model(dir: &Path) {
     );
     fs::write(dir.join("config.json"), &config).expect("write config.json");
     // random weights: building the model through a VarMap creates every tensor it asks for
-    let config: Config = serde_json::from_str(&config).expect("a BERT configuration");
+    let config: BertConfig = serde_json::from_str(&config).expect("a BERT configuration");
     let varmap = VarMap::new();
-    BertModel::load(VarBuilder::from_varmap(&varmap, DType::F32, &Device::Cpu), &config).expect("builds");
+    Bert::load(VarBuilder::from_varmap(&varmap, DType::F32, &Device::Cpu), &config).expect("builds");
+    // the map starts them at zero; the same arbitrary numbers in every run
+    let mut vars: Vec<(String, candle_core::Var)> =
+        varmap.data().lock().expect("the map").iter().map(|(k, v)| (k.clone(), v.clone())).collect();
+    vars.sort_by(|a, b| a.0.cmp(&b.0));
+    for (n, (_, var)) in vars.iter().enumerate() {
+        let values: Vec<f32> = (0..var.elem_count()).map(|i| ((i * 7 + n * 13) as f32 * 0.61).sin() * 0.5).collect();
+        var.set(&Tensor::from_vec(values, var.shape(), &Device::Cpu).expect("values")).expect("sets");
+    }
     varmap.save(dir.join("model.safetensors")).expect("write model.safetensors");
 }
 
@@ -175,9 +184,16 @@ fn a_head_trains_on_the_embeddings_and_its_file_loads_back() {
     ];
     let validation = vec![ex("hello hello", "greeting"), ex("time please", "time"), ex("elephant", "unknown")];
     let training = Training { steps: 50, ..TRAINING };
+    let tuning = Tuning { rank: 2, alpha: 4.0, layers: 1, epochs: 3, batch: 4, learning_rate: 0.01, seed: 3 };
     let (measured, shipped) =
-        MinilmModel::train_final(Arc::clone(&encoder), &train, &[], &validation, &training).expect("trains");
+        MinilmModel::train_final(Arc::clone(&encoder), &train, &[], &validation, &training, &tuning).expect("trains");
     assert_eq!(measured.backend(), Backend::Minilm);
+    // the tuned encoder reads sentences differently from the shipped one, and still in unit vectors
+    assert_eq!(measured.adapter().size(), 2 * (2 * 8 + 8 * 2));
+    let plain = encoder.encode(&["hello", "bye"]).expect("encodes");
+    let tuned = measured.embeddings(&["hello", "bye"]).expect("encodes");
+    assert!(!close(&plain, &tuned), "the adapter changed nothing");
+    assert!(tuned.iter().all(|e| (dot(e, e) - 1.0).abs() < 1e-4));
     assert_eq!(measured.head().inputs(), head_inputs(&encoder));
     assert_eq!(measured.threshold(), shipped.threshold());
     let texts = ["hello", "where are the toilets", "something else entirely"];
@@ -185,8 +201,9 @@ fn a_head_trains_on_the_embeddings_and_its_file_loads_back() {
     assert!(rows.iter().all(|r| r.len() == 7 && (r.iter().sum::<f32>() - 1.0).abs() < 1e-4), "{rows:?}");
     assert_eq!(shipped.classify(&texts).expect("classifies").len(), 3);
     // the same seed trains the same head; extra sentences are training sentences too
-    let again = MinilmModel::train_with_extra(Arc::clone(&encoder), &train[..6], &train[6..], &validation, &training)
-        .expect("trains");
+    let again =
+        MinilmModel::train_with_extra(Arc::clone(&encoder), &train[..6], &train[6..], &validation, &training, &tuning)
+            .expect("trains");
     assert_eq!(again.probabilities(&texts).expect("runs"), measured.probabilities(&texts).expect("runs"));
     let dir = Scratch::new("head-file");
     let path = dir.0.join("head.safetensors");
@@ -194,6 +211,11 @@ fn a_head_trains_on_the_embeddings_and_its_file_loads_back() {
     let loaded = MinilmModel::with_head(Arc::clone(&encoder), &fs::read(&path).expect("reads")).expect("loads");
     assert_eq!(loaded.threshold(), shipped.threshold());
     assert_eq!(loaded.probabilities(&texts).expect("runs"), rows);
+    assert_eq!(loaded.adapter().size(), shipped.adapter().size());
+    // without tuning the file holds no adapter, and the encoder runs as it ships
+    let untuned = MinilmModel::train(Arc::clone(&encoder), &train, &validation, &training).expect("trains");
+    assert!(untuned.adapter().is_empty());
+    assert!(close(&untuned.embeddings(&["hello"]).expect("encodes"), &encoder.encode(&["hello"]).expect("encodes")));
     // a head for another encoder is refused
     let builtin = include_bytes!("../models/intent_builtin.safetensors");
     assert_eq!(
@@ -345,7 +367,7 @@ fn the_shipped_head_is_what_training_writes() {
     let (train, validation) = our_train_and_validation();
     let encoder = Encoder::installed().unwrap_or_else(|e| panic!("{e}"));
     let (measured, final_model) =
-        MinilmModel::train_final(encoder, &train, &extra, &validation, &TRAINING).expect("trains");
+        MinilmModel::train_final(encoder, &train, &extra, &validation, &TRAINING, &Tuning::NONE).expect("trains");
     let evaluation = figures(&measured, &validation);
     println!(
         "validation: accuracy {:.3}, in-scope {:.3?}, unknown recall {:.3?}; unknown below {:.3}",

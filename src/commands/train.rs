@@ -13,6 +13,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use skills::dialogue::intent::evaluation::Evaluation;
+use skills::dialogue::intent::tuning::Tuning;
 use skills::dialogue::intent::{self, Backend};
 use skills::dialogue::intent_data::{self, DataError, Example};
 
@@ -48,6 +49,11 @@ pub struct IntentArgs {
     /// out. May be given more than once
     #[arg(long = "extra-train", value_name = "FILE.tsv")]
     pub extra_train: Vec<PathBuf>,
+
+    /// Fine-tune the sentence encoder before training its head (minilm only): low-rank
+    /// adapters on its top layers, saved with the head. Takes a few minutes
+    #[arg(long)]
+    pub tune: bool,
 
     /// Where to write the weights [default: the shipped file under skills/models/]
     #[arg(long, value_name = "FILE.safetensors")]
@@ -103,7 +109,18 @@ fn train_intent(args: &IntentArgs) -> Result<(), String> {
         train.len(),
         validation.len()
     ));
-    let trained = intent::train(backend, &train, &extra, &validation).map_err(|e| format!("training failed: {e}"))?;
+    if args.tune && backend != Backend::Minilm {
+        return Err("`--tune` fine-tunes the sentence encoder: use it with `--backend minilm`".to_string());
+    }
+    let tuning = if args.tune { intent::minilm::TUNING } else { Tuning::NONE };
+    if args.tune {
+        print_str(&format!(
+            "fine-tuning the encoder first: rank-{} adapters on its top {} layers, {} epochs (a few minutes)\n",
+            tuning.rank, tuning.layers, tuning.epochs
+        ));
+    }
+    let trained =
+        intent::train(backend, &train, &extra, &validation, &tuning).map_err(|e| format!("training failed: {e}"))?;
     let texts: Vec<&str> = validation.iter().map(|e| e.text.as_str()).collect();
     let predicted = trained.measured.classify(&texts).map_err(|e| format!("the trained model failed: {e}"))?;
     let evaluation = Evaluation::new(&validation, &predicted);

@@ -133,7 +133,13 @@ impl Classifier {
     /// Writes the classifier to `path` as safetensors, through a temporary file in the same
     /// folder that is synced and renamed over it (a crash leaves the old weights or the new).
     pub fn save(&self, path: &Path) -> Result<(), IntentError> {
-        let mut tensors: HashMap<String, Tensor> = HashMap::new();
+        self.save_with(path, HashMap::new())
+    }
+
+    /// [`save`](Self::save), with `extra` tensors in the same file (an encoder's adapter
+    /// beside its head); [`from_bytes`](Self::from_bytes) passes over them.
+    pub fn save_with(&self, path: &Path, extra: HashMap<String, Tensor>) -> Result<(), IntentError> {
+        let mut tensors = extra;
         if let Some(hidden) = &self.hidden {
             tensors.insert("hidden.weight".into(), hidden.weight().clone());
             tensors.insert(
@@ -231,10 +237,10 @@ pub fn argmax(values: &[f32]) -> usize {
 }
 
 /// splitmix64: the seeded generator for weights and dropout masks.
-struct SeededRng(u64);
+pub(crate) struct SeededRng(u64);
 
 impl SeededRng {
-    fn new(seed: u64) -> SeededRng {
+    pub(crate) fn new(seed: u64) -> SeededRng {
         SeededRng(seed)
     }
 
@@ -247,11 +253,11 @@ impl SeededRng {
     }
 
     /// Uniform in [0, 1).
-    fn unit(&mut self) -> f32 {
+    pub(crate) fn unit(&mut self) -> f32 {
         (self.next() >> 40) as f32 / (1u64 << 24) as f32
     }
 
-    fn uniform(&mut self, low: f32, high: f32) -> f32 {
+    pub(crate) fn uniform(&mut self, low: f32, high: f32) -> f32 {
         low + (high - low) * self.unit()
     }
 }

@@ -22,12 +22,14 @@ use std::sync::Arc;
 
 use candle_core::{DType, Device, Tensor};
 use candle_nn::VarBuilder;
-use candle_transformers::models::bert::{BertModel, Config};
 use tokenizers::{PaddingStrategy, Tokenizer, TruncationParams};
+
+use super::bert::{mean_pool, Adapter, Batch, Bert, BertConfig};
 
 use super::builtin::{class_of, threshold_for};
 use super::classifier::{Classifier, Training};
 use super::features::{features, BUCKETS};
+use super::tuning::{tune, Tuning};
 use super::{Backend, IntentError, IntentModel};
 use crate::dialogue::intent_data::{Example, INTENTS};
 
@@ -51,6 +53,13 @@ const SHIPPED_HEAD: &[u8] = include_bytes!("../../../models/intent_minilm_head.s
 /// step. A hidden layer of 64 was no better by more than a sentence in a hundred.
 pub const TRAINING: Training =
     Training { hidden: 0, steps: 300, learning_rate: 0.01, weight_decay: 0.1, input_dropout: 0.2, seed: 1 };
+
+/// How `arbor train intent --backend minilm --tune` fine-tunes the encoder before the head
+/// is trained, chosen on the validation files (`docs/SKILLS.md`). The shipped head is not
+/// fine-tuned: over three seeds this was no better on validation, trading `unknown` recall
+/// for in-scope accuracy.
+pub const TUNING: Tuning =
+    Tuning { rank: 8, alpha: 16.0, layers: 2, epochs: 3, batch: 32, learning_rate: 1e-3, seed: 1 };
 
 /// The folder that holds every model `arbor models install` fetches: `$ARBOR_MODELS` when it
 /// is set, else `$XDG_CACHE_HOME/arbor/models`, else `$HOME/.cache/arbor/models` (and
@@ -83,7 +92,7 @@ pub fn is_installed() -> bool {
 
 /// A sentence encoder: a BERT model and its tokenizer.
 pub struct Encoder {
-    bert: BertModel,
+    bert: Bert,
     tokenizer: Tokenizer,
     dimensions: usize,
     device: Device,
@@ -116,7 +125,7 @@ impl Encoder {
                 fault(file, problem)
             })
         };
-        let config: Config = serde_json::from_slice(&read("config.json")?)
+        let config: BertConfig = serde_json::from_slice(&read("config.json")?)
             .map_err(|e| fault("config.json", format!("is not a BERT configuration: {e}")))?;
         let mut tokenizer = Tokenizer::from_bytes(read("tokenizer.json")?)
             .map_err(|e| fault("tokenizer.json", format!("is not a tokenizer: {}", first_line(&e.to_string()))))?;
@@ -135,7 +144,7 @@ impl Encoder {
             fault("model.safetensors", format!("does not hold the model's weights: {}", IntentError::from(e)))
         };
         let vb = VarBuilder::from_slice_safetensors(&weights, DType::F32, &device).map_err(not_weights)?;
-        let bert = BertModel::load(vb, &config).map_err(not_weights)?;
+        let bert = Bert::load(vb, &config).map_err(not_weights)?;
         let encoder = Encoder { bert, tokenizer, dimensions: config.hidden_size, device };
         // the weights' names and shapes fit the configuration; one sentence shows they run
         encoder.encode(&["hello"]).map_err(|e| fault("model.safetensors", format!("does not run: {e}")))?;
@@ -154,14 +163,22 @@ impl Encoder {
 
     /// The embedding of each text, in order: unit vectors, [`Encoder::dimensions`] long.
     pub fn encode(&self, texts: &[&str]) -> Result<Vec<Vec<f32>>, IntentError> {
+        self.encode_with(texts, None)
+    }
+
+    /// [`encode`](Self::encode) through the encoder fine-tuned by `adapter`.
+    pub fn encode_with(&self, texts: &[&str], adapter: Option<&Adapter>) -> Result<Vec<Vec<f32>>, IntentError> {
         let mut embeddings = Vec::with_capacity(texts.len());
         for batch in texts.chunks(BATCH) {
-            embeddings.extend(self.encode_batch(batch)?);
+            let batch = self.tokenise(batch)?;
+            let tokens = self.bert.forward(&batch, adapter)?;
+            embeddings.extend(mean_pool(&tokens, &batch.mask)?.to_vec2::<f32>()?);
         }
         Ok(embeddings)
     }
 
-    fn encode_batch(&self, texts: &[&str]) -> Result<Vec<Vec<f32>>, IntentError> {
+    /// The texts as one batch of tokens, padded to the longest.
+    pub fn tokenise(&self, texts: &[&str]) -> Result<Batch, IntentError> {
         let encodings = self
             .tokenizer
             .encode_batch(texts.to_vec(), true)
@@ -170,15 +187,16 @@ impl Encoder {
             let rows = encodings.iter().map(|e| Tensor::new(field(e), &self.device)).collect::<Result<Vec<_>, _>>()?;
             Ok(Tensor::stack(&rows, 0)?)
         };
-        let ids = stack(tokenizers::Encoding::get_ids)?;
-        let types = stack(tokenizers::Encoding::get_type_ids)?;
-        let mask = stack(tokenizers::Encoding::get_attention_mask)?;
-        let tokens = self.bert.forward(&ids, &types, Some(&mask))?; // (sentences, tokens, dimensions)
-        let mask = mask.to_dtype(DType::F32)?.unsqueeze(2)?;
-        // a sentence has at least its [CLS] and [SEP] tokens, so no count is zero
-        let mean = tokens.broadcast_mul(&mask)?.sum(1)?.broadcast_div(&mask.sum(1)?)?;
-        let length = mean.sqr()?.sum_keepdim(1)?.sqrt()?.clamp(1e-12, f64::MAX)?;
-        Ok(mean.broadcast_div(&length)?.to_vec2::<f32>()?)
+        Ok(Batch {
+            ids: stack(tokenizers::Encoding::get_ids)?,
+            types: stack(tokenizers::Encoding::get_type_ids)?,
+            mask: stack(tokenizers::Encoding::get_attention_mask)?,
+        })
+    }
+
+    /// The network itself.
+    pub fn bert(&self) -> &Bert {
+        &self.bert
     }
 }
 
@@ -211,9 +229,11 @@ fn plain(text: &str) -> String {
     }
 }
 
-/// The sentence-encoder backend: an [`Encoder`] and a head over what it reads.
+/// The sentence-encoder backend: an [`Encoder`], the [`Adapter`] that fine-tunes it (empty
+/// for none), and a head over what they read.
 pub struct MinilmModel {
     encoder: Arc<Encoder>,
+    adapter: Adapter,
     head: Classifier,
 }
 
@@ -236,13 +256,19 @@ impl MinilmModel {
         MinilmModel::with_head(Arc::new(Encoder::installed()?), head)
     }
 
-    /// `encoder` with the head in `head`.
+    /// `encoder` with the head (and the adapter, if the file has one) in `head`.
     pub fn with_head(encoder: impl Into<Arc<Encoder>>, head: &[u8]) -> Result<MinilmModel, IntentError> {
-        MinilmModel::new(encoder, Classifier::from_bytes(head)?)
+        let tensors = candle_core::safetensors::load_buffer(head, &Device::Cpu)?;
+        let adapter = Adapter::from_tensors(&tensors).map_err(IntentError::new)?;
+        MinilmModel::new(encoder, adapter, Classifier::from_bytes(head)?)
     }
 
-    /// An encoder and a head trained for it.
-    pub fn new(encoder: impl Into<Arc<Encoder>>, head: Classifier) -> Result<MinilmModel, IntentError> {
+    /// An encoder, its adapter and a head trained for them.
+    pub fn new(
+        encoder: impl Into<Arc<Encoder>>,
+        adapter: Adapter,
+        head: Classifier,
+    ) -> Result<MinilmModel, IntentError> {
         let encoder = encoder.into();
         let inputs = head_inputs(&encoder);
         if head.inputs() != inputs || head.classes() != INTENTS.len() + 1 {
@@ -253,62 +279,80 @@ impl MinilmModel {
                 INTENTS.len() + 1
             )));
         }
-        Ok(MinilmModel { encoder, head })
+        let size = encoder.dimensions();
+        let layers = encoder.bert().layers();
+        let fits = adapter.layers.iter().all(|(&layer, a)| {
+            layer < layers
+                && [&a.query, &a.value].iter().all(|p| {
+                    p.a.dims2().is_ok_and(|(_, width)| width == size)
+                        && p.b.dims2().is_ok_and(|(height, _)| height == size)
+                })
+        });
+        if !fits {
+            return Err(IntentError::new("the head's adapter does not fit this encoder"));
+        }
+        Ok(MinilmModel { encoder, adapter, head })
     }
 
     /// Trains a head on `train` (the six intents, and `unknown` as a class of its own), then
     /// chooses its `unknown` threshold on `validation` (intents and `unknown` sentences
-    /// mixed).
+    /// mixed). No fine-tuning.
     pub fn train(
         encoder: impl Into<Arc<Encoder>>,
         train: &[Example],
         validation: &[Example],
         training: &Training,
     ) -> Result<MinilmModel, IntentError> {
-        MinilmModel::train_with_extra(encoder, train, &[], validation, training)
+        MinilmModel::train_with_extra(encoder, train, &[], validation, training, &Tuning::NONE)
     }
 
-    /// [`train`](Self::train) on `train` and `extra_train` together: `extra_train` is for
-    /// sentences from elsewhere (the shipped head also learnt from CLINC150's training
-    /// split, which is not in the repository).
+    /// Fine-tunes the encoder as `tuning` says on `train` and `extra_train` together, then
+    /// trains a head over the tuned embeddings and chooses its threshold on `validation`.
+    /// `extra_train` is for sentences from elsewhere (the shipped head also learnt from
+    /// CLINC150's training split, which is not in the repository).
     pub fn train_with_extra(
         encoder: impl Into<Arc<Encoder>>,
         train: &[Example],
         extra_train: &[Example],
         validation: &[Example],
         training: &Training,
+        tuning: &Tuning,
     ) -> Result<MinilmModel, IntentError> {
         let encoder = encoder.into();
         let all: Vec<&Example> = train.iter().chain(extra_train).collect();
-        let mut head = train_head(&encoder, &all, training)?;
-        head.threshold = threshold_for(validation, |texts| head.probabilities(&inputs(&encoder, texts)?))?;
-        MinilmModel::new(encoder, head)
+        let adapter = tune(&encoder, &all, tuning)?;
+        let mut head = train_head(&encoder, &adapter, &all, training)?;
+        head.threshold = threshold_for(validation, |texts| head.probabilities(&inputs(&encoder, &adapter, texts)?))?;
+        MinilmModel::new(encoder, adapter, head)
     }
 
     /// The model to measure and the model to ship, as the built-in backend's
     /// `train_final`: the first is [`train_with_extra`](Self::train_with_extra)'s; the
-    /// second is trained again,
-    /// with the same settings, on `train`, `extra_train` and `validation` together, and
-    /// keeps the first one's threshold.
+    /// second is tuned and trained again, with the same settings, on `train`, `extra_train`
+    /// and `validation` together, and keeps the first one's threshold.
     pub fn train_final(
         encoder: impl Into<Arc<Encoder>>,
         train: &[Example],
         extra_train: &[Example],
         validation: &[Example],
         training: &Training,
+        tuning: &Tuning,
     ) -> Result<(MinilmModel, MinilmModel), IntentError> {
         let encoder = encoder.into();
-        let measured = MinilmModel::train_with_extra(Arc::clone(&encoder), train, extra_train, validation, training)?;
+        let measured =
+            MinilmModel::train_with_extra(Arc::clone(&encoder), train, extra_train, validation, training, tuning)?;
         let all: Vec<&Example> = train.iter().chain(extra_train).chain(validation).collect();
-        let mut head = train_head(&encoder, &all, training)?;
+        let adapter = tune(&encoder, &all, tuning)?;
+        let mut head = train_head(&encoder, &adapter, &all, training)?;
         head.threshold = measured.head.threshold;
-        let shipped = MinilmModel::new(encoder, head)?;
+        let shipped = MinilmModel::new(encoder, adapter, head)?;
         Ok((measured, shipped))
     }
 
-    /// Writes the head (not the encoder) to `path`, as [`Classifier::save`] does.
+    /// Writes the head and the adapter (not the encoder) to `path`, as [`Classifier::save`]
+    /// does.
     pub fn save_head(&self, path: &Path) -> Result<(), IntentError> {
-        self.head.save(path)
+        self.head.save_with(path, self.adapter.tensors()?)
     }
 
     pub fn encoder(&self) -> &Arc<Encoder> {
@@ -318,6 +362,16 @@ impl MinilmModel {
     pub fn head(&self) -> &Classifier {
         &self.head
     }
+
+    /// The fine-tuning adapter (empty when the encoder runs as it ships).
+    pub fn adapter(&self) -> &Adapter {
+        &self.adapter
+    }
+
+    /// The embeddings this model's head reads (the tuned encoder's).
+    pub fn embeddings(&self, texts: &[&str]) -> Result<Vec<Vec<f32>>, IntentError> {
+        self.encoder.encode_with(texts, Some(&self.adapter))
+    }
 }
 
 /// The length of the head's input for `encoder`: the embedding, then the n-grams.
@@ -326,17 +380,22 @@ pub fn head_inputs(encoder: &Encoder) -> usize {
 }
 
 /// What the head reads for each text: its embedding, then its n-gram features.
-fn inputs(encoder: &Encoder, texts: &[&str]) -> Result<Vec<Vec<f32>>, IntentError> {
-    let mut rows = encoder.encode(texts)?;
+fn inputs(encoder: &Encoder, adapter: &Adapter, texts: &[&str]) -> Result<Vec<Vec<f32>>, IntentError> {
+    let mut rows = encoder.encode_with(texts, Some(adapter))?;
     for (row, text) in rows.iter_mut().zip(texts) {
         row.extend(features(text));
     }
     Ok(rows)
 }
 
-fn train_head(encoder: &Encoder, examples: &[&Example], training: &Training) -> Result<Classifier, IntentError> {
+fn train_head(
+    encoder: &Encoder,
+    adapter: &Adapter,
+    examples: &[&Example],
+    training: &Training,
+) -> Result<Classifier, IntentError> {
     let labels = examples.iter().map(|e| class_of(&e.label)).collect::<Result<Vec<_>, _>>()?;
-    let rows = inputs(encoder, &examples.iter().map(|e| e.text.as_str()).collect::<Vec<_>>())?;
+    let rows = inputs(encoder, adapter, &examples.iter().map(|e| e.text.as_str()).collect::<Vec<_>>())?;
     Classifier::train(&rows, &labels, INTENTS.len() + 1, training)
 }
 
@@ -346,7 +405,7 @@ impl IntentModel for MinilmModel {
     }
 
     fn probabilities(&self, texts: &[&str]) -> Result<Vec<Vec<f32>>, IntentError> {
-        self.head.probabilities(&inputs(&self.encoder, texts)?)
+        self.head.probabilities(&inputs(&self.encoder, &self.adapter, texts)?)
     }
 
     fn threshold(&self) -> f32 {

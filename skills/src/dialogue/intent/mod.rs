@@ -7,11 +7,13 @@
 //! [`classifier::Classifier`] whose top probability, below its threshold, makes the
 //! answer `unknown`.
 
+pub mod bert;
 pub mod builtin;
 pub mod classifier;
 pub mod evaluation;
 pub mod features;
 pub mod minilm;
+pub mod tuning;
 
 use std::fmt;
 use std::path::Path;
@@ -160,14 +162,19 @@ impl TrainedModel for minilm::MinilmModel {
 /// sentences as a class of their own), choosing its `unknown` threshold on `validation`;
 /// the model to ship then learns from `validation` too, keeping that threshold.
 /// `extra_train` is for sentences from elsewhere (the shipped MiniLM head also learnt from
-/// CLINC150's training split).
+/// CLINC150's training split). `tuning` fine-tunes the sentence encoder first
+/// ([`tuning::Tuning::NONE`] for none; the built-in model has no encoder to tune).
 pub fn train(
     backend: Backend,
     train: &[Example],
     extra_train: &[Example],
     validation: &[Example],
+    tuning: &tuning::Tuning,
 ) -> Result<Trained, IntentError> {
     let (measured, final_model): (Box<dyn IntentModel>, Box<dyn TrainedModel>) = match backend {
+        Backend::Builtin if tuning.rank > 0 => {
+            return Err(IntentError::new("the built-in model has no encoder to fine-tune"));
+        }
         Backend::Builtin => {
             let all: Vec<Example> = train.iter().chain(extra_train).cloned().collect();
             let (measured, final_model) = builtin::BuiltinModel::train_final(&all, validation, &builtin::TRAINING)?;
@@ -176,7 +183,7 @@ pub fn train(
         Backend::Minilm => {
             let encoder = minilm::Encoder::installed()?;
             let (measured, final_model) =
-                minilm::MinilmModel::train_final(encoder, train, extra_train, validation, &minilm::TRAINING)?;
+                minilm::MinilmModel::train_final(encoder, train, extra_train, validation, &minilm::TRAINING, tuning)?;
             (Box::new(measured), Box::new(final_model))
         }
     };
