@@ -187,7 +187,13 @@ pub fn prepare(mission: &Mission, setup: &Setup, style: Style) -> Result<Prepare
             .map_err(|not_ready| not_ready.report)?;
     // `clock.hh_mm` reads the world's clock
     tree.set_start_of_day(lock(&world).world().time_of_day());
-    let uses_intents = (0..tree.node_count()).any(|i| tree.skill_name(NodeId(i as u32)) == Some("classify_intent"));
+    // a `classify_intent` that a mock rule replaces needs no model
+    let mocked = |id: NodeId| {
+        registry.mocks().is_some_and(|mocks| mocks.rules().any(|r| r.matches("classify_intent", &tree.path(id))))
+    };
+    let uses_intents = (0..tree.node_count())
+        .map(|i| NodeId(i as u32))
+        .any(|id| tree.skill_name(id) == Some("classify_intent") && !mocked(id));
     // loads the model the tree's `classify_intent` nodes will use, and says which
     let intent_backend = match (uses_intents, setup.intents) {
         (true, None) => Some(intents.note()),

@@ -84,7 +84,12 @@ pub(crate) fn did_you_mean<'a>(name: &str, candidates: impl IntoIterator<Item = 
     let mut best: Option<(f64, &str)> = None;
     for candidate in candidates {
         let score = strsim::jaro_winkler(name, candidate);
-        let close = score > 0.85 || strsim::levenshtein(name, candidate) <= name.len().min(candidate.len()) / 3;
+        // Jaro's match window is zero for three letters, so `sya` is far from `say` by it;
+        // one edit or one swapped pair is a typo at any length
+        let one_slip = name.len() >= 3 && strsim::osa_distance(name, candidate) <= 1;
+        let close =
+            score > 0.85 || one_slip || strsim::levenshtein(name, candidate) <= name.len().min(candidate.len()) / 3;
+        let score = if one_slip { score + 1.0 } else { score };
         if close && best.is_none_or(|(s, _)| score > s) {
             best = Some((score, candidate));
         }
