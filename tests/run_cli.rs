@@ -14,17 +14,7 @@ const ROOM: &str = "size: [12, 8]\nplaces:\n  - {name: home, at: [2, 4], heading
 
 /// Runs `arbor args…` in the repository; exit code, stdout, stderr.
 fn arbor(args: &[&str]) -> (Option<i32>, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_arbor"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .env("NO_COLOR", "1")
-        .output()
-        .expect("arbor starts");
-    (
-        out.status.code(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+    support::arbor_in(Path::new(env!("CARGO_MANIFEST_DIR")), args)
 }
 
 fn mission(name: &str, tree: &str, world: &str) -> support::TempDir {
