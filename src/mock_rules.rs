@@ -10,6 +10,8 @@
 //!   restart: true                      # a fresh activation starts the list again
 //! - skill: open_gripper                # a name nothing declares: declared for the run
 //!   fault: "the gripper is jammed"     # every tick is this skill error
+//! - tree: tour                         # every call of the tree `tour`, replaced whole
+//!   statuses: [RUNNING, SUCCESS]
 //! ```
 //!
 //! The file is a list of rules; the first rule that matches a node wins. Mistakes are
@@ -30,6 +32,7 @@ const MAX_BYTES: u64 = 1024 * 1024;
 struct RuleFile {
     skill: Option<String>,
     path: Option<String>,
+    tree: Option<String>,
     statuses: Option<Vec<String>>,
     then: Option<String>,
     restart: Option<bool>,
@@ -98,9 +101,19 @@ pub fn parse(text: &str, shown: &str) -> Result<Vec<MockRule>, String> {
             message,
             hint: hint.map(str::to_owned),
         };
-        let matcher = match (file.skill, file.path) {
-            (Some(skill), None) if is_identifier(&skill) => Some(Matcher::Skill(skill)),
-            (Some(skill), None) => {
+        let given = [file.skill.is_some(), file.path.is_some(), file.tree.is_some()].iter().filter(|g| **g).count();
+        let matcher = match (file.skill, file.path, file.tree) {
+            _ if given > 1 => {
+                problems.push(problem(
+                    at.clone(),
+                    Aim::Value,
+                    "a rule matches by one of `skill`, `path` or `tree`, not several".to_owned(),
+                    None,
+                ));
+                None
+            }
+            (Some(skill), _, _) if is_identifier(&skill) => Some(Matcher::Skill(skill)),
+            (Some(skill), _, _) => {
                 problems.push(problem(
                     at.key("skill"),
                     Aim::Value,
@@ -109,26 +122,27 @@ pub fn parse(text: &str, shown: &str) -> Result<Vec<MockRule>, String> {
                 ));
                 None
             }
-            (None, Some(glob)) if !glob.trim().is_empty() => Some(Matcher::Path(glob)),
-            (None, Some(_)) => {
+            (_, Some(glob), _) if !glob.trim().is_empty() => Some(Matcher::Path(glob)),
+            (_, Some(_), _) => {
                 problems.push(problem(at.key("path"), Aim::Value, "the path glob is empty".to_owned(), None));
                 None
             }
-            (Some(_), Some(_)) => {
+            (_, _, Some(tree)) if is_identifier(&tree) => Some(Matcher::Tree(tree)),
+            (_, _, Some(tree)) => {
                 problems.push(problem(
-                    at.key("path"),
-                    Aim::Key,
-                    "a rule matches by `skill` or by `path`, not both".to_owned(),
-                    None,
+                    at.key("tree"),
+                    Aim::Value,
+                    format!("`{tree}` is not a tree name"),
+                    Some("a letter or `_`, then letters, digits and `_`"),
                 ));
                 None
             }
-            (None, None) => {
+            (None, None, None) => {
                 problems.push(problem(
                     at.clone(),
                     Aim::Value,
-                    "the rule matches nothing: it has no `skill` or `path`".to_owned(),
-                    Some("`skill: detect_face`, or `path: \"main/serve/*\"`"),
+                    "the rule matches nothing: it has no `skill`, `path` or `tree`".to_owned(),
+                    Some("`skill: detect_face`, `path: \"main/serve/*\"`, or `tree: tour`"),
                 ));
                 None
             }
@@ -337,8 +351,7 @@ mod tests {
         let report = parse(text, "r.yaml").err().unwrap_or_default();
         assert!(report.contains("r.yaml:2:23: `DONE` is not a status a skill answers"), "{report}");
         assert!(
-            report.contains("r.yaml:4:3: a rule matches by `skill` or by `path`, not both")
-                || report.contains("r.yaml:3:3: a rule matches by `skill` or by `path`, not both"),
+            report.contains("r.yaml:3:3: a rule matches by one of `skill`, `path` or `tree`, not several"),
             "{report}"
         );
         assert!(report.contains("r.yaml:5:3: the rule matches nothing"), "{report}");
@@ -347,5 +360,14 @@ mod tests {
         assert!(report.contains("r.yaml:2:3: unknown field `statuss`"), "{report}");
         let report = parse("skill: a\n", "r.yaml").err().unwrap_or_default();
         assert!(report.contains("the file is a list of rules"), "{report}");
+        let report = parse("- tree: \"my tour\"\n", "r.yaml").err().unwrap_or_default();
+        assert!(report.contains("r.yaml:1:9: `my tour` is not a tree name"), "{report}");
+    }
+
+    #[test]
+    fn a_tree_rule_replaces_the_calls_of_a_tree() {
+        let rules = parse("- tree: tour\n  statuses: [RUNNING, FAILURE]\n", "r.yaml").expect("parses");
+        assert_eq!(rules[0].matcher, Matcher::Tree("tour".into()));
+        assert_eq!(rules[0].statuses, vec![Status::Running, Status::Failure]);
     }
 }

@@ -506,6 +506,12 @@ impl<'a> Compiler<'a> {
         let name = call.name.name.as_str();
         let segment = call.label.as_ref().and_then(ast::StringLit::as_plain).unwrap_or_else(|| name.to_owned());
         if let Some(&(tree_file, def)) = self.trees.get(name) {
+            if let Some((spec, double)) = self.registry.mocks().and_then(|m| m.double_for_tree(name)) {
+                // the whole call is one leaf, named as the call's node would be
+                let index = self.skills.len() as u32;
+                self.skills.push(SkillNode { spec, skill: Box::new(double), inputs: Vec::new(), output: None });
+                return self.push(Op::Skill { index }, parent, def.name.name.clone(), file, span, true);
+            }
             let mut given = Vec::new();
             for (i, arg) in call.args.iter().flatten().enumerate() {
                 let param = match &arg.name {

@@ -10,7 +10,10 @@
 //! Every tick and every halt is in the trace as a `mock` event, changed status or not.
 //!
 //! A rule for a skill name that nothing declares declares it for the run: no inputs, and
-//! an output record with the fields `writes` names.
+//! an output record with the fields `writes` names. A `tree` rule replaces every call of
+//! that tree, whole, by a double (as BehaviorTree.CPP's substitution rules replace a
+//! subtree node); path globs replace skill nodes only, so that `main/serve/*` reaches the
+//! leaves inside the trees that `serve` calls.
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
@@ -29,6 +32,9 @@ pub enum Matcher {
     Skill(String),
     /// Every skill node whose path (`main/serve/detect_face`) fits this glob.
     Path(String),
+    /// Every call of this tree: the call is a double, and the tree's body is not compiled
+    /// for it.
+    Tree(String),
 }
 
 /// What happens after the last status of the list.
@@ -100,6 +106,7 @@ impl MockRule {
         match &self.matcher {
             Matcher::Skill(name) => name == skill,
             Matcher::Path(glob) => glob_matches(glob, path),
+            Matcher::Tree(_) => false,
         }
     }
 
@@ -108,6 +115,7 @@ impl MockRule {
         match &self.matcher {
             Matcher::Skill(name) => format!("skill `{name}`"),
             Matcher::Path(glob) => format!("path `{glob}`"),
+            Matcher::Tree(name) => format!("tree `{name}`"),
         }
     }
 }
@@ -116,11 +124,30 @@ impl MockRule {
 #[derive(Debug, Default)]
 pub struct Mocks {
     rules: Vec<(Arc<MockRule>, AtomicUsize)>,
+    /// The leaf spec a double of each `tree` rule's tree runs as (made once: specs are
+    /// leaked, and a REPL compiles many times).
+    tree_specs: Vec<(String, &'static NodeSpec)>,
 }
 
 impl Mocks {
     pub fn new(rules: Vec<MockRule>) -> Mocks {
-        Mocks { rules: rules.into_iter().map(|r| (Arc::new(r), AtomicUsize::new(0))).collect() }
+        let tree_specs = rules
+            .iter()
+            .filter_map(|rule| match &rule.matcher {
+                Matcher::Tree(name) => Some((name.clone(), declared_spec(name, &rule.writes))),
+                Matcher::Skill(_) | Matcher::Path(_) => None,
+            })
+            .collect();
+        Mocks { rules: rules.into_iter().map(|r| (Arc::new(r), AtomicUsize::new(0))).collect(), tree_specs }
+    }
+
+    /// The double for a call of the tree `tree`, and the spec it runs as: the first
+    /// `tree` rule's for it.
+    pub(crate) fn double_for_tree(&self, tree: &str) -> Option<(&'static NodeSpec, MockSkill)> {
+        let (rule, count) = self.rules.iter().find(|(rule, _)| rule.matcher == Matcher::Tree(tree.to_owned()))?;
+        let spec = self.tree_specs.iter().find(|(name, _)| name == tree).map(|(_, spec)| *spec)?;
+        count.fetch_add(1, Ordering::Relaxed);
+        Some((spec, MockSkill { rule: Arc::clone(rule), next: 0 }))
     }
 
     pub fn rules(&self) -> impl Iterator<Item = &MockRule> {
@@ -139,6 +166,7 @@ impl Mocks {
         self.rules.iter().any(|(rule, _)| match &rule.matcher {
             Matcher::Skill(name) => name == skill,
             Matcher::Path(_) => true,
+            Matcher::Tree(_) => false,
         })
     }
 

@@ -175,3 +175,29 @@ fn a_fault_rule_is_a_skill_error_and_a_written_output_is_bound() {
     assert!(lines.iter().any(|l| l.ends_with("log \"code 4006\"")), "{lines:#?}");
     assert_eq!(tree.faults(), 1);
 }
+
+#[test]
+fn a_tree_rule_replaces_a_subtree_call_whole_and_its_body_never_runs() {
+    let source = "tree main { sequence { greet()  tour(stops: 3)  wave() } }\n\
+                  tree tour(stops) { sequence { walk()  explain() } }";
+    let (mut tree, mocks) = build(
+        source,
+        vec![
+            MockRule::new(Matcher::Tree("tour".to_owned())).statuses(&[Running, Success]),
+            skill("greet"),
+            skill("wave"),
+            // the tour's leaves would answer if its body ran; it does not
+            skill("walk").statuses(&[Failure]),
+            skill("explain"),
+        ],
+    );
+    assert_eq!(
+        calls(&mut tree, 2),
+        [
+            tick(Running, &["tick greet -> SUCCESS", "tick tour -> RUNNING"]),
+            tick(Success, &["tick tour -> SUCCESS", "tick wave -> SUCCESS"]),
+        ]
+    );
+    let unmatched: Vec<String> = mocks.unmatched().iter().map(|r| r.describe()).collect();
+    assert_eq!(unmatched, ["skill `walk`", "skill `explain`"]);
+}
