@@ -88,7 +88,7 @@ fn labelled_rows(examples: &[Example]) -> Result<(Vec<Vec<f32>>, Vec<usize>), In
 }
 
 /// The class of a label: an intent's index, or `INTENTS.len()` for `unknown`.
-pub(crate) fn class_of(label: &str) -> Result<usize, IntentError> {
+pub fn class_of(label: &str) -> Result<usize, IntentError> {
     match INTENTS.iter().position(|i| *i == label) {
         Some(class) => Ok(class),
         None if label == UNKNOWN => Ok(INTENTS.len()),
@@ -102,7 +102,7 @@ pub(crate) fn threshold_on(classifier: &Classifier, validation: &[Example]) -> R
 }
 
 /// The threshold for the probabilities `probabilities` gives the sentences of `validation`.
-pub(crate) fn threshold_for(
+pub fn threshold_for(
     validation: &[Example],
     probabilities: impl Fn(&[&str]) -> Result<Vec<Vec<f32>>, IntentError>,
 ) -> Result<f32, IntentError> {

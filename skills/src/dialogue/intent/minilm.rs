@@ -194,6 +194,13 @@ impl Encoder {
         })
     }
 
+    /// The tokenizer's vocabulary: words and word pieces (`##ing`), and the special tokens.
+    pub fn vocabulary(&self) -> Vec<String> {
+        let mut words: Vec<(String, u32)> = self.tokenizer.get_vocab(false).into_iter().collect();
+        words.sort_by_key(|(_, id)| *id);
+        words.into_iter().map(|(word, _)| word).collect()
+    }
+
     /// The network itself.
     pub fn bert(&self) -> &Bert {
         &self.bert
