@@ -8,7 +8,6 @@
 mod support;
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use support::temp_dir;
 
 use arbor::commands::sim::{simulate, Args, Format};
@@ -190,17 +189,7 @@ fn frames_never_go_into_a_folder_of_other_files() {
 }
 
 fn arbor(args: &[&str], dir: &Path) -> (Option<i32>, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_arbor"))
-        .args(args)
-        .current_dir(dir)
-        .env("NO_COLOR", "1")
-        .output()
-        .expect("arbor runs");
-    (
-        out.status.code(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+    support::arbor_in(dir, args)
 }
 
 #[test]
