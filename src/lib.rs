@@ -3,6 +3,7 @@
 
 #![warn(clippy::unwrap_used, clippy::expect_used, clippy::wildcard_enum_match_arm)]
 
+pub mod atomic_file;
 pub mod commands;
 pub mod fs_loader;
 pub mod mission;

@@ -4,7 +4,6 @@
 //! file with errors is never touched: its diagnostics are reported instead.
 
 use std::fs;
-use std::io::{self, Write as _};
 use std::path::{Path, PathBuf};
 
 use lang::{FileId, Sources};
@@ -80,38 +79,4 @@ fn format_file(path: &Path, check: bool, style: Style) -> Outcome {
     }
 }
 
-/// Replaces the file at `path` (a symlink's target, if it is one) with `contents`: written to
-/// a temporary file in the same folder, synced, then renamed over it, so that a crash leaves
-/// either the old file or the new one. The file keeps its permissions.
-pub fn write_atomically(path: &Path, contents: &[u8]) -> io::Result<()> {
-    let real = fs::canonicalize(path)?;
-    let dir = real.parent().ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "no parent folder"))?;
-    let name = real.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let permissions = fs::metadata(&real)?.permissions();
-    let mut attempt = 0;
-    let (tmp, mut file) = loop {
-        let tmp = dir.join(format!(".{name}.arbor-fmt-{}-{attempt}.tmp", std::process::id()));
-        match fs::OpenOptions::new().write(true).create_new(true).open(&tmp) {
-            Ok(file) => break (tmp, file),
-            Err(err) if err.kind() == io::ErrorKind::AlreadyExists && attempt < 100 => attempt += 1,
-            Err(err) => return Err(err),
-        }
-    };
-    let written = file
-        .write_all(contents)
-        .and_then(|()| file.set_permissions(permissions))
-        .and_then(|()| file.sync_all())
-        .and_then(|()| {
-            drop(file);
-            fs::rename(&tmp, &real)
-        });
-    if let Err(err) = written {
-        let _ = fs::remove_file(&tmp);
-        return Err(err);
-    }
-    // Make the rename itself durable; not every platform can open a folder, so this is best effort.
-    if let Ok(dir) = fs::File::open(dir) {
-        let _ = dir.sync_all();
-    }
-    Ok(())
-}
+pub use crate::atomic_file::write_atomically;

@@ -7,7 +7,6 @@
 //! loaded, an argument is wrong or a picture cannot be written.
 
 use std::fs;
-use std::io::{self, Write as _};
 use std::path::{Path, PathBuf};
 
 use sim::render::{self, RenderOptions};
@@ -268,36 +267,7 @@ pub(crate) fn picture(
     }
 }
 
-/// Writes `contents` to `path`, new or not, through a temporary file in the same folder
-/// that is synced and renamed over it: a reader (a browser watching the picture) sees the
-/// old picture or the new one, never half of one.
-pub(crate) fn write_atomically(path: &Path, contents: &[u8]) -> io::Result<()> {
-    let dir = match path.parent() {
-        Some(dir) if !dir.as_os_str().is_empty() => dir,
-        Some(_) | None => Path::new("."),
-    };
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "the path names no file"))?;
-    let mut attempt = 0;
-    let (tmp, mut file) = loop {
-        let tmp = dir.join(format!(".{name}.arbor-sim-{}-{attempt}.tmp", std::process::id()));
-        match fs::OpenOptions::new().write(true).create_new(true).open(&tmp) {
-            Ok(file) => break (tmp, file),
-            Err(err) if err.kind() == io::ErrorKind::AlreadyExists && attempt < 100 => attempt += 1,
-            Err(err) => return Err(err),
-        }
-    };
-    let written = file.write_all(contents).and_then(|()| file.sync_all()).and_then(|()| {
-        drop(file);
-        fs::rename(&tmp, path)
-    });
-    if written.is_err() {
-        let _ = fs::remove_file(&tmp);
-    }
-    written
-}
+pub(crate) use crate::atomic_file::write_atomically;
 
 /// `frame_0000.svg`: `frame_`, at least four digits, the extension.
 fn is_frame_name(name: &str) -> bool {
