@@ -66,7 +66,7 @@ fn format_file(path: &Path, check: bool, style: Style) -> Outcome {
             print_str(&format!("would reformat: {}\n", shown(path)));
             Outcome::Errors
         }
-        Ok(formatted) => match write_atomically(path, formatted.as_bytes()) {
+        Ok(formatted) => match crate::atomic_file::write_atomically(path, formatted.as_bytes()) {
             Ok(()) => {
                 print_str(&format!("reformatted: {}\n", shown(path)));
                 Outcome::Clean
@@ -78,5 +78,3 @@ fn format_file(path: &Path, check: bool, style: Style) -> Outcome {
         },
     }
 }
-
-pub use crate::atomic_file::write_atomically;

@@ -363,7 +363,7 @@ fn run_mission(args: &Args, mission: &Mission) -> ExitCode {
     if let (Some(path), Some(format)) = (&render, format) {
         let options = sim::render::RenderOptions { width_px: args.width, ..sim::render::RenderOptions::default() };
         let written = super::sim::picture(&end.scenario, &end.recording, &options, format).and_then(|bytes| {
-            super::sim::write_atomically(path, &bytes)
+            crate::atomic_file::write_atomically(path, &bytes)
                 .map_err(|err| format!("error: cannot write `{}`: {}\n", super::shown(path), describe_io_error(&err)))
         });
         match written {

@@ -15,6 +15,7 @@ use sim::world::World;
 use sim::{Recording, Scenario};
 
 use super::{eprint_str, print_str, shown, Outcome};
+use crate::atomic_file::write_atomically;
 use crate::fs_loader::describe_io_error;
 use crate::report::{self, Style};
 
@@ -266,8 +267,6 @@ pub(crate) fn picture(
         Format::Png => render::png(scenario, recording, options).map_err(|err| format!("error: {err}\n")),
     }
 }
-
-pub(crate) use crate::atomic_file::write_atomically;
 
 /// `frame_0000.svg`: `frame_`, at least four digits, the extension.
 fn is_frame_name(name: &str) -> bool {

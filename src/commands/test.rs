@@ -135,7 +135,7 @@ fn run_one(tree: &Path, args: &Args) -> Outcome {
     };
     let expected_path = tree.with_extension("expected");
     if args.bless {
-        return match super::sim::write_atomically(&expected_path, trace.as_bytes()) {
+        return match crate::atomic_file::write_atomically(&expected_path, trace.as_bytes()) {
             Ok(()) => Outcome::Blessed,
             Err(err) => Outcome::Broken(format!("error: cannot write `{}`: {err}\n", shown(&expected_path))),
         };
