@@ -105,7 +105,12 @@ impl Classifier {
 
     /// Reads a classifier from the bytes of its safetensors file.
     pub fn from_bytes(bytes: &[u8]) -> Result<Classifier, IntentError> {
-        let mut tensors = candle_core::safetensors::load_buffer(bytes, &Device::Cpu)?;
+        Classifier::from_tensors(candle_core::safetensors::load_buffer(bytes, &Device::Cpu)?)
+    }
+
+    /// Reads a classifier from a safetensors file's tensors; others beside its own (an
+    /// encoder's adapter) are passed over.
+    pub fn from_tensors(mut tensors: HashMap<String, Tensor>) -> Result<Classifier, IntentError> {
         let mut take = |name: &str| {
             tensors.remove(name).ok_or_else(|| IntentError::new(format!("the weights have no tensor `{name}`")))
         };

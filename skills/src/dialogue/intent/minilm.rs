@@ -267,7 +267,7 @@ impl MinilmModel {
     pub fn with_head(encoder: impl Into<Arc<Encoder>>, head: &[u8]) -> Result<MinilmModel, IntentError> {
         let tensors = candle_core::safetensors::load_buffer(head, &Device::Cpu)?;
         let adapter = Adapter::from_tensors(&tensors).map_err(IntentError::new)?;
-        MinilmModel::new(encoder, adapter, Classifier::from_bytes(head)?)
+        MinilmModel::new(encoder, adapter, Classifier::from_tensors(tensors)?)
     }
 
     /// An encoder, its adapter and a head trained for them.

@@ -63,10 +63,8 @@ pub fn tune(encoder: &Encoder, examples: &[&Example], tuning: &Tuning) -> Result
     let classes: Vec<u32> =
         examples.iter().map(|e| class_of(&e.label).map(|c| c as u32)).collect::<Result<Vec<_>, _>>()?;
     let texts: Vec<&str> = examples.iter().map(|e| e.text.as_str()).collect();
-    let lengths = texts
-        .iter()
-        .map(|text| Ok(encoder.tokenise(&[text])?.ids.dims2()?.1))
-        .collect::<Result<Vec<usize>, IntentError>>()?;
+    // each sentence's token count: its mask's ones, all tokenised at once
+    let lengths = encoder.tokenise(&texts)?.mask.sum(1)?.to_vec1::<u32>()?;
     let mut order: Vec<usize> = (0..texts.len()).collect();
     order.sort_by_key(|&i| (lengths[i], i));
     let prepared = order
