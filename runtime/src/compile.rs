@@ -259,7 +259,6 @@ impl<'a> Compiler<'a> {
         format!("{path}:{line}:{col}")
     }
 
-    /// Adds a node with no children yet; returns its id.
     /// Why a skill the catalog declares cannot run here.
     fn missing_skill(&self, name: &str, file: FileId, span: Span) -> Diagnostic {
         if self.registry.robot_attached() {
@@ -281,6 +280,7 @@ impl<'a> Compiler<'a> {
         crate::tree::node_path(&self.nodes, &self.sites, id)
     }
 
+    /// Adds a node with no children yet; returns its id.
     fn push(&mut self, op: Op, parent: u32, segment: String, file: FileId, span: Span, traced: bool) -> u32 {
         if self.nodes.len() >= MAX_NODES {
             if !self.too_large {
