@@ -1,7 +1,7 @@
 //! The sweep behind `minilm::TUNING` (docs/SKILLS.md): each setting fine-tunes the
 //! installed encoder on the project's training sentences and CLINC150's training split,
-//! trains the head, and prints the validation figures (ours and CLINC's) and how long it
-//! took. Ignored: it needs the encoder, `shared/` beside the repository, and minutes.
+//! trains the head, and prints the validation figures (ours and CLINC's). Ignored: it
+//! needs the encoder, `shared/` beside the repository, and minutes.
 //!
 //! ```text
 //! SWEEP="0,0,0,0,1,0;8,16,2,3,32,0.001,1" cargo test -p arbor-skills --test intent_tuning_sweep -- --ignored --nocapture
@@ -10,7 +10,6 @@
 //! A setting is `rank,alpha,layers,epochs,batch,learning_rate[,seed]`; rank 0 is no tuning.
 use std::path::Path;
 use std::sync::Arc;
-use std::time::Instant;
 
 use arbor_skills::dialogue::intent::evaluation::Evaluation;
 use arbor_skills::dialogue::intent::minilm::{self, Encoder, MinilmModel, TRAINING};
@@ -55,16 +54,13 @@ fn sweep() {
             learning_rate: v[5],
             seed: v.get(6).copied().unwrap_or(1.0) as u64,
         };
-        #[allow(clippy::disallowed_methods, reason = "how long training takes is what is measured")]
-        let start = Instant::now();
         let model =
             MinilmModel::train_with_extra(Arc::clone(&encoder), &train, &extra, &validation, &TRAINING, &tuning)
                 .expect("sweep");
-        let took = start.elapsed().as_secs_f64();
         let e = figures(&model, &validation);
         let c = figures(&model, &clinc_val);
         println!(
-            "SWEEP {item}: ours acc {:.3} in {:.3?} unk {:.3?} | clinc val in {:.3?} unk {:.3?} | {took:.0}s",
+            "SWEEP {item}: ours acc {:.3} in {:.3?} unk {:.3?} | clinc val in {:.3?} unk {:.3?}",
             e.accuracy(),
             e.in_scope_accuracy(),
             e.unknown_recall(),
