@@ -84,14 +84,6 @@ fn a_tree_with_mistakes_is_reported_before_the_world_runs() {
 }
 
 #[test]
-fn a_skill_not_built_yet_is_an_error_that_says_so() {
-    let dir = mission("not_built", "tree main {\n  predict_intention() -> i\n}\n", ROOM);
-    let (code, _, stderr) = arbor(&["run", path(&dir)]);
-    assert_eq!(code, Some(2));
-    assert!(stderr.contains("error[not-implemented]") && stderr.contains("predict_intention"), "{stderr}");
-}
-
-#[test]
 fn render_needs_a_world_and_draws_a_mission() {
     let (code, _, stderr) = arbor(&["run", "trees/announcements.tree", "--render", "out.svg"]);
     assert_eq!(code, Some(2));

@@ -94,7 +94,7 @@ fn numbered(text: &str) -> String {
 
 /// Checks `text` as a single-file program; on failure, describes it under `what`.
 fn check_text(what: &str, path: &str, text: &str) -> Option<String> {
-    let (project, diags) = lang::check_source(path, text, &CheckOptions::default());
+    let (project, diags) = lang::check_source(path, text, skills::catalog(), &CheckOptions::default());
     let parse_clean = project.diagnostics.is_empty();
     let no_errors = !diags.iter().any(Diagnostic::is_error);
     if parse_clean && no_errors {
@@ -191,7 +191,7 @@ fn trees_check_clean() {
         // The station master is the mission a later issue runs: it must have `tree main`.
         let options = CheckOptions { require_main: rel == "station_master.tree" };
         let mut diags = project.diagnostics.clone();
-        diags.extend(lang::check(&project, entry, lang::catalog::builtin(), &options));
+        diags.extend(lang::check(&project, entry, skills::catalog(), &options));
         lang::sort_diagnostics(&project, &mut diags);
         if !project.diagnostics.is_empty() || diags.iter().any(Diagnostic::is_error) {
             failures.push(format!("trees/{rel} does not check clean:\n{}", render(&project, &diags)));
@@ -204,7 +204,7 @@ fn trees_check_clean() {
 fn catalog_examples_check_clean() {
     let mut failures = Vec::new();
     let mut count = 0;
-    for spec in lang::catalog::builtin().specs() {
+    for spec in skills::catalog().specs() {
         count += 1;
         let text = format!("tree main {{ {} }}\n", spec.example);
         let what = format!("the example of `{}` ({})", spec.name, spec.category.name());
@@ -212,7 +212,7 @@ fn catalog_examples_check_clean() {
             failures.push(failure);
         }
     }
-    assert!(count > 40, "the catalog holds only {count} specs");
+    assert_eq!(count, lang::catalog::nodes::ALL.len() + skills::SKILLS.len(), "every node kind and skill");
     assert_no_failures(&failures);
 }
 

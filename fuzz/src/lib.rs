@@ -10,7 +10,7 @@ pub fn exercise(text: &str) {
     // the REPL parses what is typed as nodes alone; every span must lie inside the text
     let (_, node_diags) = lang::parser::parse_nodes(lang::FileId(0), text);
     assert!(node_diags.iter().all(|d| d.span.end <= text.len()), "a node diagnostic points outside the text");
-    let (_project, diags) = lang::check_source("fuzz.tree", text, &CheckOptions::default());
+    let (_project, diags) = lang::check_source("fuzz.tree", text, lang::catalog::fixture(), &CheckOptions::default());
     let clean = !diags.iter().any(|d| d.severity == Severity::Error);
     let once = match lang::fmt::format_source(text) {
         Ok(once) => once,

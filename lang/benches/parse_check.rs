@@ -16,7 +16,7 @@ fn bench(c: &mut Criterion) {
     let inputs = [("1MB", large_program(1 << 20, SEED)), ("40k_nodes", program_with_nodes(40_000, SEED))];
     for (name, text) in &inputs {
         let (file, parsed) = lang::parse(FileId(0), text);
-        let (_, checked) = lang::check_source("bench.tree", text, &CheckOptions::default());
+        let (_, checked) = lang::check_source("bench.tree", text, lang::catalog::fixture(), &CheckOptions::default());
         println!(
             "{name}: {} bytes, {} lines, {} trees, {} nodes; {} parse and {} check diagnostics",
             text.len(),
@@ -43,7 +43,9 @@ fn bench(c: &mut Criterion) {
     for (name, text) in &inputs {
         group.throughput(Throughput::Bytes(text.len() as u64));
         group.bench_with_input(BenchmarkId::from_parameter(name), text, |b, text| {
-            b.iter(|| lang::check_source("bench.tree", black_box(text), &CheckOptions::default()))
+            b.iter(|| {
+                lang::check_source("bench.tree", black_box(text), lang::catalog::fixture(), &CheckOptions::default())
+            })
         });
     }
     group.finish();

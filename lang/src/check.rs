@@ -9,7 +9,7 @@
 use std::collections::HashMap;
 
 use crate::ast::*;
-use crate::catalog::{Always, Catalog, Children, Field, NodeCategory, NodeSpec, PortType};
+use crate::catalog::{nodes, Always, Catalog, Children, Field, NodeCategory, NodeSpec, PortType};
 use crate::diag::{did_you_mean, Diagnostic, FileId};
 use crate::expr::{ExprChecker, ExprKind, ExprProblem, AMBIENT};
 
@@ -43,14 +43,7 @@ pub fn check(project: &Project, entry: FileId, catalog: &dyn Catalog, options: &
         }
     }
 
-    let mut record_fields: HashMap<&'static str, &'static [Field]> = HashMap::new();
-    for name in catalog.names() {
-        if let Some(NodeSpec { output: Some(PortType::Record(record)), output_fields, .. }) = catalog.lookup(name) {
-            if !output_fields.is_empty() {
-                record_fields.entry(record).or_insert(output_fields);
-            }
-        }
-    }
+    let record_fields = record_fields(catalog);
     // A file sees its own trees and those of the files it imports.
     let visible: HashMap<FileId, Vec<FileId>> = files.iter().map(|&f| (f, project.reachable(f))).collect();
     let jobs: Vec<(FileId, &TreeDef)> = files
@@ -74,7 +67,7 @@ struct Shared<'a> {
     catalog: &'a dyn Catalog,
     trees: &'a HashMap<&'a str, TreeInfo<'a>>,
     visible: &'a HashMap<FileId, Vec<FileId>>,
-    record_fields: &'a HashMap<&'static str, &'static [Field]>,
+    record_fields: &'a HashMap<PortType, &'static [Field]>,
 }
 
 /// Checks each tree on its own; a large program is cut into contiguous runs of trees
@@ -301,7 +294,7 @@ struct TreeChecker<'a, 'd> {
     visible: &'a [FileId],
     exprs: &'a ExprChecker,
     /// The fields of each record type that skills output.
-    record_fields: &'a HashMap<&'static str, &'static [Field]>,
+    record_fields: &'a HashMap<PortType, &'static [Field]>,
     scope: Vec<Binding>,
     diags: &'d mut Vec<Diagnostic>,
     calls: &'d mut Vec<TreeCall>,
@@ -383,7 +376,7 @@ impl<'a> TreeChecker<'a, '_> {
                 .hints
                 .push("give it a node, e.g. `succeed`".to_owned());
         }
-        self.check_children(&tree.body.nodes, Some("sequence"));
+        self.check_children(&tree.body.nodes, Some(&nodes::SEQUENCE));
         for binding in &self.scope {
             if binding.warn_unused && !binding.used && !binding.name.starts_with('_') {
                 self.diags.push(
@@ -400,13 +393,14 @@ impl<'a> TreeChecker<'a, '_> {
     }
 
     /// Checks the nodes of a block, and warns about children that can never run.
-    /// `parent` is the composite that ticks them, when known.
-    fn check_children(&mut self, nodes: &[Node], parent: Option<&str>) {
+    /// `parent` is the composite that ticks them, when known (a tree's body and a block run
+    /// as a `sequence`).
+    fn check_children(&mut self, block: &[Node], parent: Option<&NodeSpec>) {
         let mut blocked: Option<(&Node, Always)> = None;
-        for node in nodes {
+        for node in block {
             if let Some((by, always)) = blocked.take() {
                 let what = node_name(by);
-                let parent = parent.unwrap_or("sequence");
+                let parent = parent.map_or(nodes::SEQUENCE.name, |spec| spec.name);
                 let reason = match always {
                     Always::Success => "always succeeds",
                     Always::Failure => "always fails",
@@ -425,12 +419,7 @@ impl<'a> TreeChecker<'a, '_> {
             }
             self.check_node(node);
             if let (Some(parent), Some(always)) = (parent, self.always(node)) {
-                let stops = match always {
-                    Always::Running => true,
-                    Always::Success => matches!(parent, "fallback" | "reactive_fallback"),
-                    Always::Failure => matches!(parent, "sequence" | "reactive_sequence" | "sequence_with_memory"),
-                };
-                if stops {
+                if parent.ends_on.contains(&always) {
                     blocked = Some((node, always));
                 }
             }
@@ -451,16 +440,7 @@ impl<'a> TreeChecker<'a, '_> {
             Some([only]) => self.always(only),
             Some(_) | None => None,
         };
-        match spec.name {
-            "force_success" => Some(if child == Some(Always::Running) { Always::Running } else { Always::Success }),
-            "force_failure" => Some(if child == Some(Always::Running) { Always::Running } else { Always::Failure }),
-            "invert" => child.map(|c| match c {
-                Always::Success => Always::Failure,
-                Always::Failure => Always::Success,
-                Always::Running => Always::Running,
-            }),
-            _ => None,
-        }
+        spec.turns.and_then(|turns| turns.apply(child))
     }
 
     fn tree_named(&self, name: &str) -> Option<&'a TreeInfo<'a>> {
@@ -517,7 +497,7 @@ impl<'a> TreeChecker<'a, '_> {
                 .hints
                 .push("give it a node, e.g. `succeed`".to_owned());
         }
-        self.check_children(&block.nodes, Some("sequence"));
+        self.check_children(&block.nodes, Some(&nodes::SEQUENCE));
     }
 
     fn check_arms(&mut self, switch: &Switch) {
@@ -586,7 +566,7 @@ impl<'a> TreeChecker<'a, '_> {
                 self.check_spec_args(call, spec);
                 self.check_child_count(call, spec, span);
                 if let Some(children) = &call.children {
-                    let parent = (spec.category == NodeCategory::Composite).then_some(spec.name);
+                    let parent = (spec.category == NodeCategory::Composite).then_some(spec);
                     self.check_children(&children.nodes, parent);
                 }
                 if let Some(output) = &call.output {
@@ -1021,8 +1001,7 @@ impl<'a> TreeChecker<'a, '_> {
     }
 
     fn fields_of(&self, ty: PortType) -> Option<&'static [Field]> {
-        let PortType::Record(name) = ty else { return None };
-        self.record_fields.get(name).copied()
+        self.record_fields.get(&ty).copied()
     }
 
     /// "did you mean `utterance.text`?" when a record is passed whole and one of its
@@ -1066,6 +1045,20 @@ impl<'a> TreeChecker<'a, '_> {
             ValueKind::Expr(_) => None,
         }
     }
+}
+
+/// The fields of each record type the catalogue's skills output (`face`, `person`): those
+/// of the first skill that declares them.
+fn record_fields(catalog: &dyn Catalog) -> HashMap<PortType, &'static [Field]> {
+    let mut fields: HashMap<PortType, &'static [Field]> = HashMap::new();
+    for name in catalog.names() {
+        if let Some(NodeSpec { output: Some(ty), output_fields, .. }) = catalog.lookup(name) {
+            if !output_fields.is_empty() {
+                fields.entry(*ty).or_insert(output_fields);
+            }
+        }
+    }
+    fields
 }
 
 /// What a switch pattern matches, spans aside: `"a"`, `3`, `2s` as `2 s`.
@@ -1159,11 +1152,11 @@ mod tests {
         let entry = project.add_text(&loader, "big.tree", &text);
         assert!(project.diagnostics.is_empty(), "{:?}", project.diagnostics.first());
         let files = project.reachable(entry);
-        let trees = collect_trees(&project, &files, catalog::builtin(), &mut Vec::new());
+        let trees = collect_trees(&project, &files, catalog::fixture(), &mut Vec::new());
         let visible: HashMap<FileId, Vec<FileId>> = files.iter().map(|&f| (f, project.reachable(f))).collect();
         let record_fields = HashMap::new();
         let shared =
-            Shared { catalog: catalog::builtin(), trees: &trees, visible: &visible, record_fields: &record_fields };
+            Shared { catalog: catalog::fixture(), trees: &trees, visible: &visible, record_fields: &record_fields };
         let file = project.file(entry).expect("the file was added");
         let jobs: Vec<(FileId, &TreeDef)> = file.ast.trees.iter().map(|t| (entry, t)).collect();
 

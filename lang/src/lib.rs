@@ -14,6 +14,7 @@ pub mod expr;
 pub mod fmt;
 pub mod parser;
 pub mod project;
+pub mod reference;
 pub mod scan;
 #[cfg(any(test, feature = "testgen"))]
 pub mod testgen;
@@ -26,15 +27,20 @@ pub mod check;
 pub use check::{check, CheckOptions};
 pub use project::{Loader, MemoryLoader, Project};
 
-/// Loads `text` as the file `path` of an in-memory project, then checks it with the
-/// built-in catalog. Returns the project (for its sources) and every diagnostic,
-/// parse and load ones first, sorted by place.
-pub fn check_source(path: &str, text: &str, options: &CheckOptions) -> (Project, Vec<Diagnostic>) {
+/// Loads `text` as the file `path` of an in-memory project, then checks it against
+/// `catalog`. Returns the project (for its sources) and every diagnostic, parse and load
+/// ones first, sorted by place.
+pub fn check_source(
+    path: &str,
+    text: &str,
+    catalog: &dyn catalog::Catalog,
+    options: &CheckOptions,
+) -> (Project, Vec<Diagnostic>) {
     let loader = MemoryLoader::new([(path, text)]);
     let mut project = Project::new("");
     let entry = project.add_text(&loader, path, text);
     let mut diags = project.diagnostics.clone();
-    diags.extend(check(&project, entry, catalog::builtin(), options));
+    diags.extend(check(&project, entry, catalog, options));
     sort_diagnostics(&project, &mut diags);
     (project, diags)
 }

@@ -262,7 +262,7 @@ struct Gen {
 
 impl Gen {
     fn new(seed: u64) -> Gen {
-        let catalog = catalog::builtin();
+        let catalog = catalog::fixture();
         Gen {
             rng: Rng::new(seed),
             seed,
@@ -516,7 +516,7 @@ impl Gen {
     fn some_skill(&mut self) -> &'static NodeSpec {
         if self.rng.chance(50) {
             let name = *self.rng.pick(COMMON_SKILLS);
-            if let Some(spec) = catalog::builtin().lookup(name) {
+            if let Some(spec) = catalog::fixture().lookup(name) {
                 return spec;
             }
         }
@@ -571,7 +571,7 @@ impl Gen {
             if fits(ty, var.ty, None) {
                 candidates.push((index, None));
             }
-            for field in catalog::builtin().fields_of(var.ty).unwrap_or(&[]) {
+            for field in catalog::fixture().fields_of(var.ty).unwrap_or(&[]) {
                 if fits(ty, field.1, Some(field.0)) {
                     candidates.push((index, Some(field.0)));
                 }
@@ -656,7 +656,7 @@ impl Gen {
             if types.contains(&var.ty) {
                 candidates.push((index, None, var.ty));
             }
-            for field in catalog::builtin().fields_of(var.ty).unwrap_or(&[]) {
+            for field in catalog::fixture().fields_of(var.ty).unwrap_or(&[]) {
                 if types.contains(&field.1) {
                     candidates.push((index, Some(field.0), field.1));
                 }
@@ -683,7 +683,7 @@ impl Gen {
             if matches!(var.ty, PortType::Int | PortType::Float | PortType::String | PortType::Bool) {
                 candidates.push((index, None, var.ty));
             }
-            for field in catalog::builtin().fields_of(var.ty).unwrap_or(&[]) {
+            for field in catalog::fixture().fields_of(var.ty).unwrap_or(&[]) {
                 if matches!(field.1, PortType::Float | PortType::String | PortType::Bool) {
                     candidates.push((index, Some(field.0), field.1));
                 }
@@ -732,7 +732,7 @@ impl Gen {
         self.vars[index].read = true;
         let name = self.vars[index].name.clone();
         let ty = self.vars[index].ty;
-        let fields = catalog::builtin().fields_of(ty).unwrap_or(&[]);
+        let fields = catalog::fixture().fields_of(ty).unwrap_or(&[]);
         let pick = |rng: &mut Rng, want: PortType| {
             let matching: Vec<&str> = fields.iter().filter(|f| f.1 == want).map(|f| f.0).collect();
             (!matching.is_empty()).then(|| *rng.pick(&matching))
@@ -879,9 +879,9 @@ impl Gen {
     fn inline_binding(&mut self) -> Option<String> {
         let spec =
             *self.rng.pick(&["detect_face", "listen", "detect_mood", "anticipate_contact", "detect_perturbation"]);
-        let spec = catalog::builtin().lookup(spec)?;
+        let spec = catalog::fixture().lookup(spec)?;
         let call = self.skill_call(spec)?;
-        let fields: Vec<_> = catalog::builtin()
+        let fields: Vec<_> = catalog::fixture()
             .fields_of(spec.output?)?
             .iter()
             .filter(|f| matches!(f.1, PortType::Bool | PortType::Float | PortType::String))
@@ -1064,7 +1064,7 @@ mod tests {
     /// The parts of the checker's rules that a generated program must keep even while
     /// `check` is being written: known names, known and required arguments, arity.
     fn validate(file: &File) -> Vec<String> {
-        let catalog = catalog::builtin();
+        let catalog = catalog::fixture();
         let mut trees: HashMap<&str, &crate::ast::TreeDef> = HashMap::new();
         let mut problems = Vec::new();
         for tree in &file.trees {
@@ -1174,7 +1174,8 @@ mod tests {
     fn programs_check_cleanly() {
         for seed in 0..8 {
             let text = large_program(100_000, seed);
-            let (_, diags) = crate::check_source("large.tree", &text, &crate::CheckOptions::default());
+            let (_, diags) =
+                crate::check_source("large.tree", &text, crate::catalog::fixture(), &crate::CheckOptions::default());
             assert_eq!(diags, [], "seed {seed}");
         }
     }

@@ -81,7 +81,8 @@ fn child_case() {
     let handle = thread
         .spawn(move || {
             let (_, parsed) = lang::parse(FileId(0), &text);
-            let (_, checked) = lang::check_source("deep.tree", &text, &CheckOptions::default());
+            let (_, checked) =
+                lang::check_source("deep.tree", &text, lang::catalog::fixture(), &CheckOptions::default());
             if let Ok(once) = lang::fmt::format_source(&text) {
                 assert!(lang::fmt::format_source(&once).is_ok(), "the formatted text does not parse");
             }
@@ -252,7 +253,7 @@ fn one_error_near_the_end_of_5_mb_is_reported_on_its_line() {
     let text = with_error_near_end(large_program(5 << 20, 5));
     assert!(text.len() >= 5 << 20);
     let expected = text.lines().position(|l| l.trim() == ERROR_LINE).map(|i| i + 1);
-    let (project, diags) = lang::check_source("big.tree", &text, &CheckOptions::default());
+    let (project, diags) = lang::check_source("big.tree", &text, lang::catalog::fixture(), &CheckOptions::default());
     assert_eq!(diags.len(), 1, "{diags:?}");
     assert_eq!(diags[0].code, "syntax");
     let (line, column) = project.sources.line_col(diags[0].file, diags[0].span.start);
@@ -270,7 +271,7 @@ fn unclosed_openers_in_an_interpolation_do_not_backtrack() {
     let (done, finished) = std::sync::mpsc::channel();
     std::thread::spawn(move || {
         let (text, _) = lang::scan::decode(FileId(0), bytes);
-        let (_, diags) = lang::check_source("fuzz.tree", &text, &CheckOptions::default());
+        let (_, diags) = lang::check_source("fuzz.tree", &text, lang::catalog::fixture(), &CheckOptions::default());
         let _ = done.send(diags.iter().any(Diagnostic::is_error));
     });
     let had_errors = finished.recv_timeout(std::time::Duration::from_secs(10)).expect("checked within 10 s");
@@ -281,6 +282,6 @@ fn unclosed_openers_in_an_interpolation_do_not_backtrack() {
 #[test]
 fn balanced_groups_in_scripts_and_strings_still_parse() {
     let text = "tree main {\n  do { let a = [1, (2 + 3), #{k: [4]}]; global.n = a.len(); }\n  log(\"{[1, (2)].len()} {\"x\"}\")\n}\n";
-    let (_, diags) = lang::check_source("ok.tree", text, &CheckOptions::default());
+    let (_, diags) = lang::check_source("ok.tree", text, lang::catalog::fixture(), &CheckOptions::default());
     assert!(diags.is_empty(), "{diags:#?}");
 }

@@ -1,7 +1,7 @@
 //! Checks that span several files: imports, cycles, the project root, trees
 //! shared between files, and `tree main` for runs.
 
-use arbor_lang::catalog::builtin;
+use arbor_lang::catalog::fixture;
 use arbor_lang::{check, sort_diagnostics, CheckOptions, Diagnostic, MemoryLoader, Project};
 
 /// Loads `entry` from `files` and returns `(path:line:col code message)` for every diagnostic.
@@ -10,7 +10,7 @@ fn diagnostics(files: &[(&str, &str)], entry: &str, options: CheckOptions) -> Ve
     let mut project = Project::new("");
     let id = project.load_entry(&loader, entry).expect("the entry file exists");
     let mut diags: Vec<Diagnostic> = project.diagnostics.clone();
-    diags.extend(check(&project, id, builtin(), &options));
+    diags.extend(check(&project, id, fixture(), &options));
     sort_diagnostics(&project, &mut diags);
     diags
         .iter()

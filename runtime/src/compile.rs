@@ -8,7 +8,8 @@
 use std::collections::HashMap;
 
 use lang::ast::{self, NodeKind, StrPart, ValueKind};
-use lang::catalog::{Catalog, NodeCategory, NodeSpec};
+use lang::catalog::nodes::Builtin;
+use lang::catalog::{Catalog, Kind, NodeSpec};
 use lang::expr::{ExprChecker, ExprKind};
 use lang::{Diagnostic, FileId, Project, Span};
 use rhai::Dynamic;
@@ -271,16 +272,9 @@ impl<'a> Compiler<'a> {
             )
             .with_hint("run it against a world: `arbor run MISSION_DIR` (a folder with `mission.tree` and `world.yaml`), or add `--world WORLD.yaml`, or mock it with `--mock RULES.yaml`")
         } else {
-            let others: Vec<String> = self
-                .registry
-                .not_yet_available()
-                .into_iter()
-                .filter(|n| *n != name)
-                .map(|n| format!("`{n}`"))
-                .collect();
-            let others = if others.is_empty() { String::new() } else { format!(" (nor are {})", others.join(", ")) };
-            Diagnostic::error("not-implemented", file, span, format!("skill `{name}` is not yet available in Arbor"))
-                .with_hint(format!("its signature is checked, but nothing implements it yet{others}; to test a tree that calls it, mock it with `--mock RULES.yaml`"))
+            // known through a mock rule that matches other nodes than this one
+            Diagnostic::error("no-implementation", file, span, format!("skill `{name}` has no implementation in this run"))
+                .with_hint("the mock rules declare it, but none of them matches this node: add a rule by skill name, or one whose path matches it")
         }
     }
 
@@ -535,9 +529,9 @@ impl<'a> Compiler<'a> {
             self.diags.push(Diagnostic::error("unknown-node", file, call.name.span, format!("unknown node `{name}`")));
             return 0;
         }
-        let spec: &'static NodeSpec = match lang::catalog::builtin().lookup(name) {
-            Some(builtin) if builtin.category != NodeCategory::Skill => builtin,
-            Some(_) | None => match self.registry.spec(name) {
+        let spec: &'static NodeSpec = match lang::catalog::node_kinds().lookup(name) {
+            Some(builtin) => builtin,
+            None => match self.registry.spec(name) {
                 Some(spec) => spec,
                 None => {
                     self.diags.push(self.missing_skill(name, file, call.name.span));
@@ -564,30 +558,32 @@ impl<'a> Compiler<'a> {
             this.args.push(src);
             (this.args.len() - 1) as u32
         };
-        let op = match spec.name {
-            "sequence" => Op::Sequence,
-            "reactive_sequence" => Op::ReactiveSequence,
-            "sequence_with_memory" => Op::SequenceWithMemory,
-            "fallback" => Op::Fallback,
-            "reactive_fallback" => Op::ReactiveFallback,
-            "parallel" => Op::Parallel { success: arg(self, "success"), failure: arg(self, "failure") },
-            "invert" => Op::Invert,
-            "force_success" => Op::ForceSuccess,
-            "force_failure" => Op::ForceFailure,
-            "repeat" => Op::Repeat { times: arg(self, "times") },
-            "retry" => Op::Retry { attempts: arg(self, "attempts") },
-            "timeout" => Op::Timeout { after: arg(self, "after") },
-            "delay" => Op::Delay { by: arg(self, "by") },
-            "once" => Op::Once,
-            "cooldown" => Op::Cooldown { period: arg(self, "period") },
-            "rate" => Op::Rate { hz: arg(self, "hz") },
-            "until_failure" => Op::UntilFailure,
-            "wait" => Op::Wait { duration: arg(self, "duration") },
-            "succeed" => Op::Succeed,
-            "fail" => Op::Fail,
-            "running" => Op::Running,
-            "log" => Op::Log { text: arg(self, "text") },
-            _ => {
+        let op = match spec.kind {
+            Kind::Builtin(kind) => match kind {
+                Builtin::Sequence => Op::Sequence,
+                Builtin::ReactiveSequence => Op::ReactiveSequence,
+                Builtin::SequenceWithMemory => Op::SequenceWithMemory,
+                Builtin::Fallback => Op::Fallback,
+                Builtin::ReactiveFallback => Op::ReactiveFallback,
+                Builtin::Parallel => Op::Parallel { success: arg(self, "success"), failure: arg(self, "failure") },
+                Builtin::Invert => Op::Invert,
+                Builtin::ForceSuccess => Op::ForceSuccess,
+                Builtin::ForceFailure => Op::ForceFailure,
+                Builtin::Repeat => Op::Repeat { times: arg(self, "times") },
+                Builtin::Retry => Op::Retry { attempts: arg(self, "attempts") },
+                Builtin::Timeout => Op::Timeout { after: arg(self, "after") },
+                Builtin::Delay => Op::Delay { by: arg(self, "by") },
+                Builtin::Once => Op::Once,
+                Builtin::Cooldown => Op::Cooldown { period: arg(self, "period") },
+                Builtin::Rate => Op::Rate { hz: arg(self, "hz") },
+                Builtin::UntilFailure => Op::UntilFailure,
+                Builtin::Wait => Op::Wait { duration: arg(self, "duration") },
+                Builtin::Succeed => Op::Succeed,
+                Builtin::Fail => Op::Fail,
+                Builtin::Running => Op::Running,
+                Builtin::Log => Op::Log { text: arg(self, "text") },
+            },
+            Kind::Skill => {
                 let path = match self.path_of(parent) {
                     parent_path if parent_path.is_empty() => segment.clone(),
                     parent_path => format!("{parent_path}/{segment}"),

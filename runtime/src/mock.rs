@@ -18,7 +18,7 @@
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 
-use lang::catalog::{Children, NodeCategory, NodeSpec, PortType};
+use lang::catalog::{NodeSpec, PortType};
 use rhai::Dynamic;
 
 use crate::skill::{Inputs, Skill, SkillContext, SkillError};
@@ -200,7 +200,7 @@ pub fn declared_spec(name: &str, writes: &[(String, serde_json::Value)]) -> &'st
         output: if writes.is_empty() { None } else { Some(PortType::Map) },
         output_fields: Box::leak(fields.into_boxed_slice()),
         description: "A skill declared by a mock rule: it does what the rule says.",
-        ..NodeSpec::new(name, NodeCategory::Skill, Children::None)
+        ..NodeSpec::skill(name)
     };
     Box::leak(Box::new(spec))
 }

@@ -1,6 +1,6 @@
 //! The skills a run can use, and the catalog the checker reads for them.
 
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeMap;
 
 use lang::catalog::{self, Catalog, NodeSpec};
 
@@ -12,10 +12,9 @@ use crate::skill::{Skill, SkillSpec};
 /// Makes a fresh instance of a skill for each node that calls it.
 pub type SkillFactory = Box<dyn Fn() -> Box<dyn Skill> + Send + Sync>;
 
-/// Node kinds, and the skills that have an implementation here. Skills that the built-in
-/// catalog declares but nobody registered are still known, so that a program using them
-/// checks, and compiling it says what is missing: a world (a skill that comes with a
-/// robot) or an implementation (a skill not yet available in Arbor).
+/// Node kinds, and the skills that have an implementation here. Skills that come with a
+/// robot are known without one (whoever registers the skills declares them), so that a
+/// program using them checks, and compiling it says that it needs a world.
 pub struct Registry {
     skills: BTreeMap<&'static str, (&'static SkillSpec, SkillFactory)>,
     /// Test doubles, consulted before `skills` for every skill node.
@@ -26,8 +25,8 @@ pub struct Registry {
     /// skill without an implementation says.
     robot_attached: bool,
     /// The skills that come with a robot, as whoever registers the skills without one
-    /// declares them; `None` when nobody did, so any missing skill may need a robot.
-    with_robot: Option<BTreeSet<&'static str>>,
+    /// declares them.
+    with_robot: BTreeMap<&'static str, &'static SkillSpec>,
 }
 
 impl Default for Registry {
@@ -44,7 +43,7 @@ impl Registry {
             mocks: None,
             declared: BTreeMap::new(),
             robot_attached: false,
-            with_robot: None,
+            with_robot: BTreeMap::new(),
         }
     }
 
@@ -57,27 +56,15 @@ impl Registry {
         self.robot_attached
     }
 
-    /// Declares the skills that attaching a robot registers, so that without one a missing
-    /// skill either needs a world (one of these) or is not yet available (any other).
-    pub fn expect_with_robot(&mut self, names: impl IntoIterator<Item = &'static str>) {
-        self.with_robot.get_or_insert_with(BTreeSet::new).extend(names);
+    /// Declares the skills that attaching a robot registers, so that without one they
+    /// check, and compiling one says it needs a world.
+    pub fn expect_with_robot(&mut self, specs: impl IntoIterator<Item = &'static SkillSpec>) {
+        self.with_robot.extend(specs.into_iter().map(|spec| (spec.name, spec)));
     }
 
-    /// Whether `name`, which has no implementation here, would have one with a robot: no
-    /// robot is attached, and `name` was declared to come with one (or nothing was
-    /// declared, so it may).
+    /// Whether `name`, which has no implementation here, would have one with a robot.
     pub fn needs_robot(&self, name: &str) -> bool {
-        !self.robot_attached && self.with_robot.as_ref().is_none_or(|names| names.contains(name))
-    }
-
-    /// The built-in catalog's skills that have no implementation here and would not have
-    /// one with a robot either: those not yet available in Arbor.
-    pub fn not_yet_available(&self) -> Vec<&'static str> {
-        catalog::skills::ALL
-            .iter()
-            .map(|spec| spec.name)
-            .filter(|name| !self.implements(name) && !self.needs_robot(name))
-            .collect()
+        !self.robot_attached && self.with_robot.contains_key(name)
     }
 
     /// Registers `spec.name`; a later registration of the same name replaces it.
@@ -109,7 +96,7 @@ impl Registry {
     }
 
     /// The spec of a skill that a node may call: registered, declared by a mock rule, or
-    /// in the built-in catalog when a rule may replace it (a double needs no simulator).
+    /// coming with a robot when a rule may replace it (a double needs no simulator).
     pub(crate) fn spec(&self, name: &str) -> Option<&'static SkillSpec> {
         if let Some((spec, _)) = self.skills.get(name) {
             return Some(*spec);
@@ -118,7 +105,16 @@ impl Registry {
             return Some(*spec);
         }
         let mockable = self.mocks.as_ref().is_some_and(|m| m.may_replace(name));
-        catalog::builtin().lookup(name).filter(|_| mockable)
+        self.with_robot.get(name).copied().filter(|_| mockable)
+    }
+
+    /// The skill specs this registry knows, sorted by name: registered, coming with a
+    /// robot, declared by mock rules.
+    pub fn skill_specs(&self) -> Vec<&'static SkillSpec> {
+        let mut specs: BTreeMap<&'static str, &'static SkillSpec> = self.with_robot.clone();
+        specs.extend(self.declared.iter().map(|(name, spec)| (*name, *spec)));
+        specs.extend(self.skills.iter().map(|(name, (spec, _))| (*name, *spec)));
+        specs.into_values().collect()
     }
 
     /// The skill for the node at `path` calling `name`: a double when a rule matches,
@@ -139,17 +135,16 @@ impl Registry {
 
 impl Catalog for Registry {
     fn lookup(&self, name: &str) -> Option<&NodeSpec> {
-        match (self.skills.get(name), self.declared.get(name)) {
-            (Some((spec, _)), _) => Some(spec),
-            (None, Some(spec)) => Some(spec),
-            (None, None) => catalog::builtin().lookup(name),
+        if let Some((spec, _)) = self.skills.get(name) {
+            return Some(spec);
         }
+        let skill = self.declared.get(name).or_else(|| self.with_robot.get(name));
+        skill.copied().or_else(|| catalog::node_kinds().lookup(name))
     }
 
     fn names(&self) -> Vec<&str> {
-        let mut names = catalog::builtin().names();
-        names.extend(self.skills.keys().copied().filter(|n| catalog::builtin().lookup(n).is_none()));
-        names.extend(self.declared.keys().copied());
+        let mut names = catalog::node_kinds().names();
+        names.extend(self.skill_specs().into_iter().map(|spec| spec.name));
         names
     }
 }

@@ -2,13 +2,12 @@
 //!
 //! Its one job is the skill implementations. A skill sees the world only through
 //! `trait Robot` (all a skill may sense and do); it never depends on the simulator, which
-//! the root crate plugs in as a `Robot`. Signatures are declared once, in
-//! `lang::catalog::skills`.
+//! the root crate plugs in as a `Robot`. Each skill declares its spec (`lang::NodeSpec`:
+//! ports, output record, description, example) beside its code, and [`SKILLS`] lists them,
+//! one line each: the checker's catalogue ([`catalog`]) and the registry are made from it.
 //!
-//! Today: `say` and `classify_intent` (`dialogue/`), which need no world, and the motion,
-//! face and listening skills, which act through a `Robot`. Learned models are trained by
-//! `arbor train` from the repository's data and shipped as safetensors under
-//! `skills/models/`.
+//! Learned models are trained by `arbor train` from the repository's data and shipped as
+//! safetensors under `skills/models/`.
 
 pub mod dialogue;
 pub mod faces;
@@ -16,37 +15,108 @@ pub mod motion;
 pub mod perception;
 pub mod robot;
 
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
-use lang::catalog::skills as specs;
+use lang::catalog::{NodeSpec, Specs};
 use robot::SharedRobot;
-use runtime::Registry;
+use runtime::{Registry, Skill};
 
-/// The skills [`register_robot`] registers: without a robot, they need a world.
-pub const ROBOT_SKILLS: &[&lang::catalog::NodeSpec] = &[
-    &specs::NAVIGATE,
-    &specs::GO_HOME,
-    &specs::APPROACH,
-    &specs::FOLLOW,
-    &specs::TURN_TO,
-    &specs::STOP,
-    &specs::COMFORT_DISTANCE,
-    &specs::WAIT_FOR_PERSON,
-    &specs::GUIDE,
-    &specs::DETECT_FACE,
-    &specs::IDENTIFY_FACE,
-    &specs::ENROL,
-    &specs::LISTEN,
-    &specs::ASK,
+use dialogue::listen::Ears;
+use motion::kit::MotionKit;
+
+/// Every skill, one line each: its spec and how a node's instance is made.
+pub const SKILLS: &[Entry] = &[
+    // motion
+    Entry::robot(&motion::navigate::NAVIGATE, |s| Box::new(motion::navigate::Navigate::new(s.kit()))),
+    Entry::robot(&motion::go_home::GO_HOME, |s| Box::new(motion::go_home::GoHome::new(s.kit()))),
+    Entry::robot(&motion::approach::APPROACH, |s| Box::new(motion::approach::Approach::new(s.kit()))),
+    Entry::robot(&motion::approach::FOLLOW, |s| Box::new(motion::approach::Follow::new(s.kit()))),
+    Entry::robot(&motion::turn_to::TURN_TO, |s| Box::new(motion::turn_to::TurnTo::new(s.kit()))),
+    Entry::robot(&motion::stop::STOP, |s| Box::new(motion::stop::Stop::new(s.kit()))),
+    Entry::robot(&motion::comfort_distance::COMFORT_DISTANCE, |s| {
+        Box::new(motion::comfort_distance::ComfortDistance::new(s.kit()))
+    }),
+    Entry::robot(&motion::wait_for_person::WAIT_FOR_PERSON, |s| {
+        Box::new(motion::wait_for_person::WaitForPerson::new(s.kit()))
+    }),
+    Entry::robot(&motion::guide::GUIDE, |s| Box::new(motion::guide::Guide::new(s.kit()))),
+    // faces
+    Entry::robot(&faces::detect_face::DETECT_FACE, |s| Box::new(faces::detect_face::DetectFace::new(s.kit()))),
+    Entry::robot(&faces::identify_face::IDENTIFY_FACE, |s| Box::new(faces::identify_face::IdentifyFace::new(s.kit()))),
+    Entry::robot(&faces::enrol::ENROL, |s| Box::new(faces::enrol::Enrol::new(s.kit()))),
+    // dialogue: `say` needs no robot (the mission passes what it says to the world)
+    Entry::free(&dialogue::say::SAY, || Box::new(dialogue::say::Say::new())),
+    Entry { spec: &dialogue::classify_intent::CLASSIFY_INTENT, make: Make::IntentModel },
+    Entry::robot(&dialogue::listen::LISTEN, |s| Box::new(dialogue::listen::Listen::new(s.kit(), s.ears()))),
+    Entry::robot(&dialogue::listen::ASK, |s| Box::new(dialogue::listen::Ask::new(s.kit(), s.ears()))),
 ];
 
-/// Registers every skill that runs without a simulator, and declares [`ROBOT_SKILLS`] as
-/// coming with a robot, so that compiling any other catalogue skill says it is not yet
-/// available.
+/// One skill of [`SKILLS`].
+pub struct Entry {
+    pub spec: &'static NodeSpec,
+    make: Make,
+}
+
+/// How a skill's instances are made.
+enum Make {
+    /// from nothing: the skill needs no robot
+    Free(fn() -> Box<dyn Skill>),
+    /// from the robot's senses, shared by every skill of a run
+    Robot(fn(&Senses) -> Box<dyn Skill>),
+    /// from the intent model that [`register_intents`] loads once for the registry
+    IntentModel,
+}
+
+impl Entry {
+    const fn free(spec: &'static NodeSpec, make: fn() -> Box<dyn Skill>) -> Entry {
+        Entry { spec, make: Make::Free(make) }
+    }
+
+    const fn robot(spec: &'static NodeSpec, make: fn(&Senses) -> Box<dyn Skill>) -> Entry {
+        Entry { spec, make: Make::Robot(make) }
+    }
+
+    /// Whether the skill acts through a robot, so that without one it needs a world.
+    pub fn needs_robot(&self) -> bool {
+        matches!(self.make, Make::Robot(_))
+    }
+}
+
+/// What the robot's skills share in a run: the robot with its people tracker, and what
+/// was heard.
+struct Senses {
+    kit: Arc<MotionKit>,
+    ears: Arc<Ears>,
+}
+
+impl Senses {
+    fn kit(&self) -> Arc<MotionKit> {
+        Arc::clone(&self.kit)
+    }
+
+    fn ears(&self) -> Arc<Ears> {
+        Arc::clone(&self.ears)
+    }
+}
+
+/// The checker's catalogue: the node kinds and every skill of [`SKILLS`].
+pub fn catalog() -> &'static Specs {
+    static CATALOG: OnceLock<Specs> = OnceLock::new();
+    CATALOG.get_or_init(|| Specs::new(SKILLS.iter().map(|entry| entry.spec)))
+}
+
+/// Registers every skill that runs without a robot, and declares those that act through
+/// one, so that a program calling them checks and compiling it says it needs a world.
 pub fn register_all(registry: &mut Registry) {
-    registry.register(&specs::SAY, Box::new(|| Box::new(dialogue::say::Say::new())));
-    let _ = register_intents(registry, None);
-    registry.expect_with_robot(ROBOT_SKILLS.iter().map(|spec| spec.name));
+    for entry in SKILLS {
+        match entry.make {
+            Make::Free(make) => registry.register(entry.spec, Box::new(make)),
+            Make::Robot(_) => registry.expect_with_robot([entry.spec]),
+            Make::IntentModel => {
+                let _ = register_intents(registry, None);
+            }
+        }
+    }
 }
 
 /// Registers `classify_intent` over `backend`'s model, or with `None` the sentence encoder
@@ -59,51 +129,25 @@ pub fn register_intents(
     let intents = dialogue::classify_intent::SharedModel::new(backend);
     let shared = Arc::clone(&intents);
     registry.register(
-        &specs::CLASSIFY_INTENT,
+        &dialogue::classify_intent::CLASSIFY_INTENT,
         Box::new(move || Box::new(dialogue::classify_intent::ClassifyIntent::new(Arc::clone(&shared)))),
     );
     intents
 }
 
-/// Registers the skills that act through `robot` ([`ROBOT_SKILLS`]): motion, faces, and
-/// `listen` and `ask`. They share one people tracker, returned so that the run loop can
-/// feed it every sensor frame (`Perception::update`) while no skill is looking.
+/// Registers the skills of [`SKILLS`] that act through `robot`. They share one people
+/// tracker, returned so that the run loop can feed it every sensor frame
+/// (`Perception::update`) while no skill is looking.
 pub fn register_robot(registry: &mut Registry, robot: SharedRobot) -> Arc<perception::Perception> {
-    use motion::*;
     registry.attach_robot();
     let perception = perception::Perception::new();
-    let kit = motion::kit::MotionKit::with_perception(robot, Arc::clone(&perception));
-    macro_rules! skill {
-        ($spec:expr, $make:path) => {{
-            let kit = Arc::clone(&kit);
-            registry.register(&$spec, Box::new(move || Box::new($make(Arc::clone(&kit)))));
-        }};
+    let kit = MotionKit::with_perception(robot, Arc::clone(&perception));
+    let senses = Arc::new(Senses { kit, ears: Ears::new() });
+    for entry in SKILLS {
+        if let Make::Robot(make) = entry.make {
+            let senses = Arc::clone(&senses);
+            registry.register(entry.spec, Box::new(move || make(&senses)));
+        }
     }
-    skill!(specs::NAVIGATE, navigate::Navigate::new);
-    skill!(specs::GO_HOME, go_home::GoHome::new);
-    skill!(specs::APPROACH, approach::Approach::new);
-    skill!(specs::FOLLOW, approach::Follow::new);
-    skill!(specs::TURN_TO, turn_to::TurnTo::new);
-    skill!(specs::STOP, stop::Stop::new);
-    skill!(specs::COMFORT_DISTANCE, comfort_distance::ComfortDistance::new);
-    skill!(specs::WAIT_FOR_PERSON, wait_for_person::WaitForPerson::new);
-    skill!(specs::GUIDE, guide::Guide::new);
-    // faces
-    skill!(specs::DETECT_FACE, faces::detect_face::DetectFace::new);
-    skill!(specs::IDENTIFY_FACE, faces::identify_face::IdentifyFace::new);
-    skill!(specs::ENROL, faces::enrol::Enrol::new);
-    // dialogue: `say` needs no robot (the mission passes what it says to the world)
-    let ears = dialogue::listen::Ears::new();
-    {
-        let (kit, ears) = (Arc::clone(&kit), Arc::clone(&ears));
-        registry.register(
-            &specs::LISTEN,
-            Box::new(move || Box::new(dialogue::listen::Listen::new(Arc::clone(&kit), Arc::clone(&ears)))),
-        );
-    }
-    registry.register(
-        &specs::ASK,
-        Box::new(move || Box::new(dialogue::listen::Ask::new(Arc::clone(&kit), Arc::clone(&ears)))),
-    );
     perception
 }

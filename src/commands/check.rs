@@ -60,7 +60,9 @@ pub struct Checked {
 }
 
 pub fn run(args: &Args) -> Outcome {
+    // the catalogue is what a run would have: every registered skill, and the mock rules'
     let mut registry = runtime::Registry::new();
+    skills::register_all(&mut registry);
     if let Some(rules) = &args.mock {
         match crate::mock_rules::load(rules) {
             Ok(rules) => {
@@ -215,7 +217,7 @@ fn check_plan(plan: &Plan, catalog: &dyn lang::catalog::Catalog) -> (Option<Chec
 
 /// The load and parse diagnostics of `project` and the check diagnostics of each entry, sorted.
 pub fn check_entries(project: &Project, entries: &[FileId], options: &CheckOptions) -> Vec<Diagnostic> {
-    check_entries_with(project, entries, options, lang::catalog::builtin())
+    check_entries_with(project, entries, options, skills::catalog())
 }
 
 /// [`check_entries`] with the node kinds and skills of `catalog`.

@@ -5,13 +5,16 @@
 //! and the checker, the formatter, the XML `TreeNodesModel` export, the REPL's `:help` and
 //! the spec tests all read it, so the documentation cannot drift from the code.
 //!
-//! The checker sees specs only through the [`Catalog`] trait. [`BuiltinCatalog`] holds the
-//! node kinds of [`nodes`] (DESIGN §3) and the skill signatures of [`skills`] (DESIGN §6);
-//! the runtime's skill registry can implement [`Catalog`] too. The special forms `check`,
-//! `do`, `if`, `while`, `switch` and `for` belong to the grammar, not to the catalog.
+//! The checker sees specs only through the [`Catalog`] trait, and `lang` knows no skill by
+//! name: [`node_kinds`] holds the built-in node kinds of [`nodes`] (DESIGN §3); each skill
+//! declares its spec beside its code in the `skills` crate, and whoever checks a program
+//! gives the checker a catalogue of both ([`Specs`], or the runtime's registry). The
+//! special forms `check`, `do`, `if`, `while`, `switch` and `for` belong to the grammar,
+//! not to the catalog.
 
+#[cfg(any(test, feature = "testgen"))]
+pub mod fixture;
 pub mod nodes;
-pub mod skills;
 
 use std::sync::OnceLock;
 
@@ -19,7 +22,7 @@ use std::sync::OnceLock;
 ///
 /// Users write the first twelve by name in tree parameters (`tree tour(stops: list)`);
 /// [`PortType::accepts`] says which value types a port takes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum PortType {
     /// A whole number: `3`, `-1`.
     Int,
@@ -216,6 +219,74 @@ impl Always {
     }
 }
 
+/// What the runtime runs for a node: one of the built-in kinds, or a skill found in the
+/// skill registry. Compiling matches it exhaustively, so a new [`nodes::Builtin`] variant
+/// makes the compiler list every place that must learn it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    Builtin(nodes::Builtin),
+    Skill,
+}
+
+/// What a decorator makes of its child's outcome, when that is fixed (`invert`,
+/// `force_success`): a child that never finishes keeps it RUNNING.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Turns {
+    /// what a child SUCCESS becomes
+    pub success: Always,
+    /// what a child FAILURE becomes
+    pub failure: Always,
+}
+
+impl Turns {
+    /// What the decorator always returns over a child that always returns `child`, or, when
+    /// the child's outcome is not fixed (`None`), when both outcomes become the same.
+    pub fn apply(self, child: Option<Always>) -> Option<Always> {
+        match child {
+            Some(Always::Running) => Some(Always::Running),
+            Some(Always::Success) => Some(self.success),
+            Some(Always::Failure) => Some(self.failure),
+            None => (self.success == self.failure).then_some(self.success),
+        }
+    }
+}
+
+/// The numbers a port takes. `arbor check` rejects a literal outside it; when the node
+/// runs, a computed value outside it is a located fault, never clamped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Range {
+    /// 0 or more: durations, distances, thresholds
+    NonNegative,
+    /// more than 0: rates
+    Positive,
+    /// a count: 1 or more, or -1 for "forever" or "all"
+    Count,
+    /// 0 to 1: probabilities and confidences
+    Fraction,
+}
+
+impl Range {
+    /// Whether `value` (in base units: seconds, metres, radians) is in the range.
+    pub fn contains(self, value: f64) -> bool {
+        match self {
+            Range::NonNegative => value >= 0.0,
+            Range::Positive => value > 0.0,
+            Range::Count => value == -1.0 || (value >= 1.0 && value.fract() == 0.0),
+            Range::Fraction => (0.0..=1.0).contains(&value),
+        }
+    }
+
+    /// The range in words, for hints and the reference: "≥ 0", "1 or more, or -1 for ever".
+    pub fn describe(self) -> String {
+        match self {
+            Range::NonNegative => "0 or more".to_owned(),
+            Range::Positive => "more than 0".to_owned(),
+            Range::Count => "1 or more, or -1 (no limit)".to_owned(),
+            Range::Fraction => "0 to 1".to_owned(),
+        }
+    }
+}
+
 /// One input port of a node: `tolerance: distance = 0.25m`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PortSpec {
@@ -223,13 +294,20 @@ pub struct PortSpec {
     pub ty: PortType,
     /// default value written as `.tree` source, e.g. "1.0m", "10s"; None = required
     pub default: Option<&'static str>,
+    /// the numbers it takes, for number-like ports; None = any
+    pub range: Option<Range>,
     pub description: &'static str,
 }
 
 impl PortSpec {
     /// A port the user must give.
     pub const fn required(name: &'static str, ty: PortType, description: &'static str) -> PortSpec {
-        PortSpec { name, ty, default: None, description }
+        PortSpec { name, ty, default: None, range: None, description }
+    }
+
+    /// The port, taking only the numbers of `range`.
+    pub const fn within(self, range: Range) -> PortSpec {
+        PortSpec { range: Some(range), ..self }
     }
 
     /// A port with a default, written as `.tree` source (`"0.25m"`, `"10s"`, `"\"\""`).
@@ -239,7 +317,7 @@ impl PortSpec {
         default: &'static str,
         description: &'static str,
     ) -> PortSpec {
-        PortSpec { name, ty, default: Some(default), description }
+        PortSpec { name, ty, default: Some(default), range: None, description }
     }
 
     /// True when the port has no default.
@@ -255,6 +333,7 @@ pub type Field = (&'static str, PortType, &'static str);
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NodeSpec {
     pub name: &'static str,
+    pub kind: Kind,
     pub category: NodeCategory,
     pub children: Children,
     pub inputs: &'static [PortSpec],
@@ -265,6 +344,13 @@ pub struct NodeSpec {
     /// fields of that output record, for docs and field checks: (name, type, description)
     pub output_fields: &'static [(&'static str, PortType, &'static str)],
     pub always: Option<Always>,
+    /// decorators: what the node makes of its child's outcome, when that is fixed
+    pub turns: Option<Turns>,
+    /// composites: the child outcomes that end the node, so that a child which always
+    /// returns one of them leaves the children after it unreachable
+    pub ends_on: &'static [Always],
+    /// the BehaviorTree.CPP 4 (or Nav2) node with the same semantics, `""` when none
+    pub peer: &'static str,
     /// What the node does; the first line is a summary, then one line per child outcome.
     pub description: &'static str,
     /// one line of `.tree` source using the node; it must be valid in the language (see below)
@@ -277,9 +363,10 @@ impl NodeSpec {
     /// A spec of `category` with no ports, no output and an empty description; the
     /// constructors below fill in the children, and a struct update fills the rest:
     /// `NodeSpec { inputs: &[…], ..NodeSpec::decorator("retry") }`.
-    pub const fn new(name: &'static str, category: NodeCategory, children: Children) -> NodeSpec {
+    pub const fn new(name: &'static str, kind: Kind, category: NodeCategory, children: Children) -> NodeSpec {
         NodeSpec {
             name,
+            kind,
             category,
             children,
             inputs: &[],
@@ -287,29 +374,32 @@ impl NodeSpec {
             output: None,
             output_fields: &[],
             always: None,
+            turns: None,
+            ends_on: &[],
+            peer: "",
             description: "",
             example: "",
         }
     }
 
-    /// A composite: one or more children.
-    pub const fn composite(name: &'static str) -> NodeSpec {
-        NodeSpec::new(name, NodeCategory::Composite, Children::AtLeast(1))
+    /// A built-in composite: one or more children.
+    pub const fn composite(name: &'static str, kind: nodes::Builtin) -> NodeSpec {
+        NodeSpec::new(name, Kind::Builtin(kind), NodeCategory::Composite, Children::AtLeast(1))
     }
 
-    /// A decorator: exactly one child.
-    pub const fn decorator(name: &'static str) -> NodeSpec {
-        NodeSpec::new(name, NodeCategory::Decorator, Children::Exactly(1))
+    /// A built-in decorator: exactly one child.
+    pub const fn decorator(name: &'static str, kind: nodes::Builtin) -> NodeSpec {
+        NodeSpec::new(name, Kind::Builtin(kind), NodeCategory::Decorator, Children::Exactly(1))
     }
 
     /// A built-in leaf: no children.
-    pub const fn leaf(name: &'static str) -> NodeSpec {
-        NodeSpec::new(name, NodeCategory::Leaf, Children::None)
+    pub const fn leaf(name: &'static str, kind: nodes::Builtin) -> NodeSpec {
+        NodeSpec::new(name, Kind::Builtin(kind), NodeCategory::Leaf, Children::None)
     }
 
     /// A skill: no children.
     pub const fn skill(name: &'static str) -> NodeSpec {
-        NodeSpec::new(name, NodeCategory::Skill, Children::None)
+        NodeSpec::new(name, Kind::Skill, NodeCategory::Skill, Children::None)
     }
 
     /// The input port called `name`.
@@ -376,19 +466,26 @@ pub trait Catalog: Sync {
     fn names(&self) -> Vec<&str>;
 }
 
-/// The built-in node kinds and skill signatures.
+/// A catalogue of specs held in memory: the node kinds and the skills someone registered.
 #[derive(Debug, Clone)]
-pub struct BuiltinCatalog {
+pub struct Specs {
     /// Sorted by name, names unique.
     specs: Vec<&'static NodeSpec>,
 }
 
-impl BuiltinCatalog {
-    /// The node kinds of [`nodes::ALL`] and the skills of [`skills::ALL`].
-    pub fn new() -> Self {
-        let mut specs: Vec<&'static NodeSpec> = nodes::ALL.iter().chain(skills::ALL.iter()).copied().collect();
+impl Specs {
+    /// The node kinds of [`nodes::ALL`] and `skills`.
+    ///
+    /// # Panics
+    ///
+    /// When two specs share a name: that is a programming error of whoever lists them.
+    pub fn new(skills: impl IntoIterator<Item = &'static NodeSpec>) -> Self {
+        let mut specs: Vec<&'static NodeSpec> = nodes::ALL.iter().copied().chain(skills).collect();
         specs.sort_by_key(|spec| spec.name);
-        BuiltinCatalog { specs }
+        if let Some(pair) = specs.windows(2).find(|pair| pair[0].name == pair[1].name) {
+            panic!("two specs are called `{}`", pair[0].name);
+        }
+        Specs { specs }
     }
 
     /// Every spec, sorted by name.
@@ -401,39 +498,17 @@ impl BuiltinCatalog {
         self.specs().filter(move |spec| spec.category == category)
     }
 
-    /// The fields of a record type, for field checks on `face.name`: those of the skill
-    /// outputs with that record type, or the person fields ([`skills::PERSON_FIELDS`]).
-    /// None for types without fields.
+    /// The fields of a record type, for field checks on `face.name`: those of the first
+    /// output of that type that declares fields. None for types without fields.
     pub fn fields_of(&self, ty: PortType) -> Option<&'static [Field]> {
-        match ty {
-            PortType::Person => Some(skills::PERSON_FIELDS),
-            PortType::Record(_) => self
-                .specs
-                .iter()
-                .find(|spec| spec.output == Some(ty) && !spec.output_fields.is_empty())
-                .map(|spec| spec.output_fields),
-            PortType::Int
-            | PortType::Float
-            | PortType::Bool
-            | PortType::String
-            | PortType::Duration
-            | PortType::Angle
-            | PortType::Distance
-            | PortType::List
-            | PortType::Map
-            | PortType::Any
-            | PortType::Place => None,
-        }
+        self.specs
+            .iter()
+            .find(|spec| spec.output == Some(ty) && !spec.output_fields.is_empty())
+            .map(|spec| spec.output_fields)
     }
 }
 
-impl Default for BuiltinCatalog {
-    fn default() -> Self {
-        BuiltinCatalog::new()
-    }
-}
-
-impl Catalog for BuiltinCatalog {
+impl Catalog for Specs {
     fn lookup(&self, name: &str) -> Option<&NodeSpec> {
         self.specs.binary_search_by(|spec| spec.name.cmp(name)).ok().and_then(|index| self.specs.get(index).copied())
     }
@@ -443,10 +518,17 @@ impl Catalog for BuiltinCatalog {
     }
 }
 
-/// A shared static instance.
-pub fn builtin() -> &'static BuiltinCatalog {
-    static CATALOG: OnceLock<BuiltinCatalog> = OnceLock::new();
-    CATALOG.get_or_init(BuiltinCatalog::new)
+/// The built-in node kinds alone: what a program may use with no skill registered.
+pub fn node_kinds() -> &'static Specs {
+    static CATALOG: OnceLock<Specs> = OnceLock::new();
+    CATALOG.get_or_init(|| Specs::new([]))
+}
+
+/// The node kinds and the [`fixture`] skills, for `lang`'s tests and generators.
+#[cfg(any(test, feature = "testgen"))]
+pub fn fixture() -> &'static Specs {
+    static CATALOG: OnceLock<Specs> = OnceLock::new();
+    CATALOG.get_or_init(|| Specs::new(fixture::SKILLS.iter().copied()))
 }
 
 #[cfg(test)]
@@ -456,10 +538,10 @@ mod tests {
 
     #[test]
     fn names_are_unique_and_sorted() {
-        let names = builtin().names();
+        let names = fixture().names();
         let unique: HashSet<&str> = names.iter().copied().collect();
         assert_eq!(unique.len(), names.len());
-        assert_eq!(names.len(), nodes::ALL.len() + skills::ALL.len());
+        assert_eq!(names.len(), nodes::ALL.len() + fixture::SKILLS.len());
         let mut sorted = names.clone();
         sorted.sort_unstable();
         assert_eq!(sorted, names);
@@ -467,7 +549,7 @@ mod tests {
 
     #[test]
     fn every_positional_names_an_input() {
-        for spec in builtin().specs() {
+        for spec in fixture().specs() {
             if let Some(positional) = spec.positional {
                 assert!(spec.input(positional).is_some(), "{}: positional `{positional}` is not an input", spec.name);
             }
@@ -476,7 +558,7 @@ mod tests {
 
     #[test]
     fn lookup_finds_retry() {
-        let retry = builtin().lookup("retry").expect("retry is built in");
+        let retry = fixture().lookup("retry").expect("retry is built in");
         assert_eq!(retry.category, NodeCategory::Decorator);
         assert_eq!(retry.children, Children::Exactly(1));
         assert_eq!(retry.positional, Some("attempts"));
@@ -484,19 +566,19 @@ mod tests {
         assert_eq!(attempts.ty, PortType::Int);
         assert!(attempts.is_required());
         assert_eq!(retry.signature(), "retry(attempts: int) { child }");
-        assert_eq!(builtin().lookup("detect_fase"), None);
+        assert_eq!(fixture().lookup("detect_fase"), None);
     }
 
     #[test]
     fn special_forms_are_not_catalog_names() {
         for form in ["check", "do", "if", "else", "while", "switch", "for", "in", "tree", "import"] {
-            assert_eq!(builtin().lookup(form), None, "{form}");
+            assert_eq!(fixture().lookup(form), None, "{form}");
         }
     }
 
     #[test]
     fn ports_are_unique_and_described() {
-        for spec in builtin().specs() {
+        for spec in fixture().specs() {
             let mut seen = HashSet::new();
             for port in spec.inputs {
                 assert!(seen.insert(port.name), "{}: port `{}` twice", spec.name, port.name);
@@ -515,7 +597,7 @@ mod tests {
 
     #[test]
     fn shapes_match_categories() {
-        for spec in builtin().specs() {
+        for spec in fixture().specs() {
             match spec.category {
                 NodeCategory::Composite => assert_eq!(spec.children, Children::AtLeast(1)),
                 NodeCategory::Decorator => assert_eq!(spec.children, Children::Exactly(1)),
@@ -542,7 +624,7 @@ mod tests {
     /// Every example is one line, uses its node, and calls only catalog names.
     #[test]
     fn examples_use_only_builtin_names() {
-        let catalog = builtin();
+        let catalog = fixture();
         for spec in catalog.specs() {
             let example = spec.example;
             assert!(!example.is_empty(), "{}: no example", spec.name);
@@ -605,7 +687,7 @@ mod tests {
 
     #[test]
     fn record_fields_are_found() {
-        let catalog = builtin();
+        let catalog = fixture();
         let face = catalog.fields_of(PortType::Record("face")).expect("face fields");
         assert!(face.iter().any(|field| field.0 == "name"));
         let person = catalog.fields_of(PortType::Person).expect("person fields");

@@ -12,7 +12,36 @@
 //! The special forms `check`, `do`, `if`, `while`, `switch` and `for` are grammar, not
 //! catalog entries.
 
-use super::{Always, NodeSpec, PortSpec, PortType};
+use super::{Always, NodeSpec, PortSpec, PortType, Turns};
+
+/// The built-in node kinds, one variant per spec of [`ALL`]. The runtime compiles each
+/// variant to its own code; a new one is a spec here, a variant, and a function in
+/// `runtime/src/nodes/`, and the compiler lists whatever else must learn it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Builtin {
+    Sequence,
+    ReactiveSequence,
+    SequenceWithMemory,
+    Fallback,
+    ReactiveFallback,
+    Parallel,
+    Invert,
+    ForceSuccess,
+    ForceFailure,
+    Repeat,
+    Retry,
+    Timeout,
+    Delay,
+    Once,
+    Cooldown,
+    Rate,
+    UntilFailure,
+    Wait,
+    Succeed,
+    Fail,
+    Running,
+    Log,
+}
 
 /// Every built-in node kind.
 pub const ALL: &[&NodeSpec] = &[
@@ -44,90 +73,69 @@ pub const ALL: &[&NodeSpec] = &[
 // Composites
 // ---------------------------------------------------------------------------------------
 
-/// Ticks children in order until one fails (BehaviorTree.CPP `Sequence`).
-///
-/// - child SUCCESS: tick the next child in the same tick; after the last, SUCCESS
-/// - child RUNNING: RUNNING; the next tick resumes at this child
-/// - child FAILURE: halt the rest, FAILURE; the next tick starts from the first child
+/// `sequence`: what it does is its `description`.
 pub const SEQUENCE: NodeSpec = NodeSpec {
+    peer: "Sequence",
+    ends_on: &[Always::Failure, Always::Running],
     description: "Ticks its children in order until one fails.\n\
         - child SUCCESS: tick the next child in the same tick; after the last, SUCCESS\n\
         - child RUNNING: RUNNING; the next tick resumes at this child (earlier children are not ticked again)\n\
         - child FAILURE: halt the rest, FAILURE; the next tick starts from the first child",
     example: r#"sequence "greet" { turn_to(target: "entrance") say(text: "Hello!") }"#,
-    ..NodeSpec::composite("sequence")
+    ..NodeSpec::composite("sequence", Builtin::Sequence)
 };
 
-/// Ticks children in order from the first on every tick, so earlier children act as
-/// guards that must keep holding (BehaviorTree.CPP `ReactiveSequence`).
-///
-/// - child SUCCESS: tick the next child; after the last, SUCCESS
-/// - child RUNNING: halt any other running child, RUNNING; the next tick starts again from
-///   the first child
-/// - child FAILURE: halt the running children, FAILURE
+/// `reactive_sequence`: what it does is its `description`.
 pub const REACTIVE_SEQUENCE: NodeSpec = NodeSpec {
+    peer: "ReactiveSequence",
+    ends_on: &[Always::Failure, Always::Running],
     description: "Ticks its children in order from the first on every tick: earlier children are guards that must keep holding while a later one runs.\n\
         - child SUCCESS: tick the next child; after the last, SUCCESS\n\
         - child RUNNING: halt any other running child, RUNNING; the next tick starts again from the first child\n\
         - child FAILURE: halt the running children (the action under a guard that turned false), FAILURE",
     example: r#"reactive_sequence { detect_face() approach(person: "Alice") }"#,
-    ..NodeSpec::composite("reactive_sequence")
+    ..NodeSpec::composite("reactive_sequence", Builtin::ReactiveSequence)
 };
 
-/// A sequence that remembers its progress across failures (BehaviorTree.CPP
-/// `SequenceWithMemory`).
-///
-/// - child SUCCESS: tick the next child; after the last, SUCCESS
-/// - child RUNNING: RUNNING; the next tick resumes at this child
-/// - child FAILURE: FAILURE; the next tick ticks the failed child again, not the ones
-///   before it
+/// `sequence_with_memory`: what it does is its `description`.
 pub const SEQUENCE_WITH_MEMORY: NodeSpec = NodeSpec {
+    peer: "SequenceWithMemory",
+    ends_on: &[Always::Failure, Always::Running],
     description: "Ticks its children in order, and a failure does not make it start over: done children stay done until the whole sequence succeeds or is halted.\n\
         - child SUCCESS: tick the next child; after the last, SUCCESS\n\
         - child RUNNING: RUNNING; the next tick resumes at this child\n\
         - child FAILURE: FAILURE; the next tick ticks the failed child again, not the ones before it",
     example: r#"sequence_with_memory { navigate(to: "platform 1") say(text: "This is platform 1.") }"#,
-    ..NodeSpec::composite("sequence_with_memory")
+    ..NodeSpec::composite("sequence_with_memory", Builtin::SequenceWithMemory)
 };
 
-/// Tries children in order until one succeeds (BehaviorTree.CPP `Fallback`).
-///
-/// - child SUCCESS: halt the rest, SUCCESS
-/// - child RUNNING: RUNNING; the next tick resumes at this child
-/// - child FAILURE: tick the next child in the same tick; after the last, FAILURE
+/// `fallback`: what it does is its `description`.
 pub const FALLBACK: NodeSpec = NodeSpec {
+    peer: "Fallback",
+    ends_on: &[Always::Success, Always::Running],
     description: "Tries its children in order until one succeeds.\n\
         - child SUCCESS: halt the rest, SUCCESS; the next tick starts from the first child\n\
         - child RUNNING: RUNNING; the next tick resumes at this child (earlier children are not ticked again)\n\
         - child FAILURE: tick the next child in the same tick; after the last, FAILURE",
     example: r#"fallback { navigate(to: "cafe") say(text: "I cannot get to the cafe.") }"#,
-    ..NodeSpec::composite("fallback")
+    ..NodeSpec::composite("fallback", Builtin::Fallback)
 };
 
-/// Tries children in order from the first on every tick, so a higher-priority child that
-/// becomes ready takes over (BehaviorTree.CPP `ReactiveFallback`).
-///
-/// - child SUCCESS: halt the running children, SUCCESS
-/// - child RUNNING: halt any other running child, RUNNING; the next tick starts again from
-///   the first child
-/// - child FAILURE: tick the next child; after the last, FAILURE
+/// `reactive_fallback`: what it does is its `description`.
 pub const REACTIVE_FALLBACK: NodeSpec = NodeSpec {
+    peer: "ReactiveFallback",
+    ends_on: &[Always::Success, Always::Running],
     description: "Tries its children in order from the first on every tick: a higher-priority child that becomes ready takes over from a lower one that runs.\n\
         - child SUCCESS: halt the running children, SUCCESS\n\
         - child RUNNING: halt any other running child (a lower-priority one that was running), RUNNING; the next tick starts again from the first child\n\
         - child FAILURE: tick the next child; after the last, FAILURE",
     example: r#"reactive_fallback { detect_face() turn_to(target: "entrance") }"#,
-    ..NodeSpec::composite("reactive_fallback")
+    ..NodeSpec::composite("reactive_fallback", Builtin::ReactiveFallback)
 };
 
-/// Ticks all children on each tick and counts their results (BehaviorTree.CPP `Parallel`).
-///
-/// - child SUCCESS: not ticked again; once `success` children have succeeded, halt the
-///   running ones, SUCCESS
-/// - child RUNNING: ticked again next tick; RUNNING while neither threshold is reached
-/// - child FAILURE: not ticked again; once `failure` children have failed, or `success`
-///   can no longer be reached, halt the running ones, FAILURE
+/// `parallel`: what it does is its `description`.
 pub const PARALLEL: NodeSpec = NodeSpec {
+    peer: "Parallel",
     inputs: &[
         PortSpec::optional(
             "success",
@@ -147,62 +155,52 @@ pub const PARALLEL: NodeSpec = NodeSpec {
         - child RUNNING: ticked again next tick; RUNNING while neither threshold is reached\n\
         - child FAILURE: once `failure` children have failed, or `success` successes can no longer be reached, halt the running ones, FAILURE",
     example: r#"parallel(success: 1) { wait(2s) say(text: "Hello!") }"#,
-    ..NodeSpec::composite("parallel")
+    ..NodeSpec::composite("parallel", Builtin::Parallel)
 };
 
 // ---------------------------------------------------------------------------------------
 // Decorators
 // ---------------------------------------------------------------------------------------
 
-/// Swaps its child's SUCCESS and FAILURE (BehaviorTree.CPP `Inverter`).
-///
-/// - child SUCCESS: FAILURE
-/// - child RUNNING: RUNNING
-/// - child FAILURE: SUCCESS
+/// `invert`: what it does is its `description`.
 pub const INVERT: NodeSpec = NodeSpec {
+    peer: "Inverter",
+    turns: Some(Turns { success: Always::Failure, failure: Always::Success }),
     description: "Swaps its child's SUCCESS and FAILURE.\n\
         - child SUCCESS: FAILURE\n\
         - child RUNNING: RUNNING\n\
         - child FAILURE: SUCCESS",
     example: "invert { detect_face() }",
-    ..NodeSpec::decorator("invert")
+    ..NodeSpec::decorator("invert", Builtin::Invert)
 };
 
-/// Succeeds whenever its child finishes (BehaviorTree.CPP `ForceSuccess`).
-///
-/// - child SUCCESS: SUCCESS
-/// - child RUNNING: RUNNING
-/// - child FAILURE: SUCCESS
+/// `force_success`: what it does is its `description`.
 pub const FORCE_SUCCESS: NodeSpec = NodeSpec {
+    peer: "ForceSuccess",
+    turns: Some(Turns { success: Always::Success, failure: Always::Success }),
     description: "Succeeds whenever its child finishes: for optional steps.\n\
         - child SUCCESS: SUCCESS\n\
         - child RUNNING: RUNNING\n\
         - child FAILURE: SUCCESS",
     example: r#"force_success { say(text: "Welcome to the station!") }"#,
-    ..NodeSpec::decorator("force_success")
+    ..NodeSpec::decorator("force_success", Builtin::ForceSuccess)
 };
 
-/// Fails whenever its child finishes (BehaviorTree.CPP `ForceFailure`).
-///
-/// - child SUCCESS: FAILURE
-/// - child RUNNING: RUNNING
-/// - child FAILURE: FAILURE
+/// `force_failure`: what it does is its `description`.
 pub const FORCE_FAILURE: NodeSpec = NodeSpec {
+    peer: "ForceFailure",
+    turns: Some(Turns { success: Always::Failure, failure: Always::Failure }),
     description: "Fails whenever its child finishes: to run a step and still try the next child of a fallback.\n\
         - child SUCCESS: FAILURE\n\
         - child RUNNING: RUNNING\n\
         - child FAILURE: FAILURE",
     example: r#"force_failure { log("tried the lift") }"#,
-    ..NodeSpec::decorator("force_failure")
+    ..NodeSpec::decorator("force_failure", Builtin::ForceFailure)
 };
 
-/// Runs its child `times` times in a row, or forever (BehaviorTree.CPP `Repeat`).
-///
-/// - child SUCCESS: count it; after `times` successes, SUCCESS; otherwise start the child
-///   again — on the next tick, returning RUNNING, if it finished within this tick
-/// - child RUNNING: RUNNING
-/// - child FAILURE: FAILURE (the count starts over on the next activation)
+/// `repeat`: what it does is its `description`.
 pub const REPEAT: NodeSpec = NodeSpec {
+    peer: "Repeat",
     inputs: &[PortSpec::optional(
         "times",
         PortType::Int,
@@ -215,17 +213,12 @@ pub const REPEAT: NodeSpec = NodeSpec {
         - child RUNNING: RUNNING\n\
         - child FAILURE: FAILURE; the count starts over on the next activation",
     example: r#"repeat(3) { say(text: "Hello!") }"#,
-    ..NodeSpec::decorator("repeat")
+    ..NodeSpec::decorator("repeat", Builtin::Repeat)
 };
 
-/// Runs its child again after a failure, up to `attempts` tries (BehaviorTree.CPP
-/// `RetryUntilSuccessful`).
-///
-/// - child SUCCESS: SUCCESS
-/// - child RUNNING: RUNNING
-/// - child FAILURE: count it; after `attempts` failures, FAILURE; otherwise start the child
-///   again — on the next tick, returning RUNNING, if it finished within this tick
+/// `retry`: what it does is its `description`.
 pub const RETRY: NodeSpec = NodeSpec {
+    peer: "RetryUntilSuccessful",
     inputs: &[PortSpec::required(
         "attempts",
         PortType::Int,
@@ -237,16 +230,12 @@ pub const RETRY: NodeSpec = NodeSpec {
         - child RUNNING: RUNNING\n\
         - child FAILURE: count it; after `attempts` failures, FAILURE; otherwise start the child again: on the next tick (returning RUNNING) if it finished within this tick",
     example: r#"retry(3) { navigate(to: "kiosk") }"#,
-    ..NodeSpec::decorator("retry")
+    ..NodeSpec::decorator("retry", Builtin::Retry)
 };
 
-/// Gives its child a time limit (BehaviorTree.CPP `Timeout`).
-///
-/// - child SUCCESS: SUCCESS
-/// - child RUNNING: RUNNING until `after` has passed since the decorator started; then
-///   halt the child, FAILURE
-/// - child FAILURE: FAILURE
+/// `timeout`: what it does is its `description`.
 pub const TIMEOUT: NodeSpec = NodeSpec {
+    peer: "Timeout",
     inputs: &[PortSpec::required(
         "after",
         PortType::Duration,
@@ -258,20 +247,12 @@ pub const TIMEOUT: NodeSpec = NodeSpec {
         - child RUNNING: RUNNING; once `after` has passed, halt the child, FAILURE\n\
         - child FAILURE: FAILURE",
     example: r#"timeout(5s) { navigate(to: "cafe") }"#,
-    ..NodeSpec::decorator("timeout")
+    ..NodeSpec::decorator("timeout", Builtin::Timeout)
 };
 
-/// Waits before starting its child (BehaviorTree.CPP `Delay`).
-///
-/// RUNNING without ticking the child until `by` has passed since the decorator started;
-/// then it ticks the child:
-///
-/// - child SUCCESS: SUCCESS
-/// - child RUNNING: RUNNING
-/// - child FAILURE: FAILURE
-///
-/// Halting it during the wait cancels the wait; each activation waits again.
+/// `delay`: what it does is its `description`.
 pub const DELAY: NodeSpec = NodeSpec {
+    peer: "Delay",
     inputs: &[PortSpec::required(
         "by",
         PortType::Duration,
@@ -283,29 +264,21 @@ pub const DELAY: NodeSpec = NodeSpec {
         - child RUNNING: RUNNING\n\
         - child FAILURE: FAILURE",
     example: r#"delay(500ms) { say(text: "Welcome!") }"#,
-    ..NodeSpec::decorator("delay")
+    ..NodeSpec::decorator("delay", Builtin::Delay)
 };
 
-/// Runs its child to completion once per run (BehaviorTree.CPP `RunOnce` with
-/// `then_skip="false"`).
-///
-/// - child SUCCESS: SUCCESS, and every later tick returns SUCCESS without ticking it
-/// - child RUNNING: RUNNING
-/// - child FAILURE: FAILURE, and every later tick returns FAILURE without ticking it
+/// `once`: what it does is its `description`.
 pub const ONCE: NodeSpec = NodeSpec {
+    peer: "RunOnce",
     description: "Runs its child to completion once; afterwards it returns that result without ticking the child again, for the rest of the run.\n\
         - child SUCCESS: SUCCESS, and SUCCESS on every later tick\n\
         - child RUNNING: RUNNING (halting it before it finishes lets the next activation start over)\n\
         - child FAILURE: FAILURE, and FAILURE on every later tick",
     example: r#"once { say(text: "Good morning!") }"#,
-    ..NodeSpec::decorator("once")
+    ..NodeSpec::decorator("once", Builtin::Once)
 };
 
-/// Rests for `period` after its child finishes.
-///
-/// - child SUCCESS: SUCCESS; for `period` after, FAILURE without ticking the child
-/// - child RUNNING: RUNNING
-/// - child FAILURE: FAILURE; for `period` after, FAILURE without ticking the child
+/// `cooldown`: what it does is its `description`.
 pub const COOLDOWN: NodeSpec = NodeSpec {
     inputs: &[PortSpec::required(
         "period",
@@ -318,18 +291,12 @@ pub const COOLDOWN: NodeSpec = NodeSpec {
         - child RUNNING: RUNNING\n\
         - child FAILURE: FAILURE; then FAILURE, child untouched, until `period` has passed",
     example: r#"cooldown(30s) { say(text: "Please mind the gap.") }"#,
-    ..NodeSpec::decorator("cooldown")
+    ..NodeSpec::decorator("cooldown", Builtin::Cooldown)
 };
 
-/// Starts its child at most `hz` times a second (Nav2 `RateController`).
-///
-/// A child that finished is started again only when `1 / hz` has passed since it last
-/// started; until then the node returns RUNNING without ticking it.
-///
-/// - child SUCCESS: SUCCESS
-/// - child RUNNING: RUNNING; a running child is ticked on every tick
-/// - child FAILURE: FAILURE
+/// `rate`: what it does is its `description`.
 pub const RATE: NodeSpec = NodeSpec {
+    peer: "RateController",
     inputs: &[PortSpec::required(
         "hz",
         PortType::Float,
@@ -341,65 +308,64 @@ pub const RATE: NodeSpec = NodeSpec {
         - child RUNNING: RUNNING; a running child is ticked on every tick\n\
         - child FAILURE: FAILURE",
     example: "rate(2.0) { detect_face() }",
-    ..NodeSpec::decorator("rate")
+    ..NodeSpec::decorator("rate", Builtin::Rate)
 };
 
-/// Keeps running its child until it fails (BehaviorTree.CPP `KeepRunningUntilFailure`).
-///
-/// - child SUCCESS: RUNNING; the child starts again on the next tick
-/// - child RUNNING: RUNNING
-/// - child FAILURE: FAILURE
+/// `until_failure`: what it does is its `description`.
 pub const UNTIL_FAILURE: NodeSpec = NodeSpec {
+    peer: "KeepRunningUntilFailure",
     description: "Runs its child again and again until it fails.\n\
         - child SUCCESS: RUNNING; the child starts again on the next tick\n\
         - child RUNNING: RUNNING\n\
         - child FAILURE: FAILURE",
     example: "until_failure { detect_face() }",
-    ..NodeSpec::decorator("until_failure")
+    ..NodeSpec::decorator("until_failure", Builtin::UntilFailure)
 };
 
 // ---------------------------------------------------------------------------------------
 // Leaves
 // ---------------------------------------------------------------------------------------
 
-/// Waits: RUNNING until `duration` has passed since it started, then SUCCESS.
+/// `wait`: what it does is its `description`.
 pub const WAIT: NodeSpec = NodeSpec {
     inputs: &[PortSpec::required("duration", PortType::Duration, "how long to wait")],
     positional: Some("duration"),
     description: "Waits: RUNNING until `duration` of simulated time has passed since it started, then SUCCESS. Halting it resets the wait.",
     example: "wait(2s)",
-    ..NodeSpec::leaf("wait")
+    ..NodeSpec::leaf("wait", Builtin::Wait)
 };
 
-/// Always SUCCESS (BehaviorTree.CPP `AlwaysSuccess`).
+/// `succeed`: what it does is its `description`.
 pub const SUCCEED: NodeSpec = NodeSpec {
+    peer: "AlwaysSuccess",
     always: Some(Always::Success),
     description: "Returns SUCCESS at once, every time.",
     example: r#"fallback { navigate(to: "cafe") succeed }"#,
-    ..NodeSpec::leaf("succeed")
+    ..NodeSpec::leaf("succeed", Builtin::Succeed)
 };
 
-/// Always FAILURE (BehaviorTree.CPP `AlwaysFailure`).
+/// `fail`: what it does is its `description`.
 pub const FAIL: NodeSpec = NodeSpec {
+    peer: "AlwaysFailure",
     always: Some(Always::Failure),
     description: "Returns FAILURE at once, every time.",
     example: r#"sequence { say(text: "I cannot help with that.") fail }"#,
-    ..NodeSpec::leaf("fail")
+    ..NodeSpec::leaf("fail", Builtin::Fail)
 };
 
-/// Always RUNNING: never finishes on its own, only when halted.
+/// `running`: what it does is its `description`.
 pub const RUNNING: NodeSpec = NodeSpec {
     always: Some(Always::Running),
     description: "Returns RUNNING every time: it never finishes on its own, only when its parent halts it.",
     example: "timeout(2s) { running }",
-    ..NodeSpec::leaf("running")
+    ..NodeSpec::leaf("running", Builtin::Running)
 };
 
-/// Writes a line to the trace, then SUCCESS.
+/// `log`: what it does is its `description`.
 pub const LOG: NodeSpec = NodeSpec {
     inputs: &[PortSpec::required("text", PortType::String, "what to write; `{expr}` interpolation is allowed")],
     positional: Some("text"),
     description: "Writes `text` to the trace as a `log` line, then returns SUCCESS in the same tick.",
     example: r#"log("arrived at the cafe")"#,
-    ..NodeSpec::leaf("log")
+    ..NodeSpec::leaf("log", Builtin::Log)
 };

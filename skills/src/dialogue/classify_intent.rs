@@ -11,6 +11,33 @@ use runtime::{Inputs, Skill, SkillContext, SkillError, Status};
 
 use super::intent::{self, Backend, Intent, IntentModel};
 
+use lang::catalog::{Field, NodeSpec, PortSpec, PortType};
+
+/// Recognises the intent of a sentence.
+pub const CLASSIFY_INTENT: NodeSpec = NodeSpec {
+    inputs: &[PortSpec::required(
+        "text",
+        PortType::String,
+        "the sentence, e.g. an utterance's text",
+    )],
+    output: Some(PortType::Record("intent")),
+    output_fields: INTENT_FIELDS,
+    description: "Recognises what a sentence asks for: greeting, goodbye, bathroom, tour, time or add_to_db, and unknown below a confidence threshold; the sentence-encoder backend when installed, else the built-in one.\n\
+        - SUCCESS in the same tick, binding the intent (`unknown` included)",
+    example: r#"classify_intent(text: "where are the toilets?") -> intent"#,
+    ..NodeSpec::skill("classify_intent")
+};
+
+/// The fields of an intent record, bound by `classify_intent(…) -> intent`.
+pub const INTENT_FIELDS: &[Field] = &[
+    (
+        "label",
+        PortType::String,
+        "greeting, goodbye, bathroom, tour, time, add_to_db, or unknown below the confidence threshold",
+    ),
+    ("confidence", PortType::Float, "the classifier's probability for the label, 0 to 1"),
+];
+
 /// A loaded model and the line saying which one it is, or why none loads.
 type Loaded = Result<(Arc<dyn IntentModel>, String), String>;
 

@@ -23,6 +23,49 @@ use crate::motion::values::{person_record, PersonKey};
 use crate::perception::{AttributedLine, TrackedPerson};
 use crate::robot;
 
+use lang::catalog::{Field, NodeSpec, PortSpec, PortType};
+
+/// Listens for someone to speak.
+pub const LISTEN: NodeSpec = NodeSpec {
+    inputs: &[
+        PortSpec::optional("timeout", PortType::Duration, "10s", "how long to listen"),
+        PortSpec::optional(
+            "from",
+            PortType::Person,
+            r#""""#,
+            "only listen to this person; \"\" = anyone within earshot",
+        ),
+    ],
+    output: Some(PortType::Record("utterance")),
+    output_fields: UTTERANCE_FIELDS,
+    description: "Listens for someone to speak: a person within earshot in the simulator, or the user's typed line with `arbor run --interactive`.\n\
+        - RUNNING until someone speaks\n\
+        - SUCCESS with the utterance\n\
+        - FAILURE after `timeout` of silence",
+    example: "listen(timeout: 5s) -> utterance",
+    ..NodeSpec::skill("listen")
+};
+
+/// Asks a question and waits for the answer.
+pub const ASK: NodeSpec = NodeSpec {
+    inputs: &[
+        PortSpec::required("question", PortType::String, "what to ask"),
+        PortSpec::optional("timeout", PortType::Duration, "10s", "how long to wait for an answer once asked"),
+    ],
+    output: Some(PortType::Record("utterance")),
+    output_fields: UTTERANCE_FIELDS,
+    description: "Asks a question, then listens for the answer of the person it talks to.\n\
+        - RUNNING while asking and listening\n\
+        - SUCCESS with the answer\n\
+        - FAILURE after `timeout` without an answer",
+    example: r#"ask(question: "What is your name?", timeout: 10s) -> answer"#,
+    ..NodeSpec::skill("ask")
+};
+
+/// The fields of an utterance record, bound by `listen` and `ask`.
+pub const UTTERANCE_FIELDS: &[Field] =
+    &[("text", PortType::String, "what was said"), ("speaker", PortType::Person, "who said it")];
+
 /// How long before listening started a line may have been said and still be heard, seconds.
 pub const BACKLOG: f64 = 5.0;
 

@@ -5,6 +5,27 @@
 
 use runtime::{Inputs, Skill, SkillContext, SkillError, Status, Time};
 
+use lang::catalog::{NodeSpec, PortSpec, PortType};
+
+/// Says something.
+pub const SAY: NodeSpec = NodeSpec {
+    inputs: &[
+        PortSpec::required("text", PortType::String, "what to say; `{expr}` interpolation is allowed"),
+        PortSpec::optional(
+            "blocking",
+            PortType::Bool,
+            "true",
+            "wait until the sentence has been spoken; false = SUCCESS at once",
+        ),
+    ],
+    description: "Says `text`: to the trace as a `say` line, and to stdout as `robot: …`.\n\
+        - RUNNING while speaking (when `blocking`)\n\
+        - SUCCESS once said\n\
+        - halted: stops speaking",
+    example: r#"say(text: "Hello! How can I help?")"#,
+    ..NodeSpec::skill("say")
+};
+
 /// Seconds per spoken word.
 const SECONDS_PER_WORD: f64 = 0.4;
 

@@ -13,6 +13,44 @@ use crate::motion::values::person_record;
 use crate::perception::{Perception, SeenFace, TrackedPerson};
 use crate::robot::{self, Pose};
 
+use lang::catalog::{Field, NodeSpec, PortSpec, PortType};
+
+/// Detects the most prominent face in the camera and identifies it.
+pub const DETECT_FACE: NodeSpec = NodeSpec {
+    inputs: &[
+        PortSpec::optional(
+            "min_confidence",
+            PortType::Float,
+            "0.5",
+            "detections below this confidence are ignored",
+        ),
+        PortSpec::optional(
+            "max_distance",
+            PortType::Distance,
+            "5.0m",
+            "faces farther away are ignored (the short-range detector reaches 2 m, the full-range one 5 m)",
+        ),
+    ],
+    output: Some(PortType::Record("face")),
+    output_fields: FACE_FIELDS,
+    description: "Looks for faces in the current camera frame and binds the most confident one (the nearest on a tie), identified against the face database.\n\
+        - SUCCESS in the same tick when a face is in view, binding it\n\
+        - FAILURE when none is (a face turned more than about 60 degrees away is not seen)",
+    example: "detect_face() -> face",
+    ..NodeSpec::skill("detect_face")
+};
+
+/// The fields of a face record, bound by `detect_face() -> face`.
+pub const FACE_FIELDS: &[Field] = &[
+    ("present", PortType::Bool, "true when a face was detected (always true on SUCCESS)"),
+    ("known", PortType::Bool, "true when the face matches someone in the face database"),
+    ("name", PortType::String, "the matched name, or \"\" when the face is unknown"),
+    ("confidence", PortType::Float, "detection confidence, 0 to 1; falls with distance and angle"),
+    ("distance", PortType::Distance, "distance from the camera to the face"),
+    ("bearing", PortType::Angle, "direction from the robot's heading; positive = to its left"),
+    ("person", PortType::Person, "the person the face belongs to"),
+];
+
 pub struct DetectFace {
     kit: Arc<MotionKit>,
 }

@@ -19,6 +19,28 @@ use super::UNKNOWN_BELOW;
 use crate::motion::kit::MotionKit;
 use crate::robot;
 
+use lang::catalog::{NodeSpec, PortSpec, PortType};
+
+/// Remembers the face in front of the robot under a name.
+pub const ENROL: NodeSpec = NodeSpec {
+    inputs: &[
+        PortSpec::required("name", PortType::String, "the name to store the face under"),
+        PortSpec::optional("frames", PortType::Int, "5", "how many frames to capture and average"),
+        PortSpec::optional(
+            "countdown",
+            PortType::Int,
+            "3",
+            "count down aloud from this number before capturing; 0 = no countdown",
+        ),
+    ],
+    description: "Remembers the face in front of the robot: counts down aloud, captures `frames` frames, averages their embeddings and writes the face database atomically.\n\
+        - RUNNING while counting down and capturing\n\
+        - SUCCESS once the face is stored under `name`\n\
+        - FAILURE when the face is already known (it is not stored twice) or was lost before enough frames were captured",
+    example: r#"enrol(name: "Alice")"#,
+    ..NodeSpec::skill("enrol")
+};
+
 /// Seconds without the face before the capture fails.
 pub const LOST_AFTER: f64 = 2.0;
 

@@ -15,6 +15,27 @@ use crate::motion::kit::MotionKit;
 use crate::motion::values::PersonKey;
 use crate::robot;
 
+use lang::catalog::{Field, NodeSpec, PortSpec, PortType};
+
+/// Identifies a detected face against the face database.
+pub const IDENTIFY_FACE: NodeSpec = NodeSpec {
+    inputs: &[PortSpec::required("face", PortType::Record("face"), "a face from detect_face")],
+    output: Some(PortType::Record("identity")),
+    output_fields: IDENTITY_FIELDS,
+    description: "Identifies a face by the cosine similarity of its embedding to those in the face database, with an 'unknown' threshold calibrated on simulated data.\n\
+        - SUCCESS in the same tick, binding the identity (known or not)\n\
+        - FAILURE when the face is no longer in view",
+    example: "sequence { detect_face() -> face  identify_face(face: face) -> identity }",
+    ..NodeSpec::skill("identify_face")
+};
+
+/// The fields of an identity record, bound by `identify_face(…) -> identity`.
+pub const IDENTITY_FIELDS: &[Field] = &[
+    ("known", PortType::Bool, "true when the best match is above the unknown threshold"),
+    ("name", PortType::String, "the best match's name, or \"\" when unknown"),
+    ("similarity", PortType::Float, "cosine similarity to the best match, -1 to 1"),
+];
+
 pub struct IdentifyFace {
     kit: Arc<MotionKit>,
 }

@@ -17,6 +17,48 @@ use super::values::{wrap_angle, PersonKey};
 use crate::perception::TrackedPerson;
 use crate::robot::{self, Pose};
 
+use lang::catalog::{NodeSpec, PortSpec, PortType};
+
+/// Drives up to a person and stops at a comfortable distance, facing them.
+pub const APPROACH: NodeSpec = NodeSpec {
+    inputs: &[
+        PortSpec::required("person", PortType::Person, "whom to approach: a person record or a name"),
+        PortSpec::optional(
+            "distance",
+            PortType::Distance,
+            "0m",
+            "where to stop; 0m = the person's comfortable distance (see comfort_distance)",
+        ),
+    ],
+    description: "Drives up to a person, following them if they move, and stops at a comfortable distance facing them; by default Hall's personal-zone edge (1.2 m) adjusted by the approach angle.\n\
+        - RUNNING while approaching\n\
+        - SUCCESS at `distance` from the person, facing them\n\
+        - FAILURE when the person is not in view or is lost, or cannot be reached\n\
+        - halted: the robot stops",
+    example: r#"approach(person: "Alice", distance: 1.2m)"#,
+    ..NodeSpec::skill("approach")
+};
+
+/// Follows a person at a distance until halted or until they are lost.
+pub const FOLLOW: NodeSpec = NodeSpec {
+    inputs: &[
+        PortSpec::required("person", PortType::Person, "whom to follow: a person record or a name"),
+        PortSpec::optional("distance", PortType::Distance, "1.0m", "how far behind to keep"),
+        PortSpec::optional(
+            "lost_after",
+            PortType::Duration,
+            "3s",
+            "how long the person may be out of view before giving up",
+        ),
+    ],
+    description: "Follows a person, keeping `distance` behind them; it never succeeds on its own (put it under timeout or a parallel).\n\
+        - RUNNING while following\n\
+        - FAILURE when the person has been out of view for `lost_after`\n\
+        - halted: the robot stops",
+    example: r#"timeout(30s) { follow(person: "Alice", distance: 1.5m) }"#,
+    ..NodeSpec::skill("follow")
+};
+
 /// How long `approach` tolerates losing sight of the person, seconds.
 const APPROACH_LOST_AFTER: f64 = 2.0;
 /// How close to the stopping point counts as there, metres.

@@ -13,6 +13,27 @@ use runtime::{Inputs, Skill, SkillContext, SkillError, Status};
 use super::kit::MotionKit;
 use super::values::PersonKey;
 
+use lang::catalog::{NodeSpec, PortSpec, PortType};
+
+/// Estimates the distance at which a person is comfortable with the robot.
+pub const COMFORT_DISTANCE: NodeSpec = NodeSpec {
+    inputs: &[
+        PortSpec::optional("person", PortType::Person, r#""""#, "whose comfort; \"\" = the nearest person in view"),
+        PortSpec::optional(
+            "angle",
+            PortType::Angle,
+            "0deg",
+            "the approach direction relative to where the person faces; 0deg = from the front",
+        ),
+    ],
+    output: Some(PortType::Distance),
+    description: "Estimates how close the robot may come to a person: Hall's personal-zone edge (1.2 m) from the front, less from the side, 0.8 m from behind (a learned, per-person distance is planned, not built).\n\
+        - SUCCESS in the same tick, binding the distance\n\
+        - FAILURE when the person is not in view",
+    example: r#"comfort_distance(person: "Alice", angle: 30deg) -> comfort"#,
+    ..NodeSpec::skill("comfort_distance")
+};
+
 /// Hall's personal-zone edge: the distance to stop at in front of a person.
 pub const PERSONAL_ZONE_EDGE: f64 = 1.2;
 /// The distance from directly behind.

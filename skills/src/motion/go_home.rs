@@ -9,6 +9,25 @@ use super::navigate::Drive;
 use super::values::{find_place, Destination};
 use crate::robot;
 
+use lang::catalog::{NodeSpec, PortSpec, PortType};
+
+/// Drives back to the place named `home` (the robot's dock).
+pub const GO_HOME: NodeSpec = NodeSpec {
+    inputs: &[PortSpec::optional(
+        "tolerance",
+        PortType::Distance,
+        "0.1m",
+        "how close to home counts as arrived",
+    )],
+    description: "Drives back to the place named `home`, the robot's dock, and faces its heading; navigate(to: \"home\") with a tighter tolerance.\n\
+        - RUNNING while driving\n\
+        - SUCCESS at home\n\
+        - FAILURE when the world has no `home` or it cannot be reached\n\
+        - halted: the robot stops",
+    example: "go_home()",
+    ..NodeSpec::skill("go_home")
+};
+
 pub struct GoHome {
     drive: Drive,
     kit: Arc<MotionKit>,

@@ -15,6 +15,36 @@ use super::turn_to::turn_rate;
 use super::values::{destination, wrap_angle, PersonKey};
 use crate::robot;
 
+use lang::catalog::{NodeSpec, PortSpec, PortType};
+
+/// Leads a person to a place, waiting for them when they fall behind.
+pub const GUIDE: NodeSpec = NodeSpec {
+    inputs: &[
+        PortSpec::required("to", PortType::Place, "where to lead them: a named place, a point or a pose"),
+        PortSpec::required("who", PortType::Person, "whom to lead: a person or face record, or a name"),
+        PortSpec::optional(
+            "max_gap",
+            PortType::Distance,
+            "2.0m",
+            "how far behind the person may fall before the robot waits for them",
+        ),
+        PortSpec::optional(
+            "lost_after",
+            PortType::Duration,
+            "20s",
+            "how long the person may be out of view before giving up",
+        ),
+        PortSpec::optional("tolerance", PortType::Distance, "0.5m", "how close to the goal counts as arrived"),
+    ],
+    description: "Leads a person to a place: navigates there at walking pace, looks back, and waits when they fall more than `max_gap` behind.\n\
+        - RUNNING while leading or waiting\n\
+        - SUCCESS when the robot is at the place and the person within `max_gap`\n\
+        - FAILURE when the place is unreachable or the person was lost for `lost_after`\n\
+        - halted: the robot stops",
+    example: r#"guide(to: "toilets", who: "Alice")"#,
+    ..NodeSpec::skill("guide")
+};
+
 /// Leading pace, m/s: people walk at 1.2–1.4 m/s, and a guide they must chase is no guide.
 const GUIDING_SPEED: f64 = 0.7;
 /// After waiting, the robot leads on once the person is within this fraction of `max_gap`.

@@ -12,6 +12,32 @@ use super::navigator::{Goal, NavConfig, Navigator};
 use super::values::{destination, Destination};
 use crate::robot;
 
+use lang::catalog::{NodeSpec, PortSpec, PortType};
+
+/// Drives to a place among people (Nav2 `NavigateToPose`).
+pub const NAVIGATE: NodeSpec = NodeSpec {
+    inputs: &[
+        PortSpec::required(
+            "to",
+            PortType::Place,
+            "where to go: a named place, a point [x, y] or a pose {x, y, heading}",
+        ),
+        PortSpec::optional(
+            "tolerance",
+            PortType::Distance,
+            "0.25m",
+            "how close to the goal counts as arrived",
+        ),
+    ],
+    description: "Drives to a place among people: A* on a costmap with social costs, then a dynamic-window local planner; replans when the path is blocked or the goal moves, and recovers when stuck (rotate, back up, wait).\n\
+        - RUNNING while driving\n\
+        - SUCCESS within `tolerance` of the goal (and facing its heading, when it has one)\n\
+        - FAILURE when the place is unknown or unreachable, or recovery did not help; the trace says why\n\
+        - halted: the robot stops",
+    example: r#"navigate(to: "cafe", tolerance: 0.5m)"#,
+    ..NodeSpec::skill("navigate")
+};
+
 /// A drive to one goal, shared by `navigate` and `go_home`.
 pub struct Drive {
     kit: Arc<MotionKit>,

@@ -7,6 +7,17 @@ use runtime::{Inputs, Skill, SkillContext, SkillError, Status};
 use super::kit::{stop_robot, MotionKit};
 use crate::robot;
 
+use lang::catalog::NodeSpec;
+
+/// Brakes to a standstill.
+pub const STOP: NodeSpec = NodeSpec {
+    description: "Brakes to a standstill within the robot's acceleration limits.\n\
+        - RUNNING while slowing down\n\
+        - SUCCESS once the robot stands still (at once if it already does)",
+    example: "stop()",
+    ..NodeSpec::skill("stop")
+};
+
 /// Below these speeds the robot stands still (m/s, rad/s).
 const STILL_SPEED: f64 = 0.02;
 const STILL_TURN_RATE: f64 = 0.05;

@@ -9,6 +9,27 @@ use super::kit::{stop_robot, MotionKit};
 use super::values::{destination, wrap_angle, PersonKey};
 use crate::robot::{self, DriveLimits};
 
+use lang::catalog::{NodeSpec, PortSpec, PortType};
+
+/// Turns on the spot to face a person, a place or a heading.
+pub const TURN_TO: NodeSpec = NodeSpec {
+    inputs: &[
+        PortSpec::required(
+            "target",
+            PortType::Any,
+            "what to face: a person record, a name (people first, then places), a point [x, y], a pose, or a heading angle in the world frame",
+        ),
+        PortSpec::optional("tolerance", PortType::Angle, "5deg", "how close counts as facing it"),
+    ],
+    description: "Turns on the spot to face a person, a place or a heading.\n\
+        - RUNNING while turning\n\
+        - SUCCESS within `tolerance` of the target's direction\n\
+        - FAILURE when the target is unknown or the person is not in view\n\
+        - halted: the robot stops turning",
+    example: r#"turn_to(target: "entrance")"#,
+    ..NodeSpec::skill("turn_to")
+};
+
 /// Below this turn rate the robot counts as still, rad/s.
 const STILL_TURN_RATE: f64 = 0.1;
 

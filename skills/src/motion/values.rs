@@ -1,11 +1,28 @@
 //! The values motion skills take and give: places and people as a tree writes them, and
-//! the person record `wait_for_person` binds (`lang::catalog::skills::PERSON_FIELDS`).
+//! the person record `wait_for_person` binds ([`PERSON_FIELDS`]).
 
 use nalgebra::Point2;
 use rhai::{Dynamic, Map};
 
 use crate::perception::TrackedPerson;
 use crate::robot::{Place, Pose};
+
+use lang::catalog::{Field, PortType};
+
+/// The fields of a person record ([`PortType::Person`]), as `wait_for_person` binds it and
+/// as `face.person` holds it.
+pub const PERSON_FIELDS: &[Field] = &[
+    ("id", PortType::String, "the people tracker's id, stable while the track lives, e.g. \"track_3\""),
+    ("name", PortType::String, "the name face recognition gave this track, else \"\""),
+    ("known", PortType::Bool, "true once detect_face, identify_face or enrol has recognised the track's face"),
+    ("similarity", PortType::Float, "the recognition's cosine similarity, 0 until known"),
+    ("identified_at", PortType::Float, "when the face was recognised, seconds on the robot's clock; () until known"),
+    ("distance", PortType::Distance, "distance from the robot"),
+    ("bearing", PortType::Angle, "direction from the robot's heading; positive = to its left"),
+    ("position", PortType::List, "`[x, y]` in the world frame, metres"),
+    ("heading", PortType::Angle, "the direction the person's body faces, world frame, as estimated"),
+    ("velocity", PortType::List, "`[vx, vy]` in m/s, world frame, as the tracker estimates it"),
+];
 
 /// Where to go, resolved against the map.
 #[derive(Debug, Clone, PartialEq)]

@@ -8,6 +8,26 @@ use super::kit::MotionKit;
 use super::values::person_record;
 use crate::robot;
 
+use lang::catalog::{NodeSpec, PortSpec, PortType};
+
+use super::values::PERSON_FIELDS;
+
+/// Waits until a person comes up to the robot.
+pub const WAIT_FOR_PERSON: NodeSpec = NodeSpec {
+    inputs: &[
+        PortSpec::optional("timeout", PortType::Duration, "30s", "how long to wait"),
+        PortSpec::optional("within", PortType::Distance, "2.0m", "how close the person must come"),
+    ],
+    output: Some(PortType::Person),
+    output_fields: PERSON_FIELDS,
+    description: "Waits until a person comes within `within` of the robot, and binds them.\n\
+        - RUNNING while nobody is near\n\
+        - SUCCESS when someone is (the nearest, when several are), binding the person\n\
+        - FAILURE after `timeout`",
+    example: "wait_for_person(timeout: 30s) -> visitor",
+    ..NodeSpec::skill("wait_for_person")
+};
+
 pub struct WaitForPerson {
     kit: Arc<MotionKit>,
     until: Time,

@@ -1,20 +1,13 @@
-//! The signatures of the built-in skills (DESIGN §6): typed inputs with defaults, and the
-//! record each one binds with `-> name`.
-//!
-//! Only signatures live here; the implementations are in the `skills` crate, one file per
-//! skill. [`ALL`] lists them by area. Every skill is a leaf with a lifecycle: it may return
-//! RUNNING for many ticks, and a halted skill stops what it was doing (a halted motion
-//! skill stops the robot). No face, no answer, no path: FAILURE; a fault (a missing model
-//! file, a corrupt face database) is an error, not a FAILURE. `-> name` binds the output
-//! when the skill succeeds. Distances are in metres, angles counter-clockwise with 0 ahead
-//! (a positive bearing is to the robot's left), points `[x, y]` in the world frame.
-//!
-//! Perception skills take `person: ""` to mean the nearest person in view.
+//! Skills for `lang`'s own tests and program generators: the checker is tested against a
+//! catalogue it is given, as `arbor check` gives it the registered skills of the `skills`
+//! crate. These are test doubles shaped like robot skills (and like some that are only
+//! designed), frozen here so that `lang` depends on no skill; they are not the reference —
+//! each real skill declares itself beside its code.
 
 use super::{Field, NodeSpec, PortSpec, PortType};
 
-/// Every built-in skill, by area.
-pub const ALL: &[&NodeSpec] = &[
+/// Every fixture skill, by area.
+pub const SKILLS: &[&NodeSpec] = &[
     // motion
     &NAVIGATE,
     &APPROACH,
@@ -152,11 +145,7 @@ pub const NAVIGATE: NodeSpec = NodeSpec {
             "how close to the goal counts as arrived",
         ),
     ],
-    description: "Drives to a place among people: A* on a costmap with social costs, then a dynamic-window local planner; replans when the path is blocked or the goal moves, and recovers when stuck (rotate, back up, wait).\n\
-        - RUNNING while driving\n\
-        - SUCCESS within `tolerance` of the goal (and facing its heading, when it has one)\n\
-        - FAILURE when the place is unknown or unreachable, or recovery did not help; the trace says why\n\
-        - halted: the robot stops",
+    description: "Drives to a place among people: A* on a costmap with social costs, then a dynamic-window local planner; replans when the path is blocked or the goal moves, and recovers when stuck (rotate, back up, wait).",
     example: r#"navigate(to: "cafe", tolerance: 0.5m)"#,
     ..NodeSpec::skill("navigate")
 };
@@ -172,11 +161,7 @@ pub const APPROACH: NodeSpec = NodeSpec {
             "where to stop; 0m = the person's comfortable distance (see comfort_distance)",
         ),
     ],
-    description: "Drives up to a person, following them if they move, and stops at a comfortable distance facing them; by default Hall's personal-zone edge (1.2 m) adjusted by the approach angle.\n\
-        - RUNNING while approaching\n\
-        - SUCCESS at `distance` from the person, facing them\n\
-        - FAILURE when the person is not in view or is lost, or cannot be reached\n\
-        - halted: the robot stops",
+    description: "Drives up to a person, following them if they move, and stops at a comfortable distance facing them; by default Hall's personal-zone edge (1.2 m) adjusted by the approach angle.",
     example: r#"approach(person: "Alice", distance: 1.2m)"#,
     ..NodeSpec::skill("approach")
 };
@@ -193,10 +178,7 @@ pub const FOLLOW: NodeSpec = NodeSpec {
             "how long the person may be out of view before giving up",
         ),
     ],
-    description: "Follows a person, keeping `distance` behind them; it never succeeds on its own (put it under timeout or a parallel).\n\
-        - RUNNING while following\n\
-        - FAILURE when the person has been out of view for `lost_after`\n\
-        - halted: the robot stops",
+    description: "Follows a person, keeping `distance` behind them; it never succeeds on its own (put it under timeout or a parallel).",
     example: r#"timeout(30s) { follow(person: "Alice", distance: 1.5m) }"#,
     ..NodeSpec::skill("follow")
 };
@@ -211,20 +193,14 @@ pub const TURN_TO: NodeSpec = NodeSpec {
         ),
         PortSpec::optional("tolerance", PortType::Angle, "5deg", "how close counts as facing it"),
     ],
-    description: "Turns on the spot to face a person, a place or a heading.\n\
-        - RUNNING while turning\n\
-        - SUCCESS within `tolerance` of the target's direction\n\
-        - FAILURE when the target is unknown or the person is not in view\n\
-        - halted: the robot stops turning",
+    description: "Turns on the spot to face a person, a place or a heading.",
     example: r#"turn_to(target: "entrance")"#,
     ..NodeSpec::skill("turn_to")
 };
 
 /// Brakes to a standstill.
 pub const STOP: NodeSpec = NodeSpec {
-    description: "Brakes to a standstill within the robot's acceleration limits.\n\
-        - RUNNING while slowing down\n\
-        - SUCCESS once the robot stands still (at once if it already does)",
+    description: "Brakes to a standstill within the robot's acceleration limits.",
     example: "stop()",
     ..NodeSpec::skill("stop")
 };
@@ -258,9 +234,7 @@ pub const COMFORT_DISTANCE: NodeSpec = NodeSpec {
         ),
     ],
     output: Some(PortType::Distance),
-    description: "Estimates how close the robot may come to a person: Hall's personal-zone edge (1.2 m) from the front, less from the side, 0.8 m from behind (a learned, per-person distance is planned, not built).\n\
-        - SUCCESS in the same tick, binding the distance\n\
-        - FAILURE when the person is not in view",
+    description: "Estimates how close the robot may come to a person: Hall's personal-zone edge (1.2 m) from the front, less from the side, 0.8 m from behind (a learned, per-person distance is planned, not built).",
     example: r#"comfort_distance(person: "Alice", angle: 30deg) -> comfort"#,
     ..NodeSpec::skill("comfort_distance")
 };
@@ -273,10 +247,7 @@ pub const WAIT_FOR_PERSON: NodeSpec = NodeSpec {
     ],
     output: Some(PortType::Person),
     output_fields: PERSON_FIELDS,
-    description: "Waits until a person comes within `within` of the robot, and binds them.\n\
-        - RUNNING while nobody is near\n\
-        - SUCCESS when someone is (the nearest, when several are), binding the person\n\
-        - FAILURE after `timeout`",
+    description: "Waits until a person comes within `within` of the robot, and binds them.",
     example: "wait_for_person(timeout: 30s) -> visitor",
     ..NodeSpec::skill("wait_for_person")
 };
@@ -300,11 +271,7 @@ pub const GUIDE: NodeSpec = NodeSpec {
         ),
         PortSpec::optional("tolerance", PortType::Distance, "0.5m", "how close to the goal counts as arrived"),
     ],
-    description: "Leads a person to a place: navigates there at walking pace, looks back, and waits when they fall more than `max_gap` behind.\n\
-        - RUNNING while leading or waiting\n\
-        - SUCCESS when the robot is at the place and the person within `max_gap`\n\
-        - FAILURE when the place is unreachable or the person was lost for `lost_after`\n\
-        - halted: the robot stops",
+    description: "Leads a person to a place: navigates there at walking pace, looks back, and waits when they fall more than `max_gap` behind.",
     example: r#"guide(to: "toilets", who: "Alice")"#,
     ..NodeSpec::skill("guide")
 };
@@ -331,9 +298,7 @@ pub const DETECT_FACE: NodeSpec = NodeSpec {
     ],
     output: Some(PortType::Record("face")),
     output_fields: FACE_FIELDS,
-    description: "Looks for faces in the current camera frame and binds the most confident one (the nearest on a tie), identified against the face database.\n\
-        - SUCCESS in the same tick when a face is in view, binding it\n\
-        - FAILURE when none is (a face turned more than about 60 degrees away is not seen)",
+    description: "Looks for faces in the current camera frame and binds the most confident one (the nearest on a tie), identified against the face database.",
     example: "detect_face() -> face",
     ..NodeSpec::skill("detect_face")
 };
@@ -343,9 +308,7 @@ pub const IDENTIFY_FACE: NodeSpec = NodeSpec {
     inputs: &[PortSpec::required("face", PortType::Record("face"), "a face from detect_face")],
     output: Some(PortType::Record("identity")),
     output_fields: IDENTITY_FIELDS,
-    description: "Identifies a face by the cosine similarity of its embedding to those in the face database, with an 'unknown' threshold calibrated on simulated data.\n\
-        - SUCCESS in the same tick, binding the identity (known or not)\n\
-        - FAILURE when the face is no longer in view",
+    description: "Identifies a face by the cosine similarity of its embedding to those in the face database, with an 'unknown' threshold calibrated on simulated data.",
     example: "sequence { detect_face() -> face  identify_face(face: face) -> identity }",
     ..NodeSpec::skill("identify_face")
 };
@@ -362,10 +325,7 @@ pub const ENROL: NodeSpec = NodeSpec {
             "count down aloud from this number before capturing; 0 = no countdown",
         ),
     ],
-    description: "Remembers the face in front of the robot: counts down aloud, captures `frames` frames, averages their embeddings and writes the face database atomically.\n\
-        - RUNNING while counting down and capturing\n\
-        - SUCCESS once the face is stored under `name`\n\
-        - FAILURE when the face is already known (it is not stored twice) or was lost before enough frames were captured",
+    description: "Remembers the face in front of the robot: counts down aloud, captures `frames` frames, averages their embeddings and writes the face database atomically.",
     example: r#"enrol(name: "Alice")"#,
     ..NodeSpec::skill("enrol")
 };
@@ -387,10 +347,7 @@ pub const LISTEN: NodeSpec = NodeSpec {
     ],
     output: Some(PortType::Record("utterance")),
     output_fields: UTTERANCE_FIELDS,
-    description: "Listens for someone to speak: a person within earshot in the simulator, or the user's typed line with `arbor run --interactive`.\n\
-        - RUNNING until someone speaks\n\
-        - SUCCESS with the utterance\n\
-        - FAILURE after `timeout` of silence",
+    description: "Listens for someone to speak: a person within earshot in the simulator, or the user's typed line with `arbor run --interactive`.",
     example: "listen(timeout: 5s) -> utterance",
     ..NodeSpec::skill("listen")
 };
@@ -406,10 +363,7 @@ pub const SAY: NodeSpec = NodeSpec {
             "wait until the sentence has been spoken; false = SUCCESS at once",
         ),
     ],
-    description: "Says `text`: to the trace as a `say` line, and to stdout as `robot: …`.\n\
-        - RUNNING while speaking (when `blocking`)\n\
-        - SUCCESS once said\n\
-        - halted: stops speaking",
+    description: "Says `text`: to the trace as a `say` line, and to stdout as `robot: …`.",
     example: r#"say(text: "Hello! How can I help?")"#,
     ..NodeSpec::skill("say")
 };
@@ -422,10 +376,7 @@ pub const ASK: NodeSpec = NodeSpec {
     ],
     output: Some(PortType::Record("utterance")),
     output_fields: UTTERANCE_FIELDS,
-    description: "Asks a question, then listens for the answer of the person it talks to.\n\
-        - RUNNING while asking and listening\n\
-        - SUCCESS with the answer\n\
-        - FAILURE after `timeout` without an answer",
+    description: "Asks a question, then listens for the answer of the person it talks to.",
     example: r#"ask(question: "What is your name?", timeout: 10s) -> answer"#,
     ..NodeSpec::skill("ask")
 };
@@ -439,8 +390,7 @@ pub const CLASSIFY_INTENT: NodeSpec = NodeSpec {
     )],
     output: Some(PortType::Record("intent")),
     output_fields: INTENT_FIELDS,
-    description: "Recognises what a sentence asks for: greeting, goodbye, bathroom, tour, time or add_to_db, and unknown below a confidence threshold; the sentence-encoder backend when installed, else the built-in one.\n\
-        - SUCCESS in the same tick, binding the intent (`unknown` included)",
+    description: "Recognises what a sentence asks for: greeting, goodbye, bathroom, tour, time or add_to_db, and unknown below a confidence threshold; the sentence-encoder backend when installed, else the built-in one.",
     example: r#"classify_intent(text: "where are the toilets?") -> intent"#,
     ..NodeSpec::skill("classify_intent")
 };
@@ -459,10 +409,7 @@ pub const PREDICT_INTENTION: NodeSpec = NodeSpec {
     )],
     output: Some(PortType::Record("intention")),
     output_fields: INTENTION_FIELDS,
-    description: "Predicts a person's interaction intention from their last 32 frames of 18 body keypoints with an LSTM: one of nine, from crossing to meeting the robot.\n\
-        - RUNNING until 32 frames of the person have been seen\n\
-        - SUCCESS with the prediction\n\
-        - FAILURE when the person leaves the view first",
+    description: "Predicts a person's interaction intention from their last 32 frames of 18 body keypoints with an LSTM: one of nine, from crossing to meeting the robot.",
     example: "predict_intention() -> intention",
     ..NodeSpec::skill("predict_intention")
 };
@@ -485,10 +432,7 @@ pub const ESTIMATE_GOAL: NodeSpec = NodeSpec {
     ],
     output: Some(PortType::Record("goal")),
     output_fields: GOAL_FIELDS,
-    description: "Estimates which place a person is heading for from their trajectory: an HMM over the candidate goals, decoded with Viterbi.\n\
-        - RUNNING until the person has been tracked long enough to tell\n\
-        - SUCCESS with the most likely goal\n\
-        - FAILURE when the person is lost",
+    description: "Estimates which place a person is heading for from their trajectory: an HMM over the candidate goals, decoded with Viterbi.",
     example: r#"estimate_goal(goals: ["coffee table", "bookshelf"]) -> goal"#,
     ..NodeSpec::skill("estimate_goal")
 };
@@ -503,9 +447,7 @@ pub const DETECT_MOOD: NodeSpec = NodeSpec {
     )],
     output: Some(PortType::Record("mood")),
     output_fields: MOOD_FIELDS,
-    description: "Reads a person's mood towards the robot from proxemic body cues (distance, orientation, approach speed): confident or suspicious.\n\
-        - SUCCESS in the same tick, binding the mood\n\
-        - FAILURE when the person is not in view",
+    description: "Reads a person's mood towards the robot from proxemic body cues (distance, orientation, approach speed): confident or suspicious.",
     example: "detect_mood() -> mood",
     ..NodeSpec::skill("detect_mood")
 };
@@ -522,11 +464,7 @@ pub const RESHAPE_INTENTION: NodeSpec = NodeSpec {
         ),
         PortSpec::optional("timeout", PortType::Duration, "30s", "how long to try"),
     ],
-    description: "Moves the robot through transient waypoints (an elastic net between the person's path and `toward`) so that the person changes course towards `toward`.\n\
-        - RUNNING while steering\n\
-        - SUCCESS once the person's estimated goal is `toward`\n\
-        - FAILURE after `timeout` or when the person is lost\n\
-        - halted: the robot stops",
+    description: "Moves the robot through transient waypoints (an elastic net between the person's path and `toward`) so that the person changes course towards `toward`.",
     example: r#"reshape_intention(toward: "ticket office")"#,
     ..NodeSpec::skill("reshape_intention")
 };
@@ -545,9 +483,7 @@ pub const ANTICIPATE_CONTACT: NodeSpec = NodeSpec {
     )],
     output: Some(PortType::Record("risk")),
     output_fields: RISK_FIELDS,
-    description: "Forecasts the probability of contact with the robot for each control step up to `horizon`, with a recurrent model over egocentric depth grids and the robot's state and actions.\n\
-        - SUCCESS in the same tick, binding the forecast (check `risk.max` against a threshold)\n\
-        - FAILURE until the first depth frame has arrived",
+    description: "Forecasts the probability of contact with the robot for each control step up to `horizon`, with a recurrent model over egocentric depth grids and the robot's state and actions.",
     example: "anticipate_contact(horizon: 2s) -> risk",
     ..NodeSpec::skill("anticipate_contact")
 };
@@ -562,8 +498,7 @@ pub const DETECT_PERTURBATION: NodeSpec = NodeSpec {
     )],
     output: Some(PortType::Record("perturbation")),
     output_fields: PERTURBATION_FIELDS,
-    description: "Tells whether something external is acting on the arm: compares the measured joint state with a dynamics model's prediction, and flags errors beyond its MC-dropout uncertainty.\n\
-        - SUCCESS in the same tick, binding the result (check `perturbation.detected`)",
+    description: "Tells whether something external is acting on the arm: compares the measured joint state with a dynamics model's prediction, and flags errors beyond its MC-dropout uncertainty.",
     example: "detect_perturbation() -> perturbation",
     ..NodeSpec::skill("detect_perturbation")
 };
@@ -571,11 +506,7 @@ pub const DETECT_PERTURBATION: NodeSpec = NodeSpec {
 /// Pulls the arm back to a safe pose.
 pub const RETRACT_ARM: NodeSpec = NodeSpec {
     inputs: &[PortSpec::optional("to", PortType::Angle, "0deg", "the joint angle of the retracted pose")],
-    description: "Pulls the arm back to a safe, folded pose at its top speed.\n\
-        - RUNNING while the arm moves\n\
-        - SUCCESS once it is there\n\
-        - FAILURE when the arm is blocked\n\
-        - halted: the arm holds where it is",
+    description: "Pulls the arm back to a safe, folded pose at its top speed.",
     example: "retract_arm()",
     ..NodeSpec::skill("retract_arm")
 };
