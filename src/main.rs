@@ -32,6 +32,11 @@ enum Command {
     Fmt(commands::fmt::Args),
     /// Draw the trees of a file as text, Graphviz dot or a Mermaid flowchart
     Tree(commands::tree::Args),
+    /// Write the node and skill reference (docs/REFERENCE.md) from the specs
+    ///
+    /// With `--check`, nothing is written: the exit code is 1, and the first line that
+    /// differs is named, when the file is not what the specs give.
+    Docs(commands::docs::Args),
     /// Run a program's `tree main` and print its trace
     ///
     /// Ticks `main` at `--hz` (default 10) of simulated time until it finishes or a limit.
@@ -87,6 +92,7 @@ fn main() -> ExitCode {
         Command::Check(args) => commands::check::run(args),
         Command::Fmt(args) => commands::fmt::run(args),
         Command::Tree(args) => commands::tree::run(args),
+        Command::Docs(args) => commands::docs::run(args),
         Command::Run(args) => return commands::run::run(args),
         Command::Repl(args) => return arbor::repl::run(args),
         Command::Test(args) => return commands::test::run(args),

@@ -61,7 +61,7 @@ fn entry(out: &mut String, spec: &NodeSpec) {
         out.push('\n');
     }
     if !spec.peer.is_empty() {
-        let _ = writeln!(out, "Same semantics as BehaviorTree.CPP's `{}`.\n", spec.peer);
+        let _ = writeln!(out, "Its peer in BehaviorTree.CPP (or Nav2): `{}`.\n", spec.peer);
     }
     if !spec.inputs.is_empty() {
         out.push_str("| port | type | default | range | meaning |\n|---|---|---|---|---|\n");
@@ -87,7 +87,7 @@ fn entry(out: &mut String, spec: &NodeSpec) {
         };
         let _ = writeln!(out, "`-> name` binds {binds}.\n");
     }
-    let _ = writeln!(out, "```tree\n{}\n```\n", spec.example);
+    let _ = writeln!(out, "Example: `{}`\n", spec.example);
 }
 
 /// The fields of every record the skills bind, once per record type.
@@ -134,7 +134,7 @@ mod tests {
             assert!(text.contains(spec.example), "{}", spec.name);
         }
         assert!(text.contains("### `face`\n"));
-        assert!(text.contains("Same semantics as BehaviorTree.CPP's `RetryUntilSuccessful`."));
+        assert!(text.contains("Its peer in BehaviorTree.CPP (or Nav2): `RetryUntilSuccessful`."));
         assert_eq!(text, markdown(fixture::SKILLS), "the same specs give the same text");
     }
 }

@@ -3,6 +3,7 @@
 
 pub mod bench;
 pub mod check;
+pub mod docs;
 pub mod eval;
 pub mod fmt;
 pub mod models;

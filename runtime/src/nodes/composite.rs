@@ -4,11 +4,7 @@ use crate::status::Status;
 use crate::tree::Tree;
 
 impl Tree {
-    /// Ticks children in order until one fails (BehaviorTree.CPP `Sequence`).
-    ///
-    /// - child SUCCESS: tick the next child in the same tick; after the last, SUCCESS
-    /// - child RUNNING: RUNNING; the next tick resumes at this child
-    /// - child FAILURE: halt the rest, FAILURE; the next tick starts at the first child
+    /// `sequence`: what it does is the description of [`SEQUENCE`](lang::catalog::nodes::SEQUENCE).
     pub(crate) fn sequence(&mut self, id: u32, fresh: bool) -> Status {
         self.in_order(id, fresh, Status::Success)
     }
@@ -41,11 +37,7 @@ impl Tree {
         go_on
     }
 
-    /// Ticks children from the first on every tick (BehaviorTree.CPP `ReactiveSequence`).
-    ///
-    /// - child SUCCESS: tick the next child; after the last, SUCCESS
-    /// - child RUNNING: halt the other running children, RUNNING
-    /// - child FAILURE: halt the running children, FAILURE
+    /// `reactive_sequence`: what it does is the description of [`REACTIVE_SEQUENCE`](lang::catalog::nodes::REACTIVE_SEQUENCE).
     pub(crate) fn reactive_sequence(&mut self, id: u32) -> Status {
         let len = self.nodes[id as usize].len;
         for i in 0..len {
@@ -65,12 +57,7 @@ impl Tree {
         Status::Success
     }
 
-    /// A sequence that keeps its place across failures (BehaviorTree.CPP
-    /// `SequenceWithMemory`).
-    ///
-    /// - child SUCCESS: tick the next child; after the last, SUCCESS and start over
-    /// - child RUNNING: RUNNING; resume here
-    /// - child FAILURE: FAILURE; the next tick ticks the failed child again
+    /// `sequence_with_memory`: what it does is the description of [`SEQUENCE_WITH_MEMORY`](lang::catalog::nodes::SEQUENCE_WITH_MEMORY).
     pub(crate) fn sequence_with_memory(&mut self, id: u32) -> Status {
         let len = self.nodes[id as usize].len;
         let mut i = self.nodes[id as usize].cursor;
@@ -93,20 +80,12 @@ impl Tree {
         Status::Success
     }
 
-    /// Tries children in order until one succeeds (BehaviorTree.CPP `Fallback`).
-    ///
-    /// - child SUCCESS: halt the rest, SUCCESS
-    /// - child RUNNING: RUNNING; resume here
-    /// - child FAILURE: tick the next child in the same tick; after the last, FAILURE
+    /// `fallback`: what it does is the description of [`FALLBACK`](lang::catalog::nodes::FALLBACK).
     pub(crate) fn fallback(&mut self, id: u32, fresh: bool) -> Status {
         self.in_order(id, fresh, Status::Failure)
     }
 
-    /// Tries children from the first on every tick (BehaviorTree.CPP `ReactiveFallback`).
-    ///
-    /// - child SUCCESS: halt the running children, SUCCESS
-    /// - child RUNNING: halt the other running children, RUNNING
-    /// - child FAILURE: tick the next child; after the last, FAILURE
+    /// `reactive_fallback`: what it does is the description of [`REACTIVE_FALLBACK`](lang::catalog::nodes::REACTIVE_FALLBACK).
     pub(crate) fn reactive_fallback(&mut self, id: u32) -> Status {
         let len = self.nodes[id as usize].len;
         for i in 0..len {
@@ -126,13 +105,7 @@ impl Tree {
         Status::Failure
     }
 
-    /// Ticks every unfinished child each tick and counts results (BehaviorTree.CPP
-    /// `Parallel`). `success`/`failure` are thresholds, -1 meaning all children.
-    ///
-    /// - child SUCCESS: not ticked again; `success` of them → halt the running, SUCCESS
-    /// - child RUNNING: ticked again next tick
-    /// - child FAILURE: not ticked again; `failure` of them, or `success` out of reach →
-    ///   halt the running, FAILURE
+    /// `parallel`: what it does is the description of [`PARALLEL`](lang::catalog::nodes::PARALLEL).
     pub(crate) fn parallel(&mut self, id: u32, fresh: bool, success: u32, failure: u32) -> Status {
         let len = self.nodes[id as usize].len;
         if fresh {

@@ -13,7 +13,7 @@ impl Tree {
         self.kid(id, 0)
     }
 
-    /// SUCCESS ↔ FAILURE; RUNNING stays.
+    /// `invert`: what it does is the description of [`INVERT`](lang::catalog::nodes::INVERT).
     pub(crate) fn invert(&mut self, id: u32) -> Status {
         match self.tick_node(self.child(id)) {
             Status::Success => Status::Failure,
@@ -22,7 +22,7 @@ impl Tree {
         }
     }
 
-    /// `force_success` / `force_failure`: a finished child gives `forced`.
+    /// `force_success` and `force_failure` ([`FORCE_SUCCESS`](lang::catalog::nodes::FORCE_SUCCESS)): a finished child gives `forced`.
     pub(crate) fn force(&mut self, id: u32, forced: Status) -> Status {
         match self.tick_node(self.child(id)) {
             Status::Success | Status::Failure | Status::Idle => forced,
@@ -30,22 +30,12 @@ impl Tree {
         }
     }
 
-    /// Runs the child `times` times (-1: forever). A child that finished within this tick
-    /// is started again on the next one, so `repeat` over an instant child never spins.
-    ///
-    /// - child SUCCESS: count it; after `times`, SUCCESS; else again
-    /// - child RUNNING: RUNNING
-    /// - child FAILURE: FAILURE
+    /// `repeat`: what it does is the description of [`REPEAT`](lang::catalog::nodes::REPEAT).
     pub(crate) fn repeat(&mut self, id: u32, fresh: bool, times: u32) -> Status {
         self.again(id, fresh, times, Status::Success)
     }
 
-    /// Runs the child again after a failure, `attempts` tries in all (-1: until it
-    /// succeeds). Yields between attempts like `repeat`.
-    ///
-    /// - child SUCCESS: SUCCESS
-    /// - child RUNNING: RUNNING
-    /// - child FAILURE: count it; after `attempts`, FAILURE; else again
+    /// `retry`: what it does is the description of [`RETRY`](lang::catalog::nodes::RETRY).
     pub(crate) fn retry(&mut self, id: u32, fresh: bool, attempts: u32) -> Status {
         self.again(id, fresh, attempts, Status::Failure)
     }
@@ -91,8 +81,7 @@ impl Tree {
         }
     }
 
-    /// Gives the child until `after` has passed since this node started; then halts it
-    /// and fails.
+    /// `timeout`: what it does is the description of [`TIMEOUT`](lang::catalog::nodes::TIMEOUT).
     pub(crate) fn timeout(&mut self, id: u32, fresh: bool, after: u32) -> Status {
         if fresh {
             if let Err(err) = self.start_timer(id, after) {
@@ -107,8 +96,7 @@ impl Tree {
         self.tick_node(self.child(id))
     }
 
-    /// RUNNING without ticking the child until `by` has passed since this node started;
-    /// then the child's result.
+    /// `delay`: what it does is the description of [`DELAY`](lang::catalog::nodes::DELAY).
     pub(crate) fn delay(&mut self, id: u32, fresh: bool, by: u32) -> Status {
         if fresh {
             if let Err(err) = self.start_timer(id, by) {
@@ -125,7 +113,7 @@ impl Tree {
         self.tick_node(self.child(id))
     }
 
-    /// Runs the child to completion once; later ticks give the same result untouched.
+    /// `once`: what it does is the description of [`ONCE`](lang::catalog::nodes::ONCE).
     pub(crate) fn once(&mut self, id: u32) -> Status {
         match self.nodes[id as usize].count {
             DONE_SUCCESS => return Status::Success,
@@ -142,7 +130,8 @@ impl Tree {
         status
     }
 
-    /// After the child finishes, FAILURE without ticking it until `period` has passed.
+    /// `cooldown`: what it does is the description of [`COOLDOWN`](lang::catalog::nodes::COOLDOWN).
+    ///
     /// `count` is 1 once the child has finished, `since` when it did.
     pub(crate) fn cooldown(&mut self, id: u32, period: u32) -> Status {
         let child = self.child(id);
@@ -165,7 +154,8 @@ impl Tree {
         status
     }
 
-    /// Starts the child at most `hz` times a second: a finished child starts again only
+    /// `rate`: what it does is the description of [`RATE`](lang::catalog::nodes::RATE).
+    ///
     /// when `1/hz` has passed since its last start; RUNNING meanwhile. `count` is 1 once
     /// the child has started, `since` when it last did.
     pub(crate) fn rate(&mut self, id: u32, hz: u32) -> Status {
@@ -190,7 +180,7 @@ impl Tree {
         self.tick_node(child)
     }
 
-    /// RUNNING while the child succeeds (it starts again next tick); FAILURE when it fails.
+    /// `until_failure`: what it does is the description of [`UNTIL_FAILURE`](lang::catalog::nodes::UNTIL_FAILURE).
     pub(crate) fn until_failure(&mut self, id: u32) -> Status {
         match self.tick_node(self.child(id)) {
             Status::Success | Status::Running => Status::Running,

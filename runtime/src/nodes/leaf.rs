@@ -7,7 +7,7 @@ use crate::trace::EventKind;
 use crate::tree::Tree;
 
 impl Tree {
-    /// RUNNING until `duration` has passed since the node started, then SUCCESS.
+    /// `wait`: what it does is the description of [`WAIT`](lang::catalog::nodes::WAIT).
     pub(crate) fn wait(&mut self, id: u32, fresh: bool, duration: u32) -> Status {
         if fresh {
             if let Err(err) = self.start_timer(id, duration) {
@@ -21,9 +21,9 @@ impl Tree {
         }
     }
 
-    /// Writes its text to the trace; SUCCESS.
+    /// `log`: what it does is the description of [`LOG`](lang::catalog::nodes::LOG).
+    ///
     /// The text is evaluated even with tracing off, so that a run's result never depends
-    /// on whether it is traced.
     pub(crate) fn log(&mut self, id: u32, text: u32) -> Status {
         match self.eval_arg(text) {
             Ok(value) => {

@@ -12,16 +12,16 @@ use lang::catalog::{Field, PortType};
 /// The fields of a person record ([`PortType::Person`]), as `wait_for_person` binds it and
 /// as `face.person` holds it.
 pub const PERSON_FIELDS: &[Field] = &[
-    ("id", PortType::String, "the people tracker's id, stable while the track lives, e.g. \"track_3\""),
-    ("name", PortType::String, "the name face recognition gave this track, else \"\""),
-    ("known", PortType::Bool, "true once detect_face, identify_face or enrol has recognised the track's face"),
-    ("similarity", PortType::Float, "the recognition's cosine similarity, 0 until known"),
-    ("identified_at", PortType::Float, "when the face was recognised, seconds on the robot's clock; () until known"),
-    ("distance", PortType::Distance, "distance from the robot"),
-    ("bearing", PortType::Angle, "direction from the robot's heading; positive = to its left"),
-    ("position", PortType::List, "`[x, y]` in the world frame, metres"),
-    ("heading", PortType::Angle, "the direction the person's body faces, world frame, as estimated"),
-    ("velocity", PortType::List, "`[vx, vy]` in m/s, world frame, as the tracker estimates it"),
+    ("id", PortType::String, "set when the track is born (after 3 detections, 0.2 s at 10 Hz): \"track_3\"; ids are never reused, and a person lost for longer than the tracker keeps a track (1 s in view, 2.5 s hidden or out of every sensor's view) comes back with a new one"),
+    ("name", PortType::String, "\"\" until detect_face, identify_face or enrol recognises the track's face; then the name the face database gives, kept while the track lives (a later unknown result does not erase it), lost with the track"),
+    ("known", PortType::Bool, "false until then, true once `name` is set"),
+    ("similarity", PortType::Float, "0 until then; the recognition's cosine similarity (the unknown threshold is 0.5)"),
+    ("identified_at", PortType::Float, "() until then; when the face was recognised, seconds on the robot's clock"),
+    ("distance", PortType::Distance, "every frame: from the robot, estimated"),
+    ("bearing", PortType::Angle, "every frame: from the robot's heading, estimated; positive = to its left"),
+    ("position", PortType::List, "every frame: `[x, y]` in the world frame, metres, estimated (a few centimetres off)"),
+    ("heading", PortType::Angle, "every frame: the direction of walking above 0.3 m/s, else the body's facing from the camera's keypoints, else the last estimate"),
+    ("velocity", PortType::List, "every frame: `[vx, vy]` m/s, estimated by the tracker's Kalman filter"),
 ];
 
 /// Where to go, resolved against the map.
