@@ -96,3 +96,23 @@ fn every_error_of_a_file_is_reported() {
     assert_eq!(diags.len(), 100);
     assert_eq!(diags[99], "main.tree:102:3 unknown-node unknown node `unknown_99`");
 }
+
+/// Unreachable children follow each composite's `ends_on`: a `sequence` ends on a child that
+/// never finishes, a `parallel` ticks the next child anyway; a decorator's `turns` carry a
+/// fixed outcome through it.
+#[test]
+fn unreachable_children_follow_the_composites_spec() {
+    let unreachable = |body: &str| {
+        let text = format!("tree main {{ {body} }}");
+        diagnostics(&[("main.tree", &text)], "main.tree", CheckOptions::default())
+            .into_iter()
+            .filter(|d| d.contains("unreachable-child"))
+            .count()
+    };
+    assert_eq!(unreachable("sequence { running log(\"x\") }"), 1);
+    assert_eq!(unreachable("parallel(success: 1) { running log(\"x\") }"), 0);
+    assert_eq!(unreachable("fallback { force_success { fail } log(\"x\") }"), 1);
+    assert_eq!(unreachable("fallback { invert { fail } log(\"x\") }"), 1);
+    assert_eq!(unreachable("fallback { invert { log(\"y\") } log(\"x\") }"), 0);
+    assert_eq!(unreachable("sequence { force_failure { log(\"y\") } log(\"x\") }"), 1);
+}

@@ -8,7 +8,7 @@
 use std::collections::HashMap;
 
 use lang::ast::{self, NodeKind, StrPart, ValueKind};
-use lang::catalog::nodes::Builtin;
+use lang::catalog::nodes::{self, Builtin};
 use lang::catalog::{Catalog, Kind, NodeSpec};
 use lang::expr::{ExprChecker, ExprKind};
 use lang::{Diagnostic, FileId, Project, Span};
@@ -405,7 +405,7 @@ impl<'a> Compiler<'a> {
         if let [only] = block.nodes.as_slice() {
             return self.node(only, parent, scope);
         }
-        let id = self.push(Op::Sequence, parent, "sequence".to_owned(), scope.file, block.span, false);
+        let id = self.push(Op::Sequence, parent, nodes::SEQUENCE.name.to_owned(), scope.file, block.span, false);
         let kids: Vec<u32> = block.nodes.iter().map(|n| self.node(n, id, scope)).collect();
         if block.nodes.is_empty() {
             // an empty block is a checker error; an empty sequence succeeds

@@ -547,6 +547,32 @@ mod tests {
         assert_eq!(sorted, names);
     }
 
+    /// Each built-in kind has one spec, and the spec's kind agrees with its category.
+    #[test]
+    fn node_kinds_are_one_variant_each() {
+        let kinds: Vec<Kind> = nodes::ALL.iter().map(|spec| spec.kind).collect();
+        for (i, kind) in kinds.iter().enumerate() {
+            assert!(!kinds[..i].contains(kind), "{kind:?} has two specs");
+        }
+        for spec in fixture().specs() {
+            assert_eq!(spec.kind == Kind::Skill, spec.category == NodeCategory::Skill, "{}", spec.name);
+            assert_eq!(spec.turns.is_some(), matches!(spec.name, "invert" | "force_success" | "force_failure"));
+            if !spec.ends_on.is_empty() {
+                assert_eq!(spec.category, NodeCategory::Composite, "{}", spec.name);
+            }
+        }
+    }
+
+    #[test]
+    fn turns_fix_a_decorators_outcome_only_when_it_is_fixed() {
+        let invert = nodes::INVERT.turns.expect("invert turns");
+        assert_eq!(invert.apply(Some(Always::Success)), Some(Always::Failure));
+        assert_eq!(invert.apply(None), None);
+        let force = nodes::FORCE_SUCCESS.turns.expect("force_success turns");
+        assert_eq!(force.apply(None), Some(Always::Success));
+        assert_eq!(force.apply(Some(Always::Running)), Some(Always::Running));
+    }
+
     #[test]
     fn every_positional_names_an_input() {
         for spec in fixture().specs() {
