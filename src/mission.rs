@@ -17,7 +17,7 @@ use sim::state::Event as WorldEvent;
 use sim::{Recording, Scenario, World};
 use skills::perception::Perception;
 
-use crate::commands::shown;
+use crate::output::shown;
 use crate::report::Style;
 use crate::robot::WorldRobot;
 
@@ -326,7 +326,7 @@ impl Prepared {
                         }
                         let said = world.nearest_person().is_some_and(|person| world.say_as(person, line));
                         if !said {
-                            crate::commands::eprint_str("note: nobody is near the robot to say that\n");
+                            crate::output::eprint_str("note: nobody is near the robot to say that\n");
                         }
                     }
                 }

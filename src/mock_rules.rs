@@ -42,7 +42,7 @@ struct RuleFile {
 
 /// The rules in the file at `path`, or every problem in it, rendered.
 pub fn load(path: &Path) -> Result<Vec<MockRule>, String> {
-    let shown = crate::commands::shown(path);
+    let shown = crate::output::shown(path);
     let size = std::fs::metadata(path)
         .map_err(|e| format!("error: cannot read `{shown}`: {}\n", crate::fs_loader::describe_io_error(&e)))?
         .len();

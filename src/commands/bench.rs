@@ -16,7 +16,8 @@ use runtime::run::FixedClock;
 use runtime::workloads::{self, Workload};
 use runtime::{CompileOptions, Time, Tree};
 
-use super::{eprint_str, print_str, Outcome};
+use super::Outcome;
+use crate::output::{eprint_str, print_str};
 
 /// Tick the benchmark workloads and print RESULT lines.
 #[derive(Debug, Clone, clap::Args)]

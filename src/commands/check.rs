@@ -9,9 +9,11 @@ use std::path::{Path, PathBuf};
 
 use lang::{CheckOptions, Diagnostic, FileId, Project};
 
-use super::{collect_inputs, eprint_str, print_str, report_io_error, shown, Input, Outcome};
+use super::Outcome;
 use crate::fs_loader::{describe_io_error, FsLoader};
+use crate::output::{eprint_str, print_str, shown};
 use crate::report::{self, Style, Tally};
+use crate::tree_files::{collect_inputs, report_io_error, Input};
 
 /// Check `.tree` programs and report every mistake at once.
 #[derive(Debug, Clone, clap::Args)]
@@ -67,7 +69,7 @@ pub fn run(args: &Args) -> Outcome {
                 registry.set_mocks(std::sync::Arc::new(runtime::mock::Mocks::new(rules)));
             }
             Err(report) => {
-                super::eprint_str(&report);
+                eprint_str(&report);
                 return Outcome::Failed;
             }
         }

@@ -20,8 +20,8 @@ use skills::dialogue::intent::{self, Backend, IntentModel};
 use skills::dialogue::intent_data;
 use skills::motion::metrics::{self, EpisodeMetrics};
 
-use super::{eprint_str, print_str};
 use crate::nav_eval::{self, EvalOptions};
+use crate::output::{eprint_str, print_str};
 use crate::report::Style;
 use crate::tracking_eval::{self, TrackingOptions};
 

@@ -8,9 +8,11 @@ use std::path::{Path, PathBuf};
 
 use lang::{FileId, Sources};
 
-use super::{all_files, collect_inputs, eprint_str, print_str, report_io_error, shown, Outcome};
+use super::Outcome;
 use crate::fs_loader::describe_io_error;
+use crate::output::{eprint_str, print_str, shown};
 use crate::report::{self, Style};
+use crate::tree_files::{all_files, collect_inputs, report_io_error};
 
 pub use lang::fmt::format_source;
 

@@ -1,5 +1,4 @@
-//! The subcommands of `arbor`, one file each, and what they share: finding `.tree` files,
-//! exit codes, and writing to stdout and stderr without panicking on a closed pipe.
+//! The subcommands of `arbor`, one file each, and how a command ends: its exit code.
 
 pub mod bench;
 pub mod check;
@@ -12,12 +11,7 @@ pub mod test;
 pub mod train;
 pub mod tree;
 
-use std::fs;
-use std::io::{self, Write as _};
-use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-
-use crate::fs_loader::describe_io_error;
 
 /// How a command ended, from best to worst; its exit code.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -49,106 +43,4 @@ impl From<Outcome> for ExitCode {
     fn from(outcome: Outcome) -> ExitCode {
         ExitCode::from(outcome.code())
     }
-}
-
-/// Writes to stderr; a closed stderr is not worth a panic.
-pub fn eprint_str(text: &str) {
-    let mut err = io::stderr().lock();
-    let _ = err.write_all(text.as_bytes());
-    let _ = err.flush();
-}
-
-/// Writes to stdout; `false` when stdout is closed (`arbor check --format json | head -1`).
-pub fn print_str(text: &str) -> bool {
-    let mut out = io::stdout().lock();
-    out.write_all(text.as_bytes()).and_then(|()| out.flush()).is_ok()
-}
-
-/// `error: cannot read `x`: …` on stderr.
-pub fn report_io_error(path: &Path, why: &str) {
-    eprint_str(&format!("error: cannot read `{}`: {why}\n", path.display()));
-}
-
-/// A path as users see it in messages: as they wrote it, `/`-separated.
-pub fn shown(path: &Path) -> String {
-    path.to_string_lossy().replace('\\', "/")
-}
-
-/// An input path and what it turned out to be.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub enum Input {
-    /// A file named on the command line.
-    File(PathBuf),
-    /// A folder named on the command line and the `.tree` files found in it, sorted.
-    Dir(PathBuf, Vec<PathBuf>),
-}
-
-/// Sorts the command-line paths into files and folders (searched for `*.tree`). A path
-/// that cannot be read is reported on stderr and makes the outcome [`Outcome::Failed`].
-pub fn collect_inputs(paths: &[PathBuf]) -> (Vec<Input>, Outcome) {
-    let mut inputs = Vec::new();
-    let mut outcome = Outcome::Clean;
-    for path in paths {
-        match fs::metadata(path) {
-            Err(err) => {
-                report_io_error(path, &describe_io_error(&err));
-                outcome = Outcome::Failed;
-            }
-            Ok(meta) if meta.is_dir() => {
-                let mut found = Vec::new();
-                match find_tree_files(path, &mut found) {
-                    Ok(()) => {
-                        if found.is_empty() {
-                            eprint_str(&format!("warning: no `.tree` files in `{}`\n", path.display()));
-                        }
-                        found.sort();
-                        inputs.push(Input::Dir(path.clone(), found));
-                    }
-                    Err((at, err)) => {
-                        report_io_error(&at, &describe_io_error(&err));
-                        outcome = Outcome::Failed;
-                    }
-                }
-            }
-            Ok(meta) if meta.is_file() => inputs.push(Input::File(path.clone())),
-            Ok(_) => {
-                report_io_error(path, "it is not a regular file or folder");
-                outcome = Outcome::Failed;
-            }
-        }
-    }
-    (inputs, outcome)
-}
-
-/// Every `*.tree` file under `dir`, recursively. Hidden entries (`.git`) are skipped and
-/// symlinked folders are not followed, so a link cycle cannot loop.
-pub fn find_tree_files(dir: &Path, found: &mut Vec<PathBuf>) -> Result<(), (PathBuf, io::Error)> {
-    let entries = fs::read_dir(dir).map_err(|err| (dir.to_owned(), err))?;
-    for entry in entries {
-        let entry = entry.map_err(|err| (dir.to_owned(), err))?;
-        let name = entry.file_name();
-        if name.to_string_lossy().starts_with('.') {
-            continue;
-        }
-        let path = entry.path();
-        let file_type = entry.file_type().map_err(|err| (path.clone(), err))?;
-        if file_type.is_dir() {
-            find_tree_files(&path, found)?;
-        } else if path.extension().is_some_and(|ext| ext == "tree") && (file_type.is_file() || path.is_file()) {
-            found.push(path);
-        }
-    }
-    Ok(())
-}
-
-/// Every file of `inputs`, for commands that treat files one by one (`fmt`).
-pub fn all_files(inputs: &[Input]) -> Vec<PathBuf> {
-    let mut files = Vec::new();
-    for input in inputs {
-        match input {
-            Input::File(path) => files.push(path.clone()),
-            Input::Dir(_, found) => files.extend(found.iter().cloned()),
-        }
-    }
-    files
 }

@@ -15,8 +15,9 @@ use std::process::Command;
 
 use skills::dialogue::intent::minilm::{self, Encoder, MODEL_FILES};
 
-use super::{eprint_str, print_str, shown, Outcome};
+use super::Outcome;
 use crate::fs_loader::describe_io_error;
+use crate::output::{eprint_str, print_str, shown};
 
 /// Where the hub keeps the model's files.
 const HUB: &str = "https://huggingface.co/sentence-transformers/all-MiniLM-L6-v2/resolve/main";

@@ -13,9 +13,9 @@ use lang::{CheckOptions, Project};
 use runtime::run::{RunOptions, RunSummary, DEFAULT_MAX_TICKS};
 use runtime::{CompileOptions, Registry, Status, Time, TraceMode};
 
-use super::{eprint_str, print_str};
 use crate::fs_loader::{describe_io_error, FsLoader};
 use crate::mission::{self, Mission, MissionOptions, Trace};
+use crate::output::{eprint_str, print_str, shown};
 use crate::report::{self, Style, Tally};
 
 /// Run a program's `tree main` and print what happens.
@@ -140,7 +140,7 @@ pub fn prepare_with(path: &Path, registry: &Registry, style: Style) -> Result<ru
         Some(_) | None => PathBuf::from("."),
     };
     let rel = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    prepare_in(&root, &super::shown(&root), &rel, registry, style)
+    prepare_in(&root, &shown(&root), &rel, registry, style)
 }
 
 /// [`prepare`] for the file `rel` under `root`, shown in messages as `root_shown/rel`.
@@ -188,7 +188,7 @@ pub fn run(args: &Args) -> ExitCode {
     if let Some(render) = &args.render {
         eprint_str(&format!(
             "error: `--render {}` draws a run against a world\n  = hint: run a mission folder, or add `--world WORLD.yaml`\n",
-            super::shown(render)
+            shown(render)
         ));
         return ExitCode::from(2);
     }
@@ -262,11 +262,7 @@ fn load_mocks(args: &Args) -> Result<Option<std::sync::Arc<runtime::mock::Mocks>
 fn warn_unmatched(mocks: Option<&std::sync::Arc<runtime::mock::Mocks>>, args: &Args) {
     let (Some(mocks), Some(rules)) = (mocks, &args.mock) else { return };
     for rule in mocks.unmatched() {
-        eprint_str(&format!(
-            "warning: the mock rule for {} in `{}` matches no node\n",
-            rule.describe(),
-            super::shown(rules)
-        ));
+        eprint_str(&format!("warning: the mock rule for {} in `{}` matches no node\n", rule.describe(), shown(rules)));
     }
 }
 
@@ -289,7 +285,7 @@ fn run_mission(args: &Args, mission: &Mission) -> ExitCode {
             None => {
                 eprint_str(&format!(
                     "error: cannot tell the picture format of `{}`\n  = hint: name it `….svg` or `….png`\n",
-                    super::shown(path)
+                    shown(path)
                 ));
                 return ExitCode::from(2);
             }
@@ -364,10 +360,10 @@ fn run_mission(args: &Args, mission: &Mission) -> ExitCode {
         let options = sim::render::RenderOptions { width_px: args.width, ..sim::render::RenderOptions::default() };
         let written = super::sim::picture(&end.scenario, &end.recording, &options, format).and_then(|bytes| {
             crate::atomic_file::write_atomically(path, &bytes)
-                .map_err(|err| format!("error: cannot write `{}`: {}\n", super::shown(path), describe_io_error(&err)))
+                .map_err(|err| format!("error: cannot write `{}`: {}\n", shown(path), describe_io_error(&err)))
         });
         match written {
-            Ok(()) => eprint_str(&format!("wrote {}\n", super::shown(path))),
+            Ok(()) => eprint_str(&format!("wrote {}\n", shown(path))),
             Err(report) => {
                 eprint_str(&report);
                 return ExitCode::from(2);

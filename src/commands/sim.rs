@@ -14,9 +14,10 @@ use sim::state::Event;
 use sim::world::World;
 use sim::{Recording, Scenario};
 
-use super::{eprint_str, print_str, shown, Outcome};
+use super::Outcome;
 use crate::atomic_file::write_atomically;
 use crate::fs_loader::describe_io_error;
+use crate::output::{eprint_str, print_str, shown};
 use crate::report::{self, Style};
 
 /// The longest run `arbor sim` accepts, simulated seconds (a day).

@@ -10,7 +10,7 @@ use std::sync::Arc;
 use runtime::run::RunOptions;
 use runtime::TraceMode;
 
-use super::{eprint_str, print_str, shown};
+use crate::output::{eprint_str, print_str, shown};
 use crate::report::Style;
 
 /// Run the mocked tests of a folder and compare their traces with the expectations.

@@ -18,7 +18,7 @@ use skills::dialogue::intent::{self, Backend};
 use skills::dialogue::intent_data::{self, DataError, Example};
 
 use super::eval::BackendArg;
-use super::{eprint_str, print_str, shown};
+use crate::output::{eprint_str, print_str, shown};
 
 /// Train a learned skill from the project's data.
 #[derive(Debug, Clone, clap::Args)]

@@ -5,10 +5,12 @@ use std::path::{Path, PathBuf};
 
 use lang::CheckOptions;
 
-use super::{eprint_str, print_str, report_io_error, shown, Outcome};
+use super::Outcome;
 use crate::commands::check::check_file;
 use crate::fs_loader::describe_io_error;
+use crate::output::{eprint_str, print_str, shown};
 use crate::report::{self, Style, Tally};
+use crate::tree_files::report_io_error;
 
 use lang::draw::{draw_file, DrawStyle};
 

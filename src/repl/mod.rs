@@ -19,7 +19,7 @@ use std::sync::{Arc, Mutex};
 
 use rustyline::error::ReadlineError;
 
-use crate::commands::{eprint_str, print_str};
+use crate::output::{eprint_str, print_str};
 use crate::report::Style;
 use session::{Opening, Session};
 
@@ -94,7 +94,7 @@ fn opening(args: &Args) -> Result<Opening, String> {
         } else {
             return Err(format!(
                 "error: `{}`: the REPL opens one mission folder or world file, and `.tree` files\n",
-                crate::commands::shown(path)
+                crate::output::shown(path)
             ));
         }
     }

@@ -130,7 +130,7 @@ impl Session {
                 if !world.is_file() {
                     return Err(format!(
                         "error: no `world.yaml` in `{}`\n  = hint: open a mission folder, a world file, or `.tree` files\n",
-                        crate::commands::shown(target)
+                        crate::output::shown(target)
                     ));
                 }
                 if target.join("mission.tree").is_file() {
@@ -325,7 +325,7 @@ impl Session {
         }
         let disk = FsLoader::new(&self.root).ok();
         let loader = SessionLoader { memory, disk };
-        let mut project = Project::new(crate::commands::shown(&self.root));
+        let mut project = Project::new(crate::output::shown(&self.root));
         let mut imports = self.files.clone();
         imports.extend(self.defs.iter().map(|(file, _)| file.clone()));
         let params = match typed {
@@ -351,13 +351,13 @@ impl Session {
             Err(why) => return why,
         };
         if self.files.contains(&rel) {
-            return format!("{} is loaded already (`:reload` reads it again)\n", crate::commands::shown(file));
+            return format!("{} is loaded already (`:reload` reads it again)\n", crate::output::shown(file));
         }
         self.files.push(rel.clone());
         let (report, errors) = self.check_program();
         if errors {
             self.files.retain(|f| *f != rel);
-            return format!("{report}error: {} is not loaded\n", crate::commands::shown(file));
+            return format!("{report}error: {} is not loaded\n", crate::output::shown(file));
         }
         let (project, _) = self.project(None);
         let trees: Vec<String> = project
@@ -366,20 +366,20 @@ impl Session {
             .filter(|f| f.path == rel)
             .flat_map(|f| f.ast.trees.iter().map(|t| t.name.name.clone()))
             .collect();
-        format!("{report}loaded {}: {}\n", crate::commands::shown(file), plural(trees.len(), "tree", &trees))
+        format!("{report}loaded {}: {}\n", crate::output::shown(file), plural(trees.len(), "tree", &trees))
     }
 
     /// `file` as a path under the session's root.
     fn relative(&self, file: &Path) -> Result<String, String> {
-        let shown = crate::commands::shown(file);
+        let shown = crate::output::shown(file);
         let real = std::fs::canonicalize(file)
             .map_err(|e| format!("error: cannot read `{shown}`: {}\n", crate::fs_loader::describe_io_error(&e)))?;
         let root = std::fs::canonicalize(&self.root)
-            .map_err(|e| format!("error: cannot read the folder `{}`: {e}\n", crate::commands::shown(&self.root)))?;
+            .map_err(|e| format!("error: cannot read the folder `{}`: {e}\n", crate::output::shown(&self.root)))?;
         let rel = real.strip_prefix(&root).map_err(|_| {
             format!(
                 "error: `{shown}` is outside the session's folder `{}`\n  = hint: open the REPL in a folder that holds it\n",
-                crate::commands::shown(&self.root)
+                crate::output::shown(&self.root)
             )
         })?;
         Ok(rel.to_string_lossy().replace('\\', "/"))
@@ -418,7 +418,7 @@ impl Session {
         self.defs.push((file.clone(), text.trim().to_owned()));
         let (report, errors) = self.check_program();
         // the diagnostics of what was just typed point into it
-        let report = report.replace(&Project::new(crate::commands::shown(&self.root)).display_path(&file), INPUT_FILE);
+        let report = report.replace(&Project::new(crate::output::shown(&self.root)).display_path(&file), INPUT_FILE);
         if errors {
             self.defs = before;
             return report;
