@@ -115,7 +115,7 @@ pub fn run(args: &Args) -> Outcome {
 
 /// Checks and compiles a workload's source.
 pub fn build(workload: &Workload, options: &CompileOptions) -> Result<Tree, String> {
-    runtime::compile_source("bench.tree", &workload.source, &super::run::registry(), options)
+    runtime::compile_source("bench.tree", &workload.source, &crate::program::registry(), options)
         .map_err(|diags| diags.first().map(|d| d.message.clone()).unwrap_or_default())
 }
 

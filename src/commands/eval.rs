@@ -221,7 +221,7 @@ fn load_intent_model(backend: Option<Backend>, weights: Option<&Path>) -> Result
 /// is reported on stderr and ends the command with exit code 2.
 fn load_world(world: Option<&Path>) -> Result<sim::Scenario, ExitCode> {
     let loaded = match world {
-        Some(path) => super::sim::load(path, Style::for_stderr()),
+        Some(path) => crate::world_file::load(path).map_err(|err| err.render(Style::for_stderr())),
         None => sim::load::parse_world(STATION, Path::new("examples/station/world.yaml"))
             .map_err(|err| format!("error: the built-in station world does not load: {:?}\n", err.diagnostics)),
     };

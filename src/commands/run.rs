@@ -9,14 +9,14 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use lang::{CheckOptions, Project};
 use runtime::run::{RunOptions, RunSummary, DEFAULT_MAX_TICKS};
-use runtime::{CompileOptions, Registry, Status, Time, TraceMode};
+use runtime::{Registry, Status, Time, TraceMode};
 
-use crate::fs_loader::{describe_io_error, FsLoader};
+use crate::fs_loader::describe_io_error;
 use crate::mission::{self, Mission, MissionOptions, Trace};
 use crate::output::{eprint_str, print_str, shown};
-use crate::report::{self, Style, Tally};
+use crate::program;
+use crate::report::Style;
 
 /// Run a program's `tree main` and print what happens.
 #[derive(Debug, Clone, clap::Args)]
@@ -114,36 +114,16 @@ fn parse_hz(text: &str) -> Result<f64, String> {
     }
 }
 
-/// The skills `arbor run` can use without a world.
-pub fn registry() -> Registry {
-    let mut registry = Registry::new();
-    skills::register_all(&mut registry);
-    registry
-}
+/// The skills a program can use without a world, where `tests/snapshots.rs` looks for them.
+pub use crate::program::registry;
 
-/// Why a program could not be made ready to run: the report to print (diagnostics
-/// rendered with `style`, or an I/O error).
+/// A [`program::ProgramError`] rendered, as `tests/snapshots.rs` compares it.
 pub struct NotReady {
     pub report: String,
 }
 
-/// Loads, checks and compiles the program `path` with the skills of [`registry`]; the
-/// folder it is in is the root its imports may not leave.
-pub fn prepare(path: &Path, style: Style) -> Result<runtime::Tree, NotReady> {
-    prepare_with(path, &registry(), style)
-}
-
-/// [`prepare`] with the skills of `registry`.
-pub fn prepare_with(path: &Path, registry: &Registry, style: Style) -> Result<runtime::Tree, NotReady> {
-    let root = match path.parent() {
-        Some(parent) if !parent.as_os_str().is_empty() => parent.to_owned(),
-        Some(_) | None => PathBuf::from("."),
-    };
-    let rel = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    prepare_in(&root, &shown(&root), &rel, registry, style)
-}
-
-/// [`prepare`] for the file `rel` under `root`, shown in messages as `root_shown/rel`.
+/// [`program::prepare_in`] with its error rendered in `style`; kept where
+/// `tests/snapshots.rs` calls it.
 pub fn prepare_in(
     root: &Path,
     root_shown: &str,
@@ -151,37 +131,15 @@ pub fn prepare_in(
     registry: &Registry,
     style: Style,
 ) -> Result<runtime::Tree, NotReady> {
-    let io_error = |shown: &str, why: &str| NotReady { report: format!("error: cannot read `{shown}`: {why}\n") };
-    let loader = FsLoader::new(root).map_err(|err| io_error(root_shown, &describe_io_error(&err)))?;
-    let mut project = Project::new(root_shown);
-    let entry = project.load_entry(&loader, rel).map_err(|why| io_error(&project.display_path(rel), &why))?;
-    let mut diagnostics = project.diagnostics.clone();
-    diagnostics.extend(lang::check(&project, entry, registry, &CheckOptions { require_main: true }));
-    lang::sort_diagnostics(&project, &mut diagnostics);
-    let mut tally = Tally { files_checked: project.files.len(), ..Tally::default() };
-    tally.add(&diagnostics);
-    let mut report = String::new();
-    if !diagnostics.is_empty() {
-        report.push_str(&report::render(&project.sources, &diagnostics, style));
-    }
-    if tally.errors > 0 {
-        report.push_str(&format!("{}\n", tally.summary()));
-        return Err(NotReady { report });
-    }
-    // warnings are shown, and the run goes on
-    if !report.is_empty() {
-        eprint_str(&report);
-    }
-    runtime::compile(&project, entry, registry, &CompileOptions::default())
-        .map_err(|diags| NotReady { report: report::render(&project.sources, &diags, style) })
+    program::prepare_in(root, root_shown, rel, registry, style).map_err(|err| NotReady { report: err.render(style) })
 }
 
 pub fn run(args: &Args) -> ExitCode {
     match Mission::find(&args.file, args.world.as_deref()) {
         Ok(Some(mission)) => return run_mission(args, &mission),
         Ok(None) => {}
-        Err(report) => {
-            eprint_str(&report);
+        Err(err) => {
+            eprint_str(&err.render(Style::for_stderr()));
             return ExitCode::from(2);
         }
     }
@@ -209,10 +167,11 @@ pub fn run(args: &Args) -> ExitCode {
             return ExitCode::from(2);
         }
     }
-    let mut tree = match prepare_with(&args.file, &registry, Style::for_stderr()) {
+    let style = Style::for_stderr();
+    let mut tree = match program::prepare_with(&args.file, &registry, style) {
         Ok(tree) => tree,
-        Err(not_ready) => {
-            eprint_str(&not_ready.report);
+        Err(err) => {
+            eprint_str(&err.render(style));
             return ExitCode::from(2);
         }
     };
@@ -307,8 +266,8 @@ fn run_mission(args: &Args, mission: &Mission) -> ExitCode {
     };
     let prepared = match mission::prepare(mission, &setup, style) {
         Ok(prepared) => prepared,
-        Err(report) => {
-            eprint_str(&report);
+        Err(err) => {
+            eprint_str(&err.render(style));
             return ExitCode::from(2);
         }
     };

@@ -18,7 +18,7 @@ use super::Outcome;
 use crate::atomic_file::write_atomically;
 use crate::fs_loader::describe_io_error;
 use crate::output::{eprint_str, print_str, shown};
-use crate::report::{self, Style};
+use crate::report::Style;
 
 /// The longest run `arbor sim` accepts, simulated seconds (a day).
 pub const MAX_SECONDS: f64 = 86_400.0;
@@ -162,7 +162,7 @@ pub fn simulate(args: &Args, style: Style) -> Result<Printed, String> {
         ));
     }
     // The world first: a file that does not load must leave no frames folder behind.
-    let mut scenario = load(&world_path, style)?;
+    let mut scenario = crate::world_file::load(&world_path).map_err(|err| err.render(style))?;
     if let Some(path) = &args.render {
         // Refuse a picture that cannot be written before the run, not after it.
         let parent = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
@@ -240,21 +240,6 @@ fn world_file(path: &Path) -> Result<PathBuf, String> {
         Ok(_) => Ok(path.to_owned()),
         Err(err) => Err(format!("error: cannot read `{}`: {}\n", shown(path), describe_io_error(&err))),
     }
-}
-
-/// Loads a world file, or renders its problems for stderr.
-pub(crate) fn load(path: &Path, style: Style) -> Result<Scenario, String> {
-    sim::load::load_world(path).map_err(|err| {
-        let mut read = |p: &Path| fs::read_to_string(p).ok();
-        let mut report = report::render_world(&err.diagnostics, &mut read, style);
-        let n = err.diagnostics.len();
-        report.push_str(&format!(
-            "error: {n} problem{} in {}; nothing was run\n",
-            if n == 1 { "" } else { "s" },
-            shown(path)
-        ));
-        report
-    })
 }
 
 pub(crate) fn picture(

@@ -11,6 +11,7 @@ use runtime::run::RunOptions;
 use runtime::TraceMode;
 
 use crate::output::{eprint_str, print_str, shown};
+use crate::program;
 use crate::report::Style;
 
 /// Run the mocked tests of a folder and compare their traces with the expectations.
@@ -152,10 +153,10 @@ fn run_one(tree: &Path, args: &Args) -> Outcome {
 pub fn trace_of(tree: &Path, ticks: Option<u64>) -> Result<String, String> {
     let rules_path = rules_of(tree);
     let rules = crate::mock_rules::load(&rules_path)?;
-    let mut registry = super::run::registry();
+    let mut registry = program::registry();
     let mocks = Arc::new(runtime::mock::Mocks::new(rules));
     registry.set_mocks(Arc::clone(&mocks));
-    let mut compiled = super::run::prepare_with(tree, &registry, Style::PLAIN).map_err(|n| n.report)?;
+    let mut compiled = program::prepare_with(tree, &registry, Style::PLAIN).map_err(|err| err.render(Style::PLAIN))?;
     compiled.set_trace(TraceMode::On);
     let mut text = String::new();
     for rule in mocks.unmatched() {

@@ -157,7 +157,7 @@ impl Session {
             files: Vec::new(),
             defs: Vec::new(),
             world: None,
-            registry: crate::commands::run::registry(),
+            registry: crate::program::registry(),
             active: None,
             vars: BTreeMap::new(),
             trace: Vec::new(),
@@ -187,7 +187,9 @@ impl Session {
     /// Loads `file` into a fresh world, replacing the one there was.
     fn open_world(&mut self, file: &Path) -> Result<String, String> {
         let setup = Setup { seed: self.seed, faces: None, intents: self.intents, mocks: None };
-        let OpenWorld { world, registry, scratch, perception, .. } = mission::open_world(file, &setup, Style::PLAIN)?;
+        // the session answers in plain text, world problems included
+        let OpenWorld { world, registry, scratch, perception, .. } =
+            mission::open_world(file, &setup).map_err(|err| err.render(Style::PLAIN))?;
         let line = {
             let robot = mission::lock(&world);
             let scenario = robot.world().scenario();

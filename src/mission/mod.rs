@@ -1,0 +1,189 @@
+//! A mission: a tree ticked against a simulated world.
+//!
+//! `arbor run MISSION_DIR` reads `mission.tree` and `world.yaml` from the folder, puts the
+//! world behind the skills' `Robot` seam, and alternates: one tick of the tree, then the
+//! world's physics steps up to the next tick (the tree at `--hz`, physics at the world's
+//! own rate). The trace interleaves the tree's events with the world's (a person appears,
+//! speaks, touches), and each skill's completion carries the robot's pose.
+//!
+//! This module sets a mission up (its files, its world, its program); `run` ticks it. The
+//! commands that run missions (`arbor run`, `arbor repl`) call it, never the other way.
+
+mod run;
+mod scratch_faces;
+mod world;
+
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+
+use runtime::{NodeId, Tree};
+use skills::perception::Perception;
+
+pub(crate) use self::run::{tree_line, world_lines};
+pub use self::run::{MissionEnd, MissionOptions, Trace};
+pub(crate) use self::scratch_faces::ScratchFaces;
+pub(crate) use self::world::{lock, open_world, OpenWorld};
+use crate::output::shown;
+use crate::program::{self, ProgramError};
+use crate::report::Style;
+use crate::robot::WorldRobot;
+use crate::world_file::WorldFileError;
+
+/// The two files of a mission.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Mission {
+    /// The folder imports are resolved in.
+    pub root: PathBuf,
+    /// The tree's file name within `root`.
+    pub tree: String,
+    pub world: PathBuf,
+}
+
+impl Mission {
+    /// The mission `path` names: a folder with `mission.tree` (and `world.yaml`, unless
+    /// `world` is given), or a `.tree` file run against `world`. `None` for a `.tree` file
+    /// without a world: a run without the simulator.
+    pub fn find(path: &Path, world: Option<&Path>) -> Result<Option<Mission>, MissionError> {
+        if path.is_dir() {
+            let tree = path.join("mission.tree");
+            if !tree.is_file() {
+                return Err(MissionError::NoMissionTree(path.to_owned()));
+            }
+            let world = match world {
+                Some(world) => world.to_owned(),
+                None => {
+                    let world = path.join("world.yaml");
+                    if !world.is_file() {
+                        return Err(MissionError::NoWorld(path.to_owned()));
+                    }
+                    world
+                }
+            };
+            return Ok(Some(Mission { root: path.to_owned(), tree: "mission.tree".to_owned(), world }));
+        }
+        let Some(world) = world else { return Ok(None) };
+        let root = match path.parent() {
+            Some(parent) if !parent.as_os_str().is_empty() => parent.to_owned(),
+            Some(_) | None => PathBuf::from("."),
+        };
+        let tree = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        Ok(Some(Mission { root, tree, world: world.to_owned() }))
+    }
+}
+
+/// Why a mission cannot be set up.
+#[derive(Debug, thiserror::Error)]
+pub enum MissionError {
+    /// The folder has no `mission.tree`.
+    #[error("no `mission.tree` in `{}`", shown(.0))]
+    NoMissionTree(PathBuf),
+    /// The folder has no `world.yaml`, and no other world was named.
+    #[error("no `world.yaml` in `{}`", shown(.0))]
+    NoWorld(PathBuf),
+    #[error(transparent)]
+    World(#[from] WorldFileError),
+    /// The world's face database cannot be copied for the run.
+    #[error("cannot make a scratch copy of the face database: {0}")]
+    ScratchFaces(std::io::Error),
+    #[error("the world's map is too large to plan on: {0}")]
+    MapTooLarge(sim::map::GridError),
+    #[error(transparent)]
+    Program(#[from] ProgramError),
+}
+
+impl MissionError {
+    /// The report for stderr, located problems in `style`.
+    pub fn render(&self, style: Style) -> String {
+        match self {
+            MissionError::World(err) => err.render(style),
+            MissionError::Program(err) => err.render(style),
+            MissionError::NoMissionTree(_)
+            | MissionError::NoWorld(_)
+            | MissionError::ScratchFaces(_)
+            | MissionError::MapTooLarge(_) => match self.hint() {
+                Some(hint) => format!("error: {self}\n  = hint: {hint}\n"),
+                None => format!("error: {self}\n"),
+            },
+        }
+    }
+
+    fn hint(&self) -> Option<&'static str> {
+        match self {
+            MissionError::NoMissionTree(_) => {
+                Some("a mission folder holds `mission.tree` and `world.yaml`; or run a `.tree` file")
+            }
+            MissionError::NoWorld(_) => Some("add one, or name a world with `--world WORLD.yaml`"),
+            MissionError::World(_)
+            | MissionError::ScratchFaces(_)
+            | MissionError::MapTooLarge(_)
+            | MissionError::Program(_) => None,
+        }
+    }
+}
+
+/// What a mission is set up with, beyond its files.
+#[derive(Debug, Clone, Default)]
+pub struct Setup {
+    /// Instead of the world's own seed.
+    pub seed: Option<u64>,
+    /// The face database to use in place, instead of a scratch copy of the world's.
+    pub faces: Option<PathBuf>,
+    /// The intent backend; `None`: the sentence encoder when installed, else the built-in.
+    pub intents: Option<skills::dialogue::intent::Backend>,
+    /// Test doubles in place of skills (`--mock RULES.yaml`).
+    pub mocks: Option<Arc<runtime::mock::Mocks>>,
+}
+
+/// A mission ready to run: the compiled tree and the world behind it.
+pub struct Prepared {
+    tree: Tree,
+    world: Arc<Mutex<WorldRobot>>,
+    /// The skills' people tracker, fed every tick.
+    perception: Arc<Perception>,
+    /// The world file's scripted robot commands, which a mission does not carry out.
+    pub ignored_commands: usize,
+    /// Which intent model `classify_intent` uses, when the tree calls it.
+    pub intent_backend: Option<String>,
+    /// The run's copy of the world's face database, removed when the run ends.
+    scratch: Option<ScratchFaces>,
+}
+
+impl Prepared {
+    /// When the run works on a copy of the world's face database: a line saying so.
+    pub fn faces_note(&self) -> Option<String> {
+        self.scratch.as_ref().map(|scratch| {
+            format!(
+                "faces: enrolments go to a scratch copy of `{}` (`--faces FILE` keeps them)",
+                shown(&scratch.original)
+            )
+        })
+    }
+}
+
+/// Loads the world and the tree, registering the skills over the world. Warnings about the
+/// tree are printed on stderr in `style`, and the mission goes on.
+///
+/// The face database is `faces` when given, read and written in place. Otherwise it is a
+/// scratch copy of the world's, so that a run's enrolments do not change the next run
+/// (`Prepared::faces_note` says so).
+pub fn prepare(mission: &Mission, setup: &Setup, style: Style) -> Result<Prepared, MissionError> {
+    let OpenWorld { world, registry, intents, perception, scratch, ignored_commands } =
+        open_world(&mission.world, setup)?;
+    let mut tree = program::prepare_in(&mission.root, &shown(&mission.root), &mission.tree, &registry, style)?;
+    // `clock.hh_mm` reads the world's clock
+    tree.set_start_of_day(lock(&world).world().time_of_day());
+    // a `classify_intent` that a mock rule replaces needs no model
+    let mocked = |id: NodeId| {
+        registry.mocks().is_some_and(|mocks| mocks.rules().any(|r| r.matches("classify_intent", &tree.path(id))))
+    };
+    let uses_intents = (0..tree.node_count())
+        .map(|i| NodeId(i as u32))
+        .any(|id| tree.skill_name(id) == Some("classify_intent") && !mocked(id));
+    // loads the model the tree's `classify_intent` nodes will use, and says which
+    let intent_backend = match (uses_intents, setup.intents) {
+        (true, None) => Some(intents.note()),
+        (true, Some(backend)) => Some(format!("intents: the {} model (--intents)", backend.name())),
+        (false, _) => None,
+    };
+    Ok(Prepared { tree, world, perception, ignored_commands, intent_backend, scratch })
+}
