@@ -1,0 +1,178 @@
+//! The session's world: opened from its file, stepped with the clock, spoken into with
+//! `:say`, and shown (`:world`, `:people`, `:tracks`).
+
+use std::path::Path;
+
+use runtime::Time;
+
+use super::{Session, WorldState};
+use crate::mission::{self, OpenWorld, Setup, Trace};
+use crate::report::Style;
+
+impl Session {
+    /// Loads `file` into a fresh world, replacing the one there was.
+    pub(super) fn open_world(&mut self, file: &Path) -> Result<String, String> {
+        let setup = Setup { seed: self.seed, faces: None, intents: self.intents, mocks: None };
+        // the session answers in plain text, world problems included
+        let OpenWorld { world, registry, scratch, perception, .. } =
+            mission::open_world(file, &setup).map_err(|err| err.render(Style::PLAIN))?;
+        let line = {
+            let robot = mission::lock(&world);
+            let scenario = robot.world().scenario();
+            let present = robot.world().people().iter().filter(|p| p.present()).count();
+            format!(
+                "world: {} (seed {}), {} places, {} people ({} here now)\n",
+                scenario.name,
+                scenario.seed,
+                scenario.places.len(),
+                scenario.people.len(),
+                present
+            )
+        };
+        self.registry = registry;
+        self.world = Some(WorldState { file: file.to_owned(), world, perception, shown_events: 0, _scratch: scratch });
+        self.now = Time::ZERO;
+        Ok(line)
+    }
+
+    /// Moves the session's clock one tick on, and the world with it; shows what happened
+    /// in the world meanwhile.
+    pub(super) fn step_world(&mut self, out: &mut dyn FnMut(&str)) {
+        let next = Time::from_secs_f64(self.now.as_secs_f64() + 1.0 / self.hz);
+        self.now = next;
+        let Some(world) = &mut self.world else { return };
+        let mut robot = mission::lock(&world.world);
+        let inner = robot.world_mut();
+        let until = next.as_secs_f64() - inner.dt() * 0.5;
+        while inner.time() < until {
+            inner.step();
+        }
+        // the tracker sees every tick's frame, whether or not a skill looks
+        world.perception.update(&*robot);
+        drop(robot);
+        self.show_world_events(out);
+    }
+
+    /// The world's events not shown yet.
+    pub(super) fn show_world_events(&mut self, out: &mut dyn FnMut(&str)) {
+        let Some(world) = &mut self.world else { return };
+        let robot = mission::lock(&world.world);
+        let text = mission::world_lines(robot.world(), &mut world.shown_events, Trace::Text);
+        drop(robot);
+        if !text.is_empty() {
+            self.trace.extend(text.lines().map(str::to_owned));
+            out(&text);
+        }
+    }
+
+    pub(super) fn say(&mut self, text: &str) -> String {
+        if text.is_empty() {
+            return "error: `:say` needs words: `:say Hello robot`\n".to_owned();
+        }
+        let Some(world) = &self.world else { return no_world() };
+        let mut robot = mission::lock(&world.world);
+        let inner = robot.world_mut();
+        match inner.nearest_person() {
+            Some(person) => {
+                let (name, distance) = inner
+                    .people()
+                    .get(person)
+                    .map(|p| (p.name.clone(), (p.position - inner.robot().pose.position).norm()))
+                    .unwrap_or_default();
+                let earshot = inner.scenario().robot.earshot;
+                if !inner.say_as(person, text) {
+                    return format!("error: {name} cannot speak now\n");
+                }
+                if distance > earshot {
+                    format!(
+                        "{name} says {text:?}, {distance:.1} m from the robot: beyond its earshot of {earshot:.1} m, so it will not hear\n"
+                    )
+                } else {
+                    format!("{name} says {text:?}\n")
+                }
+            }
+            None => "error: nobody is in the world to say it\n  = hint: `:people` shows who is there\n".to_owned(),
+        }
+    }
+
+    pub(super) fn show_world(&self) -> String {
+        let Some(world) = &self.world else { return no_world() };
+        let robot = mission::lock(&world.world);
+        let inner = robot.world();
+        let mut text = format!("t={}\n", self.now);
+        text.push_str(&sim::render::ascii(inner.scenario(), inner.robot(), inner.people(), 72, 24));
+        if !text.ends_with('\n') {
+            text.push('\n');
+        }
+        text
+    }
+
+    /// What the robot perceives of people: the tracker's confirmed tracks, as skills see
+    /// them (`:people` shows the world's truth).
+    pub(super) fn show_tracks(&self) -> String {
+        let Some(world) = &self.world else { return no_world() };
+        let people = world.perception.people();
+        if people.is_empty() {
+            return "the robot tracks nobody now\n".to_owned();
+        }
+        let me = mission::lock(&world.world).world().robot().pose.position;
+        people
+            .iter()
+            .map(|p| {
+                let name = if p.name.is_empty() {
+                    "(unknown)".to_owned()
+                } else {
+                    format!("{} ({:.2})", p.name, p.similarity)
+                };
+                format!(
+                    "{:<9} {:<16} at ({:.1}, {:.1}), {:.1} m away, {:.1} m/s, facing {:.0}°\n",
+                    p.id,
+                    name,
+                    p.position.x,
+                    p.position.y,
+                    (p.position - me).norm(),
+                    p.velocity.norm(),
+                    p.heading.to_degrees()
+                )
+            })
+            .collect()
+    }
+
+    pub(super) fn show_people(&self) -> String {
+        let Some(world) = &self.world else { return no_world() };
+        let robot = mission::lock(&world.world);
+        let inner = robot.world();
+        let me = inner.robot().pose;
+        let mut text = String::new();
+        for person in inner.people() {
+            if !person.present() {
+                continue;
+            }
+            let offset = person.position - me.position;
+            let bearing = sim::geometry::wrap_angle(offset.y.atan2(offset.x) - me.heading).to_degrees();
+            let doing = match person.activity {
+                sim::state::Activity::Standing => "standing",
+                sim::state::Activity::Walking => "walking",
+                sim::state::Activity::Touching => "touching the robot's arm",
+                sim::state::Activity::Absent => "away",
+            };
+            text.push_str(&format!(
+                "{:<10} at ({:.1}, {:.1}), {:.1} m away, bearing {:+.0}°, {doing}\n",
+                person.name,
+                person.position.x,
+                person.position.y,
+                offset.norm(),
+                bearing
+            ));
+        }
+        if text.is_empty() {
+            text.push_str("nobody is in the world now\n");
+        }
+        text
+    }
+}
+
+fn no_world() -> String {
+    "error: there is no world\n  = hint: open the REPL on a mission folder or a world file: `arbor repl examples/station_master`\n"
+        .to_owned()
+}
