@@ -40,18 +40,54 @@ struct RuleFile {
     fault: Option<String>,
 }
 
-/// The rules in the file at `path`, or every problem in it, rendered.
-pub fn load(path: &Path) -> Result<Vec<MockRule>, String> {
-    let shown = crate::output::shown(path);
-    let size = std::fs::metadata(path)
-        .map_err(|e| format!("error: cannot read `{shown}`: {}\n", crate::fs_loader::describe_io_error(&e)))?
-        .len();
-    if size > MAX_BYTES {
-        return Err(format!("error: `{shown}` is {size} bytes; a rules file is at most {MAX_BYTES}\n"));
+/// Why a rules file gives no rules.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum MockRulesError {
+    #[error("cannot read `{path}`: {why}")]
+    Unreadable { path: String, why: String },
+    #[error("`{path}` is {size} bytes; a rules file is at most {MAX_BYTES}")]
+    TooLarge { path: String, size: u64 },
+    #[error("`{path}` is not UTF-8 text")]
+    NotText { path: String },
+    /// Every mistake in the file, in the order of the file.
+    #[error("{}", render(.path, .problems))]
+    Mistakes { path: String, problems: Vec<Mistake> },
+}
+
+impl MockRulesError {
+    /// The report for stderr.
+    pub fn render(&self) -> String {
+        match self {
+            MockRulesError::Mistakes { .. } => self.to_string(),
+            MockRulesError::Unreadable { .. } | MockRulesError::TooLarge { .. } | MockRulesError::NotText { .. } => {
+                format!("error: {self}\n")
+            }
+        }
     }
-    let bytes = std::fs::read(path)
-        .map_err(|e| format!("error: cannot read `{shown}`: {}\n", crate::fs_loader::describe_io_error(&e)))?;
-    let text = String::from_utf8(bytes).map_err(|_| format!("error: `{shown}` is not UTF-8 text\n"))?;
+}
+
+/// One mistake in a rules file, at its place.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Mistake {
+    pub line: usize,
+    pub column: usize,
+    pub message: String,
+    pub hint: Option<String>,
+}
+
+/// The rules in the file at `path`, or every problem in it.
+pub fn load(path: &Path) -> Result<Vec<MockRule>, MockRulesError> {
+    let shown = crate::output::shown(path);
+    let unreadable = |e: std::io::Error| MockRulesError::Unreadable {
+        path: shown.clone(),
+        why: crate::fs_loader::describe_io_error(&e),
+    };
+    let size = std::fs::metadata(path).map_err(unreadable)?.len();
+    if size > MAX_BYTES {
+        return Err(MockRulesError::TooLarge { path: shown, size });
+    }
+    let bytes = std::fs::read(path).map_err(unreadable)?;
+    let text = String::from_utf8(bytes).map_err(|_| MockRulesError::NotText { path: shown.clone() })?;
     parse(&text, &shown)
 }
 
@@ -68,7 +104,7 @@ enum Place {
 }
 
 /// The rules in `text`, shown as `shown` in messages.
-pub fn parse(text: &str, shown: &str) -> Result<Vec<MockRule>, String> {
+pub fn parse(text: &str, shown: &str) -> Result<Vec<MockRule>, MockRulesError> {
     let files: Vec<RuleFile> = match serde_yaml::from_str::<Option<Vec<RuleFile>>>(text) {
         Ok(Some(files)) => files,
         Ok(None) => Vec::new(),
@@ -89,7 +125,7 @@ pub fn parse(text: &str, shown: &str) -> Result<Vec<MockRule>, String> {
                 None
             };
             let problem = Problem { at: Place::Mark(line, column), message, hint };
-            return Err(render(text, shown, &[problem]));
+            return Err(mistakes(text, shown, &[problem]));
         }
     };
     let mut rules = Vec::new();
@@ -221,7 +257,7 @@ pub fn parse(text: &str, shown: &str) -> Result<Vec<MockRule>, String> {
     if problems.is_empty() {
         Ok(rules)
     } else {
-        Err(render(text, shown, &problems))
+        Err(mistakes(text, shown, &problems))
     }
 }
 
@@ -259,8 +295,8 @@ fn is_identifier(text: &str) -> bool {
         && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
 }
 
-/// `file:line:col: error: message`, then `  = hint: …`, one problem after another.
-fn render(text: &str, shown: &str, problems: &[Problem]) -> String {
+/// The problems of `text` at their lines and columns.
+fn mistakes(text: &str, shown: &str, problems: &[Problem]) -> MockRulesError {
     let fields: Vec<(&FieldPath, Aim)> = problems
         .iter()
         .filter_map(|p| match &p.at {
@@ -269,14 +305,25 @@ fn render(text: &str, shown: &str, problems: &[Problem]) -> String {
         })
         .collect();
     let mut marks = locate_all(text, &fields).into_iter();
+    let problems = problems
+        .iter()
+        .map(|problem| {
+            let (line, column) = match &problem.at {
+                Place::Mark(line, column) => (*line, *column),
+                Place::Field(..) => marks.next().flatten().unwrap_or((1, 1)),
+            };
+            Mistake { line, column, message: problem.message.clone(), hint: problem.hint.clone() }
+        })
+        .collect();
+    MockRulesError::Mistakes { path: shown.to_owned(), problems }
+}
+
+/// `error: file:line:col: message`, then `  = hint: …`, one mistake after another.
+fn render(path: &str, mistakes: &[Mistake]) -> String {
     let mut out = String::new();
-    for problem in problems {
-        let (line, column) = match &problem.at {
-            Place::Mark(line, column) => (*line, *column),
-            Place::Field(..) => marks.next().flatten().unwrap_or((1, 1)),
-        };
-        out.push_str(&format!("error: {shown}:{line}:{column}: {}\n", problem.message));
-        if let Some(hint) = &problem.hint {
+    for mistake in mistakes {
+        out.push_str(&format!("error: {path}:{}:{}: {}\n", mistake.line, mistake.column, mistake.message));
+        if let Some(hint) = &mistake.hint {
             out.push_str(&format!("  = hint: {hint}\n"));
         }
     }
@@ -340,7 +387,7 @@ mod tests {
             state = state.wrapping_add(1);
             match parse(&text, "r.yaml") {
                 Ok(_) => {}
-                Err(report) => assert!(report.starts_with("error: r.yaml:"), "{text:?}: {report}"),
+                Err(err) => assert!(err.render().starts_with("error: r.yaml:"), "{text:?}: {err}"),
             }
         }
     }
@@ -348,7 +395,7 @@ mod tests {
     #[test]
     fn every_mistake_is_located() {
         let text = "- skill: detect_face\n  statuses: [RUNNING, DONE]\n- path: \"x\"\n  skill: y\n- statuses: [SUCCESS]\n- skill: z\n  then: forever\n";
-        let report = parse(text, "r.yaml").err().unwrap_or_default();
+        let report = parse(text, "r.yaml").err().map(|err| err.render()).unwrap_or_default();
         assert!(report.contains("r.yaml:2:23: `DONE` is not a status a skill answers"), "{report}");
         assert!(
             report.contains("r.yaml:3:3: a rule matches by one of `skill`, `path` or `tree`, not several"),
@@ -356,11 +403,12 @@ mod tests {
         );
         assert!(report.contains("r.yaml:5:3: the rule matches nothing"), "{report}");
         assert!(report.contains("r.yaml:7:9: `then: forever`"), "{report}");
-        let report = parse("- skill: a\n  statuss: [SUCCESS]\n", "r.yaml").err().unwrap_or_default();
+        let report =
+            parse("- skill: a\n  statuss: [SUCCESS]\n", "r.yaml").err().map(|err| err.render()).unwrap_or_default();
         assert!(report.contains("r.yaml:2:3: unknown field `statuss`"), "{report}");
-        let report = parse("skill: a\n", "r.yaml").err().unwrap_or_default();
+        let report = parse("skill: a\n", "r.yaml").err().map(|err| err.render()).unwrap_or_default();
         assert!(report.contains("the file is a list of rules"), "{report}");
-        let report = parse("- tree: \"my tour\"\n", "r.yaml").err().unwrap_or_default();
+        let report = parse("- tree: \"my tour\"\n", "r.yaml").err().map(|err| err.render()).unwrap_or_default();
         assert!(report.contains("r.yaml:1:9: `my tour` is not a tree name"), "{report}");
     }
 

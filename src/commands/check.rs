@@ -68,8 +68,8 @@ pub fn run(args: &Args) -> Outcome {
             Ok(rules) => {
                 registry.set_mocks(std::sync::Arc::new(runtime::mock::Mocks::new(rules)));
             }
-            Err(report) => {
-                eprint_str(&report);
+            Err(err) => {
+                eprint_str(&err.render());
                 return Outcome::Failed;
             }
         }

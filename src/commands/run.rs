@@ -14,6 +14,7 @@ use runtime::{Registry, Status, Time, TraceMode};
 
 use crate::fs_loader::describe_io_error;
 use crate::mission::{self, Mission, MissionOptions, Trace};
+use crate::mock_rules::MockRulesError;
 use crate::output::{eprint_str, print_str, shown};
 use crate::program;
 use crate::report::Style;
@@ -162,8 +163,8 @@ pub fn run(args: &Args) -> ExitCode {
             }
         }
         Ok(None) => {}
-        Err(report) => {
-            eprint_str(&report);
+        Err(err) => {
+            eprint_str(&err.render());
             return ExitCode::from(2);
         }
     }
@@ -211,7 +212,7 @@ pub fn run(args: &Args) -> ExitCode {
 }
 
 /// The rules of `--mock`, read.
-fn load_mocks(args: &Args) -> Result<Option<std::sync::Arc<runtime::mock::Mocks>>, String> {
+fn load_mocks(args: &Args) -> Result<Option<std::sync::Arc<runtime::mock::Mocks>>, MockRulesError> {
     let Some(rules) = &args.mock else { return Ok(None) };
     let rules = crate::mock_rules::load(rules)?;
     Ok(Some(std::sync::Arc::new(runtime::mock::Mocks::new(rules))))
@@ -253,8 +254,8 @@ fn run_mission(args: &Args, mission: &Mission) -> ExitCode {
     };
     let mocks = match load_mocks(args) {
         Ok(mocks) => mocks,
-        Err(report) => {
-            eprint_str(&report);
+        Err(err) => {
+            eprint_str(&err.render());
             return ExitCode::from(2);
         }
     };

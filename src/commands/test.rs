@@ -10,8 +10,9 @@ use std::sync::Arc;
 use runtime::run::RunOptions;
 use runtime::TraceMode;
 
+use crate::mock_rules::MockRulesError;
 use crate::output::{eprint_str, print_str, shown};
-use crate::program;
+use crate::program::{self, ProgramError};
 use crate::report::Style;
 
 /// Run the mocked tests of a folder and compare their traces with the expectations.
@@ -132,7 +133,7 @@ fn rules_of(tree: &Path) -> PathBuf {
 fn run_one(tree: &Path, args: &Args) -> Outcome {
     let trace = match trace_of(tree, args.ticks) {
         Ok(trace) => trace,
-        Err(report) => return Outcome::Broken(report),
+        Err(err) => return Outcome::Broken(err.render()),
     };
     let expected_path = tree.with_extension("expected");
     if args.bless {
@@ -149,14 +150,33 @@ fn run_one(tree: &Path, args: &Args) -> Outcome {
     }
 }
 
+/// Why a mission test cannot run.
+#[derive(Debug, thiserror::Error)]
+pub enum CannotRun {
+    #[error(transparent)]
+    Rules(#[from] MockRulesError),
+    #[error(transparent)]
+    Program(#[from] ProgramError),
+}
+
+impl CannotRun {
+    /// The report under the test's name; plain, as the whole test report is.
+    fn render(&self) -> String {
+        match self {
+            CannotRun::Rules(err) => err.render(),
+            CannotRun::Program(err) => err.render(Style::PLAIN),
+        }
+    }
+}
+
 /// The text trace of `tree` run with its rules, then the warnings and the summary line.
-pub fn trace_of(tree: &Path, ticks: Option<u64>) -> Result<String, String> {
+pub fn trace_of(tree: &Path, ticks: Option<u64>) -> Result<String, CannotRun> {
     let rules_path = rules_of(tree);
     let rules = crate::mock_rules::load(&rules_path)?;
     let mut registry = program::registry();
     let mocks = Arc::new(runtime::mock::Mocks::new(rules));
     registry.set_mocks(Arc::clone(&mocks));
-    let mut compiled = program::prepare_with(tree, &registry, Style::PLAIN).map_err(|err| err.render(Style::PLAIN))?;
+    let mut compiled = program::prepare_with(tree, &registry, Style::PLAIN)?;
     compiled.set_trace(TraceMode::On);
     let mut text = String::new();
     for rule in mocks.unmatched() {
