@@ -5,11 +5,13 @@
 
 pub mod atomic_file;
 pub mod commands;
+pub mod error_report;
 pub mod fs_loader;
 pub mod mission;
 pub mod mock_rules;
 pub mod nav_eval;
 pub mod output;
+pub mod picture;
 pub mod program;
 pub mod repl;
 pub mod report;

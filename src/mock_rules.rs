@@ -60,7 +60,7 @@ impl MockRulesError {
         match self {
             MockRulesError::Mistakes { .. } => self.to_string(),
             MockRulesError::Unreadable { .. } | MockRulesError::TooLarge { .. } | MockRulesError::NotText { .. } => {
-                format!("error: {self}\n")
+                crate::error_report::error_report(self, None)
             }
         }
     }

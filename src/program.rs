@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use lang::{CheckOptions, Diagnostic, Project, Sources};
 use runtime::{CompileOptions, Registry};
 
+use crate::error_report::error_report;
 use crate::fs_loader::{describe_io_error, FsLoader};
 use crate::output::{eprint_str, shown};
 use crate::report::{self, Style, Tally};
@@ -29,7 +30,7 @@ impl ProgramError {
     /// The report for stderr, diagnostics in `style`.
     pub fn render(&self, style: Style) -> String {
         match self {
-            ProgramError::Unreadable { .. } => format!("error: {self}\n"),
+            ProgramError::Unreadable { .. } => error_report(self, None),
             ProgramError::Rejected { sources, diagnostics, tally } => {
                 Self::report(sources, diagnostics, tally.as_deref(), style)
             }

@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use sim::load::WorldDiagnostic;
 use sim::Scenario;
 
+use crate::error_report::error_report;
 use crate::output::shown;
 use crate::report::{self, Style};
 
@@ -23,7 +24,7 @@ impl WorldFileError {
     pub fn render(&self, style: Style) -> String {
         let mut read = |p: &Path| fs::read_to_string(p).ok();
         let mut report = report::render_world(&self.diagnostics, &mut read, style);
-        report.push_str(&format!("error: {self}\n"));
+        report.push_str(&error_report(self, None));
         report
     }
 }

@@ -12,10 +12,10 @@ use std::process::ExitCode;
 use runtime::run::{RunOptions, RunSummary, DEFAULT_MAX_TICKS};
 use runtime::{Registry, Status, Time, TraceMode};
 
-use crate::fs_loader::describe_io_error;
 use crate::mission::{self, Mission, MissionOptions, Trace};
 use crate::mock_rules::MockRulesError;
 use crate::output::{eprint_str, print_str, shown};
+use crate::picture;
 use crate::program;
 use crate::report::Style;
 
@@ -239,18 +239,12 @@ fn run_mission(args: &Args, mission: &Mission) -> ExitCode {
         (None, false) => Some(mission.root.join(LAST_RUN)),
         (None, true) => None,
     };
-    let format = match &render {
-        Some(path) => match super::sim::Format::of(path) {
-            Some(format) => Some(format),
-            None => {
-                eprint_str(&format!(
-                    "error: cannot tell the picture format of `{}`\n  = hint: name it `….svg` or `….png`\n",
-                    shown(path)
-                ));
-                return ExitCode::from(2);
-            }
-        },
-        None => None,
+    let format = match render.as_deref().map(picture::Format::of).transpose() {
+        Ok(format) => format,
+        Err(err) => {
+            eprint_str(&err.render());
+            return ExitCode::from(2);
+        }
     };
     let mocks = match load_mocks(args) {
         Ok(mocks) => mocks,
@@ -318,14 +312,10 @@ fn run_mission(args: &Args, mission: &Mission) -> ExitCode {
     }
     if let (Some(path), Some(format)) = (&render, format) {
         let options = sim::render::RenderOptions { width_px: args.width, ..sim::render::RenderOptions::default() };
-        let written = super::sim::picture(&end.scenario, &end.recording, &options, format).and_then(|bytes| {
-            crate::atomic_file::write_atomically(path, &bytes)
-                .map_err(|err| format!("error: cannot write `{}`: {}\n", shown(path), describe_io_error(&err)))
-        });
-        match written {
+        match picture::write(path, &end.scenario, &end.recording, &options, format) {
             Ok(()) => eprint_str(&format!("wrote {}\n", shown(path))),
-            Err(report) => {
-                eprint_str(&report);
+            Err(err) => {
+                eprint_str(&err.render());
                 return ExitCode::from(2);
             }
         }

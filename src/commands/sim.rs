@@ -15,10 +15,12 @@ use sim::world::World;
 use sim::{Recording, Scenario};
 
 use super::Outcome;
-use crate::atomic_file::write_atomically;
+use crate::error_report::error_report;
 use crate::fs_loader::describe_io_error;
 use crate::output::{eprint_str, print_str, shown};
+use crate::picture::{self, PictureError};
 use crate::report::Style;
+use crate::world_file::WorldFileError;
 
 /// The longest run `arbor sim` accepts, simulated seconds (a day).
 pub const MAX_SECONDS: f64 = 86_400.0;
@@ -74,31 +76,8 @@ pub struct Args {
     pub quiet: bool,
 }
 
-/// A picture format.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum Format {
-    Svg,
-    Png,
-}
-
-impl Format {
-    fn extension(self) -> &'static str {
-        match self {
-            Format::Svg => "svg",
-            Format::Png => "png",
-        }
-    }
-
-    /// The format a file name asks for, by its extension.
-    pub(crate) fn of(path: &Path) -> Option<Format> {
-        let ext = path.extension()?.to_str()?.to_ascii_lowercase();
-        match ext.as_str() {
-            "svg" => Some(Format::Svg),
-            "png" => Some(Format::Png),
-            _ => None,
-        }
-    }
-}
+/// The picture formats, where `arbor sim`'s arguments name them.
+pub use crate::picture::Format;
 
 fn parse_seconds(text: &str) -> Result<f64, String> {
     let text = text.strip_suffix('s').unwrap_or(text);
@@ -142,44 +121,84 @@ pub struct Printed {
     pub notes: String,
 }
 
-/// Everything `arbor sim` does, returning what it prints, or the report for stderr when
-/// something is wrong. Pictures are written as a side effect.
+/// Why `arbor sim` did not run, or did not write its pictures.
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    #[error("cannot read `{}`: {}", shown(.path), describe_io_error(.source))]
+    Unreadable { path: PathBuf, source: std::io::Error },
+    #[error("no `world.yaml` in `{}`", shown(.0))]
+    NoWorld(PathBuf),
+    #[error("{0} frames is more than {MAX_FRAMES}")]
+    TooManyFrames(usize),
+    #[error(transparent)]
+    World(#[from] WorldFileError),
+    #[error("cannot write `{}`: it is a folder", shown(.0))]
+    PictureIsAFolder(PathBuf),
+    #[error("cannot write `{}`: there is no folder `{}`", shown(.path), shown(.folder))]
+    NoFolderForPicture { path: PathBuf, folder: PathBuf },
+    #[error("cannot use `{}` for frames: {}", shown(.path), describe_io_error(.source))]
+    FramesUnusable { path: PathBuf, source: std::io::Error },
+    #[error("`{}` is not a folder", shown(.0))]
+    FramesNotAFolder(PathBuf),
+    /// The frames folder holds other files (sorted; the first is named).
+    #[error(
+        "`{}` holds files that are not frames (`{}`{}); frames are written only into an empty folder or one of earlier frames",
+        shown(.path),
+        .strangers.first().map_or("", String::as_str),
+        if .strangers.len() > 1 { format!(" and {} more", .strangers.len() - 1) } else { String::new() }
+    )]
+    FramesFolderNotEmpty { path: PathBuf, strangers: Vec<String> },
+    #[error(transparent)]
+    Picture(#[from] PictureError),
+}
+
+impl SimError {
+    /// The report for stderr, a world's problems in `style`.
+    pub fn render(&self, style: Style) -> String {
+        let hint = match self {
+            SimError::World(err) => return err.render(style),
+            SimError::Picture(err) => return err.render(),
+            SimError::NoWorld(_) => Some("give a world file, or a mission folder that holds `world.yaml`".to_owned()),
+            SimError::TooManyFrames(_) => Some("lower `--fps` or `--seconds`".to_owned()),
+            SimError::FramesNotAFolder(_) => Some("`--frames` takes a folder for the pictures".to_owned()),
+            SimError::FramesFolderNotEmpty { path, .. } => {
+                Some(format!("choose a new folder, like `--frames {}/frames`", shown(path)))
+            }
+            SimError::Unreadable { .. }
+            | SimError::PictureIsAFolder(_)
+            | SimError::NoFolderForPicture { .. }
+            | SimError::FramesUnusable { .. } => None,
+        };
+        error_report(self, hint.as_deref())
+    }
+}
+
+/// Everything `arbor sim` does, returning what it prints, or the report for stderr (in
+/// `style`) when something is wrong. Pictures are written as a side effect.
 pub fn simulate(args: &Args, style: Style) -> Result<Printed, String> {
+    simulate_world(args).map_err(|err| err.render(style))
+}
+
+fn simulate_world(args: &Args) -> Result<Printed, SimError> {
     let world_path = world_file(&args.world)?;
     let render_format = match &args.render {
-        Some(path) => Some(Format::of(path).ok_or_else(|| {
-            format!(
-                "error: cannot tell the picture format of `{}`\n  = hint: name it `….svg` or `….png`\n",
-                shown(path)
-            )
-        })?),
+        Some(path) => Some(Format::of(path)?),
         None => None,
     };
     let frame_count = if args.frames.is_some() { (args.seconds * args.fps + 1e-9).floor() as usize + 1 } else { 0 };
     if frame_count > MAX_FRAMES {
-        return Err(format!(
-            "error: {frame_count} frames is more than {MAX_FRAMES}\n  = hint: lower `--fps` or `--seconds`\n"
-        ));
+        return Err(SimError::TooManyFrames(frame_count));
     }
     // The world first: a file that does not load must leave no frames folder behind.
-    let mut scenario = crate::world_file::load(&world_path).map_err(|err| err.render(style))?;
+    let mut scenario = crate::world_file::load(&world_path)?;
     if let Some(path) = &args.render {
         // Refuse a picture that cannot be written before the run, not after it.
         let parent = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
         if path.is_dir() {
-            return Err(format!(
-                "error: cannot write `{}`: it is a folder
-",
-                shown(path)
-            ));
+            return Err(SimError::PictureIsAFolder(path.clone()));
         }
         if !parent.is_dir() {
-            return Err(format!(
-                "error: cannot write `{}`: there is no folder `{}`
-",
-                shown(path),
-                shown(parent)
-            ));
+            return Err(SimError::NoFolderForPicture { path: path.clone(), folder: parent.to_owned() });
         }
     }
     if let Some(dir) = &args.frames {
@@ -202,9 +221,7 @@ pub fn simulate(args: &Args, style: Style) -> Result<Printed, String> {
     let options = RenderOptions { width_px: args.width, ..RenderOptions::default() };
     let mut notes = String::new();
     if let (Some(path), Some(format)) = (&args.render, render_format) {
-        let bytes = picture(world.scenario(), &recording, &options, format)?;
-        write_atomically(path, &bytes)
-            .map_err(|err| format!("error: cannot write `{}`: {}\n", shown(path), describe_io_error(&err)))?;
+        picture::write(path, world.scenario(), &recording, &options, format)?;
         notes.push_str(&format!("wrote {}\n", shown(path)));
     }
     if let Some(dir) = &args.frames {
@@ -224,33 +241,18 @@ pub fn simulate(args: &Args, style: Style) -> Result<Printed, String> {
 }
 
 /// The world file a path names: the path itself, or `world.yaml` in a folder.
-fn world_file(path: &Path) -> Result<PathBuf, String> {
+fn world_file(path: &Path) -> Result<PathBuf, SimError> {
     match fs::metadata(path) {
         Ok(meta) if meta.is_dir() => {
             let inner = path.join("world.yaml");
             if inner.is_file() {
                 Ok(inner)
             } else {
-                Err(format!(
-                    "error: no `world.yaml` in `{}`\n  = hint: give a world file, or a mission folder that holds `world.yaml`\n",
-                    shown(path)
-                ))
+                Err(SimError::NoWorld(path.to_owned()))
             }
         }
         Ok(_) => Ok(path.to_owned()),
-        Err(err) => Err(format!("error: cannot read `{}`: {}\n", shown(path), describe_io_error(&err))),
-    }
-}
-
-pub(crate) fn picture(
-    scenario: &Scenario,
-    recording: &Recording,
-    options: &RenderOptions,
-    format: Format,
-) -> Result<Vec<u8>, String> {
-    match format {
-        Format::Svg => Ok(render::svg(scenario, recording, options).into_bytes()),
-        Format::Png => render::png(scenario, recording, options).map_err(|err| format!("error: {err}\n")),
+        Err(source) => Err(SimError::Unreadable { path: path.to_owned(), source }),
     }
 }
 
@@ -263,16 +265,10 @@ fn is_frame_name(name: &str) -> bool {
 
 /// Makes the frames folder, or checks that the one there holds only frames, so that a
 /// mistyped `--frames .` cannot scatter pictures among someone's files.
-fn prepare_frames_dir(dir: &Path) -> Result<(), String> {
-    let cannot =
-        |err: std::io::Error| format!("error: cannot use `{}` for frames: {}\n", shown(dir), describe_io_error(&err));
+fn prepare_frames_dir(dir: &Path) -> Result<(), SimError> {
+    let cannot = |source: std::io::Error| SimError::FramesUnusable { path: dir.to_owned(), source };
     match fs::metadata(dir) {
-        Ok(meta) if !meta.is_dir() => {
-            return Err(format!(
-                "error: `{}` is not a folder\n  = hint: `--frames` takes a folder for the pictures\n",
-                shown(dir)
-            ));
-        }
+        Ok(meta) if !meta.is_dir() => return Err(SimError::FramesNotAFolder(dir.to_owned())),
         Ok(_) => {}
         Err(err) if err.kind() == std::io::ErrorKind::NotFound => {
             fs::create_dir_all(dir).map_err(cannot)?;
@@ -290,14 +286,10 @@ fn prepare_frames_dir(dir: &Path) -> Result<(), String> {
         }
     }
     strangers.sort();
-    match strangers.first() {
-        None => Ok(()),
-        Some(first) => Err(format!(
-            "error: `{}` holds files that are not frames (`{first}`{}); frames are written only into an empty folder or one of earlier frames\n  = hint: choose a new folder, like `--frames {}/frames`\n",
-            shown(dir),
-            if strangers.len() > 1 { format!(" and {} more", strangers.len() - 1) } else { String::new() },
-            shown(dir),
-        )),
+    if strangers.is_empty() {
+        Ok(())
+    } else {
+        Err(SimError::FramesFolderNotEmpty { path: dir.to_owned(), strangers })
     }
 }
 
@@ -309,17 +301,14 @@ fn write_frames(
     recording: &Recording,
     options: &RenderOptions,
     count: usize,
-) -> Result<(), String> {
+) -> Result<(), SimError> {
     let ext = args.frame_format.extension();
     let mut written = Vec::with_capacity(count);
     for i in 0..count {
         let t = i as f64 / args.fps;
         let frame = RenderOptions { until: Some(t), ..options.clone() };
-        let bytes = picture(scenario, recording, &frame, args.frame_format)?;
         let name = format!("frame_{i:04}.{ext}");
-        let path = dir.join(&name);
-        write_atomically(&path, &bytes)
-            .map_err(|err| format!("error: cannot write `{}`: {}\n", shown(&path), describe_io_error(&err)))?;
+        picture::write(&dir.join(&name), scenario, recording, &frame, args.frame_format)?;
         written.push(name);
     }
     if let Ok(entries) = fs::read_dir(dir) {

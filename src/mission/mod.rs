@@ -23,6 +23,7 @@ pub(crate) use self::run::{tree_line, world_lines};
 pub use self::run::{MissionEnd, MissionOptions, Trace};
 pub(crate) use self::scratch_faces::ScratchFaces;
 pub(crate) use self::world::{lock, open_world, OpenWorld};
+use crate::error_report::error_report;
 use crate::output::shown;
 use crate::program::{self, ProgramError};
 use crate::report::Style;
@@ -100,10 +101,7 @@ impl MissionError {
             MissionError::NoMissionTree(_)
             | MissionError::NoWorld(_)
             | MissionError::ScratchFaces(_)
-            | MissionError::MapTooLarge(_) => match self.hint() {
-                Some(hint) => format!("error: {self}\n  = hint: {hint}\n"),
-                None => format!("error: {self}\n"),
-            },
+            | MissionError::MapTooLarge(_) => error_report(self, self.hint()),
         }
     }
 

@@ -1,0 +1,75 @@
+//! A run drawn and written: the picture format a file name asks for, the picture of a
+//! world's recording in it, written over the file atomically.
+
+use std::path::{Path, PathBuf};
+
+use sim::render::{self, RenderOptions};
+use sim::{Recording, Scenario};
+
+use crate::error_report::error_report;
+use crate::fs_loader::describe_io_error;
+use crate::output::shown;
+
+/// A picture format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    Svg,
+    Png,
+}
+
+impl Format {
+    pub(crate) fn extension(self) -> &'static str {
+        match self {
+            Format::Svg => "svg",
+            Format::Png => "png",
+        }
+    }
+
+    /// The format a file name asks for, by its extension.
+    pub fn of(path: &Path) -> Result<Format, PictureError> {
+        let ext = path.extension().and_then(|ext| ext.to_str()).map(str::to_ascii_lowercase);
+        match ext.as_deref() {
+            Some("svg") => Ok(Format::Svg),
+            Some("png") => Ok(Format::Png),
+            Some(_) | None => Err(PictureError::UnknownFormat(path.to_owned())),
+        }
+    }
+}
+
+/// Why a picture was not written.
+#[derive(Debug, thiserror::Error)]
+pub enum PictureError {
+    #[error("cannot tell the picture format of `{}`", shown(.0))]
+    UnknownFormat(PathBuf),
+    #[error("{0}")]
+    Encode(render::PngError),
+    #[error("cannot write `{}`: {}", shown(.path), describe_io_error(.source))]
+    Unwritable { path: PathBuf, source: std::io::Error },
+}
+
+impl PictureError {
+    /// The report for stderr.
+    pub fn render(&self) -> String {
+        let hint = match self {
+            PictureError::UnknownFormat(_) => Some("name it `….svg` or `….png`"),
+            PictureError::Encode(_) | PictureError::Unwritable { .. } => None,
+        };
+        error_report(self, hint)
+    }
+}
+
+/// Draws the run in `format` and writes it over `path`.
+pub fn write(
+    path: &Path,
+    scenario: &Scenario,
+    recording: &Recording,
+    options: &RenderOptions,
+    format: Format,
+) -> Result<(), PictureError> {
+    let bytes = match format {
+        Format::Svg => render::svg(scenario, recording, options).into_bytes(),
+        Format::Png => render::png(scenario, recording, options).map_err(PictureError::Encode)?,
+    };
+    crate::atomic_file::write_atomically(path, &bytes)
+        .map_err(|source| PictureError::Unwritable { path: path.to_owned(), source })
+}
