@@ -3,6 +3,7 @@
 
 #![warn(clippy::unwrap_used, clippy::expect_used, clippy::wildcard_enum_match_arm)]
 
+pub mod arg_values;
 pub mod atomic_file;
 pub mod commands;
 pub mod error_report;

@@ -5,7 +5,6 @@ use std::fs;
 use std::io;
 use std::path::{Path, PathBuf};
 
-use crate::commands::Outcome;
 use crate::fs_loader::describe_io_error;
 use crate::output::eprint_str;
 
@@ -24,15 +23,15 @@ pub fn report_io_error(path: &Path, why: &str) {
 }
 
 /// Sorts the command-line paths into files and folders (searched for `*.tree`). A path
-/// that cannot be read is reported on stderr and makes the outcome [`Outcome::Failed`].
-pub fn collect_inputs(paths: &[PathBuf]) -> (Vec<Input>, Outcome) {
+/// that cannot be read is reported on stderr and left out; `false` then.
+pub fn collect_inputs(paths: &[PathBuf]) -> (Vec<Input>, bool) {
     let mut inputs = Vec::new();
-    let mut outcome = Outcome::Clean;
+    let mut all_read = true;
     for path in paths {
         match fs::metadata(path) {
             Err(err) => {
                 report_io_error(path, &describe_io_error(&err));
-                outcome = Outcome::Failed;
+                all_read = false;
             }
             Ok(meta) if meta.is_dir() => {
                 let mut found = Vec::new();
@@ -46,18 +45,18 @@ pub fn collect_inputs(paths: &[PathBuf]) -> (Vec<Input>, Outcome) {
                     }
                     Err((at, err)) => {
                         report_io_error(&at, &describe_io_error(&err));
-                        outcome = Outcome::Failed;
+                        all_read = false;
                     }
                 }
             }
             Ok(meta) if meta.is_file() => inputs.push(Input::File(path.clone())),
             Ok(_) => {
                 report_io_error(path, "it is not a regular file or folder");
-                outcome = Outcome::Failed;
+                all_read = false;
             }
         }
     }
-    (inputs, outcome)
+    (inputs, all_read)
 }
 
 /// Every `*.tree` file under `dir`, recursively. Hidden entries (`.git`) are skipped and

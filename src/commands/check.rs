@@ -74,7 +74,8 @@ pub fn run(args: &Args) -> Outcome {
             }
         }
     }
-    let (inputs, mut outcome) = collect_inputs(&args.paths);
+    let (inputs, all_read) = collect_inputs(&args.paths);
+    let mut outcome = if all_read { Outcome::Clean } else { Outcome::Failed };
     let (plans, planned) = plan(&inputs, args.root.as_deref());
     outcome = outcome.and(planned);
 

@@ -20,6 +20,7 @@ use skills::dialogue::intent::{self, Backend, IntentModel};
 use skills::dialogue::intent_data;
 use skills::motion::metrics::{self, EpisodeMetrics};
 
+use crate::arg_values::BackendArg;
 use crate::nav_eval::{self, EvalOptions};
 use crate::output::{eprint_str, print_str};
 use crate::report::Style;
@@ -101,24 +102,6 @@ pub struct IntentsArgs {
     /// How many wrongly labelled sentences to list
     #[arg(long, default_value_t = 20)]
     pub mistakes: usize,
-}
-
-/// An intent backend on the command line.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum BackendArg {
-    /// Hashed word and character n-grams into a small network, shipped in the binary
-    Builtin,
-    /// The all-MiniLM-L6-v2 sentence encoder with a trained head (`arbor models install minilm`)
-    Minilm,
-}
-
-impl BackendArg {
-    pub fn backend(self) -> Backend {
-        match self {
-            BackendArg::Builtin => Backend::Builtin,
-            BackendArg::Minilm => Backend::Minilm,
-        }
-    }
 }
 
 #[derive(Debug, Clone, clap::Args)]

@@ -29,7 +29,8 @@ pub struct Args {
 }
 
 pub fn run(args: &Args) -> Outcome {
-    let (inputs, mut outcome) = collect_inputs(&args.paths);
+    let (inputs, all_read) = collect_inputs(&args.paths);
+    let mut outcome = if all_read { Outcome::Clean } else { Outcome::Failed };
     let style = Style::for_stderr();
     for path in all_files(&inputs) {
         outcome = outcome.and(format_file(&path, args.check, style));

@@ -12,6 +12,7 @@ use std::process::ExitCode;
 use runtime::run::{RunOptions, RunSummary, DEFAULT_MAX_TICKS};
 use runtime::{Registry, Status, Time, TraceMode};
 
+use crate::arg_values::{parse_duration, BackendArg};
 use crate::mission::{self, Mission, MissionOptions, Trace};
 use crate::mock_rules::MockRulesError;
 use crate::output::{eprint_str, print_str, shown};
@@ -76,7 +77,7 @@ pub struct Args {
     /// The model behind `classify_intent` [default: the sentence encoder when installed
     /// (`arbor models install minilm`), else the built-in one]
     #[arg(long, value_enum)]
-    pub intents: Option<super::eval::BackendArg>,
+    pub intents: Option<BackendArg>,
 
     /// Replace skills by test doubles from this rules file (docs/TESTING.md): scripted
     /// statuses and outputs, every call recorded in the trace; a rule for a skill nobody
@@ -95,16 +96,6 @@ pub enum TraceFormat {
     Text,
     Json,
     None,
-}
-
-pub(crate) fn parse_duration(text: &str) -> Result<f64, String> {
-    let split = text.find(|c: char| !(c.is_ascii_digit() || c == '.')).unwrap_or(text.len());
-    let (number, unit) = text.split_at(split);
-    let amount: f64 = number.parse().map_err(|_| format!("`{text}` is not a duration such as `30s`"))?;
-    let unit = lang::ast::Unit::from_suffix(unit)
-        .filter(|u| u.dimension() == lang::ast::Dimension::Time)
-        .ok_or_else(|| format!("`{text}` needs a unit of time: `ms`, `s`, `min` or `h`"))?;
-    Ok(amount * unit.to_base())
 }
 
 fn parse_hz(text: &str) -> Result<f64, String> {
@@ -256,7 +247,7 @@ fn run_mission(args: &Args, mission: &Mission) -> ExitCode {
     let setup = mission::Setup {
         seed: args.seed,
         faces: args.faces.clone(),
-        intents: args.intents.map(super::eval::BackendArg::backend),
+        intents: args.intents.map(BackendArg::backend),
         mocks: mocks.clone(),
     };
     let prepared = match mission::prepare(mission, &setup, style) {

@@ -17,7 +17,7 @@ use skills::dialogue::intent::tuning::Tuning;
 use skills::dialogue::intent::{self, Backend};
 use skills::dialogue::intent_data::{self, DataError, Example};
 
-use super::eval::BackendArg;
+use crate::arg_values::BackendArg;
 use crate::output::{eprint_str, print_str, shown};
 
 /// Train a learned skill from the project's data.

@@ -121,7 +121,7 @@ pub fn parse_duration(text: &str) -> Result<f64, String> {
     if text.is_empty() {
         return Err("`:until` needs a duration".to_owned());
     }
-    crate::commands::run::parse_duration(text)
+    crate::arg_values::parse_duration(text)
 }
 
 #[cfg(test)]

@@ -42,7 +42,7 @@ pub struct Args {
     /// The model behind `classify_intent` [default: the sentence encoder when installed,
     /// else the built-in one]
     #[arg(long, value_enum)]
-    pub intents: Option<crate::commands::eval::BackendArg>,
+    pub intents: Option<crate::arg_values::BackendArg>,
 }
 
 pub fn run(args: &Args) -> ExitCode {
@@ -82,7 +82,7 @@ pub fn run(args: &Args) -> ExitCode {
 fn opening(args: &Args) -> Result<Opening, String> {
     let mut opening = Opening {
         seed: args.seed,
-        intents: args.intents.map(crate::commands::eval::BackendArg::backend),
+        intents: args.intents.map(crate::arg_values::BackendArg::backend),
         ..Opening::default()
     };
     for path in &args.paths {
