@@ -56,29 +56,40 @@ pub fn registry() -> Registry {
     registry
 }
 
-/// Loads, checks and compiles the program `path` with the skills of `registry`; the
-/// folder it is in is the root its imports may not leave.
-pub fn prepare_with(path: &Path, registry: &Registry, style: Style) -> Result<runtime::Tree, ProgramError> {
-    let root = match path.parent() {
-        Some(parent) if !parent.as_os_str().is_empty() => parent.to_owned(),
-        Some(_) | None => PathBuf::from("."),
-    };
-    let rel = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    prepare_in(&root, &shown(&root), &rel, registry, style)
+/// Where a program starts: its entry file, under the folder its imports may not leave.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct EntryFile {
+    pub root: PathBuf,
+    /// The root as messages show it: file names are shown as `root_shown/rel`.
+    pub root_shown: String,
+    /// The entry file's path under `root`.
+    pub rel: String,
 }
 
-/// [`prepare_with`] for the file `rel` under `root`, shown in messages as
-/// `root_shown/rel`. Warnings are printed on stderr in `style` as they are found, and the
+impl EntryFile {
+    /// The file `path`, its folder the root.
+    pub fn at(path: &Path) -> EntryFile {
+        let root = match path.parent() {
+            Some(parent) if !parent.as_os_str().is_empty() => parent.to_owned(),
+            Some(_) | None => PathBuf::from("."),
+        };
+        let rel = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        EntryFile::in_folder(&root, &rel)
+    }
+
+    /// The file `rel` under `root`.
+    pub fn in_folder(root: &Path, rel: &str) -> EntryFile {
+        EntryFile { root: root.to_owned(), root_shown: shown(root), rel: rel.to_owned() }
+    }
+}
+
+/// Loads, checks and compiles the program that starts at `entry`, with the skills of
+/// `registry`. Warnings are printed on stderr in `style` as they are found, and the
 /// program goes on to be compiled.
-pub fn prepare_in(
-    root: &Path,
-    root_shown: &str,
-    rel: &str,
-    registry: &Registry,
-    style: Style,
-) -> Result<runtime::Tree, ProgramError> {
+pub fn prepare(entry: &EntryFile, registry: &Registry, style: Style) -> Result<runtime::Tree, ProgramError> {
+    let EntryFile { root, root_shown, rel } = entry;
     let unreadable = |path: String, why: String| ProgramError::Unreadable { path, why };
-    let loader = FsLoader::new(root).map_err(|err| unreadable(root_shown.to_owned(), describe_io_error(&err)))?;
+    let loader = FsLoader::new(root).map_err(|err| unreadable(root_shown.clone(), describe_io_error(&err)))?;
     let mut project = Project::new(root_shown);
     let entry = project.load_entry(&loader, rel).map_err(|why| unreadable(project.display_path(rel), why))?;
     let mut diagnostics = project.diagnostics.clone();

@@ -17,7 +17,7 @@ use crate::mission::{self, Mission, MissionOptions, Trace};
 use crate::mock_rules::MockRulesError;
 use crate::output::{eprint_str, print_str, shown};
 use crate::picture;
-use crate::program;
+use crate::program::{self, EntryFile};
 use crate::report::Style;
 
 /// Run a program's `tree main` and print what happens.
@@ -114,8 +114,8 @@ pub struct NotReady {
     pub report: String,
 }
 
-/// [`program::prepare_in`] with its error rendered in `style`; kept where
-/// `tests/snapshots.rs` calls it.
+/// [`program::prepare`] of the file `rel` under `root` (shown as `root_shown`), its error
+/// rendered in `style`; kept where `tests/snapshots.rs` calls it.
 pub fn prepare_in(
     root: &Path,
     root_shown: &str,
@@ -123,7 +123,8 @@ pub fn prepare_in(
     registry: &Registry,
     style: Style,
 ) -> Result<runtime::Tree, NotReady> {
-    program::prepare_in(root, root_shown, rel, registry, style).map_err(|err| NotReady { report: err.render(style) })
+    let entry = EntryFile { root: root.to_owned(), root_shown: root_shown.to_owned(), rel: rel.to_owned() };
+    program::prepare(&entry, registry, style).map_err(|err| NotReady { report: err.render(style) })
 }
 
 pub fn run(args: &Args) -> ExitCode {
@@ -160,7 +161,7 @@ pub fn run(args: &Args) -> ExitCode {
         }
     }
     let style = Style::for_stderr();
-    let mut tree = match program::prepare_with(&args.file, &registry, style) {
+    let mut tree = match program::prepare(&EntryFile::at(&args.file), &registry, style) {
         Ok(tree) => tree,
         Err(err) => {
             eprint_str(&err.render(style));

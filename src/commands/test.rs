@@ -12,7 +12,7 @@ use runtime::TraceMode;
 
 use crate::mock_rules::MockRulesError;
 use crate::output::{eprint_str, print_str, shown};
-use crate::program::{self, ProgramError};
+use crate::program::{self, EntryFile, ProgramError};
 use crate::report::Style;
 
 /// Run the mocked tests of a folder and compare their traces with the expectations.
@@ -176,7 +176,7 @@ pub fn trace_of(tree: &Path, ticks: Option<u64>) -> Result<String, CannotRun> {
     let mut registry = program::registry();
     let mocks = Arc::new(runtime::mock::Mocks::new(rules));
     registry.set_mocks(Arc::clone(&mocks));
-    let mut compiled = program::prepare_with(tree, &registry, Style::PLAIN)?;
+    let mut compiled = program::prepare(&EntryFile::at(tree), &registry, Style::PLAIN)?;
     compiled.set_trace(TraceMode::On);
     let mut text = String::new();
     for rule in mocks.unmatched() {

@@ -25,7 +25,7 @@ pub(crate) use self::scratch_faces::ScratchFaces;
 pub(crate) use self::world::{lock, open_world, OpenWorld};
 use crate::error_report::error_report;
 use crate::output::shown;
-use crate::program::{self, ProgramError};
+use crate::program::{self, EntryFile, ProgramError};
 use crate::report::Style;
 use crate::robot::WorldRobot;
 use crate::world_file::WorldFileError;
@@ -63,11 +63,7 @@ impl Mission {
             return Ok(Some(Mission { root: path.to_owned(), tree: "mission.tree".to_owned(), world }));
         }
         let Some(world) = world else { return Ok(None) };
-        let root = match path.parent() {
-            Some(parent) if !parent.as_os_str().is_empty() => parent.to_owned(),
-            Some(_) | None => PathBuf::from("."),
-        };
-        let tree = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        let EntryFile { root, rel: tree, .. } = EntryFile::at(path);
         Ok(Some(Mission { root, tree, world: world.to_owned() }))
     }
 }
@@ -167,7 +163,7 @@ impl Prepared {
 pub fn prepare(mission: &Mission, setup: &Setup, style: Style) -> Result<Prepared, MissionError> {
     let OpenWorld { world, registry, intents, perception, scratch, ignored_commands } =
         open_world(&mission.world, setup)?;
-    let mut tree = program::prepare_in(&mission.root, &shown(&mission.root), &mission.tree, &registry, style)?;
+    let mut tree = program::prepare(&EntryFile::in_folder(&mission.root, &mission.tree), &registry, style)?;
     // `clock.hh_mm` reads the world's clock
     tree.set_start_of_day(lock(&world).world().time_of_day());
     // a `classify_intent` that a mock rule replaces needs no model
