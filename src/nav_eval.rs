@@ -17,10 +17,11 @@ use std::sync::Mutex;
 
 use nalgebra::Point2;
 use sim::geometry::Pose;
+use sim::map::GridError;
 use sim::rng::{hash_name, SimRng, Stream};
 use sim::scenario::{Behaviour, PersonSpec};
 use sim::{Scenario, World};
-use skills::motion::costmap::Costmap;
+use skills::motion::costmap::{Costmap, CostmapError};
 use skills::motion::kit::build_costmap;
 use skills::motion::metrics::{self, Episode, EpisodeMetrics, Outcome, PersonSample, Sample};
 use skills::motion::navigator::{Goal, NavConfig, NavStatus, Navigator};
@@ -70,11 +71,28 @@ pub struct Arena {
     free: Vec<Point2<f64>>,
 }
 
+/// Why an evaluation cannot run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum NavEvalError {
+    #[error("the world's map is too large to plan on: {0}")]
+    MapTooLarge(GridError),
+    #[error(transparent)]
+    Costmap(#[from] CostmapError),
+    #[error("the world has no free space to draw starts and goals from")]
+    NoFreeSpace,
+    #[error("episode {0}: no reachable start and goal {MIN_SEPARATION} m apart")]
+    NoStartAndGoal(usize),
+    /// An episode's world has no map to plan on.
+    #[error(transparent)]
+    EpisodeMap(GridError),
+    #[error("an episode did not run")]
+    DidNotRun,
+}
+
 impl Arena {
-    pub fn new(base: Scenario) -> Result<Arena, String> {
-        let robot = WorldRobot::new(World::new(base.clone()))
-            .map_err(|err| format!("the world's map is too large to plan on: {err}"))?;
-        let costmap = build_costmap(&robot.static_map(), &robot.limits()).map_err(|err| err.to_string())?;
+    pub fn new(base: Scenario) -> Result<Arena, NavEvalError> {
+        let robot = WorldRobot::new(World::new(base.clone())).map_err(NavEvalError::MapTooLarge)?;
+        let costmap = build_costmap(&robot.static_map(), &robot.limits())?;
         let mut free = Vec::new();
         // candidate points on a 0.5 m lattice, so drawing one is a pick from a list
         let (w, h) = (costmap.width(), costmap.height());
@@ -87,7 +105,7 @@ impl Arena {
             }
         }
         if free.len() < 2 {
-            return Err("the world has no free space to draw starts and goals from".to_owned());
+            return Err(NavEvalError::NoFreeSpace);
         }
         Ok(Arena { base, costmap, free })
     }
@@ -159,10 +177,10 @@ impl Arena {
     }
 
     /// Runs one episode and measures it.
-    pub fn run(&self, setup: &EpisodeSetup, options: &EvalOptions) -> Result<EpisodeMetrics, String> {
+    pub fn run(&self, setup: &EpisodeSetup, options: &EvalOptions) -> Result<EpisodeMetrics, NavEvalError> {
         let mut world = World::new(setup.scenario.clone());
         world.admit_people();
-        let mut robot = WorldRobot::new(world).map_err(|err| err.to_string())?;
+        let mut robot = WorldRobot::new(world).map_err(NavEvalError::EpisodeMap)?;
         let goal = Goal { at: setup.goal, heading: None, tolerance: GOAL_TOLERANCE };
         let mut navigator = Navigator::new(&self.costmap, robot.limits(), NavConfig::default(), goal);
         // the navigator sees people only as the tracker gives them, as it does in a mission
@@ -224,10 +242,10 @@ pub fn evaluate(
     base: Scenario,
     options: &EvalOptions,
     done: impl Fn(usize, &EpisodeMetrics) + Sync,
-) -> Result<Vec<EpisodeMetrics>, String> {
+) -> Result<Vec<EpisodeMetrics>, NavEvalError> {
     let arena = Arena::new(base)?;
     let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<Result<EpisodeMetrics, String>>>> =
+    let results: Mutex<Vec<Option<Result<EpisodeMetrics, NavEvalError>>>> =
         Mutex::new((0..options.episodes).map(|_| None).collect());
     let workers = std::thread::available_parallelism().map_or(1, |n| n.get()).min(options.episodes.max(1));
     std::thread::scope(|scope| {
@@ -239,7 +257,7 @@ pub fn evaluate(
                 }
                 let result = match arena.setup(options, index) {
                     Some(setup) => arena.run(&setup, options),
-                    None => Err(format!("episode {index}: no reachable start and goal {MIN_SEPARATION} m apart")),
+                    None => Err(NavEvalError::NoStartAndGoal(index)),
                 };
                 if let Ok(metrics) = &result {
                     done(index, metrics);
@@ -251,5 +269,5 @@ pub fn evaluate(
         }
     });
     let results = results.into_inner().unwrap_or_else(|p| p.into_inner());
-    results.into_iter().map(|r| r.unwrap_or_else(|| Err("an episode did not run".to_owned()))).collect()
+    results.into_iter().map(|r| r.unwrap_or(Err(NavEvalError::DidNotRun))).collect()
 }

@@ -9,17 +9,18 @@
 //! (`visible`): this evaluator is the only place that reads who is where.
 
 use nalgebra::{Point2, Point3};
+use sim::map::GridError;
 use sim::rng::{SimRng, Stream};
 use sim::scenario::Scenario;
 use sim::state::PersonState;
 use sim::World;
 use skills::motion::navigator::{Goal, NavConfig, NavStatus, Navigator};
-use skills::perception::clear_mot::{ClearMot, MotFrame, MotSummary};
+use skills::perception::clear_mot::{ClearMot, MotError, MotFrame, MotSummary};
 use skills::perception::tracker::TrackerConfig;
 use skills::perception::Perception;
 use skills::robot::Robot;
 
-use crate::nav_eval::{Arena, EvalOptions, GOAL_TOLERANCE};
+use crate::nav_eval::{Arena, EvalOptions, NavEvalError, GOAL_TOLERANCE};
 use crate::robot::WorldRobot;
 
 /// The height of the camera's sight line to a person's torso, metres.
@@ -94,13 +95,30 @@ impl TrackingReport {
     }
 }
 
+/// Why a tracking evaluation cannot run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TrackingEvalError {
+    #[error("the frame rate must be from 1 to 100 per second, found {0}")]
+    Rate(f64),
+    #[error("the run must last more than 0 s, found {0}")]
+    Duration(f64),
+    #[error(transparent)]
+    Arena(#[from] NavEvalError),
+    #[error("the world has no two free points 5 m apart to patrol between")]
+    NoPatrol,
+    #[error(transparent)]
+    Map(GridError),
+    #[error(transparent)]
+    Scoring(#[from] MotError),
+}
+
 /// Runs the evaluation on `base`'s map (its own people replaced by wanderers).
-pub fn evaluate(base: Scenario, options: &TrackingOptions) -> Result<TrackingReport, String> {
+pub fn evaluate(base: Scenario, options: &TrackingOptions) -> Result<TrackingReport, TrackingEvalError> {
     if !(options.hz.is_finite() && options.hz >= 1.0 && options.hz <= 100.0) {
-        return Err(format!("the frame rate must be from 1 to 100 per second, found {}", options.hz));
+        return Err(TrackingEvalError::Rate(options.hz));
     }
     if !(options.seconds.is_finite() && options.seconds > 0.0) {
-        return Err(format!("the run must last more than 0 s, found {}", options.seconds));
+        return Err(TrackingEvalError::Duration(options.seconds));
     }
     let arena = Arena::new(base)?;
     let nav = EvalOptions {
@@ -110,10 +128,10 @@ pub fn evaluate(base: Scenario, options: &TrackingOptions) -> Result<TrackingRep
         hz: options.hz,
         people_ignore_robot: false,
     };
-    let setup = arena.setup(&nav, 0).ok_or("the world has no two free points 5 m apart to patrol between")?;
+    let setup = arena.setup(&nav, 0).ok_or(TrackingEvalError::NoPatrol)?;
     let mut world = World::new(setup.scenario.clone());
     world.admit_people();
-    let mut robot = WorldRobot::new(world).map_err(|err| err.to_string())?;
+    let mut robot = WorldRobot::new(world).map_err(TrackingEvalError::Map)?;
     let perception = Perception::new();
     let mut rng = SimRng::new(options.seed, Stream::Setup, u64::MAX);
     let mut navigator = options.patrol.then(|| {
@@ -150,7 +168,7 @@ pub fn evaluate(base: Scenario, options: &TrackingOptions) -> Result<TrackingRep
             .map(|t| (t.id, t.position))
             .collect();
         let scored = MotFrame { truth, hypotheses };
-        let outcome = mot.add_frame(&scored).map_err(|err| err.to_string())?;
+        let outcome = mot.add_frame(&scored)?;
         let now = robot.world().time();
         for id in &outcome.id_switches {
             // how long the person had been out of every sensor's view before this frame

@@ -21,6 +21,7 @@ use skills::dialogue::intent_data;
 use skills::motion::metrics::{self, EpisodeMetrics};
 
 use crate::arg_values::BackendArg;
+use crate::error_report::error_report;
 use crate::nav_eval::{self, EvalOptions};
 use crate::output::{eprint_str, print_str};
 use crate::report::Style;
@@ -246,8 +247,8 @@ fn run_tracking(args: &TrackingArgs) -> ExitCode {
             print_str(&report.render());
             ExitCode::SUCCESS
         }
-        Err(why) => {
-            eprint_str(&format!("error: {why}\n"));
+        Err(err) => {
+            eprint_str(&error_report(&err, None));
             ExitCode::from(2)
         }
     }
@@ -295,8 +296,8 @@ fn run_nav(args: &NavArgs) -> ExitCode {
     });
     let episodes = match results {
         Ok(episodes) => episodes,
-        Err(why) => {
-            eprint_str(&format!("error: {why}\n"));
+        Err(err) => {
+            eprint_str(&error_report(&err, None));
             return ExitCode::from(2);
         }
     };
