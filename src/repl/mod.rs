@@ -21,7 +21,7 @@ use rustyline::error::ReadlineError;
 
 use crate::output::{eprint_str, print_str};
 use crate::report::Style;
-use session::{Opening, Session};
+use session::{OpenError, Opening, Session};
 
 /// The prompt, and the prompt of a continued line.
 const PROMPT: &str = "arbor> ";
@@ -48,8 +48,8 @@ pub struct Args {
 pub fn run(args: &Args) -> ExitCode {
     let opening = match opening(args) {
         Ok(opening) => opening,
-        Err(why) => {
-            eprint_str(&why);
+        Err(err) => {
+            eprint_str(&err.render());
             return ExitCode::from(2);
         }
     };
@@ -65,8 +65,8 @@ pub fn run(args: &Args) -> ExitCode {
     }
     let (mut session, opened) = match Session::open(&opening, style, Arc::clone(&interrupt)) {
         Ok(opened) => opened,
-        Err(why) => {
-            eprint_str(&why);
+        Err(err) => {
+            eprint_str(&err.render());
             return ExitCode::from(2);
         }
     };
@@ -79,7 +79,7 @@ pub fn run(args: &Args) -> ExitCode {
     }
 }
 
-fn opening(args: &Args) -> Result<Opening, String> {
+fn opening(args: &Args) -> Result<Opening, OpenError> {
     let mut opening = Opening {
         seed: args.seed,
         intents: args.intents.map(crate::arg_values::BackendArg::backend),
@@ -92,10 +92,7 @@ fn opening(args: &Args) -> Result<Opening, String> {
         } else if opening.target.is_none() {
             opening.target = Some(path.clone());
         } else {
-            return Err(format!(
-                "error: `{}`: the REPL opens one mission folder or world file, and `.tree` files\n",
-                crate::output::shown(path)
-            ));
+            return Err(OpenError::SecondTarget(path.clone()));
         }
     }
     Ok(opening)

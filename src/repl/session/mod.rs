@@ -29,7 +29,9 @@ use rhai::Dynamic;
 use runtime::{Registry, Time, Tree};
 
 use super::input::{self, Input};
-use crate::mission;
+use crate::error_report::error_report;
+use crate::mission::{self, MissionError};
+use crate::output::shown;
 use crate::report::Style;
 use crate::robot::WorldRobot;
 
@@ -84,6 +86,32 @@ struct WorldState {
     _scratch: Option<mission::ScratchFaces>,
 }
 
+/// Why a session cannot open.
+#[derive(Debug, thiserror::Error)]
+pub enum OpenError {
+    #[error("`{}`: the REPL opens one mission folder or world file, and `.tree` files", shown(.0))]
+    SecondTarget(PathBuf),
+    #[error("no `world.yaml` in `{}`", shown(.0))]
+    NoWorld(PathBuf),
+    #[error(transparent)]
+    World(#[from] MissionError),
+    /// A file to open with has errors or cannot be read: what `:load` answered.
+    #[error("{0}")]
+    Load(String),
+}
+
+impl OpenError {
+    /// The report for stderr; plain, as the session's answers are.
+    pub fn render(&self) -> String {
+        match self {
+            OpenError::SecondTarget(_) => error_report(self, None),
+            OpenError::NoWorld(_) => error_report(self, Some("open a mission folder, a world file, or `.tree` files")),
+            OpenError::World(err) => err.render(Style::PLAIN),
+            OpenError::Load(answer) => answer.clone(),
+        }
+    }
+}
+
 /// What a session answers: text for stdout, and whether the user asked to leave.
 #[derive(Debug, Default, PartialEq)]
 pub struct Reply {
@@ -125,17 +153,14 @@ pub struct Session {
 impl Session {
     /// Opens a session: the world (from a mission folder or a world file) and the files.
     /// The text is what to show first (what was loaded), or why the session cannot open.
-    pub fn open(opening: &Opening, style: Style, interrupt: Arc<AtomicBool>) -> Result<(Session, String), String> {
+    pub fn open(opening: &Opening, style: Style, interrupt: Arc<AtomicBool>) -> Result<(Session, String), OpenError> {
         let mut files = Vec::new();
         let (root, world_file) = match &opening.target {
             None => (PathBuf::from("."), None),
             Some(target) if target.is_dir() => {
                 let world = target.join("world.yaml");
                 if !world.is_file() {
-                    return Err(format!(
-                        "error: no `world.yaml` in `{}`\n  = hint: open a mission folder, a world file, or `.tree` files\n",
-                        crate::output::shown(target)
-                    ));
+                    return Err(OpenError::NoWorld(target.clone()));
                 }
                 if target.join("mission.tree").is_file() {
                     files.push(target.join("mission.tree"));
@@ -181,7 +206,7 @@ impl Session {
         for file in files {
             let reply = session.load(&file);
             if reply.starts_with("error") {
-                return Err(reply);
+                return Err(OpenError::Load(reply));
             }
             text.push_str(&reply);
         }

@@ -10,6 +10,7 @@ use sim::scenario::Command;
 use super::inspect::root_variables;
 use super::{Active, Origin, Session, INPUT_TREE};
 use crate::mission::{self, Trace};
+use crate::report::Style;
 
 impl Session {
     /// Makes `tree` the active tree, halting the one before and keeping its names.
@@ -208,7 +209,8 @@ impl Session {
                 self.world = None;
                 match self.open_world(&file) {
                     Ok(line) => format!("reset: {line}"),
-                    Err(report) => report,
+                    // the session answers in plain text, a world's problems included
+                    Err(err) => err.render(Style::PLAIN),
                 }
             }
             None => "reset: no active tree, no names, the clock at 0\n".to_owned(),

@@ -6,16 +6,13 @@ use std::path::Path;
 use runtime::Time;
 
 use super::{Session, WorldState};
-use crate::mission::{self, OpenWorld, Setup, Trace};
-use crate::report::Style;
+use crate::mission::{self, MissionError, OpenWorld, Setup, Trace};
 
 impl Session {
     /// Loads `file` into a fresh world, replacing the one there was.
-    pub(super) fn open_world(&mut self, file: &Path) -> Result<String, String> {
+    pub(super) fn open_world(&mut self, file: &Path) -> Result<String, MissionError> {
         let setup = Setup { seed: self.seed, faces: None, intents: self.intents, mocks: None };
-        // the session answers in plain text, world problems included
-        let OpenWorld { world, registry, scratch, perception, .. } =
-            mission::open_world(file, &setup).map_err(|err| err.render(Style::PLAIN))?;
+        let OpenWorld { world, registry, scratch, perception, .. } = mission::open_world(file, &setup)?;
         let line = {
             let robot = mission::lock(&world);
             let scenario = robot.world().scenario();
