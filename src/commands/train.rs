@@ -14,10 +14,11 @@ use std::process::ExitCode;
 
 use skills::dialogue::intent::evaluation::Evaluation;
 use skills::dialogue::intent::tuning::Tuning;
-use skills::dialogue::intent::{self, Backend};
+use skills::dialogue::intent::{self, Backend, IntentError};
 use skills::dialogue::intent_data::{self, DataError, Example};
 
 use crate::arg_values::BackendArg;
+use crate::error_report::error_report;
 use crate::output::{eprint_str, print_str, shown};
 
 /// Train a learned skill from the project's data.
@@ -69,25 +70,42 @@ pub fn run(args: &Args) -> ExitCode {
     }
 }
 
+/// Why a model was not trained or not written.
+#[derive(Debug, thiserror::Error)]
+pub enum TrainError {
+    #[error(transparent)]
+    Data(#[from] DataError),
+    #[error("no folder `skills/models` here to hold the shipped weights (run in a checkout of arbor, or name a file with `--out`)")]
+    NoModelsFolder,
+    #[error("`--tune` fine-tunes the sentence encoder: use it with `--backend minilm`")]
+    TuneNeedsMinilm,
+    #[error("training failed: {0}")]
+    Training(IntentError),
+    #[error("the trained model failed: {0}")]
+    Trained(IntentError),
+    #[error("cannot write `{}`: {fault}", shown(.path))]
+    Write { path: PathBuf, fault: IntentError },
+}
+
 fn run_intent(args: &IntentArgs) -> ExitCode {
     match train_intent(args) {
         Ok(()) => ExitCode::SUCCESS,
-        Err(why) => {
-            eprint_str(&format!("error: {why}\n"));
+        Err(err) => {
+            eprint_str(&error_report(&err, None));
             ExitCode::from(2)
         }
     }
 }
 
-fn train_intent(args: &IntentArgs) -> Result<(), String> {
+fn train_intent(args: &IntentArgs) -> Result<(), TrainError> {
     let backend = args.backend.backend();
-    let (train, validation, origin) = read_data(args.data.as_deref()).map_err(|e| e.to_string())?;
+    let (train, validation, origin) = read_data(args.data.as_deref())?;
     let out = match &args.out {
         Some(out) => out.clone(),
         None => {
             let shipped = Path::new("skills/models").join(shipped_name(backend));
             if !shipped.parent().is_some_and(Path::is_dir) {
-                return Err("no folder `skills/models` here to hold the shipped weights (run in a checkout of arbor, or name a file with `--out`)".to_string());
+                return Err(TrainError::NoModelsFolder);
             }
             shipped
         }
@@ -95,7 +113,7 @@ fn train_intent(args: &IntentArgs) -> Result<(), String> {
     let mut extra = Vec::new();
     let mut from_extra = String::new();
     for path in &args.extra_train {
-        let (examples, repeats) = intent_data::read_extra_file(path).map_err(|e| e.to_string())?;
+        let (examples, repeats) = intent_data::read_extra_file(path)?;
         let left_out = match repeats {
             0 => String::new(),
             n => format!(", {n} repeated left out"),
@@ -110,7 +128,7 @@ fn train_intent(args: &IntentArgs) -> Result<(), String> {
         validation.len()
     ));
     if args.tune && backend != Backend::Minilm {
-        return Err("`--tune` fine-tunes the sentence encoder: use it with `--backend minilm`".to_string());
+        return Err(TrainError::TuneNeedsMinilm);
     }
     let tuning = if args.tune { intent::minilm::TUNING } else { Tuning::NONE };
     if args.tune {
@@ -119,10 +137,9 @@ fn train_intent(args: &IntentArgs) -> Result<(), String> {
             tuning.rank, tuning.layers, tuning.epochs
         ));
     }
-    let trained =
-        intent::train(backend, &train, &extra, &validation, &tuning).map_err(|e| format!("training failed: {e}"))?;
+    let trained = intent::train(backend, &train, &extra, &validation, &tuning).map_err(TrainError::Training)?;
     let texts: Vec<&str> = validation.iter().map(|e| e.text.as_str()).collect();
-    let predicted = trained.measured.classify(&texts).map_err(|e| format!("the trained model failed: {e}"))?;
+    let predicted = trained.measured.classify(&texts).map_err(TrainError::Trained)?;
     let evaluation = Evaluation::new(&validation, &predicted);
     let figure = |x: Option<f64>| x.map_or_else(|| "-".to_string(), |x| format!("{x:.3}"));
     print_str(&format!(
@@ -134,7 +151,7 @@ fn train_intent(args: &IntentArgs) -> Result<(), String> {
         trained.measured.threshold()
     ));
     let model = trained.final_model;
-    model.save(&out).map_err(|e| format!("cannot write `{}`: {e}", shown(&out)))?;
+    model.save(&out).map_err(|fault| TrainError::Write { path: out.clone(), fault })?;
     let size = std::fs::metadata(&out).map(|m| m.len()).unwrap_or(0);
     let ship = match args.out {
         None => "; rebuild `arbor` to ship it",
