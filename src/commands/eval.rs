@@ -16,7 +16,7 @@ use std::sync::Arc;
 
 use skills::dialogue::intent::builtin::BuiltinModel;
 use skills::dialogue::intent::evaluation::Evaluation;
-use skills::dialogue::intent::{self, Backend, IntentModel};
+use skills::dialogue::intent::{self, Backend, IntentError, IntentModel};
 use skills::dialogue::intent_data;
 use skills::motion::metrics::{self, EpisodeMetrics};
 
@@ -160,8 +160,8 @@ fn run_intents(args: &IntentsArgs) -> ExitCode {
     }
     let model = match load_intent_model(args.backend.map(BackendArg::backend), args.model.as_deref()) {
         Ok(model) => model,
-        Err(why) => {
-            eprint_str(&format!("error: {why}\n"));
+        Err(err) => {
+            eprint_str(&error_report(&err, None));
             return ExitCode::from(2);
         }
     };
@@ -183,21 +183,32 @@ fn run_intents(args: &IntentsArgs) -> ExitCode {
     ExitCode::SUCCESS
 }
 
+/// Why the model to measure did not load.
+#[derive(Debug, thiserror::Error)]
+pub enum ModelError {
+    #[error("cannot read `{}`: {source}", .path.display())]
+    Unreadable { path: PathBuf, source: std::io::Error },
+    /// The weights file is not the built-in model's.
+    #[error("`{}`: {fault}", .path.display())]
+    NotBuiltinWeights { path: PathBuf, fault: IntentError },
+    #[error(transparent)]
+    Model(#[from] IntentError),
+}
+
 /// The model to measure: weights from `weights` for `backend` (builtin when unnamed), the
 /// shipped model of `backend`, or the preferred one.
-fn load_intent_model(backend: Option<Backend>, weights: Option<&Path>) -> Result<Arc<dyn IntentModel>, String> {
+fn load_intent_model(backend: Option<Backend>, weights: Option<&Path>) -> Result<Arc<dyn IntentModel>, ModelError> {
+    let read =
+        |path: &Path| std::fs::read(path).map_err(|source| ModelError::Unreadable { path: path.to_owned(), source });
     match (backend, weights) {
-        (Some(Backend::Minilm), Some(path)) => {
-            let bytes = std::fs::read(path).map_err(|e| format!("cannot read `{}`: {e}", path.display()))?;
-            intent::minilm_with_head(&bytes).map_err(|e| e.to_string())
-        }
+        (Some(Backend::Minilm), Some(path)) => Ok(intent::minilm_with_head(&read(path)?)?),
         (Some(Backend::Builtin) | None, Some(path)) => {
-            let bytes = std::fs::read(path).map_err(|e| format!("cannot read `{}`: {e}", path.display()))?;
-            let model = BuiltinModel::from_bytes(&bytes).map_err(|e| format!("`{}`: {e}", path.display()))?;
+            let model = BuiltinModel::from_bytes(&read(path)?)
+                .map_err(|fault| ModelError::NotBuiltinWeights { path: path.to_owned(), fault })?;
             Ok(Arc::new(model))
         }
-        (Some(backend), None) => intent::load(backend).map_err(|e| e.to_string()),
-        (None, None) => intent::load_preferred().map(|(model, _)| model).map_err(|e| e.to_string()),
+        (Some(backend), None) => Ok(intent::load(backend)?),
+        (None, None) => Ok(intent::load_preferred().map(|(model, _)| model)?),
     }
 }
 
