@@ -3,13 +3,20 @@
 
 #![warn(clippy::unwrap_used, clippy::expect_used, clippy::wildcard_enum_match_arm)]
 
+pub mod arg_values;
 pub mod atomic_file;
 pub mod commands;
+pub mod error_report;
 pub mod fs_loader;
 pub mod mission;
 pub mod mock_rules;
 pub mod nav_eval;
+pub mod output;
+pub mod picture;
+pub mod program;
 pub mod repl;
 pub mod report;
 pub mod robot;
 pub mod tracking_eval;
+pub mod tree_files;
+pub mod world_file;

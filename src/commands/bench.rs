@@ -16,7 +16,8 @@ use runtime::run::FixedClock;
 use runtime::workloads::{self, Workload};
 use runtime::{CompileOptions, Time, Tree};
 
-use super::{eprint_str, print_str, Outcome};
+use super::Outcome;
+use crate::output::{eprint_str, print_str};
 
 /// Tick the benchmark workloads and print RESULT lines.
 #[derive(Debug, Clone, clap::Args)]
@@ -114,7 +115,7 @@ pub fn run(args: &Args) -> Outcome {
 
 /// Checks and compiles a workload's source.
 pub fn build(workload: &Workload, options: &CompileOptions) -> Result<Tree, String> {
-    runtime::compile_source("bench.tree", &workload.source, &super::run::registry(), options)
+    runtime::compile_source("bench.tree", &workload.source, &crate::program::registry(), options)
         .map_err(|diags| diags.first().map(|d| d.message.clone()).unwrap_or_default())
 }
 

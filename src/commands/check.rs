@@ -9,9 +9,11 @@ use std::path::{Path, PathBuf};
 
 use lang::{CheckOptions, Diagnostic, FileId, Project};
 
-use super::{collect_inputs, eprint_str, print_str, report_io_error, shown, Input, Outcome};
+use super::Outcome;
 use crate::fs_loader::{describe_io_error, FsLoader};
+use crate::output::{eprint_str, print_str, shown};
 use crate::report::{self, Style, Tally};
+use crate::tree_files::{collect_inputs, report_io_error, Input};
 
 /// Check `.tree` programs and report every mistake at once.
 #[derive(Debug, Clone, clap::Args)]
@@ -68,13 +70,14 @@ pub fn run(args: &Args) -> Outcome {
             Ok(rules) => {
                 registry.set_mocks(std::sync::Arc::new(runtime::mock::Mocks::new(rules)));
             }
-            Err(report) => {
-                super::eprint_str(&report);
+            Err(err) => {
+                eprint_str(&err.render());
                 return Outcome::Failed;
             }
         }
     }
-    let (inputs, mut outcome) = collect_inputs(&args.paths);
+    let (inputs, all_read) = collect_inputs(&args.paths);
+    let mut outcome = if all_read { Outcome::Clean } else { Outcome::Failed };
     let (plans, planned) = plan(&inputs, args.root.as_deref());
     outcome = outcome.and(planned);
 

@@ -16,12 +16,14 @@ use std::sync::Arc;
 
 use skills::dialogue::intent::builtin::BuiltinModel;
 use skills::dialogue::intent::evaluation::Evaluation;
-use skills::dialogue::intent::{self, Backend, IntentModel};
+use skills::dialogue::intent::{self, Backend, IntentError, IntentModel};
 use skills::dialogue::intent_data;
 use skills::motion::metrics::{self, EpisodeMetrics};
 
-use super::{eprint_str, print_str};
+use crate::arg_values::BackendArg;
+use crate::error_report::error_report;
 use crate::nav_eval::{self, EvalOptions};
+use crate::output::{eprint_str, print_str};
 use crate::report::Style;
 use crate::tracking_eval::{self, TrackingOptions};
 
@@ -103,24 +105,6 @@ pub struct IntentsArgs {
     pub mistakes: usize,
 }
 
-/// An intent backend on the command line.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum BackendArg {
-    /// Hashed word and character n-grams into a small network, shipped in the binary
-    Builtin,
-    /// The all-MiniLM-L6-v2 sentence encoder with a trained head (`arbor models install minilm`)
-    Minilm,
-}
-
-impl BackendArg {
-    pub fn backend(self) -> Backend {
-        match self {
-            BackendArg::Builtin => Backend::Builtin,
-            BackendArg::Minilm => Backend::Minilm,
-        }
-    }
-}
-
 #[derive(Debug, Clone, clap::Args)]
 pub struct NavArgs {
     /// The world to drive in [default: the built-in station hall, examples/station]
@@ -176,8 +160,8 @@ fn run_intents(args: &IntentsArgs) -> ExitCode {
     }
     let model = match load_intent_model(args.backend.map(BackendArg::backend), args.model.as_deref()) {
         Ok(model) => model,
-        Err(why) => {
-            eprint_str(&format!("error: {why}\n"));
+        Err(err) => {
+            eprint_str(&error_report(&err, None));
             return ExitCode::from(2);
         }
     };
@@ -199,21 +183,32 @@ fn run_intents(args: &IntentsArgs) -> ExitCode {
     ExitCode::SUCCESS
 }
 
+/// Why the model to measure did not load.
+#[derive(Debug, thiserror::Error)]
+pub enum ModelError {
+    #[error("cannot read `{}`: {source}", .path.display())]
+    Unreadable { path: PathBuf, source: std::io::Error },
+    /// The weights file is not the built-in model's.
+    #[error("`{}`: {fault}", .path.display())]
+    NotBuiltinWeights { path: PathBuf, fault: IntentError },
+    #[error(transparent)]
+    Model(#[from] IntentError),
+}
+
 /// The model to measure: weights from `weights` for `backend` (builtin when unnamed), the
 /// shipped model of `backend`, or the preferred one.
-fn load_intent_model(backend: Option<Backend>, weights: Option<&Path>) -> Result<Arc<dyn IntentModel>, String> {
+fn load_intent_model(backend: Option<Backend>, weights: Option<&Path>) -> Result<Arc<dyn IntentModel>, ModelError> {
+    let read =
+        |path: &Path| std::fs::read(path).map_err(|source| ModelError::Unreadable { path: path.to_owned(), source });
     match (backend, weights) {
-        (Some(Backend::Minilm), Some(path)) => {
-            let bytes = std::fs::read(path).map_err(|e| format!("cannot read `{}`: {e}", path.display()))?;
-            intent::minilm_with_head(&bytes).map_err(|e| e.to_string())
-        }
+        (Some(Backend::Minilm), Some(path)) => Ok(intent::minilm_with_head(&read(path)?)?),
         (Some(Backend::Builtin) | None, Some(path)) => {
-            let bytes = std::fs::read(path).map_err(|e| format!("cannot read `{}`: {e}", path.display()))?;
-            let model = BuiltinModel::from_bytes(&bytes).map_err(|e| format!("`{}`: {e}", path.display()))?;
+            let model = BuiltinModel::from_bytes(&read(path)?)
+                .map_err(|fault| ModelError::NotBuiltinWeights { path: path.to_owned(), fault })?;
             Ok(Arc::new(model))
         }
-        (Some(backend), None) => intent::load(backend).map_err(|e| e.to_string()),
-        (None, None) => intent::load_preferred().map(|(model, _)| model).map_err(|e| e.to_string()),
+        (Some(backend), None) => Ok(intent::load(backend)?),
+        (None, None) => Ok(intent::load_preferred().map(|(model, _)| model)?),
     }
 }
 
@@ -221,7 +216,7 @@ fn load_intent_model(backend: Option<Backend>, weights: Option<&Path>) -> Result
 /// is reported on stderr and ends the command with exit code 2.
 fn load_world(world: Option<&Path>) -> Result<sim::Scenario, ExitCode> {
     let loaded = match world {
-        Some(path) => super::sim::load(path, Style::for_stderr()),
+        Some(path) => crate::world_file::load(path).map_err(|err| err.render(Style::for_stderr())),
         None => sim::load::parse_world(STATION, Path::new("examples/station/world.yaml"))
             .map_err(|err| format!("error: the built-in station world does not load: {:?}\n", err.diagnostics)),
     };
@@ -263,8 +258,8 @@ fn run_tracking(args: &TrackingArgs) -> ExitCode {
             print_str(&report.render());
             ExitCode::SUCCESS
         }
-        Err(why) => {
-            eprint_str(&format!("error: {why}\n"));
+        Err(err) => {
+            eprint_str(&error_report(&err, None));
             ExitCode::from(2)
         }
     }
@@ -312,8 +307,8 @@ fn run_nav(args: &NavArgs) -> ExitCode {
     });
     let episodes = match results {
         Ok(episodes) => episodes,
-        Err(why) => {
-            eprint_str(&format!("error: {why}\n"));
+        Err(err) => {
+            eprint_str(&error_report(&err, None));
             return ExitCode::from(2);
         }
     };

@@ -8,9 +8,11 @@ use std::path::{Path, PathBuf};
 
 use lang::{FileId, Sources};
 
-use super::{all_files, collect_inputs, eprint_str, print_str, report_io_error, shown, Outcome};
+use super::Outcome;
 use crate::fs_loader::describe_io_error;
+use crate::output::{eprint_str, print_str, shown};
 use crate::report::{self, Style};
+use crate::tree_files::{all_files, collect_inputs, report_io_error};
 
 pub use lang::fmt::format_source;
 
@@ -27,7 +29,8 @@ pub struct Args {
 }
 
 pub fn run(args: &Args) -> Outcome {
-    let (inputs, mut outcome) = collect_inputs(&args.paths);
+    let (inputs, all_read) = collect_inputs(&args.paths);
+    let mut outcome = if all_read { Outcome::Clean } else { Outcome::Failed };
     let style = Style::for_stderr();
     for path in all_files(&inputs) {
         outcome = outcome.and(format_file(&path, args.check, style));

@@ -9,14 +9,16 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use lang::{CheckOptions, Project};
 use runtime::run::{RunOptions, RunSummary, DEFAULT_MAX_TICKS};
-use runtime::{CompileOptions, Registry, Status, Time, TraceMode};
+use runtime::{Registry, Status, Time, TraceMode};
 
-use super::{eprint_str, print_str};
-use crate::fs_loader::{describe_io_error, FsLoader};
+use crate::arg_values::{parse_duration, BackendArg};
 use crate::mission::{self, Mission, MissionOptions, Trace};
-use crate::report::{self, Style, Tally};
+use crate::mock_rules::MockRulesError;
+use crate::output::{eprint_str, print_str, shown};
+use crate::picture;
+use crate::program::{self, EntryFile};
+use crate::report::Style;
 
 /// Run a program's `tree main` and print what happens.
 #[derive(Debug, Clone, clap::Args)]
@@ -75,7 +77,7 @@ pub struct Args {
     /// The model behind `classify_intent` [default: the sentence encoder when installed
     /// (`arbor models install minilm`), else the built-in one]
     #[arg(long, value_enum)]
-    pub intents: Option<super::eval::BackendArg>,
+    pub intents: Option<BackendArg>,
 
     /// Replace skills by test doubles from this rules file (docs/TESTING.md): scripted
     /// statuses and outputs, every call recorded in the trace; a rule for a skill nobody
@@ -96,16 +98,6 @@ pub enum TraceFormat {
     None,
 }
 
-pub(crate) fn parse_duration(text: &str) -> Result<f64, String> {
-    let split = text.find(|c: char| !(c.is_ascii_digit() || c == '.')).unwrap_or(text.len());
-    let (number, unit) = text.split_at(split);
-    let amount: f64 = number.parse().map_err(|_| format!("`{text}` is not a duration such as `30s`"))?;
-    let unit = lang::ast::Unit::from_suffix(unit)
-        .filter(|u| u.dimension() == lang::ast::Dimension::Time)
-        .ok_or_else(|| format!("`{text}` needs a unit of time: `ms`, `s`, `min` or `h`"))?;
-    Ok(amount * unit.to_base())
-}
-
 fn parse_hz(text: &str) -> Result<f64, String> {
     match text.parse::<f64>() {
         Ok(hz) if hz > 0.0 && hz <= 10_000.0 => Ok(hz),
@@ -114,36 +106,16 @@ fn parse_hz(text: &str) -> Result<f64, String> {
     }
 }
 
-/// The skills `arbor run` can use without a world.
-pub fn registry() -> Registry {
-    let mut registry = Registry::new();
-    skills::register_all(&mut registry);
-    registry
-}
+/// The skills a program can use without a world, where `tests/snapshots.rs` looks for them.
+pub use crate::program::registry;
 
-/// Why a program could not be made ready to run: the report to print (diagnostics
-/// rendered with `style`, or an I/O error).
+/// A [`program::ProgramError`] rendered, as `tests/snapshots.rs` compares it.
 pub struct NotReady {
     pub report: String,
 }
 
-/// Loads, checks and compiles the program `path` with the skills of [`registry`]; the
-/// folder it is in is the root its imports may not leave.
-pub fn prepare(path: &Path, style: Style) -> Result<runtime::Tree, NotReady> {
-    prepare_with(path, &registry(), style)
-}
-
-/// [`prepare`] with the skills of `registry`.
-pub fn prepare_with(path: &Path, registry: &Registry, style: Style) -> Result<runtime::Tree, NotReady> {
-    let root = match path.parent() {
-        Some(parent) if !parent.as_os_str().is_empty() => parent.to_owned(),
-        Some(_) | None => PathBuf::from("."),
-    };
-    let rel = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    prepare_in(&root, &super::shown(&root), &rel, registry, style)
-}
-
-/// [`prepare`] for the file `rel` under `root`, shown in messages as `root_shown/rel`.
+/// [`program::prepare`] of the file `rel` under `root` (shown as `root_shown`), its error
+/// rendered in `style`; kept where `tests/snapshots.rs` calls it.
 pub fn prepare_in(
     root: &Path,
     root_shown: &str,
@@ -151,44 +123,23 @@ pub fn prepare_in(
     registry: &Registry,
     style: Style,
 ) -> Result<runtime::Tree, NotReady> {
-    let io_error = |shown: &str, why: &str| NotReady { report: format!("error: cannot read `{shown}`: {why}\n") };
-    let loader = FsLoader::new(root).map_err(|err| io_error(root_shown, &describe_io_error(&err)))?;
-    let mut project = Project::new(root_shown);
-    let entry = project.load_entry(&loader, rel).map_err(|why| io_error(&project.display_path(rel), &why))?;
-    let mut diagnostics = project.diagnostics.clone();
-    diagnostics.extend(lang::check(&project, entry, registry, &CheckOptions { require_main: true }));
-    lang::sort_diagnostics(&project, &mut diagnostics);
-    let mut tally = Tally { files_checked: project.files.len(), ..Tally::default() };
-    tally.add(&diagnostics);
-    let mut report = String::new();
-    if !diagnostics.is_empty() {
-        report.push_str(&report::render(&project.sources, &diagnostics, style));
-    }
-    if tally.errors > 0 {
-        report.push_str(&format!("{}\n", tally.summary()));
-        return Err(NotReady { report });
-    }
-    // warnings are shown, and the run goes on
-    if !report.is_empty() {
-        eprint_str(&report);
-    }
-    runtime::compile(&project, entry, registry, &CompileOptions::default())
-        .map_err(|diags| NotReady { report: report::render(&project.sources, &diags, style) })
+    let entry = EntryFile { root: root.to_owned(), root_shown: root_shown.to_owned(), rel: rel.to_owned() };
+    program::prepare(&entry, registry, style).map_err(|err| NotReady { report: err.render(style) })
 }
 
 pub fn run(args: &Args) -> ExitCode {
     match Mission::find(&args.file, args.world.as_deref()) {
         Ok(Some(mission)) => return run_mission(args, &mission),
         Ok(None) => {}
-        Err(report) => {
-            eprint_str(&report);
+        Err(err) => {
+            eprint_str(&err.render(Style::for_stderr()));
             return ExitCode::from(2);
         }
     }
     if let Some(render) = &args.render {
         eprint_str(&format!(
             "error: `--render {}` draws a run against a world\n  = hint: run a mission folder, or add `--world WORLD.yaml`\n",
-            super::shown(render)
+            shown(render)
         ));
         return ExitCode::from(2);
     }
@@ -204,15 +155,16 @@ pub fn run(args: &Args) -> ExitCode {
             }
         }
         Ok(None) => {}
-        Err(report) => {
-            eprint_str(&report);
+        Err(err) => {
+            eprint_str(&err.render());
             return ExitCode::from(2);
         }
     }
-    let mut tree = match prepare_with(&args.file, &registry, Style::for_stderr()) {
+    let style = Style::for_stderr();
+    let mut tree = match program::prepare(&EntryFile::at(&args.file), &registry, style) {
         Ok(tree) => tree,
-        Err(not_ready) => {
-            eprint_str(&not_ready.report);
+        Err(err) => {
+            eprint_str(&err.render(style));
             return ExitCode::from(2);
         }
     };
@@ -252,7 +204,7 @@ pub fn run(args: &Args) -> ExitCode {
 }
 
 /// The rules of `--mock`, read.
-fn load_mocks(args: &Args) -> Result<Option<std::sync::Arc<runtime::mock::Mocks>>, String> {
+fn load_mocks(args: &Args) -> Result<Option<std::sync::Arc<runtime::mock::Mocks>>, MockRulesError> {
     let Some(rules) = &args.mock else { return Ok(None) };
     let rules = crate::mock_rules::load(rules)?;
     Ok(Some(std::sync::Arc::new(runtime::mock::Mocks::new(rules))))
@@ -262,11 +214,7 @@ fn load_mocks(args: &Args) -> Result<Option<std::sync::Arc<runtime::mock::Mocks>
 fn warn_unmatched(mocks: Option<&std::sync::Arc<runtime::mock::Mocks>>, args: &Args) {
     let (Some(mocks), Some(rules)) = (mocks, &args.mock) else { return };
     for rule in mocks.unmatched() {
-        eprint_str(&format!(
-            "warning: the mock rule for {} in `{}` matches no node\n",
-            rule.describe(),
-            super::shown(rules)
-        ));
+        eprint_str(&format!("warning: the mock rule for {} in `{}` matches no node\n", rule.describe(), shown(rules)));
     }
 }
 
@@ -283,36 +231,30 @@ fn run_mission(args: &Args, mission: &Mission) -> ExitCode {
         (None, false) => Some(mission.root.join(LAST_RUN)),
         (None, true) => None,
     };
-    let format = match &render {
-        Some(path) => match super::sim::Format::of(path) {
-            Some(format) => Some(format),
-            None => {
-                eprint_str(&format!(
-                    "error: cannot tell the picture format of `{}`\n  = hint: name it `….svg` or `….png`\n",
-                    super::shown(path)
-                ));
-                return ExitCode::from(2);
-            }
-        },
-        None => None,
+    let format = match render.as_deref().map(picture::Format::of).transpose() {
+        Ok(format) => format,
+        Err(err) => {
+            eprint_str(&err.render());
+            return ExitCode::from(2);
+        }
     };
     let mocks = match load_mocks(args) {
         Ok(mocks) => mocks,
-        Err(report) => {
-            eprint_str(&report);
+        Err(err) => {
+            eprint_str(&err.render());
             return ExitCode::from(2);
         }
     };
     let setup = mission::Setup {
         seed: args.seed,
         faces: args.faces.clone(),
-        intents: args.intents.map(super::eval::BackendArg::backend),
+        intents: args.intents.map(BackendArg::backend),
         mocks: mocks.clone(),
     };
     let prepared = match mission::prepare(mission, &setup, style) {
         Ok(prepared) => prepared,
-        Err(report) => {
-            eprint_str(&report);
+        Err(err) => {
+            eprint_str(&err.render(style));
             return ExitCode::from(2);
         }
     };
@@ -362,14 +304,10 @@ fn run_mission(args: &Args, mission: &Mission) -> ExitCode {
     }
     if let (Some(path), Some(format)) = (&render, format) {
         let options = sim::render::RenderOptions { width_px: args.width, ..sim::render::RenderOptions::default() };
-        let written = super::sim::picture(&end.scenario, &end.recording, &options, format).and_then(|bytes| {
-            crate::atomic_file::write_atomically(path, &bytes)
-                .map_err(|err| format!("error: cannot write `{}`: {}\n", super::shown(path), describe_io_error(&err)))
-        });
-        match written {
-            Ok(()) => eprint_str(&format!("wrote {}\n", super::shown(path))),
-            Err(report) => {
-                eprint_str(&report);
+        match picture::write(path, &end.scenario, &end.recording, &options, format) {
+            Ok(()) => eprint_str(&format!("wrote {}\n", shown(path))),
+            Err(err) => {
+                eprint_str(&err.render());
                 return ExitCode::from(2);
             }
         }

@@ -19,9 +19,9 @@ use std::sync::{Arc, Mutex};
 
 use rustyline::error::ReadlineError;
 
-use crate::commands::{eprint_str, print_str};
+use crate::output::{eprint_str, print_str};
 use crate::report::Style;
-use session::{Opening, Session};
+use session::{OpenError, Opening, Session};
 
 /// The prompt, and the prompt of a continued line.
 const PROMPT: &str = "arbor> ";
@@ -42,14 +42,14 @@ pub struct Args {
     /// The model behind `classify_intent` [default: the sentence encoder when installed,
     /// else the built-in one]
     #[arg(long, value_enum)]
-    pub intents: Option<crate::commands::eval::BackendArg>,
+    pub intents: Option<crate::arg_values::BackendArg>,
 }
 
 pub fn run(args: &Args) -> ExitCode {
     let opening = match opening(args) {
         Ok(opening) => opening,
-        Err(why) => {
-            eprint_str(&why);
+        Err(err) => {
+            eprint_str(&err.render());
             return ExitCode::from(2);
         }
     };
@@ -65,8 +65,8 @@ pub fn run(args: &Args) -> ExitCode {
     }
     let (mut session, opened) = match Session::open(&opening, style, Arc::clone(&interrupt)) {
         Ok(opened) => opened,
-        Err(why) => {
-            eprint_str(&why);
+        Err(err) => {
+            eprint_str(&err.render());
             return ExitCode::from(2);
         }
     };
@@ -79,10 +79,10 @@ pub fn run(args: &Args) -> ExitCode {
     }
 }
 
-fn opening(args: &Args) -> Result<Opening, String> {
+fn opening(args: &Args) -> Result<Opening, OpenError> {
     let mut opening = Opening {
         seed: args.seed,
-        intents: args.intents.map(crate::commands::eval::BackendArg::backend),
+        intents: args.intents.map(crate::arg_values::BackendArg::backend),
         ..Opening::default()
     };
     for path in &args.paths {
@@ -92,10 +92,7 @@ fn opening(args: &Args) -> Result<Opening, String> {
         } else if opening.target.is_none() {
             opening.target = Some(path.clone());
         } else {
-            return Err(format!(
-                "error: `{}`: the REPL opens one mission folder or world file, and `.tree` files\n",
-                crate::commands::shown(path)
-            ));
+            return Err(OpenError::SecondTarget(path.clone()));
         }
     }
     Ok(opening)
