@@ -8,8 +8,9 @@
 use std::fs;
 use std::path::PathBuf;
 
-use super::{eprint_str, print_str, shown, Outcome};
+use super::Outcome;
 use crate::fs_loader::describe_io_error;
+use crate::output::{eprint_str, print_str, shown};
 
 /// Write the node and skill reference from the specs
 #[derive(Debug, Clone, clap::Args)]
