@@ -3,7 +3,11 @@
 
 #![warn(clippy::unwrap_used, clippy::expect_used, clippy::wildcard_enum_match_arm)]
 
-pub mod atomic_file;
+/// The one atomic writer is `stdx::fs::write_atomically`; this path stays until the
+/// commands in `src/commands/` call it there.
+pub mod atomic_file {
+    pub use stdx::fs::write_atomically;
+}
 pub mod commands;
 pub mod fs_loader;
 pub mod mission;

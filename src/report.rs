@@ -20,6 +20,7 @@ use std::ops::Range;
 use ariadne::{Cache, Color, Config, IndexType, Label, Report, ReportKind, Source};
 use lang::diag::{line_col, Diagnostic, FileId, Severity, SourceFile, Sources};
 use lang::Span;
+use stdx::suggest::plural;
 
 /// How many diagnostics of one file are drawn before `... and M more`.
 pub const PER_FILE_LIMIT: usize = 50;
@@ -193,28 +194,26 @@ impl Tally {
     /// `error: 3 errors, 1 warning in 2 files`, `checked 5 files: no errors, 1 warning`, or
     /// `checked 5 files: no errors`.
     pub fn summary(&self) -> String {
-        let warnings = plural(self.warnings, "warning");
+        let (warnings, errors) = (self.warnings, self.errors);
+        let warnings = format!("{warnings} {}", plural(warnings, "warning", "warnings"));
         if self.errors > 0 {
-            let files = plural(self.files_with_diagnostics, "file");
-            let errors = plural(self.errors, "error");
+            let files = self.files_with_diagnostics;
+            let files = format!("{files} {}", plural(files, "file", "files"));
+            let errors = format!("{errors} {}", plural(errors, "error", "errors"));
             if self.warnings > 0 {
                 format!("error: {errors}, {warnings} in {files}")
             } else {
                 format!("error: {errors} in {files}")
             }
-        } else if self.warnings > 0 {
-            format!("checked {}: no errors, {warnings}", plural(self.files_checked, "file"))
         } else {
-            format!("checked {}: no errors", plural(self.files_checked, "file"))
+            let checked = self.files_checked;
+            let checked = format!("checked {checked} {}", plural(checked, "file", "files"));
+            if self.warnings > 0 {
+                format!("{checked}: no errors, {warnings}")
+            } else {
+                format!("{checked}: no errors")
+            }
         }
-    }
-}
-
-fn plural(n: usize, noun: &str) -> String {
-    if n == 1 {
-        format!("1 {noun}")
-    } else {
-        format!("{n} {noun}s")
     }
 }
 

@@ -126,36 +126,6 @@ pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
     (line, col)
 }
 
-/// The closest of `candidates` to `name`, if one is close enough to be a typo.
-pub fn did_you_mean<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
-    let mut best: Option<(f64, &str)> = None;
-    for candidate in candidates {
-        let score = strsim::jaro_winkler(name, candidate);
-        // Jaro's match window is zero for three letters, so `sya` is far from `say` by it;
-        // one edit or one swapped pair is a typo at any length
-        let one_slip = name.len() >= 3 && strsim::osa_distance(name, candidate) <= 1;
-        let close =
-            score > 0.85 || one_slip || strsim::levenshtein(name, candidate) <= name.len().min(candidate.len()) / 3;
-        let score = if one_slip { score + 1.0 } else { score };
-        if close && best.is_none_or(|(s, _)| score > s) {
-            best = Some((score, candidate));
-        }
-    }
-    best.map(|(_, c)| c)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::did_you_mean;
-
-    #[test]
-    fn a_swapped_pair_or_one_slip_is_a_typo_and_a_stranger_is_not() {
-        let names = ["say", "stop", "sequence", "navigate", "wait_for_person"];
-        assert_eq!(did_you_mean("sya", names), Some("say"));
-        assert_eq!(did_you_mean("sequnce", names), Some("sequence"));
-        assert_eq!(did_you_mean("naviagte", names), Some("navigate"));
-        assert_eq!(did_you_mean("wait_for_preson", names), Some("wait_for_person"));
-        assert_eq!(did_you_mean("listen", names), None);
-        assert_eq!(did_you_mean("xy", names), None);
-    }
-}
+// The one name-suggestion helper lives in stdx; re-exported so that `lang::diag` stays the
+// place a checker's author looks for what a diagnostic needs.
+pub use stdx::suggest::did_you_mean;

@@ -37,17 +37,9 @@ impl Pose {
     }
 }
 
-/// An angle wrapped into `(-π, π]`.
-pub fn wrap_angle(a: f64) -> f64 {
-    let two_pi = std::f64::consts::TAU;
-    let mut r = a % two_pi;
-    if r <= -std::f64::consts::PI {
-        r += two_pi;
-    } else if r > std::f64::consts::PI {
-        r -= two_pi;
-    }
-    r
-}
+/// Kept for `src/repl/session.rs`, which names it here; the one wrapping is
+/// `stdx::angle::wrap`.
+pub use stdx::angle::wrap as wrap_angle;
 
 /// The closest point to `p` on the segment `a`–`b`.
 pub fn closest_on_segment(p: Point2<f64>, a: Point2<f64>, b: Point2<f64>) -> Point2<f64> {
@@ -85,12 +77,6 @@ mod tests {
         let left = pose.to_world(Vector2::new(0.0, 1.0));
         assert!((left - Point2::new(0.0, 2.0)).norm() < 1e-12);
         assert!((pose.to_local(left) - Vector2::new(0.0, 1.0)).norm() < 1e-12);
-    }
-
-    #[test]
-    fn angles_wrap() {
-        assert!((wrap_angle(3.0 * std::f64::consts::PI) - std::f64::consts::PI).abs() < 1e-12);
-        assert!((wrap_angle(-0.5) + 0.5).abs() < 1e-12);
     }
 
     #[test]

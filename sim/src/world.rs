@@ -5,7 +5,7 @@
 //! resolves contacts; and what happened becomes events. Nothing here reads the wall
 //! clock or an unseeded generator, so a run is a function of the scenario and the seed.
 
-use crate::geometry::{wrap_angle, Point2, Pose, Vector2};
+use crate::geometry::{Point2, Pose, Vector2};
 use crate::human::face::face_identity;
 use crate::human::mind::{interaction_route, Intent, Mind, Senses};
 use crate::human::route::Router;
@@ -19,6 +19,7 @@ use crate::scenario::{Behaviour, Command, Scenario};
 use crate::sensors::microphone::Utterance;
 use crate::state::{Activity, BodyPart, Event, PersonState, RobotState, TimedEvent};
 use std::cell::RefCell;
+use stdx::angle::wrap;
 
 /// The push a touching hand puts on the arm, newtons.
 const TOUCH_FORCE: f64 = 12.0;
@@ -206,7 +207,7 @@ impl World {
             return false;
         }
         let offset = self.people[person].position - self.robot.pose.position;
-        let bearing = wrap_angle(offset.y.atan2(offset.x) - self.robot.pose.heading);
+        let bearing = wrap(offset.y.atan2(offset.x) - self.robot.pose.heading);
         let (heard_bearing, loudness) =
             crate::sensors::microphone::measure(self.scenario.seed, self.step, person, offset.norm(), bearing);
         self.utterances.push(Utterance {
@@ -306,7 +307,7 @@ impl World {
         self.physics.step();
         self.step += 1;
         let pose = self.physics.robot_pose().unwrap_or(self.robot.pose);
-        let pose = Pose { heading: wrap_angle(pose.heading), ..pose };
+        let pose = Pose { heading: wrap(pose.heading), ..pose };
         self.robot = robot_state(&self.scenario, pose, self.drive.speed, self.drive.turn_rate, &self.arm);
         self.physics.place_arm(self.robot.arm_base, self.robot.arm_tip);
         self.detect_contacts();
@@ -500,12 +501,9 @@ impl World {
                 person.body_heading = turn_towards(person.body_heading, target, BODY_TURN_RATE * self.dt);
             }
             let look = intent.look_at.map_or(person.body_heading, |t| (t.y - position.y).atan2(t.x - position.x));
-            let head = wrap_angle(look - person.body_heading).clamp(-MAX_HEAD_TURN, MAX_HEAD_TURN);
-            person.face_heading = turn_towards(
-                person.face_heading,
-                wrap_angle(person.body_heading + head),
-                2.0 * BODY_TURN_RATE * self.dt,
-            );
+            let head = wrap(look - person.body_heading).clamp(-MAX_HEAD_TURN, MAX_HEAD_TURN);
+            person.face_heading =
+                turn_towards(person.face_heading, wrap(person.body_heading + head), 2.0 * BODY_TURN_RATE * self.dt);
             person.reach = intent.reach;
             if speed > 0.15 {
                 person.activity = Activity::Walking;
@@ -593,7 +591,7 @@ impl World {
                 self.push(Event::Feinted { person: id });
             }
             for text in said {
-                let bearing = wrap_angle(offset.y.atan2(offset.x) - self.robot.pose.heading);
+                let bearing = wrap(offset.y.atan2(offset.x) - self.robot.pose.heading);
                 let (heard_bearing, loudness) =
                     crate::sensors::microphone::measure(self.scenario.seed, self.step, id, distance, bearing);
                 self.utterances.push(Utterance {
@@ -675,7 +673,7 @@ pub fn hand_position(person: &PersonState) -> Point2<f64> {
 }
 
 fn turn_towards(current: f64, target: f64, max_step: f64) -> f64 {
-    wrap_angle(current + wrap_angle(target - current).clamp(-max_step, max_step))
+    wrap(current + wrap(target - current).clamp(-max_step, max_step))
 }
 
 fn robot_state(scenario: &Scenario, pose: Pose, speed: f64, turn_rate: f64, arm: &Arm) -> RobotState {

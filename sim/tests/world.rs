@@ -281,7 +281,7 @@ fn act_out(scenario_kind: Interaction, seconds: f64) -> (Vec<Vector2<f64>>, f64)
     }
     let p = &world.people()[0];
     let to_robot = (robot.position.y - p.position.y).atan2(robot.position.x - p.position.x);
-    let facing_error = arbor_sim::geometry::wrap_angle(p.face_heading - to_robot).abs();
+    let facing_error = stdx::angle::wrap(p.face_heading - to_robot).abs();
     assert_eq!(p.interaction, Some(scenario_kind));
     (path, facing_error)
 }

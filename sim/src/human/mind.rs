@@ -5,10 +5,11 @@
 //! the walk model turns intents into motion. Speech is decided here too, so that a
 //! person's lines follow their own schedule and the robot's words.
 
-use crate::geometry::{wrap_angle, Point2, Pose, Vector2};
+use crate::geometry::{Point2, Pose, Vector2};
 use crate::map::StaticMap;
 use crate::rng::{SimRng, Stream};
 use crate::scenario::{Behaviour, Facing, Follow, Interaction, PersonSpec, SpeechTrigger, TouchKind};
+use stdx::angle::wrap;
 
 /// How close counts as arrived at a walking goal, metres.
 const ARRIVED: f64 = 0.25;
@@ -236,7 +237,7 @@ impl Mind {
         }
         if intent.look_at.is_none() {
             let to_robot = senses.robot.position - senses.me.position;
-            let in_view = wrap_angle(to_robot.y.atan2(to_robot.x) - senses.me.heading).abs() < 100f64.to_radians();
+            let in_view = wrap(to_robot.y.atan2(to_robot.x) - senses.me.heading).abs() < 100f64.to_radians();
             if senses.time < self.speaking_until || (to_robot.norm() < NOTICE && in_view) {
                 intent.look_at = Some(senses.robot.position);
             }
@@ -575,8 +576,7 @@ impl Mind {
             };
             if fire {
                 state.said_at = Some(time);
-                let words = line.text.split_whitespace().count().max(1) as f64;
-                self.speaking_until = self.speaking_until.max(time) + 0.4 * words;
+                self.speaking_until = self.speaking_until.max(time) + stdx::speech::speaking_time(&line.text);
                 said.push(line.text.clone());
                 if line.then.is_some() {
                     taken_up = Some(i);

@@ -79,27 +79,9 @@ impl fmt::Display for LoadError {
 
 impl std::error::Error for LoadError {}
 
-/// The closest of `candidates` to `name`, if one is close enough to be a typo.
-pub(crate) fn did_you_mean<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
-    let mut best: Option<(f64, &str)> = None;
-    for candidate in candidates {
-        let score = strsim::jaro_winkler(name, candidate);
-        // Jaro's match window is zero for three letters, so `sya` is far from `say` by it;
-        // one edit or one swapped pair is a typo at any length
-        let one_slip = name.len() >= 3 && strsim::osa_distance(name, candidate) <= 1;
-        let close =
-            score > 0.85 || one_slip || strsim::levenshtein(name, candidate) <= name.len().min(candidate.len()) / 3;
-        let score = if one_slip { score + 1.0 } else { score };
-        if close && best.is_none_or(|(s, _)| score > s) {
-            best = Some((score, candidate));
-        }
-    }
-    best.map(|(_, c)| c)
-}
-
 /// A hint naming the closest candidate, else listing them all.
 pub(crate) fn suggest(name: &str, candidates: &[&str]) -> Option<String> {
-    match did_you_mean(name, candidates.iter().copied()) {
+    match stdx::suggest::did_you_mean(name, candidates.iter().copied()) {
         Some(best) => Some(format!("did you mean `{best}`?")),
         None if candidates.is_empty() => None,
         None => Some(format!("expected {}", one_of(candidates))),

@@ -6,7 +6,7 @@
 //! `*`, people as `1`–`9` then `A`–`Z` (their place in the world file), places by the first
 //! letter of their name, obstacles `%`, walls `#`. A legend under the map says who is who.
 
-use crate::geometry::{wrap_angle, Point2, Pose, Vector2};
+use crate::geometry::{Point2, Pose, Vector2};
 use crate::scenario::{Scenario, Shape};
 use crate::state::{Activity, PersonState, RobotState};
 
@@ -83,7 +83,7 @@ pub fn ascii(scenario: &Scenario, robot: &RobotState, people: &[PersonState], co
     out.push_str(&rule);
 
     let width = cols.max(40);
-    let deg = wrap_angle(robot.pose.heading).to_degrees().round() as i64;
+    let deg = stdx::angle::wrap(robot.pose.heading).to_degrees().round() as i64;
     let mut first = vec![
         format!(
             "{} robot at ({:.1}, {:.1}) heading {deg} deg",
@@ -153,7 +153,7 @@ fn person_char(id: usize) -> char {
 
 /// The arrow closest to the pose's heading.
 fn heading_char(pose: Pose) -> char {
-    let deg = wrap_angle(pose.heading).to_degrees();
+    let deg = stdx::angle::wrap(pose.heading).to_degrees();
     if (-45.0..45.0).contains(&deg) {
         '>'
     } else if (45.0..135.0).contains(&deg) {

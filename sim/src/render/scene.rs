@@ -17,6 +17,7 @@ use crate::geometry::{closest_on_segment, Point2, Pose, Vector2};
 use crate::record::{Recording, Sample};
 use crate::scenario::{Scenario, Shape};
 use crate::state::{BodyPart, Event};
+use stdx::suggest::plural;
 
 /// A colour with alpha, 8 bits a channel.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -357,14 +358,6 @@ fn positive(v: f64) -> f64 {
         v
     } else {
         1.0
-    }
-}
-
-fn plural<'a>(n: usize, one: &'a str, many: &'a str) -> &'a str {
-    if n == 1 {
-        one
-    } else {
-        many
     }
 }
 

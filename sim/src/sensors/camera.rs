@@ -16,12 +16,13 @@
 //! `CameraSpec::height` above the floor at the robot's position. A point projects to
 //! `u = fx·X/Z + cx`, `v = fy·Y/Z + cy` with `fx = fy = (width/2)/tan(fov/2)`.
 
-use crate::geometry::{wrap_angle, Point2, Pose, Vector2};
+use crate::geometry::{Point2, Pose, Vector2};
 use crate::human::body::{self, Side, KEYPOINTS};
 use crate::rng::{SimRng, Stream};
 use crate::scenario::CameraSpec;
 use crate::state::{PersonState, FACE_DIM};
 use nalgebra::{Point3, Vector3};
+use stdx::angle::wrap;
 
 /// What the camera sees in one frame.
 #[derive(Clone, Debug, PartialEq)]
@@ -199,7 +200,7 @@ pub fn observe(
         // face's draws
         let mut depth = SimRng::new(seed, Stream::Depth, step.wrapping_mul(1_000_003).wrapping_add(person.id as u64));
         let measured_range = (distance + range_sigma(distance) * depth.gaussian()).max(0.0);
-        let measured_bearing = wrap_angle(bearing + BEARING_SIGMA * depth.gaussian());
+        let measured_bearing = wrap(bearing + BEARING_SIGMA * depth.gaussian());
         seen.push(PersonView {
             person: person.id,
             distance,
@@ -336,7 +337,7 @@ fn face(
         return None;
     };
     let toward_camera = camera.pose.position - person.position;
-    let angle = wrap_angle(person.face_heading - toward_camera.y.atan2(toward_camera.x)).abs();
+    let angle = wrap(person.face_heading - toward_camera.y.atan2(toward_camera.x)).abs();
     if angle > spec.max_face_angle {
         return None;
     }

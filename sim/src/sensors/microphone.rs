@@ -2,8 +2,8 @@
 //! world's truth, kept here for evaluators and traces; a robot hears only the words, the
 //! direction of arrival and the loudness.
 
-use crate::geometry::wrap_angle;
 use crate::rng::{SimRng, Stream};
+use stdx::angle::wrap;
 
 /// Standard deviation of the direction of arrival, radians (4°, as a small circular array
 /// estimates it in a quiet room).
@@ -39,7 +39,7 @@ pub struct Utterance {
 pub fn measure(seed: u64, step: u64, person: usize, distance: f64, bearing: f64) -> (f64, f64) {
     let voice = VOICE_AT_1M + 3.0 * SimRng::new(seed, Stream::Microphone, person as u64).gaussian();
     let mut rng = SimRng::new(seed, Stream::Microphone, (step + 1).wrapping_mul(1_000_003).wrapping_add(person as u64));
-    let heard_bearing = wrap_angle(bearing + DOA_SIGMA * rng.gaussian());
+    let heard_bearing = wrap(bearing + DOA_SIGMA * rng.gaussian());
     let loudness = voice - 20.0 * distance.max(0.3).log10() + 1.0 * rng.gaussian();
     (heard_bearing, loudness)
 }

@@ -17,11 +17,11 @@ use std::sync::{Arc, Mutex};
 use rhai::{Dynamic, Map};
 use runtime::{Inputs, Skill, SkillContext, SkillError, Status, Time};
 
-use super::say::speaking_time;
 use crate::motion::kit::MotionKit;
 use crate::motion::values::{person_record, PersonKey};
 use crate::perception::{AttributedLine, TrackedPerson};
 use crate::robot;
+use stdx::speech::speaking_time;
 
 /// How long before listening started a line may have been said and still be heard, seconds.
 pub const BACKLOG: f64 = 5.0;

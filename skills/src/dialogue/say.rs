@@ -1,12 +1,10 @@
 //! `say(text, blocking)`: the robot speaks.
 //!
 //! Without a simulator there is no speaker to wait for, so speaking takes the time a
-//! person needs to say the words: 150 words a minute (0.4 s a word), at least 0.4 s.
+//! person needs to say the words (`stdx::speech::speaking_time`).
 
 use runtime::{Inputs, Skill, SkillContext, SkillError, Status, Time};
-
-/// Seconds per spoken word.
-const SECONDS_PER_WORD: f64 = 0.4;
+use stdx::speech::speaking_time;
 
 #[derive(Debug, Default)]
 pub struct Say {
@@ -17,11 +15,6 @@ impl Say {
     pub fn new() -> Say {
         Say::default()
     }
-}
-
-/// How long `text` takes to say.
-pub fn speaking_time(text: &str) -> f64 {
-    text.split_whitespace().count().max(1) as f64 * SECONDS_PER_WORD
 }
 
 impl Skill for Say {
@@ -43,16 +36,4 @@ impl Skill for Say {
 
     /// Stops speaking: nothing more to do without a speaker.
     fn on_halted(&mut self, _ctx: &mut SkillContext) {}
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn speaking_takes_longer_for_more_words() {
-        assert!((speaking_time("Hello!") - 0.4).abs() < 1e-9);
-        assert!((speaking_time("The toilets are this way.") - 2.0).abs() < 1e-9);
-        assert!((speaking_time("") - 0.4).abs() < 1e-9);
-    }
 }

@@ -13,9 +13,10 @@ use runtime::{Inputs, Skill, SkillContext, SkillError, Status, Time};
 use super::comfort_distance::comfortable_distance;
 use super::kit::{step_navigator, stop_robot, MotionKit, Period};
 use super::navigator::{Goal, NavConfig, NavStatus, Navigator};
-use super::values::{wrap_angle, PersonKey};
+use super::values::PersonKey;
 use crate::perception::TrackedPerson;
 use crate::robot::{self, Pose};
+use stdx::angle::wrap;
 
 /// How long `approach` tolerates losing sight of the person, seconds.
 const APPROACH_LOST_AFTER: f64 = 2.0;
@@ -82,11 +83,11 @@ impl Pursuit {
         let distance = if self.distance > 0.0 {
             self.distance
         } else {
-            comfortable_distance(wrap_angle(bearing_from_person - person.heading))
+            comfortable_distance(wrap(bearing_from_person - person.heading))
         };
         let at =
             person.position + nalgebra::Vector2::new(bearing_from_person.cos(), bearing_from_person.sin()) * distance;
-        let facing = wrap_angle(bearing_from_person + std::f64::consts::PI);
+        let facing = wrap(bearing_from_person + std::f64::consts::PI);
         Goal { at: Point2::new(at.x, at.y), heading: Some(facing), tolerance: STOP_TOLERANCE }
     }
 

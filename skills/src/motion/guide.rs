@@ -12,8 +12,9 @@ use runtime::{Inputs, Skill, SkillContext, SkillError, Status, Time};
 use super::kit::{drive_to_goal, stop_robot, MotionKit, Period};
 use super::navigator::{Goal, NavConfig, Navigator};
 use super::turn_to::turn_rate;
-use super::values::{destination, wrap_angle, PersonKey};
+use super::values::{destination, PersonKey};
 use crate::robot;
+use stdx::angle::wrap;
 
 /// Leading pace, m/s: people walk at 1.2–1.4 m/s, and a guide they must chase is no guide.
 const GUIDING_SPEED: f64 = 0.7;
@@ -93,7 +94,7 @@ impl Guide {
             match gap {
                 // face them while waiting, so they see where the robot is
                 Some((offset, _)) => {
-                    let error = wrap_angle(offset.y.atan2(offset.x) - pose.heading);
+                    let error = wrap(offset.y.atan2(offset.x) - pose.heading);
                     let w = if error.abs() > 0.2 { turn_rate(error, &robot.limits()) } else { 0.0 };
                     robot.drive(0.0, w);
                 }

@@ -60,6 +60,7 @@ use std::f64::consts::PI;
 use std::fmt;
 
 use nalgebra::{Point2, Vector2};
+use stdx::angle::wrap;
 
 use super::costmap::{Costmap, INSCRIBED, MAX_NON_LETHAL};
 
@@ -451,16 +452,6 @@ fn approach(x: f64, target: f64, by: f64) -> f64 {
     }
 }
 
-/// An angle in `(-π, π]`.
-fn wrap(a: f64) -> f64 {
-    let a = a.rem_euclid(2.0 * PI);
-    if a > PI {
-        a - 2.0 * PI
-    } else {
-        a
-    }
-}
-
 /// The nearest point of the path segments in `segments` to `q`. A one-point path is its
 /// point; ties go to the earlier segment.
 fn project(path: &[Point2<f64>], arc: &[f64], segments: std::ops::Range<usize>, q: Point2<f64>) -> Projection {
@@ -719,9 +710,7 @@ mod tests {
     }
 
     #[test]
-    fn wrap_and_samples() {
-        assert!((wrap(3.0 * PI) - PI).abs() < 1e-12);
-        assert!((wrap(-0.5) + 0.5).abs() < 1e-12);
+    fn lerp_and_samples() {
         assert_eq!(lerp(-1.0, 1.0, 0, 3), -1.0);
         assert_eq!(lerp(-1.0, 1.0, 1, 3), 0.0);
         assert_eq!(lerp(-1.0, 1.0, 2, 3), 1.0);

@@ -33,6 +33,7 @@
 use std::fmt::Write as _;
 
 use nalgebra::{Point2, Vector2};
+use stdx::angle::wrap;
 
 /// Hall's intimate zone: closer than this, centre to centre (m).
 pub const INTIMATE_DISTANCE: f64 = 0.45;
@@ -389,12 +390,6 @@ fn path_irregularity(episode: &Episode, path_length: f64) -> f64 {
     let needed = if to_goal.norm() > 0.0 { wrap(to_goal.y.atan2(to_goal.x) - first.heading).abs() } else { 0.0 };
     let needed = if needed.is_finite() { needed } else { 0.0 };
     (turning - needed).max(0.0) / path_length
-}
-
-/// An angle wrapped into `[−π, π)`.
-fn wrap(angle: f64) -> f64 {
-    let tau = std::f64::consts::TAU;
-    (angle + std::f64::consts::PI).rem_euclid(tau) - std::f64::consts::PI
 }
 
 /// The mean of the finite values, or `None` when there are none.

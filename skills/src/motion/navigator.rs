@@ -21,9 +21,9 @@ use super::costmap::{is_lethal, Costmap, PersonCost};
 use super::local::{LocalConfig, LocalError, LocalInput, LocalPerson, LocalPlanner};
 use super::planner::{PlanError, Planner, PlannerConfig};
 use super::turn_to::turn_rate;
-use super::values::wrap_angle;
 use crate::perception::TrackedPerson;
 use crate::robot::{DriveLimits, Pose, Robot};
+use stdx::angle::wrap;
 
 /// How the navigator behaves; the defaults follow Nav2's.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -289,7 +289,7 @@ impl Navigator {
             // rollout from here, so head for the nearest cell the robot fits in (Nav2 users
             // know this as the "robot is in collision" escape).
             if let Some(free) = self.costmap.nearest_free(pose.position()) {
-                let error = wrap_angle((free.y - pose.y).atan2(free.x - pose.x) - pose.heading);
+                let error = wrap((free.y - pose.y).atan2(free.x - pose.x) - pose.heading);
                 let v = if error.abs() < 0.3 { ESCAPE_SPEED } else { 0.0 };
                 robot.drive(v, if error.abs() > 0.05 { turn_rate(error, &self.limits) } else { 0.0 });
                 return NavStatus::Running;
@@ -436,7 +436,7 @@ impl Navigator {
             self.progress = Progress::none();
             return NavStatus::Running;
         }
-        let error = self.goal.heading.map_or(0.0, |h| wrap_angle(h - pose.heading));
+        let error = self.goal.heading.map_or(0.0, |h| wrap(h - pose.heading));
         let still = velocity.0.abs() < self.config.still_speed && velocity.1.abs() < self.config.still_turn_rate;
         if error.abs() <= self.config.heading_tolerance {
             robot.stop();
@@ -454,7 +454,7 @@ impl Navigator {
             ));
         }
         let recovery = match self.recoveries % 3 {
-            0 => Recovery::Rotate { to: wrap_angle(pose.heading + std::f64::consts::FRAC_PI_2) },
+            0 => Recovery::Rotate { to: wrap(pose.heading + std::f64::consts::FRAC_PI_2) },
             1 => Recovery::BackUp { from: pose.position(), distance: BACK_UP_DISTANCE },
             _ => Recovery::Wait,
         };
@@ -479,7 +479,7 @@ impl Navigator {
         let done = now >= until
             || match recovery {
                 Recovery::Rotate { to } => {
-                    let error = wrap_angle(to - pose.heading);
+                    let error = wrap(to - pose.heading);
                     if error.abs() > 0.1 {
                         robot.drive(0.0, turn_rate(error, &self.limits));
                     }

@@ -6,8 +6,9 @@ use std::sync::Arc;
 use runtime::{Inputs, Skill, SkillContext, SkillError, Status};
 
 use super::kit::{stop_robot, MotionKit};
-use super::values::{destination, wrap_angle, PersonKey};
+use super::values::{destination, PersonKey};
 use crate::robot::{self, DriveLimits};
+use stdx::angle::wrap;
 
 /// Below this turn rate the robot counts as still, rad/s.
 const STILL_TURN_RATE: f64 = 0.1;
@@ -76,7 +77,7 @@ impl TurnTo {
                 }
             },
         };
-        let error = wrap_angle(heading - pose.heading);
+        let error = wrap(heading - pose.heading);
         if error.abs() <= self.tolerance {
             robot.stop();
             let still = robot.velocity().1.abs() < STILL_TURN_RATE;

@@ -117,17 +117,6 @@ impl PersonKey {
     }
 }
 
-/// The angle `a` wrapped into (-π, π].
-pub fn wrap_angle(a: f64) -> f64 {
-    let mut a = a % std::f64::consts::TAU;
-    if a > std::f64::consts::PI {
-        a -= std::f64::consts::TAU;
-    } else if a <= -std::f64::consts::PI {
-        a += std::f64::consts::TAU;
-    }
-    a
-}
-
 /// `x` to the millimetre (or milliradian): records are read by people in traces, and a
 /// tracker is not more precise than that.
 fn rounded(x: f64) -> Dynamic {
@@ -145,7 +134,7 @@ pub fn person_record(person: &TrackedPerson, robot: &Pose) -> Dynamic {
     map.insert("similarity".into(), rounded(person.similarity));
     map.insert("identified_at".into(), person.identified_at.map_or(Dynamic::UNIT, rounded));
     map.insert("distance".into(), rounded(offset.norm()));
-    map.insert("bearing".into(), rounded(wrap_angle(offset.y.atan2(offset.x) - robot.heading)));
+    map.insert("bearing".into(), rounded(stdx::angle::wrap(offset.y.atan2(offset.x) - robot.heading)));
     let position: rhai::Array = vec![rounded(person.position.x), rounded(person.position.y)];
     map.insert("position".into(), position.into());
     map.insert("heading".into(), rounded(person.heading));
@@ -182,12 +171,5 @@ mod tests {
         let bad: rhai::Array = vec![Dynamic::from(1_i64)];
         assert!(destination(&bad.into(), &places()).is_err());
         assert!(destination(&Dynamic::from(true), &places()).is_err());
-    }
-
-    #[test]
-    fn angles_wrap_into_a_half_open_turn() {
-        assert!((wrap_angle(3.0 * std::f64::consts::PI) - std::f64::consts::PI).abs() < 1e-9);
-        assert!((wrap_angle(-0.5) + 0.5).abs() < 1e-12);
-        assert!((wrap_angle(7.0) - (7.0 - std::f64::consts::TAU)).abs() < 1e-12);
     }
 }

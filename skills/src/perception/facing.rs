@@ -15,8 +15,8 @@
 //!
 //! Keypoints are COCO-18, as [`crate::robot::Detection`] carries them.
 
-use crate::motion::values::wrap_angle;
 use crate::robot::{Detection, Intrinsics, Pose};
+use stdx::angle::wrap;
 
 pub const NOSE: usize = 0;
 pub const NECK: usize = 1;
@@ -176,7 +176,7 @@ pub fn body_facing_with(
     let size_factor = if torso.is_some() { 1.0 } else { 0.7 };
     let line_of_sight = robot.heading + bearing;
     let confidence = (pair_confidence * side_factor * size_factor).clamp(0.01, 1.0);
-    Some((wrap_angle(line_of_sight + alpha), confidence))
+    Some((wrap(line_of_sight + alpha), confidence))
 }
 
 /// The angle α whose `(cos α, sin α)` is nearest `(cos, sin)` with the two axes weighted:
@@ -346,7 +346,7 @@ mod tests {
     use crate::perception::kalman::tests::Noise;
 
     fn angle_error(a: f64, b: f64) -> f64 {
-        wrap_angle(a - b).abs()
+        wrap(a - b).abs()
     }
 
     /// Places around the robot (at the origin, looking along +x) where the camera sees a
@@ -362,14 +362,14 @@ mod tests {
         let mut noise = Noise::new(1);
         for centre in places() {
             for step in 0..24 {
-                let facing = wrap_angle(step as f64 * 15f64.to_radians());
+                let facing = wrap(step as f64 * 15f64.to_radians());
                 let seen = detection(&robot, &intrinsics, centre, facing, 0.0, &mut noise).unwrap();
                 let (estimate, confidence) = body_facing(&seen, &intrinsics, &robot).unwrap();
                 let error = angle_error(estimate, facing);
                 // Seen from behind within ~17° of straight on, both ears show and the face does
                 // not: the side is unknowable and the estimate is the straight back view.
                 let line_of_sight = centre.y.atan2(centre.x);
-                let alpha = wrap_angle(facing - line_of_sight);
+                let alpha = wrap(facing - line_of_sight);
                 let tolerance =
                     if alpha.cos() > 0.0 && alpha.sin().abs() < 0.3 { alpha.abs() + 0.01 } else { 8f64.to_radians() };
                 assert!(
@@ -407,7 +407,7 @@ mod tests {
             // The simulator's pixel noise: 1.5 px at 1 m, growing with distance.
             let sigma = 1.5 * (0.5 + 0.5 * distance);
             for step in 0..72 {
-                let facing = wrap_angle(step as f64 * 5f64.to_radians());
+                let facing = wrap(step as f64 * 5f64.to_radians());
                 let seen = detection(&robot, &intrinsics, centre, facing, sigma, &mut noise).unwrap();
                 let (estimate, _) = body_facing(&seen, &intrinsics, &robot).unwrap();
                 errors.push(angle_error(estimate, facing).to_degrees());

@@ -257,7 +257,7 @@ fn speaker_of(line: &Heard, tracks: &[Track], pose: &Pose, earshot: f64) -> Opti
                 return None;
             }
             let bearing = offset.y.atan2(offset.x) - pose.heading;
-            let off = crate::motion::values::wrap_angle(bearing - line.bearing).abs();
+            let off = stdx::angle::wrap(bearing - line.bearing).abs();
             let half_width = (t.radius / distance.max(t.radius)).asin();
             (off <= SPEAKER_GATE + half_width).then_some((off, distance, t.id))
         })
@@ -300,7 +300,7 @@ impl TrackedPerson {
             identified_at: None,
             position: Point2::new(robot.x + distance * direction.cos(), robot.y + distance * direction.sin()),
             velocity: Vector2::zeros(),
-            heading: crate::motion::values::wrap_angle(direction + std::f64::consts::PI),
+            heading: stdx::angle::wrap(direction + std::f64::consts::PI),
             radius: 0.25,
             last_seen: f64::NEG_INFINITY,
         }

@@ -28,11 +28,11 @@ use nalgebra::{Matrix2, Matrix4, Point2, Vector2};
 use pathfinding::kuhn_munkres::{kuhn_munkres, Weights};
 
 use crate::motion::costmap::StaticGrid;
-use crate::motion::values::wrap_angle;
 use crate::perception::facing::{body_facing_with, BodyModel};
 use crate::perception::kalman::ConstantVelocity;
 use crate::perception::laser::{rotate_covariance, LaserCandidate, LaserConfig, LaserDetector};
 use crate::robot::{CameraFrame, Detection, LaserScan, Pose, KEYPOINTS};
+use stdx::angle::wrap;
 
 /// How many camera frames of keypoints a track keeps.
 pub const KEYPOINT_HISTORY: usize = 32;
@@ -649,7 +649,7 @@ fn steer_heading(config: &TrackerConfig, track: &mut Track, facing: Option<(f64,
             Some(_) | None => return,
         }
     };
-    let turned = wrap_angle(track.heading + gain.clamp(0.0, 1.0) * wrap_angle(target - track.heading));
+    let turned = wrap(track.heading + gain.clamp(0.0, 1.0) * wrap(target - track.heading));
     if turned.is_finite() {
         track.heading = turned;
     }
@@ -674,7 +674,7 @@ fn position_std(covariance: &Matrix4<f64>) -> f64 {
 fn hidden(config: &TrackerConfig, track: &Track, pose: &Pose, camera: &CameraFrame, scan: &LaserScan) -> bool {
     let offset = track.position - pose.position();
     let distance = offset.norm();
-    let bearing = wrap_angle(offset.y.atan2(offset.x) - pose.heading);
+    let bearing = wrap(offset.y.atan2(offset.x) - pose.heading);
     if !(distance.is_finite() && bearing.is_finite()) {
         return true;
     }
@@ -1002,7 +1002,7 @@ mod tests {
             assert!((track.position - world.people[0].position(time)).norm() < 0.1);
             if time > 2.0 {
                 assert!(track.velocity.norm() < 0.2, "at {time:.1} s: {:?}", track.velocity);
-                assert!(wrap_angle(track.heading - facing).abs() < 0.35, "heading {:.2} at {time:.1} s", track.heading);
+                assert!(wrap(track.heading - facing).abs() < 0.35, "heading {:.2} at {time:.1} s", track.heading);
             }
         });
         let track = &tracker.tracks()[0];
@@ -1102,7 +1102,7 @@ mod tests {
             let track = nearest(tracker, world.people[0].position(time), 0.3).unwrap();
             let error = (track.velocity - velocity).norm();
             assert!(error < 0.1, "at {time:.1} s velocity {:?} is {error:.3} m/s off", track.velocity);
-            assert!(wrap_angle(track.heading - velocity.y.atan2(velocity.x)).abs() < 0.15);
+            assert!(wrap(track.heading - velocity.y.atan2(velocity.x)).abs() < 0.15);
         });
     }
 

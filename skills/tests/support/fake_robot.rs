@@ -43,16 +43,8 @@ pub fn p(x: f64, y: f64) -> Point2<f64> {
     Point2::new(x, y)
 }
 
-/// The angle `a` wrapped into (-π, π].
-pub fn wrap(a: f64) -> f64 {
-    let mut a = a % std::f64::consts::TAU;
-    if a > std::f64::consts::PI {
-        a -= std::f64::consts::TAU;
-    } else if a <= -std::f64::consts::PI {
-        a += std::f64::consts::TAU;
-    }
-    a
-}
+/// The tests measure turns with the skills' own wrapping.
+pub use stdx::angle::wrap;
 
 // ---------------------------------------------------------------------------------------
 // Rooms

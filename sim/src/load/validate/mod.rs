@@ -4,7 +4,7 @@
 //! stand-in value, so one run reports everything wrong with the file. Defaults are
 //! applied and degrees become radians here, and only here.
 
-use super::error::{did_you_mean, suggest};
+use super::error::suggest;
 use super::file::{
     ArmFile, BehaviourFile, CameraFile, CommandFile, FacingFile, FollowFile, GridFile, ObstacleFile, PersonFile,
     PlaceFile, RobotFile, SayFile, ScanFile, Start, SweepFile, TouchKindFile, WallFile, Waypoint, WorldFile, Xy,
@@ -19,6 +19,7 @@ use crate::scenario::{
 };
 use std::collections::HashMap;
 use std::path::Path;
+use stdx::suggest::did_you_mean;
 
 /// Largest map side, metres: beyond it a map is a typo, and the occupancy grid would not fit.
 pub const MAX_MAP_SIDE: f64 = 10_000.0;
