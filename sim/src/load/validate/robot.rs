@@ -1,0 +1,166 @@
+//! The robot's checks: where it starts, its sensors and its arm.
+
+use super::{field_name, out_of_limits, Cx, Solids, MAX_GRID_CELLS, MAX_SCAN_RAYS};
+use crate::geometry::Pose;
+use crate::load::file::{ArmFile, CameraFile, GridFile, RobotFile, ScanFile, Start, SweepFile};
+use crate::load::locate::FieldPath;
+use crate::scenario::{ArmSpec, ArmSweep, CameraSpec, GridSpec, Place, RobotSpec, ScanSpec};
+
+impl Cx {
+    pub(super) fn start(&mut self, path: &FieldPath, start: Start, places: &[Place]) -> Option<Pose> {
+        match start {
+            Start::Place(name) => {
+                let at = self.place_ref(path, &name, places)?;
+                let heading = places.iter().find(|p| p.name == name).and_then(|p| p.heading).unwrap_or(0.0);
+                Some(Pose { position: at, heading })
+            }
+            Start::Pose(pose) => {
+                let at = self.point(&path.key("at"), pose.at);
+                let heading = self.angle(&path.key("heading"), pose.heading, 0.0, None);
+                Some(Pose { position: at, heading })
+            }
+        }
+    }
+
+    pub(super) fn robot(&mut self, path: &FieldPath, robot: RobotFile, places: &[Place], solids: &Solids) -> RobotSpec {
+        let d = RobotSpec::default();
+        let radius = self.positive(&path.key("radius"), robot.radius, d.radius);
+        let start = match robot.start {
+            Some(start) => {
+                let p = path.key("start");
+                let pose = self.start(&p, start, places);
+                if let Some(pose) = pose {
+                    self.free_spot(&p, "the robot", pose.position, radius, solids);
+                }
+                pose.unwrap_or(Pose::new(solids.size.x / 2.0, solids.size.y / 2.0, 0.0))
+            }
+            None => {
+                let pose = match places.iter().find(|p| p.name == "home") {
+                    Some(home) => Pose { position: home.at, heading: home.heading.unwrap_or(0.0) },
+                    None => Pose::new(solids.size.x / 2.0, solids.size.y / 2.0, 0.0),
+                };
+                let what = "the robot (starting at its default spot)";
+                self.free_spot(path, what, pose.position, radius, solids);
+                pose
+            }
+        };
+        RobotSpec {
+            start,
+            radius,
+            max_speed: self.positive(&path.key("max_speed"), robot.max_speed, d.max_speed),
+            max_turn_rate: self.positive_deg(&path.key("max_turn_rate"), robot.max_turn_rate, d.max_turn_rate),
+            max_accel: self.positive(&path.key("max_accel"), robot.max_accel, d.max_accel),
+            max_turn_accel: self.positive_deg(&path.key("max_turn_accel"), robot.max_turn_accel, d.max_turn_accel),
+            camera: self.camera(&path.key("camera"), robot.camera.unwrap_or_default()),
+            scan: self.scan(&path.key("scan"), robot.scan.unwrap_or_default()),
+            grid: self.grid(&path.key("grid"), robot.grid.unwrap_or_default()),
+            arm: self.arm(&path.key("arm"), robot.arm.unwrap_or_default()),
+            earshot: self.positive(&path.key("earshot"), robot.earshot, d.earshot),
+        }
+    }
+
+    pub(super) fn camera(&mut self, path: &FieldPath, camera: CameraFile) -> CameraSpec {
+        let d = CameraSpec::default();
+        CameraSpec {
+            // A pinhole camera sees less than a half-plane.
+            fov: self.angle(&path.key("fov"), camera.fov, d.fov.to_degrees(), Some((0.0, 179.0))),
+            range: self.positive(&path.key("range"), camera.range, d.range),
+            height: self.positive(&path.key("height"), camera.height, d.height),
+            tilt: self.angle(&path.key("tilt"), camera.tilt, d.tilt.to_degrees(), Some((-45.0, 45.0))),
+            width_px: d.width_px,
+            height_px: d.height_px,
+            pixel_noise: self.non_negative(&path.key("pixel_noise"), camera.pixel_noise, d.pixel_noise),
+            embedding_noise: self.non_negative(&path.key("embedding_noise"), camera.embedding_noise, d.embedding_noise),
+            max_face_angle: self.angle(
+                &path.key("max_face_angle"),
+                camera.max_face_angle,
+                d.max_face_angle.to_degrees(),
+                Some((0.0, 180.0)),
+            ),
+        }
+    }
+
+    pub(super) fn scan(&mut self, path: &FieldPath, scan: ScanFile) -> ScanSpec {
+        let d = ScanSpec::default();
+        let rays = self.count(&path.key("rays"), scan.rays, d.rays, MAX_SCAN_RAYS);
+        ScanSpec {
+            rays,
+            fov: self.angle(&path.key("fov"), scan.fov, d.fov.to_degrees(), Some((0.0, 360.0))),
+            range: self.positive(&path.key("range"), scan.range, d.range),
+            noise: self.non_negative(&path.key("noise"), scan.noise, d.noise),
+        }
+    }
+
+    pub(super) fn grid(&mut self, path: &FieldPath, grid: GridFile) -> GridSpec {
+        let d = GridSpec::default();
+        GridSpec {
+            cells: self.count(&path.key("cells"), grid.cells, d.cells, MAX_GRID_CELLS),
+            resolution: self.positive(&path.key("resolution"), grid.resolution, d.resolution),
+            noise: self.non_negative(&path.key("noise"), grid.noise, d.noise),
+        }
+    }
+
+    /// A whole number from 1 to `max`.
+    pub(super) fn count(&mut self, path: &FieldPath, v: Option<u32>, default: u32, max: u32) -> u32 {
+        match v {
+            None => default,
+            Some(0) => {
+                self.problem(path, format!("`{}` must be at least 1, found 0", field_name(path)), None);
+                default
+            }
+            Some(n) if n > max => {
+                self.problem(path, format!("`{}` is too large: {n}", field_name(path)), Some(format!("at most {max}")));
+                default
+            }
+            Some(n) => n,
+        }
+    }
+
+    pub(super) fn arm(&mut self, path: &FieldPath, arm: ArmFile) -> ArmSpec {
+        let d = ArmSpec::default();
+        let mount = match arm.mount {
+            Some(m) => self.point(&path.key("mount"), m).coords,
+            None => d.mount,
+        };
+        let mut min = self.number(&path.key("min"), arm.min, -90.0);
+        let mut max = self.number(&path.key("max"), arm.max, 90.0);
+        if min > max {
+            self.problem(
+                &path.key("min"),
+                format!("the arm's `min` ({min}°) is above its `max` ({max}°)"),
+                Some("swap them, or widen the range".into()),
+            );
+            (min, max) = (-90.0, 90.0);
+        }
+        self.arm_limits = (min, max);
+        let start = self.number(&path.key("start"), arm.start, 0.0_f64.clamp(min, max));
+        if !(min..=max).contains(&start) {
+            self.problem(&path.key("start"), out_of_limits("the arm's `start`", start, min, max), None);
+        }
+        let motion = arm.sweep.map(|s| self.sweep(&path.key("sweep"), s, min, max));
+        ArmSpec {
+            mount,
+            length: self.positive(&path.key("length"), arm.length, d.length),
+            min_angle: min.to_radians(),
+            max_angle: max.to_radians(),
+            max_velocity: self.positive_deg(&path.key("max_velocity"), arm.max_velocity, d.max_velocity),
+            max_accel: self.positive_deg(&path.key("max_accel"), arm.max_accel, d.max_accel),
+            start_angle: start.clamp(min, max).to_radians(),
+            mass: self.positive(&path.key("mass"), arm.mass, d.mass),
+            motion,
+        }
+    }
+
+    /// A sweep within the arm's limits (degrees in, radians out).
+    pub(super) fn sweep(&mut self, path: &FieldPath, sweep: SweepFile, min: f64, max: f64) -> ArmSweep {
+        let from = self.number(&path.key("from"), Some(sweep.from), 0.0);
+        let to = self.number(&path.key("to"), Some(sweep.to), 0.0);
+        for (key, v) in [("from", from), ("to", to)] {
+            if !(min..=max).contains(&v) {
+                self.problem(&path.key(key), out_of_limits(&format!("the sweep's `{key}`"), v, min, max), None);
+            }
+        }
+        let period = self.positive(&path.key("period"), Some(sweep.period), 4.0);
+        ArmSweep { from: from.clamp(min, max).to_radians(), to: to.clamp(min, max).to_radians(), period }
+    }
+}
