@@ -1,10 +1,11 @@
 //! The face database: round trips, corrupt files refused and left alone, enrolment's
 //! refusals, matching noisy faces, and the file surviving killed writers, concurrent
-//! writers and stale locks (child processes: this test binary run again in a child mode).
+//! writers and a lock whose holder dies (child processes: this test binary run again in a
+//! child mode).
 
 #![allow(clippy::unwrap_used, reason = "the helpers and the child mode are test code: a panic is a failed test")]
 
-use arbor_skills::faces::db::{CrashPoint, FaceDb, FaceDbError, FACE_DIM};
+use arbor_skills::faces::db::{FaceDb, FaceDbError, FACE_DIM};
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
@@ -13,25 +14,16 @@ use std::time::Duration;
 // ---------------------------------------------------------------------------------------
 // Helpers.
 
-/// A small deterministic generator (splitmix64).
-struct Rng(u64);
+/// Seeded faces and noise (`rand_pcg`), so that every run draws the same.
+struct Rng(rand_pcg::Pcg64Mcg);
 
 impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-
-    fn uniform(&mut self) -> f64 {
-        ((self.next() >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    fn new(seed: u64) -> Rng {
+        Rng(rand::SeedableRng::seed_from_u64(seed))
     }
 
     fn gaussian(&mut self) -> f64 {
-        let (u, v) = (self.uniform(), self.uniform());
-        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+        rand_distr::Distribution::sample(&rand_distr::StandardNormal, &mut self.0)
     }
 
     /// A random unit face.
@@ -68,7 +60,7 @@ fn folder(test: &str) -> PathBuf {
 
 /// A database of `n` people from `seed`, in memory (not saved).
 fn people(db: &mut FaceDb, seed: u64, n: usize, prefix: &str) {
-    let mut rng = Rng(seed);
+    let mut rng = Rng::new(seed);
     for i in 0..n {
         let face = rng.face();
         let frames = rng.frames(&face, 3, 0.3);
@@ -80,14 +72,20 @@ fn names(db: &FaceDb) -> Vec<String> {
     db.entries().iter().map(|e| e.name().to_string()).collect()
 }
 
+/// What is in `dir` besides the database and its lock file (which stays: see `db/lock.rs`).
 fn leftovers(dir: &Path) -> Vec<String> {
     let mut found: Vec<String> = std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n != "faces.yaml")
+        .filter(|n| n != "faces.yaml" && n != "faces.yaml.lock")
         .collect();
     found.sort();
     found
+}
+
+/// The writers' temporary files in `dir`.
+fn temps(dir: &Path) -> Vec<String> {
+    leftovers(dir).into_iter().filter(|n| n.starts_with(".faces.yaml.") && n.ends_with(".tmp")).collect()
 }
 
 // ---------------------------------------------------------------------------------------
@@ -110,12 +108,23 @@ fn child_process() {
             println!("{MARK_SAVING}");
             db.save().unwrap();
         }
-        "abort_before_rename" => {
-            let mut db = FaceDb::open(&path).unwrap();
-            people(&mut db, 3, 3, "lost");
-            db.crash_for_test(CrashPoint::BeforeRename);
-            db.save().unwrap();
-            unreachable!("the save aborts the process");
+        // Takes the writers' lock as a writer would, says so, and holds it until killed.
+        "hold_lock" => {
+            let file = std::fs::OpenOptions::new()
+                .read(true)
+                .write(true)
+                .create(true)
+                .truncate(true)
+                .open(path.with_file_name("faces.yaml.lock"))
+                .unwrap();
+            let mut lock = fd_lock::RwLock::new(file);
+            let mut guard = lock.write().unwrap();
+            use std::io::Write as _;
+            writeln!(guard, "{}", std::process::id()).unwrap();
+            println!("{MARK_SAVING}");
+            loop {
+                std::thread::sleep(Duration::from_secs(1));
+            }
         }
         // Waits for the start file, then enrols each name, one transaction each.
         "enrol" => {
@@ -128,7 +137,7 @@ fn child_process() {
             }
             let mut db = FaceDb::open(&path).unwrap();
             for name in std::env::var("FACE_DB_NAMES").unwrap().split(',') {
-                let mut rng = Rng(name.bytes().fold(7u64, |h, b| h.wrapping_mul(31).wrapping_add(u64::from(b))));
+                let mut rng = Rng::new(name.bytes().fold(7u64, |h, b| h.wrapping_mul(31).wrapping_add(u64::from(b))));
                 let face = rng.face();
                 db.enrol(name, &rng.frames(&face, 4, 0.3), "10:00:00", 0.7).unwrap();
             }
@@ -183,9 +192,10 @@ fn a_missing_file_is_an_empty_database_and_nothing_is_written_by_opening() {
     let dir = folder("missing");
     let db = FaceDb::open(dir.join("faces.yaml")).unwrap();
     assert!(db.is_empty());
-    assert_eq!(db.best_match(&Rng(1).face()), None);
+    assert_eq!(db.best_match(&Rng::new(1).face()), None);
     assert_eq!(leftovers(&dir), Vec::<String>::new());
     assert!(!dir.join("faces.yaml").exists());
+    assert!(!dir.join("faces.yaml.lock").exists(), "opening is reading: it takes no lock");
 }
 
 #[test]
@@ -195,7 +205,7 @@ fn a_save_and_an_open_give_back_exactly_the_same_database() {
     let mut db = FaceDb::open(&path).unwrap();
     people(&mut db, 11, 6, "p");
     // Names YAML would misread unquoted, and components far from 1/√128.
-    let mut rng = Rng(12);
+    let mut rng = Rng::new(12);
     for name in ["O\"Brien: the \\ one", "- Zoë 😀 #1", "yes", "null", "  spaced  "] {
         db.insert(name, &rng.someone(), "").unwrap();
     }
@@ -230,23 +240,19 @@ fn the_written_file_is_the_documented_format() {
     let path = dir.join("faces.yaml");
     let mut db = FaceDb::open(&path).unwrap();
     db.save().unwrap();
-    assert_eq!(
-        std::fs::read_to_string(&path).unwrap(),
-        "# Arbor face database: names and 128-d face embeddings (skills/src/faces/db.rs)\n\
-         version: 1\ncount: 0\nentries: []\n"
-    );
+    let header = "# Arbor face database: names and 128-d face embeddings (skills/src/faces/db/file.rs)\n";
+    assert_eq!(std::fs::read_to_string(&path).unwrap(), format!("{header}version: 1\nentries: []\ncount: 0\n"));
     let mut face = vec![0f32; FACE_DIM];
     face[0] = 3.0;
     face[1] = 4.0;
     db.enrol("Alice", &[face], "09:42:05", 0.6).unwrap();
     let text = std::fs::read_to_string(&path).unwrap();
-    let zeros = ", 0.0".repeat(FACE_DIM - 2);
+    let zeros = "  - 0.0\n".repeat(FACE_DIM - 2);
     assert_eq!(
         text,
         format!(
-            "# Arbor face database: names and 128-d face embeddings (skills/src/faces/db.rs)\n\
-             version: 1\ncount: 1\nentries:\n  - name: \"Alice\"\n    samples: 1\n    enrolled_at: \"09:42:05\"\n    \
-             embedding: [0.6, 0.8{zeros}]\n"
+            "{header}version: 1\nentries:\n- name: Alice\n  samples: 1\n  enrolled_at: 09:42:05\n  \
+             embedding:\n  - 0.6\n  - 0.8\n{zeros}count: 1\n"
         )
     );
 }
@@ -387,7 +393,7 @@ fn corrupt_files_are_clear_errors_and_are_never_overwritten() {
         assert!(matches!(err, FaceDbError::Corrupt { .. }), "{what}: {err:?}");
         assert_eq!(err.to_string(), message, "{what}");
 
-        let mut rng = Rng(5);
+        let mut rng = Rng::new(5);
         let face = rng.face();
         let refused = earlier.enrol("new", &rng.frames(&face, 3, 0.2), "", 0.7).unwrap_err();
         assert_eq!(refused.to_string(), message, "{what}: enrol");
@@ -435,7 +441,7 @@ fn enrolment_refuses_a_known_face_a_taken_name_and_bad_input() {
     let dir = folder("refusals");
     let path = dir.join("faces.yaml");
     let mut db = FaceDb::open(&path).unwrap();
-    let mut rng = Rng(31);
+    let mut rng = Rng::new(31);
     let alice = rng.face();
     let bob = rng.face();
     let first = db.enrol("Alice", &rng.frames(&alice, 5, 0.3), "09:00:00", 0.7).unwrap();
@@ -499,7 +505,7 @@ fn enrolment_refuses_a_known_face_a_taken_name_and_bad_input() {
 #[test]
 fn frames_with_someone_else_among_them_show_in_the_agreement() {
     let mut db = FaceDb::open(folder("agreement").join("faces.yaml")).unwrap();
-    let mut rng = Rng(41);
+    let mut rng = Rng::new(41);
     let (alice, bob) = (rng.face(), rng.face());
     let mut frames = rng.frames(&alice, 4, 0.2);
     frames.push(bob);
@@ -510,7 +516,7 @@ fn frames_with_someone_else_among_them_show_in_the_agreement() {
 #[test]
 fn the_best_match_is_the_right_person_among_many_noisy_faces() {
     let mut db = FaceDb::open(folder("match").join("faces.yaml")).unwrap();
-    let mut rng = Rng(51);
+    let mut rng = Rng::new(51);
     let faces: Vec<Vec<f32>> = (0..20).map(|_| rng.face()).collect();
     for (i, face) in faces.iter().enumerate() {
         db.insert(&format!("person {i}"), &rng.frames(face, 5, 0.5), "").unwrap();
@@ -541,7 +547,7 @@ fn two_handles_in_one_process_keep_each_others_people() {
     let path = dir.join("faces.yaml");
     let mut a = FaceDb::open(&path).unwrap();
     let mut b = FaceDb::open(&path).unwrap();
-    let mut rng = Rng(61);
+    let mut rng = Rng::new(61);
     a.enrol("Xavier", &rng.someone(), "", 0.7).unwrap();
     // b has not seen Xavier; its enrolment reads the file again under the lock.
     b.enrol("Yvonne", &rng.someone(), "", 0.7).unwrap();
@@ -606,14 +612,17 @@ fn a_writer_killed_at_any_moment_leaves_the_old_or_the_new_database() {
     let (mut olds, mut news, mut mid_write) = (0, 0, 0);
     for plan in plans {
         std::fs::write(&path, &old_bytes).unwrap();
+        // a killed writer's temporary file stays until the next writer removes it; this
+        // child's is one that was not there before
+        let before = temps(&dir);
+        let written = || temps(&dir).iter().any(|t| !before.contains(t));
         let mut c = child("save_big", &path, "").spawn().unwrap();
-        let temp = dir.join(format!(".faces.yaml.{}.tmp", c.id()));
         wait_for_mark(&mut c);
         match plan {
             Kill::Mark(ms) => std::thread::sleep(Duration::from_millis(ms)),
             Kill::Temp(us) => {
                 for _ in 0..2_000_000 {
-                    if temp.exists() || c.try_wait().unwrap().is_some() {
+                    if written() || c.try_wait().unwrap().is_some() {
                         break;
                     }
                     std::thread::sleep(Duration::from_micros(10));
@@ -623,7 +632,7 @@ fn a_writer_killed_at_any_moment_leaves_the_old_or_the_new_database() {
         }
         let _ = c.kill();
         c.wait().unwrap();
-        if temp.exists() {
+        if written() {
             mid_write += 1;
         }
         let after = FaceDb::open(&path).unwrap_or_else(|e| panic!("{plan:?}: {e}"));
@@ -646,39 +655,10 @@ fn a_writer_killed_at_any_moment_leaves_the_old_or_the_new_database() {
     assert_eq!(FaceDb::open(&path).unwrap().entries(), new.entries());
 
     // Whatever the killed ones left (a lock, a temporary file) does not stop the next write.
-    let mut rng = Rng(71);
+    let mut rng = Rng::new(71);
     let mut db = FaceDb::open(&path).unwrap();
     db.enrol("after", &rng.someone(), "", 0.7).unwrap();
     assert_eq!(FaceDb::open(&path).unwrap().len(), 2 * BIG + 1);
-    assert_eq!(leftovers(&dir), Vec::<String>::new());
-}
-
-#[test]
-fn a_writer_that_aborts_before_the_rename_changes_nothing_and_its_lock_is_broken() {
-    let dir = folder("abort");
-    let path = dir.join("faces.yaml");
-    let mut db = FaceDb::open(&path).unwrap();
-    people(&mut db, 81, 4, "kept");
-    db.save().unwrap();
-    let before = std::fs::read(&path).unwrap();
-
-    let c = child("abort_before_rename", &path, "").spawn().unwrap();
-    let pid = c.id();
-    let out = c.wait_with_output().unwrap();
-    assert!(!out.status.success(), "the child did not abort");
-    assert_eq!(std::fs::read(&path).unwrap(), before);
-    // It did get as far as the complete temporary file, and held the lock.
-    let temp = dir.join(format!(".faces.yaml.{pid}.tmp"));
-    assert_eq!(leftovers(&dir), [format!(".faces.yaml.{pid}.tmp"), "faces.yaml.lock".to_string()]);
-    assert_eq!(std::fs::read_to_string(dir.join("faces.yaml.lock")).unwrap(), format!("{pid}\n"));
-    assert_eq!(FaceDb::open(&temp).unwrap().len(), 7);
-
-    let mut db = FaceDb::open(&path).unwrap();
-    assert_eq!(names(&db), ["kept0", "kept1", "kept2", "kept3"]);
-    db.set_lock_wait(Duration::from_millis(200));
-    let mut rng = Rng(82);
-    db.enrol("next", &rng.someone(), "", 0.7).unwrap();
-    assert_eq!(names(&FaceDb::open(&path).unwrap()), ["kept0", "kept1", "kept2", "kept3", "next"]);
     assert_eq!(leftovers(&dir), Vec::<String>::new());
 }
 
@@ -707,43 +687,32 @@ fn processes_enrolling_at_once_lose_no_one() {
 }
 
 #[test]
-fn a_lock_left_by_a_dead_process_is_broken_and_a_live_one_waited_for() {
-    let dir = folder("stale_lock");
+fn a_lock_is_waited_for_while_its_holder_lives_and_gone_when_it_dies() {
+    let dir = folder("held_lock");
     let path = dir.join("faces.yaml");
     let lock = dir.join("faces.yaml.lock");
-    let mut rng = Rng(91);
+    let mut rng = Rng::new(91);
     let mut db = FaceDb::open(&path).unwrap();
     db.set_lock_wait(Duration::from_millis(200));
 
-    // A dead holder, even with a dead breaker beside it.
+    // A lock file is not a lock: one left naming a process that has ended blocks nothing.
     let dead = dead_pid(&dir);
     std::fs::write(&lock, format!("{dead}\n")).unwrap();
-    std::fs::write(dir.join("faces.yaml.lock.break"), format!("{dead}\n")).unwrap();
-    // And the private files a lock is made from, left by a process killed while making one;
-    // a live process's stays, as it may be making its lock now.
-    let mine = format!("faces.yaml.lock.{}-99.new", std::process::id());
-    for name in [format!("faces.yaml.lock.{dead}-0.new"), format!("faces.yaml.lock.break.{dead}-3.new"), mine.clone()] {
-        std::fs::write(dir.join(name), "x\n").unwrap();
-    }
     db.enrol("first", &rng.someone(), "", 0.7).unwrap();
-    assert_eq!(leftovers(&dir), std::slice::from_ref(&mine));
-    std::fs::remove_file(dir.join(mine)).unwrap();
 
-    // A live holder (this process, as another thread or handle would be): a bounded wait.
-    std::fs::write(&lock, format!("{}\n", std::process::id())).unwrap();
+    // Another process holding it: a bounded wait, then an error naming it.
+    let mut holder = child("hold_lock", &path, "").spawn().unwrap();
+    wait_for_mark(&mut holder);
     let before = std::fs::read(&path).unwrap();
     match db.enrol("second", &rng.someone(), "", 0.7) {
-        Err(FaceDbError::Locked { lock: l, holder }) => {
-            assert_eq!((l, holder), (lock.clone(), Some(std::process::id())));
-        }
+        Err(FaceDbError::Locked { lock: l, holder: pid }) => assert_eq!((l, pid), (lock.clone(), Some(holder.id()))),
         other => panic!("{other:?}"),
     }
     assert_eq!(std::fs::read(&path).unwrap(), before);
-    assert_eq!(std::fs::read_to_string(&lock).unwrap(), format!("{}\n", std::process::id()));
 
-    // A lock that names no process (a crashed machine's empty file) is broken after a while.
-    std::fs::write(&lock, "").unwrap();
-    db.set_lock_wait(Duration::from_secs(10));
+    // Killed, it holds nothing: the next write goes ahead at once.
+    holder.kill().unwrap();
+    holder.wait().unwrap();
     db.enrol("third", &rng.someone(), "", 0.7).unwrap();
     assert_eq!(names(&FaceDb::open(&path).unwrap()), ["first", "third"]);
     assert_eq!(leftovers(&dir), Vec::<String>::new());

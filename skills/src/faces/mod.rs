@@ -2,7 +2,7 @@
 //!
 //! `detect_face` (`detect_face.rs`) binds the best face of the camera's frame,
 //! `identify_face` (`identify_face.rs`) names a face again, and `enrol` (`enrol.rs`) adds
-//! the face in front of the robot to the database (`db.rs`). What they share is here: the
+//! the face in front of the robot to the database (`db/`). What they share is here: the
 //! "unknown" threshold and the comparison with the database.
 
 pub mod db;

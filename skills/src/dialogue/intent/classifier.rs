@@ -135,8 +135,8 @@ impl Classifier {
         Ok(Classifier { hidden, output, inputs, classes, threshold })
     }
 
-    /// Writes the classifier to `path` as safetensors, through a temporary file in the same
-    /// folder that is synced and renamed over it (a crash leaves the old weights or the new).
+    /// Writes the classifier to `path` as safetensors, atomically (`stdx::fs`: a crash
+    /// leaves the old weights or the new).
     pub fn save(&self, path: &Path) -> Result<(), IntentError> {
         self.save_with(path, HashMap::new())
     }
@@ -157,20 +157,9 @@ impl Classifier {
             tensors.insert("output.bias".into(), bias.clone());
         }
         tensors.insert("threshold".into(), Tensor::new(&[self.threshold], &Device::Cpu)?);
-        let dir = match path.parent() {
-            Some(dir) if !dir.as_os_str().is_empty() => dir,
-            Some(_) | None => Path::new("."),
-        };
-        let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-        let temp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
-        let written = candle_core::safetensors::save(&tensors, &temp)
-            .map_err(IntentError::from)
-            .and_then(|()| std::fs::File::open(&temp).and_then(|f| f.sync_all()).map_err(IntentError::io))
-            .and_then(|()| std::fs::rename(&temp, path).map_err(IntentError::io));
-        if written.is_err() {
-            let _ = std::fs::remove_file(&temp);
-        }
-        written
+        // the bytes candle's `safetensors::save` would write, written by the one atomic writer
+        let bytes = safetensors::serialize(&tensors, None).map_err(candle_core::Error::from)?;
+        stdx::fs::write_atomically(path, &bytes).map_err(IntentError::io)
     }
 
     /// The length of an input row.

@@ -7,28 +7,38 @@
 //! # The file
 //!
 //! ```yaml
-//! # Arbor face database: names and 128-d face embeddings (skills/src/faces/db.rs)
+//! # Arbor face database: names and 128-d face embeddings (skills/src/faces/db/file.rs)
 //! version: 1
-//! count: 2
 //! entries:
-//!   - name: "Alice"
-//!     samples: 5
-//!     enrolled_at: "09:42:05"
-//!     embedding: [0.08734260153722584, -0.11260443916127086, …]   # 128 numbers
-//!   - name: "Bob"
-//!     samples: 3
-//!     enrolled_at: ""
-//!     embedding: [-0.0213019023010531, 0.0040193729348151675, …]
+//! - name: Alice
+//!   samples: 5
+//!   enrolled_at: 09:42:05
+//!   embedding:
+//!   - 0.08734260153722584
+//!   - -0.11260443916127086
+//!   …                               # 128 numbers
+//! - name: Bob
+//!   samples: 3
+//!   enrolled_at: ''
+//!   embedding:
+//!   - -0.0213019023010531
+//!   …
+//! count: 2
 //! ```
 //!
+//! It is what `serde_yaml` writes of the structs in `file.rs`, and any YAML of the same
+//! shape reads (the fields in any order, lists in flow style, strings quoted or not): the
+//! files of earlier versions, written by hand with `count` first and each embedding on one
+//! line, read unchanged.
+//!
 //! - `version`: the format, 1. A file of a newer version is refused rather than misread.
-//! - `count`: how many entries follow. A file cut short at the end of an entry is still
-//!   valid YAML; the count is what shows it is incomplete.
 //! - `entries`, each with `name` (not blank, no control characters, unique ignoring case),
 //!   `samples` (how many camera frames were averaged, at least 1), `enrolled_at` (the
 //!   simulated time of day of the enrolment as the caller wrote it; may be left out) and
 //!   `embedding` (128 finite numbers, not all zero: the average of the frames' unit
 //!   embeddings, normalised to length 1).
+//! - `count`: how many entries there are, written last: a file cut short anywhere is still
+//!   often valid YAML, but then it lacks the count or disagrees with it.
 //!
 //! Numbers are written in Rust's shortest form that reads back to the same `f64`, and read
 //! with Rust's own parser, so a save and an open give back exactly the same embeddings.
@@ -38,18 +48,17 @@
 //! - **A corrupt file is an error, never overwritten.** Anything that does not parse or
 //!   breaks a rule above is [`FaceDbError::Corrupt`] with the line and column where known.
 //!   A handle that has once seen the file corrupt refuses to write it again.
-//! - **Writes are atomic**: a temporary file in the same folder, `fsync`, `rename` over the
-//!   database, `fsync` of the folder (on unix). Killed at any moment, the file is the old
-//!   or the new version, never a mixture.
-//! - **Two runs lose nothing.** Writing takes an exclusive lock, `<database>.lock`, which
-//!   names its holder's process id. Under the lock the file is read again and the new
-//!   entries are merged into what is there, so two runs enrolling at once both survive.
-//! - **A stale lock does not block.** A lock whose process no longer exists is broken (on
-//!   Linux, where `/proc` tells; elsewhere only the bounded wait applies). A lock held
-//!   longer than [`FaceDb::set_lock_wait`] (10 s by default) is [`FaceDbError::Locked`].
-//!   A lock that names no process (an empty file after a machine crashed) is broken once
-//!   it has stayed so for about half a second. A process id reused by another process, or
-//!   seen from another pid namespace, looks alive: that lock is only waited for.
+//! - **Writes are atomic** (`stdx::fs::write_atomically`): a temporary file in the same
+//!   folder, `fsync`, `rename` over the database, `fsync` of the folder. Killed at any
+//!   moment, the file is the old or the new version, never a mixture.
+//! - **Two runs lose nothing.** A handle only reads when it opens; each `enrol` or `save`
+//!   takes an exclusive advisory lock on `<database>.lock` (`lock.rs`), reads the file
+//!   again under it and merges the new entries into what is there, so two `arbor` runs
+//!   enrolling into one database at once both survive, one write after the other. A run
+//!   waits for another's write at most [`FaceDb::set_lock_wait`] (10 s by default), then
+//!   it is [`FaceDbError::Locked`].
+//! - **A killed run does not block.** The operating system releases a lock when its holder
+//!   exits, however it exits; the next writer removes the temporary file a killed one left.
 //! - **Nothing is dropped.** A save keeps every entry in the file; removing a person is
 //!   editing the file while no run is using it.
 //!
@@ -71,13 +80,16 @@
 //! # std::fs::remove_dir_all(&dir).unwrap();
 //! ```
 
-use serde::Deserialize;
+mod file;
+mod lock;
+
 use std::fmt;
-use std::fs::{self, File, OpenOptions};
-use std::io::{self, Write};
+use std::fs;
+use std::io;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Duration;
+
+use file::{read_entries, Corruption, ReadError};
 
 /// Length of a face embedding (the simulator's `sim::state::FACE_DIM`).
 pub const FACE_DIM: usize = 128;
@@ -87,10 +99,6 @@ pub const FORMAT_VERSION: u64 = 1;
 
 /// How long a writer waits for another run's lock by default.
 const DEFAULT_LOCK_WAIT: Duration = Duration::from_secs(10);
-
-/// A lock whose text is not a process id (a foreign file, or one left by a crashed machine)
-/// is broken once it has stayed so for this many tries (about half a second).
-const UNREADABLE_LOCK_TRIES: u32 = 50;
 
 /// One person the robot knows.
 #[derive(Debug, Clone, PartialEq)]
@@ -214,23 +222,6 @@ impl std::error::Error for FaceDbError {
     }
 }
 
-/// Where a corrupt file is wrong; kept by a handle that has seen it, to refuse writing.
-#[derive(Debug, Clone)]
-struct Corruption {
-    line: Option<usize>,
-    column: Option<usize>,
-    why: String,
-}
-
-/// A test hook: where a save stops the process.
-#[doc(hidden)]
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum CrashPoint {
-    /// `std::process::abort()` once the temporary file is written and synced, before the
-    /// rename: the lock and the temporary file are left behind.
-    BeforeRename,
-}
-
 /// The face database behind one file, as this handle last read or wrote it.
 #[derive(Debug)]
 pub struct FaceDb {
@@ -238,7 +229,6 @@ pub struct FaceDb {
     entries: Vec<FaceEntry>,
     corrupt: Option<Corruption>,
     lock_wait: Duration,
-    crash: Option<CrashPoint>,
 }
 
 impl FaceDb {
@@ -248,7 +238,7 @@ impl FaceDb {
     pub fn open(path: impl AsRef<Path>) -> Result<FaceDb, FaceDbError> {
         let path = path.as_ref().to_path_buf();
         let entries = read_entries(&path).map_err(|e| e.into_error(&path))?;
-        Ok(FaceDb { path, entries, corrupt: None, lock_wait: DEFAULT_LOCK_WAIT, crash: None })
+        Ok(FaceDb { path, entries, corrupt: None, lock_wait: DEFAULT_LOCK_WAIT })
     }
 
     /// The file this database lives in.
@@ -333,28 +323,29 @@ impl FaceDb {
     ) -> Result<Enrolled, FaceDbError> {
         let (entry, frame_agreement) = new_entry(name, frames, enrolled_at)?;
         self.refuse_if_corrupt()?;
-        let lock = self.lock()?;
-        let mut merged = self.merged_with_file()?;
-        let known = best_of(&merged, &entry.embedding);
-        if let Some((e, s)) = known {
-            if s >= f64::from(known_above) {
-                return Err(FaceDbError::AlreadyKnown { name: e.name.clone(), similarity: s as f32 });
+        lock::with_lock(&lock::lock_path(&self.path), self.lock_wait, || {
+            let mut merged = self.merged_with_file()?;
+            let known = best_of(&merged, &entry.embedding);
+            if let Some((e, s)) = known {
+                if s >= f64::from(known_above) {
+                    return Err(FaceDbError::AlreadyKnown { name: e.name.clone(), similarity: s as f32 });
+                }
             }
-        }
-        let key = name_key(&entry.name);
-        if let Some(e) = merged.iter().find(|e| name_key(&e.name) == key) {
-            return Err(FaceDbError::NameTaken { name: e.name.clone() });
-        }
-        let enrolled = Enrolled {
-            name: entry.name.clone(),
-            samples: entry.samples,
-            nearest: known.map(|(e, s)| (e.name.clone(), s as f32)),
-            frame_agreement,
-        };
-        merged.push(entry);
-        self.write(&merged, &lock)?;
-        self.entries = merged;
-        Ok(enrolled)
+            let key = name_key(&entry.name);
+            if let Some(e) = merged.iter().find(|e| name_key(&e.name) == key) {
+                return Err(FaceDbError::NameTaken { name: e.name.clone() });
+            }
+            let enrolled = Enrolled {
+                name: entry.name.clone(),
+                samples: entry.samples,
+                nearest: known.map(|(e, s)| (e.name.clone(), s as f32)),
+                frame_agreement,
+            };
+            merged.push(entry);
+            self.write(&merged)?;
+            self.entries = merged;
+            Ok(enrolled)
+        })
     }
 
     /// Writes this handle's entries, merged under the lock with any that other runs have
@@ -362,17 +353,12 @@ impl FaceDb {
     /// with different faces is [`FaceDbError::NameTaken`], and nothing is written.
     pub fn save(&mut self) -> Result<(), FaceDbError> {
         self.refuse_if_corrupt()?;
-        let lock = self.lock()?;
-        let merged = self.merged_with_file()?;
-        self.write(&merged, &lock)?;
-        self.entries = merged;
-        Ok(())
-    }
-
-    /// A test hook: makes this handle's next write stop the process at `point`.
-    #[doc(hidden)]
-    pub fn crash_for_test(&mut self, point: CrashPoint) {
-        self.crash = Some(point);
+        lock::with_lock(&lock::lock_path(&self.path), self.lock_wait, || {
+            let merged = self.merged_with_file()?;
+            self.write(&merged)?;
+            self.entries = merged;
+            Ok(())
+        })
     }
 
     fn best_of(&self, query: &[f64]) -> Option<(&FaceEntry, f64)> {
@@ -381,18 +367,9 @@ impl FaceDb {
 
     fn refuse_if_corrupt(&self) -> Result<(), FaceDbError> {
         match &self.corrupt {
-            Some(c) => Err(FaceDbError::Corrupt {
-                path: self.path.clone(),
-                line: c.line,
-                column: c.column,
-                why: c.why.clone(),
-            }),
+            Some(c) => Err(c.error(&self.path)),
             None => Ok(()),
         }
-    }
-
-    fn lock(&self) -> Result<LockGuard, FaceDbError> {
-        LockGuard::acquire(lock_path(&self.path), self.lock_wait)
     }
 
     /// Under the lock: the file as it is now, with this handle's entries that it lacks.
@@ -401,8 +378,9 @@ impl FaceDb {
         let mut merged = match read_entries(&self.path) {
             Ok(entries) => entries,
             Err(ReadError::Corrupt(c)) => {
-                self.corrupt = Some(c.clone());
-                return Err(ReadError::Corrupt(c).into_error(&self.path));
+                let err = c.error(&self.path);
+                self.corrupt = Some(c);
+                return Err(err);
             }
             Err(e @ ReadError::Io(_)) => return Err(e.into_error(&self.path)),
         };
@@ -417,38 +395,33 @@ impl FaceDb {
         Ok(merged)
     }
 
-    /// Writes `entries` atomically; the caller holds the lock.
-    fn write(&self, entries: &[FaceEntry], _lock: &LockGuard) -> Result<(), FaceDbError> {
-        let io = |action: &'static str, path: &Path| {
-            let path = path.to_path_buf();
-            move |source| FaceDbError::Io { path, action, source }
-        };
-        let dir = folder_of(&self.path);
-        let file_name = file_name_of(&self.path);
-        remove_stale_temps(dir, &file_name);
-        let temp = dir.join(format!(".{file_name}.{}.tmp", std::process::id()));
-        let text = render(entries);
-        let written = (|| {
-            let mut file = File::create(&temp)?;
-            file.write_all(text.as_bytes())?;
-            if let Ok(meta) = fs::metadata(&self.path) {
-                file.set_permissions(meta.permissions())?;
-            }
-            file.sync_all()
-        })();
-        if let Err(e) = written {
-            let _ = fs::remove_file(&temp);
-            return Err(io("write", &temp)(e));
+    /// Writes `entries` atomically; the caller holds the lock, so no other writer of this
+    /// database is writing a temporary file now, and any there is a killed writer's.
+    fn write(&self, entries: &[FaceEntry]) -> Result<(), FaceDbError> {
+        let io = |source| FaceDbError::Io { path: self.path.clone(), action: "write", source };
+        remove_stale_temps(&self.path);
+        let text = file::render(entries).map_err(|e| io(io::Error::other(e)))?;
+        stdx::fs::write_atomically(&self.path, text.as_bytes()).map_err(io)
+    }
+}
+
+/// Removes the temporary files writers of `database` that were killed left behind:
+/// `.<name>.<random>.tmp` beside it (`stdx::fs::write_atomically`'s names). Only called
+/// under the lock.
+fn remove_stale_temps(database: &Path) {
+    let Some(name) = database.file_name() else { return };
+    let prefix = format!(".{}.", name.to_string_lossy());
+    let dir = match database.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        Some(_) | None => Path::new("."),
+    };
+    let Ok(listing) = fs::read_dir(dir) else { return };
+    for item in listing.flatten() {
+        let name = item.file_name();
+        let name = name.to_string_lossy();
+        if name.strip_prefix(&prefix).is_some_and(|rest| rest.ends_with(".tmp")) {
+            let _ = fs::remove_file(item.path());
         }
-        match self.crash {
-            Some(CrashPoint::BeforeRename) => std::process::abort(),
-            None => {}
-        }
-        if let Err(e) = fs::rename(&temp, &self.path) {
-            let _ = fs::remove_file(&temp);
-            return Err(io("replace", &self.path)(e));
-        }
-        sync_folder(dir).map_err(io("sync the folder", dir))
     }
 }
 
@@ -541,469 +514,4 @@ fn best_of<'a>(entries: &'a [FaceEntry], query: &[f64]) -> Option<(&'a FaceEntry
         }
     }
     best
-}
-
-// ---------------------------------------------------------------------------------------
-// Reading and writing the text.
-
-/// The file as serde reads it.
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct FaceDatabase {
-    version: u64,
-    count: usize,
-    entries: Vec<FileEntry>,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct FileEntry {
-    name: String,
-    samples: u32,
-    #[serde(default)]
-    enrolled_at: String,
-    embedding: Vec<f64>,
-}
-
-/// Only the version, read when the file does not parse, to tell a newer file from a broken
-/// one.
-#[derive(Deserialize)]
-struct Header {
-    version: serde_yaml::Value,
-}
-
-enum ReadError {
-    Corrupt(Corruption),
-    Io(io::Error),
-}
-
-impl ReadError {
-    fn into_error(self, path: &Path) -> FaceDbError {
-        match self {
-            ReadError::Corrupt(c) => {
-                FaceDbError::Corrupt { path: path.to_path_buf(), line: c.line, column: c.column, why: c.why }
-            }
-            ReadError::Io(source) => FaceDbError::Io { path: path.to_path_buf(), action: "read", source },
-        }
-    }
-}
-
-fn corrupt(line: Option<usize>, why: impl Into<String>) -> ReadError {
-    ReadError::Corrupt(Corruption { line, column: None, why: why.into() })
-}
-
-/// The entries in the file at `path`; none if there is no file.
-fn read_entries(path: &Path) -> Result<Vec<FaceEntry>, ReadError> {
-    let bytes = match fs::read(path) {
-        Ok(bytes) => bytes,
-        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(Vec::new()),
-        Err(e) => return Err(ReadError::Io(e)),
-    };
-    let text = match std::str::from_utf8(&bytes) {
-        Ok(text) => text,
-        Err(e) => {
-            let line = bytes[..e.valid_up_to()].iter().filter(|&&b| b == b'\n').count() + 1;
-            return Err(corrupt(Some(line), format!("the file is not UTF-8 text (byte {})", e.valid_up_to())));
-        }
-    };
-    parse(text)
-}
-
-fn yaml_error(e: &serde_yaml::Error) -> ReadError {
-    let mut why = e.to_string();
-    let (line, column) = match e.location() {
-        Some(l) => {
-            if let Some(i) = why.find(&format!(" at line {} column {}", l.line(), l.column())) {
-                why.truncate(i);
-            }
-            (Some(l.line()), Some(l.column()))
-        }
-        None => (None, None),
-    };
-    ReadError::Corrupt(Corruption { line, column, why })
-}
-
-fn check_version(version: Option<u64>) -> Result<(), ReadError> {
-    match version {
-        Some(FORMAT_VERSION) => Ok(()),
-        Some(v) if v > FORMAT_VERSION => Err(corrupt(
-            None,
-            format!("format version {v} is newer than this arbor reads ({FORMAT_VERSION}); use a newer arbor"),
-        )),
-        Some(_) | None => Err(corrupt(None, format!("unknown format version (this arbor reads {FORMAT_VERSION})"))),
-    }
-}
-
-/// Parses and checks a database's text.
-fn parse(text: &str) -> Result<Vec<FaceEntry>, ReadError> {
-    if text.lines().all(|l| l.trim().is_empty() || l.trim_start().starts_with('#')) {
-        return Err(corrupt(None, "the file is empty"));
-    }
-    let file: FaceDatabase = match serde_yaml::from_str(text) {
-        Ok(file) => file,
-        Err(e) => {
-            // A newer file is refused for its version, not for a field this code does not know.
-            if let Ok(header) = serde_yaml::from_str::<Header>(text) {
-                check_version(header.version.as_u64())?;
-            }
-            return Err(yaml_error(&e));
-        }
-    };
-    check_version(Some(file.version))?;
-    let lines = entry_lines(text);
-    let at = |i: usize| lines.get(i).copied();
-    let mut entries: Vec<FaceEntry> = Vec::with_capacity(file.entries.len());
-    for (i, e) in file.entries.into_iter().enumerate() {
-        let which = format!("entry {} ({:?})", i + 1, e.name);
-        if let Some(why) = name_problem(&e.name) {
-            return Err(corrupt(at(i), format!("{which}: {why}")));
-        }
-        let key = name_key(&e.name);
-        if let Some(j) = entries.iter().position(|o| name_key(&o.name) == key) {
-            return Err(corrupt(at(i), format!("{which}: the name is also entry {}'s", j + 1)));
-        }
-        if e.embedding.len() != FACE_DIM {
-            let n = e.embedding.len();
-            return Err(corrupt(at(i), format!("{which}: the embedding has {n} numbers, not {FACE_DIM}")));
-        }
-        if let Some(k) = e.embedding.iter().position(|x| !x.is_finite()) {
-            return Err(corrupt(at(i), format!("{which}: embedding number {} is not finite", k + 1)));
-        }
-        if e.embedding.iter().all(|&x| x == 0.0) {
-            return Err(corrupt(at(i), format!("{which}: the embedding is all zeros")));
-        }
-        if e.samples == 0 {
-            return Err(corrupt(at(i), format!("{which}: samples is 0")));
-        }
-        entries.push(FaceEntry {
-            name: e.name.trim().to_string(),
-            embedding: e.embedding,
-            samples: e.samples,
-            enrolled_at: e.enrolled_at,
-        });
-    }
-    if entries.len() != file.count {
-        return Err(corrupt(
-            None,
-            format!("the file says it holds {} entries but holds {}: was it cut short?", file.count, entries.len()),
-        ));
-    }
-    Ok(entries)
-}
-
-/// The 1-based line of each entry's `- ` in a block list under `entries:`, best effort (an
-/// entry list written in flow style gives none).
-fn entry_lines(text: &str) -> Vec<usize> {
-    let mut lines = Vec::new();
-    let mut inside = false;
-    let mut indent = None;
-    for (n, line) in text.lines().enumerate() {
-        let content = line.trim_start();
-        if content.is_empty() || content.starts_with('#') {
-            continue;
-        }
-        let col = line.len() - content.len();
-        if !inside {
-            inside = col == 0 && content.trim_end() == "entries:";
-            continue;
-        }
-        if col == 0 && !content.starts_with('-') {
-            break;
-        }
-        let item = content == "-" || content.starts_with("- ");
-        if item && *indent.get_or_insert(col) == col {
-            lines.push(n + 1);
-        }
-    }
-    lines
-}
-
-/// The file's text: one entry's embedding on one line.
-fn render(entries: &[FaceEntry]) -> String {
-    let mut out = String::with_capacity(64 + entries.len() * (FACE_DIM * 22 + 96));
-    out.push_str("# Arbor face database: names and 128-d face embeddings (skills/src/faces/db.rs)\n");
-    out.push_str(&format!("version: {FORMAT_VERSION}\ncount: {}\n", entries.len()));
-    if entries.is_empty() {
-        out.push_str("entries: []\n");
-        return out;
-    }
-    out.push_str("entries:\n");
-    for e in entries {
-        out.push_str("  - name: ");
-        quote(&mut out, &e.name);
-        out.push_str(&format!("\n    samples: {}\n    enrolled_at: ", e.samples));
-        quote(&mut out, &e.enrolled_at);
-        out.push_str("\n    embedding: [");
-        for (i, x) in e.embedding.iter().enumerate() {
-            if i > 0 {
-                out.push_str(", ");
-            }
-            // `{:?}` is the shortest text that parses back to the same f64 ("0.5", "1e-7").
-            out.push_str(&format!("{x:?}"));
-        }
-        out.push_str("]\n");
-    }
-    out
-}
-
-/// `s` as a YAML double-quoted scalar.
-fn quote(out: &mut String, s: &str) {
-    out.push('"');
-    for c in s.chars() {
-        match c {
-            '"' => out.push_str("\\\""),
-            '\\' => out.push_str("\\\\"),
-            // Control characters, and what YAML does not allow in a stream even quoted.
-            c if c.is_control() || matches!(c, '\u{feff}' | '\u{fffe}' | '\u{ffff}') => {
-                out.push_str(&format!("\\u{:04x}", u32::from(c)))
-            }
-            c => out.push(c),
-        }
-    }
-    out.push('"');
-}
-
-// ---------------------------------------------------------------------------------------
-// The file system: folders, temporary files, the lock.
-
-fn folder_of(path: &Path) -> &Path {
-    match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        Some(_) | None => Path::new("."),
-    }
-}
-
-fn file_name_of(path: &Path) -> String {
-    path.file_name().map_or_else(|| "faces".to_string(), |n| n.to_string_lossy().into_owned())
-}
-
-fn lock_path(path: &Path) -> PathBuf {
-    folder_of(path).join(format!("{}.lock", file_name_of(path)))
-}
-
-/// Removes what writers that died left behind: their temporary databases (any: this is
-/// only called under the lock, when no one else can be writing one) and the private files
-/// they make a lock from (only a dead process's: a live one may be making its lock now).
-fn remove_stale_temps(dir: &Path, file_name: &str) {
-    let temp = format!(".{file_name}.");
-    let lock = format!("{file_name}.lock.");
-    let Ok(listing) = fs::read_dir(dir) else { return };
-    for item in listing.flatten() {
-        let name = item.file_name();
-        let name = name.to_string_lossy();
-        let stale = if let Some(rest) = name.strip_prefix(&temp) {
-            rest.ends_with(".tmp")
-        } else if let Some(rest) = name.strip_prefix(&lock) {
-            // `<pid>-<n>.new`, or `break.<pid>-<n>.new` for the break lock.
-            let rest = rest.strip_prefix("break.").unwrap_or(rest);
-            let pid = rest.strip_suffix(".new").and_then(|r| r.split_once('-')).map(|(pid, _)| pid.parse::<u32>());
-            matches!(pid, Some(Ok(pid)) if process_alive(pid) == Alive::No)
-        } else {
-            false
-        };
-        if stale {
-            let _ = fs::remove_file(item.path());
-        }
-    }
-}
-
-#[cfg(unix)]
-fn sync_folder(dir: &Path) -> io::Result<()> {
-    File::open(dir)?.sync_all()
-}
-
-#[cfg(not(unix))]
-fn sync_folder(_dir: &Path) -> io::Result<()> {
-    Ok(())
-}
-
-/// The exclusive lock: a file `<database>.lock` holding the holder's process id. Removed
-/// when dropped.
-struct LockGuard {
-    path: PathBuf,
-}
-
-/// What a lock file says about its holder.
-#[derive(Debug, PartialEq, Eq)]
-enum Holder {
-    Gone,
-    Pid(u32),
-    Unreadable(String),
-}
-
-/// Whether a process exists.
-#[derive(Debug, PartialEq, Eq)]
-enum Alive {
-    Yes,
-    No,
-    Unknown,
-}
-
-impl LockGuard {
-    fn acquire(path: PathBuf, wait: Duration) -> Result<LockGuard, FaceDbError> {
-        let me = std::process::id();
-        let mut waited = Duration::ZERO;
-        let mut pause = Duration::from_millis(1);
-        let mut unreadable = (String::new(), 0u32);
-        loop {
-            match create_with_pid(&path, me) {
-                Ok(()) => return Ok(LockGuard { path }),
-                Err(e) if e.kind() == io::ErrorKind::AlreadyExists => {}
-                Err(source) => return Err(FaceDbError::Io { path, action: "create the lock", source }),
-            }
-            let holder = match read_holder(&path) {
-                Holder::Gone => continue,
-                Holder::Pid(pid) => {
-                    if process_alive(pid) == Alive::No {
-                        break_stale(&path, &pid.to_string())?;
-                        continue;
-                    }
-                    Some(pid)
-                }
-                Holder::Unreadable(text) => {
-                    if unreadable.0 == text {
-                        unreadable.1 += 1;
-                    } else {
-                        unreadable = (text, 1);
-                    }
-                    if unreadable.1 >= UNREADABLE_LOCK_TRIES {
-                        break_stale(&path, &unreadable.0)?;
-                        unreadable.1 = 0;
-                        continue;
-                    }
-                    None
-                }
-            };
-            if waited >= wait {
-                return Err(FaceDbError::Locked { lock: path, holder });
-            }
-            std::thread::sleep(pause);
-            waited += pause;
-            pause = (pause * 2).min(Duration::from_millis(10));
-        }
-    }
-}
-
-impl Drop for LockGuard {
-    fn drop(&mut self) {
-        let _ = fs::remove_file(&self.path);
-    }
-}
-
-/// Creates `path` holding `pid`, failing with `AlreadyExists` if it exists. The text is
-/// written to a private file first and hard-linked into place, so a lock file always
-/// names its holder; where hard links are not supported, `create_new` and a write.
-fn create_with_pid(path: &Path, pid: u32) -> io::Result<()> {
-    static NEXT: AtomicU64 = AtomicU64::new(0);
-    let text = format!("{pid}\n");
-    let private =
-        folder_of(path).join(format!("{}.{pid}-{}.new", file_name_of(path), NEXT.fetch_add(1, Ordering::Relaxed)));
-    fs::write(&private, &text)?;
-    let linked = fs::hard_link(&private, path);
-    let _ = fs::remove_file(&private);
-    match linked {
-        Ok(()) => Ok(()),
-        Err(e) if e.kind() == io::ErrorKind::AlreadyExists => Err(e),
-        Err(_) => {
-            let mut file = OpenOptions::new().write(true).create_new(true).open(path)?;
-            file.write_all(text.as_bytes())
-        }
-    }
-}
-
-fn read_holder(path: &Path) -> Holder {
-    match fs::read_to_string(path) {
-        Ok(text) => match text.trim().parse::<u32>() {
-            Ok(pid) => Holder::Pid(pid),
-            Err(_) => Holder::Unreadable(text),
-        },
-        Err(e) if e.kind() == io::ErrorKind::NotFound => Holder::Gone,
-        Err(e) => Holder::Unreadable(e.to_string()),
-    }
-}
-
-/// Removes the lock at `path` if it still says `seen`. A second lock, `<lock>.break`,
-/// makes sure two processes breaking the same stale lock cannot remove a fresh one: only
-/// its holder looks and removes, and the stale lock can change only by being removed.
-fn break_stale(path: &Path, seen: &str) -> Result<(), FaceDbError> {
-    let breaker = path.with_extension("lock.break");
-    match create_with_pid(&breaker, std::process::id()) {
-        Ok(()) => {
-            let still = match read_holder(path) {
-                Holder::Pid(pid) => pid.to_string() == seen,
-                Holder::Unreadable(text) => text == seen,
-                Holder::Gone => false,
-            };
-            if still {
-                let _ = fs::remove_file(path);
-            }
-            let _ = fs::remove_file(&breaker);
-            Ok(())
-        }
-        Err(e) if e.kind() == io::ErrorKind::AlreadyExists => {
-            // Someone else is breaking it; if they died doing so, their break lock goes.
-            if let Holder::Pid(pid) = read_holder(&breaker) {
-                if process_alive(pid) == Alive::No {
-                    let _ = fs::remove_file(&breaker);
-                }
-            }
-            std::thread::sleep(Duration::from_millis(1));
-            Ok(())
-        }
-        Err(source) => Err(FaceDbError::Io { path: breaker, action: "create the lock", source }),
-    }
-}
-
-/// Whether process `pid` exists (a zombie counts as gone). Linux reads `/proc`; elsewhere
-/// it cannot tell, and a lock is only ever waited for.
-fn process_alive(pid: u32) -> Alive {
-    if cfg!(target_os = "linux") {
-        if !Path::new("/proc/self").exists() {
-            return Alive::Unknown;
-        }
-        match fs::read_to_string(format!("/proc/{pid}/stat")) {
-            // The state follows the command name, which is in parentheses and may hold any.
-            Ok(stat) => match stat.rsplit_once(')').and_then(|(_, rest)| rest.trim_start().chars().next()) {
-                Some('Z' | 'X') => Alive::No,
-                Some(_) => Alive::Yes,
-                None => Alive::Unknown,
-            },
-            Err(e) if e.kind() == io::ErrorKind::NotFound => Alive::No,
-            Err(_) => Alive::Unknown,
-        }
-    } else {
-        Alive::Unknown
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn quoting_reads_back() {
-        for name in
-            ["Alice", "O\"Brien", "back\\slash", "tab\there", "Zoë 😀", "\u{feff}bom", "#not a comment", "- dash"]
-        {
-            let mut out = String::new();
-            quote(&mut out, name);
-            let back: String = serde_yaml::from_str(&out).unwrap();
-            assert_eq!(back, name);
-        }
-    }
-
-    #[test]
-    fn entry_lines_are_found_in_block_lists() {
-        let text = "version: 1\ncount: 2\nentries:\n  # one\n  - name: a\n    embedding: [1]\n  - name: b\n";
-        assert_eq!(entry_lines(text), vec![5, 7]);
-        assert_eq!(entry_lines("version: 1\nentries: [{name: a}]\n"), Vec::<usize>::new());
-    }
-
-    #[test]
-    fn this_process_is_alive_and_a_huge_pid_is_not() {
-        if cfg!(target_os = "linux") {
-            assert_eq!(process_alive(std::process::id()), Alive::Yes);
-            assert_eq!(process_alive(u32::MAX), Alive::No);
-        }
-    }
 }
