@@ -10,8 +10,8 @@
 //! That comes to about 32 bytes a node, 32,000 nodes a megabyte (the hand-written
 //! `trees/` take about 43); [`program_with_nodes`] sizes a program by its node count.
 //!
-//! The same seed always gives the same text: the generator uses its own xorshift RNG and
-//! reads nothing else.
+//! The same seed always gives the same text: the generator draws from a seeded `rand_pcg`
+//! generator and reads nothing else.
 
 use crate::ast::{Block, File, Node, NodeKind};
 use crate::catalog::{self, Catalog, NodeCategory, NodeSpec, PortType};
@@ -70,30 +70,17 @@ pub fn count_nodes(file: &File) -> usize {
     file.trees.iter().map(|tree| block(&tree.body)).sum()
 }
 
-/// xorshift64, seeded through splitmix64 so that every seed (0 too) gives a good state.
-struct Rng(u64);
+/// The seeded generator, with the few draws the generator needs.
+struct Rng(rand_pcg::Pcg64Mcg);
 
 impl Rng {
     fn new(seed: u64) -> Rng {
-        let mut z = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        Rng(z.max(1))
-    }
-
-    fn next(&mut self) -> u64 {
-        let mut x = self.0;
-        x ^= x << 13;
-        x ^= x >> 7;
-        x ^= x << 17;
-        self.0 = x;
-        x
+        Rng(rand::SeedableRng::seed_from_u64(seed))
     }
 
     /// A number in `0..n`; `n` must not be 0.
     fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
+        rand::RngExt::random_range(&mut self.0, 0..n.max(1))
     }
 
     /// A number in `lo..=hi`.
@@ -102,7 +89,7 @@ impl Rng {
     }
 
     fn chance(&mut self, percent: u64) -> bool {
-        self.next() % 100 < percent
+        rand::RngExt::random_range(&mut self.0, 0..100) < percent
     }
 
     fn pick<'a, T>(&mut self, items: &'a [T]) -> &'a T {

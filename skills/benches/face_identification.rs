@@ -9,16 +9,10 @@ use arbor_skills::faces::db::FaceDb;
 use arbor_skills::faces::{identify, open_database};
 use criterion::{criterion_group, criterion_main, Criterion};
 
-/// A unit vector of 128 numbers from a seed (splitmix64), like a face model's embedding.
+/// A unit vector of 128 numbers from a seed (`rand_pcg`), like a face model's embedding.
 fn embedding(seed: u64) -> Vec<f32> {
-    let mut state = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15).wrapping_add(1);
-    let mut next = || {
-        state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        ((z ^ (z >> 31)) >> 40) as f32 / (1u64 << 24) as f32 - 0.5
-    };
+    let mut rng: rand_pcg::Pcg64Mcg = rand::SeedableRng::seed_from_u64(seed);
+    let mut next = || rand::RngExt::random::<f32>(&mut rng) - 0.5;
     let v: Vec<f32> = (0..128).map(|_| next()).collect();
     let norm = v.iter().map(|x| x * x).sum::<f32>().sqrt();
     v.into_iter().map(|x| x / norm).collect()

@@ -127,29 +127,16 @@ fn symmetrise(matrix: &mut Matrix4<f64>) {
 pub(crate) mod tests {
     use super::*;
 
-    /// A small deterministic normal generator (xorshift and Box–Muller), so that the tests
-    /// need no crate and replay exactly.
-    pub(crate) struct Noise(u64);
+    /// Seeded normal noise (`rand_pcg`), so that the tests replay exactly.
+    pub(crate) struct Noise(rand_pcg::Pcg64Mcg);
 
     impl Noise {
         pub(crate) fn new(seed: u64) -> Noise {
-            // splitmix64's finaliser, so that neighbouring seeds start far apart.
-            let mut z = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            Noise((z ^ (z >> 31)) | 1)
-        }
-
-        fn uniform(&mut self) -> f64 {
-            self.0 ^= self.0 << 13;
-            self.0 ^= self.0 >> 7;
-            self.0 ^= self.0 << 17;
-            ((self.0 >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+            Noise(rand::SeedableRng::seed_from_u64(seed))
         }
 
         pub(crate) fn gaussian(&mut self) -> f64 {
-            let (a, b) = (self.uniform(), self.uniform());
-            (-2.0 * a.ln()).sqrt() * (std::f64::consts::TAU * b).cos()
+            rand_distr::Distribution::sample(&rand_distr::StandardNormal, &mut self.0)
         }
     }
 
