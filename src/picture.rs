@@ -70,6 +70,6 @@ pub fn write(
         Format::Svg => render::svg(scenario, recording, options).into_bytes(),
         Format::Png => render::png(scenario, recording, options).map_err(PictureError::Encode)?,
     };
-    crate::atomic_file::write_atomically(path, &bytes)
+    stdx::fs::write_atomically(path, &bytes)
         .map_err(|source| PictureError::Unwritable { path: path.to_owned(), source })
 }

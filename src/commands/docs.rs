@@ -50,7 +50,7 @@ pub fn run(args: &Args) -> Outcome {
     if fs::read_to_string(&args.out).is_ok_and(|found| found == wanted) {
         return Outcome::Clean;
     }
-    match crate::atomic_file::write_atomically(&args.out, wanted.as_bytes()) {
+    match stdx::fs::write_atomically(&args.out, wanted.as_bytes()) {
         Ok(()) => {
             print_str(&format!("wrote: {path}\n"));
             Outcome::Clean

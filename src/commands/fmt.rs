@@ -69,7 +69,7 @@ fn format_file(path: &Path, check: bool, style: Style) -> Outcome {
             print_str(&format!("would reformat: {}\n", shown(path)));
             Outcome::Errors
         }
-        Ok(formatted) => match crate::atomic_file::write_atomically(path, formatted.as_bytes()) {
+        Ok(formatted) => match stdx::fs::write_atomically(path, formatted.as_bytes()) {
             Ok(()) => {
                 print_str(&format!("reformatted: {}\n", shown(path)));
                 Outcome::Clean

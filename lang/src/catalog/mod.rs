@@ -182,17 +182,11 @@ impl Children {
 
     /// Words for a message: "no children", "exactly 1 child", "at least 1 child".
     pub fn describe(self) -> String {
-        fn plural(n: usize) -> &'static str {
-            if n == 1 {
-                "child"
-            } else {
-                "children"
-            }
-        }
+        let children = |n| stdx::suggest::plural(n, "child", "children");
         match self {
             Children::None => "no children".to_string(),
-            Children::Exactly(n) => format!("exactly {n} {}", plural(n)),
-            Children::AtLeast(n) => format!("at least {n} {}", plural(n)),
+            Children::Exactly(n) => format!("exactly {n} {}", children(n)),
+            Children::AtLeast(n) => format!("at least {n} {}", children(n)),
         }
     }
 }

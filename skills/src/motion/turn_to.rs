@@ -6,8 +6,9 @@ use std::sync::Arc;
 use runtime::{Inputs, Skill, SkillContext, SkillError, Status};
 
 use super::kit::{stop_robot, MotionKit};
-use super::values::{destination, wrap_angle, PersonKey};
+use super::values::{destination, PersonKey};
 use crate::robot::{self, DriveLimits};
+use stdx::angle::wrap;
 
 use lang::catalog::{NodeSpec, PortSpec, PortType};
 
@@ -97,7 +98,7 @@ impl TurnTo {
                 }
             },
         };
-        let error = wrap_angle(heading - pose.heading);
+        let error = wrap(heading - pose.heading);
         if error.abs() <= self.tolerance {
             robot.stop();
             let still = robot.velocity().1.abs() < STILL_TURN_RATE;

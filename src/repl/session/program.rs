@@ -65,7 +65,7 @@ impl Session {
             .filter(|f| f.path == rel)
             .flat_map(|f| f.ast.trees.iter().map(|t| t.name.name.clone()))
             .collect();
-        format!("{report}loaded {}: {}\n", crate::output::shown(file), plural(trees.len(), "tree", &trees))
+        format!("{report}loaded {}: {}\n", crate::output::shown(file), counted(trees.len(), "tree", &trees))
     }
 
     /// `file` as a path under the session's root.
@@ -130,7 +130,7 @@ impl Session {
         if errors {
             return format!("{report}error: the files have errors; the active tree is unchanged\n");
         }
-        let mut text = format!("{report}reloaded {}\n", plural(self.files.len(), "file", &self.files));
+        let mut text = format!("{report}reloaded {}\n", counted(self.files.len(), "file", &self.files));
         if let Some(origin) = self.active.as_ref().map(|a| a.origin.clone()) {
             if self.active.as_ref().is_some_and(|a| a.tree.status() == Status::Running) {
                 text.push_str(&self.halt(out));
@@ -183,7 +183,7 @@ impl Session {
         let (report, errors) = self.check_program();
         let count = self.files.len() + usize::from(!self.defs.is_empty());
         match (errors, report.is_empty()) {
-            (false, true) => format!("ok: {} checked, no problems\n", plural(count, "file", &[])),
+            (false, true) => format!("ok: {} checked, no problems\n", counted(count, "file", &[])),
             (false, false) => format!("{report}ok: no errors\n"),
             (true, _) => report,
         }
@@ -283,11 +283,11 @@ impl lang::Loader for SessionLoader {
 }
 
 /// `2 trees (greet, main)`, `1 file`, `no trees`.
-fn plural(n: usize, word: &str, names: &[String]) -> String {
+fn counted(n: usize, word: &str, names: &[String]) -> String {
+    let many = format!("{word}s");
     let words = match n {
-        0 => format!("no {word}s"),
-        1 => format!("1 {word}"),
-        n => format!("{n} {word}s"),
+        0 => format!("no {many}"),
+        n => format!("{n} {}", stdx::suggest::plural(n, word, &many)),
     };
     if names.is_empty() {
         words
