@@ -1,16 +1,22 @@
-//! A measurement for a decision the team has to make (issue 6): would static word vectors
-//! distilled from the sentence encoder let the built-in model place sentences with words
-//! it never saw in training? Each whole word of the encoder's vocabulary is encoded alone
-//! (as Model2Vec distils a sentence transformer), a sentence is the mean of its words'
-//! vectors, and the built-in model's classifier reads that beside its n-grams. Validation
-//! files only; nothing here is shipped. Ignored: it needs the encoder (`arbor models
-//! install minilm`) and a minute or two.
+//! A measurement for a decision the team has to make (issue 6, docs/SKILLS.md "static word
+//! vectors"): would static word vectors distilled from the sentence encoder let the built-in
+//! intent model place sentences with words it never saw in training?
+//!
+//! Each whole word of the encoder's vocabulary is encoded alone (as Model2Vec distils a
+//! sentence transformer), a sentence is the mean of its words' vectors, and the built-in
+//! model's classifier reads that beside its n-grams, or instead of them. It trains on the
+//! project's training sentences and prints the figures on the validation files only; nothing
+//! here is shipped. It needs the encoder (`arbor models install minilm`) and a minute or two:
 //!
 //! ```text
-//! cargo test -p arbor-skills --test intent_word_vectors_probe -- --ignored --nocapture
+//! cargo run -p arbor-skills --release --example intent_word_vectors
 //! ```
+//!
+//! It prints one line for each of what the classifier reads: n-grams (what ships), word
+//! vectors, and both.
 
 use std::collections::HashMap;
+use std::process::ExitCode;
 
 use arbor_skills::dialogue::intent::builtin::{class_of, threshold_for, TRAINING};
 use arbor_skills::dialogue::intent::classifier::Classifier;
@@ -28,12 +34,14 @@ enum Reads {
     Both,
 }
 
+/// The built-in classifier over what [`Reads`] says.
 struct Probe<'a> {
     table: &'a HashMap<String, Vec<f32>>,
     reads: Reads,
     head: Classifier,
 }
 
+/// The normalised mean of the vectors of a sentence's known whole words.
 fn sentence_vector(table: &HashMap<String, Vec<f32>>, text: &str) -> Vec<f32> {
     let size = table.values().next().map_or(0, Vec::len);
     let mut sum = vec![0.0f32; size];
@@ -76,40 +84,52 @@ impl IntentModel for Probe<'_> {
     }
 }
 
-#[test]
-#[ignore]
-fn distilled_word_vectors_on_validation() {
+fn run() -> Result<(), String> {
     if !minilm::is_installed() {
-        println!("skipped: needs the encoder (`arbor models install minilm`)");
-        return;
+        return Err(format!(
+            "the sentence encoder is not installed in `{}`: run `arbor models install minilm`",
+            minilm::install_dir().display()
+        ));
     }
-    let encoder = Encoder::installed().expect("loads");
+    let encoder = Encoder::installed().map_err(|e| e.to_string())?;
     let words: Vec<String> = encoder
         .vocabulary()
         .into_iter()
         .filter(|w| !w.is_empty() && w.chars().all(|c| c.is_ascii_lowercase()))
         .collect();
-    let vectors = encoder.encode(&words.iter().map(String::as_str).collect::<Vec<_>>()).expect("encodes");
+    let vectors = encoder.encode(&words.iter().map(String::as_str).collect::<Vec<_>>()).map_err(|e| e.to_string())?;
     let table: HashMap<String, Vec<f32>> = words.into_iter().zip(vectors).collect();
     println!("{} whole words distilled", table.len());
-    let train: Vec<Example> = builtin_splits(&TRAINING_SPLITS).expect("shipped");
-    let validation: Vec<Example> = builtin_splits(&VALIDATION_SPLITS).expect("shipped");
-    let labels: Vec<usize> = train.iter().map(|e| class_of(&e.label).expect("a label")).collect();
+    let train: Vec<Example> = builtin_splits(&TRAINING_SPLITS).map_err(|e| e.to_string())?;
+    let validation: Vec<Example> = builtin_splits(&VALIDATION_SPLITS).map_err(|e| e.to_string())?;
+    let labels =
+        train.iter().map(|e| class_of(&e.label)).collect::<Result<Vec<usize>, _>>().map_err(|e| e.to_string())?;
     for reads in [Reads::NGrams, Reads::Vectors, Reads::Both] {
         let rows: Vec<Vec<f32>> = train.iter().map(|e| row(&table, reads, &e.text)).collect();
-        let mut head = Classifier::train(&rows, &labels, INTENTS.len() + 1, &TRAINING).expect("trains");
+        let mut head = Classifier::train(&rows, &labels, INTENTS.len() + 1, &TRAINING).map_err(|e| e.to_string())?;
         head.threshold = threshold_for(&validation, |texts| {
             head.probabilities(&texts.iter().map(|t| row(&table, reads, t)).collect::<Vec<_>>())
         })
-        .expect("a threshold");
+        .map_err(|e| e.to_string())?;
         let probe = Probe { table: &table, reads, head };
         let texts: Vec<&str> = validation.iter().map(|e| e.text.as_str()).collect();
-        let e = Evaluation::new(&validation, &probe.classify(&texts).expect("classifies"));
+        let e = Evaluation::new(&validation, &probe.classify(&texts).map_err(|e| e.to_string())?);
         println!(
-            "PROBE {reads:?}: validation accuracy {:.3}, in-scope {:.3?}, unknown recall {:.3?}",
+            "{reads:?}: validation accuracy {:.3}, in-scope {:.3?}, unknown recall {:.3?}",
             e.accuracy(),
             e.in_scope_accuracy(),
             e.unknown_recall()
         );
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    match run() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(why) => {
+            eprintln!("error: {why}");
+            ExitCode::from(2)
+        }
     }
 }
