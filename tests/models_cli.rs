@@ -1,8 +1,11 @@
 //! `arbor models install minilm --from …` and `arbor models list` as a user meets them:
 //! every bad source is refused with exit code 2 and a message that says what to do, and
 //! nothing is left behind in the models folder. With the real model installed, an offline
-//! install from that folder into a scratch models folder works and lists.
+//! install from that folder into a scratch models folder works and lists (without it, that
+//! test writes a `SKIPPED:` line, or fails under `ARBOR_REQUIRE_MODELS=1`).
 
+#[path = "../skills/tests/support/models.rs"]
+mod models;
 mod support;
 
 use std::fs;
@@ -111,8 +114,11 @@ fn list_says_what_is_missing_and_how_to_install_it() {
 
 #[test]
 fn the_installed_model_installs_offline_from_its_folder() {
-    if !minilm::is_installed() {
-        println!("skipped: minilm not installed");
+    if models::skip_without_model(
+        "the_installed_model_installs_offline_from_its_folder",
+        "minilm",
+        minilm::is_installed(),
+    ) {
         return;
     }
     let models = temp_dir("models-offline");

@@ -7,21 +7,14 @@
 //! - `run`: the trace of `arbor run` on the file (10 Hz, at most 1,000 ticks) and its summary.
 //!
 //! Diagnostics are rendered by `arbor::report` without colour, exactly as `arbor check`
-//! prints them. Review changes with `cargo insta review`.
+//! prints them. A stage whose folder holds no case fails (`insta::glob!` matches nothing)
+//! rather than passing with nothing checked. Review changes with `cargo insta review`.
 
 use std::fs;
 use std::path::Path;
 
 use arbor::report::render_plain;
 use lang::{CheckOptions, FileId, Sources};
-
-/// Whether `tests/cases/<stage>` holds any `.tree` file (`insta::glob!` fails on none).
-fn has_cases(stage: &str) -> bool {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/cases").join(stage);
-    fs::read_dir(dir)
-        .map(|entries| entries.flatten().any(|e| e.path().extension().is_some_and(|ext| ext == "tree")))
-        .unwrap_or(false)
-}
 
 /// The fixture's text, and its name as diagnostics show it: `parse/empty.tree`.
 fn read_case(stage: &str, path: &Path) -> (String, String) {
@@ -65,9 +58,6 @@ fn snapshot(stage: &str, input: &str, output: &str) {
 
 #[test]
 fn parse() {
-    if !has_cases("parse") {
-        return;
-    }
     insta::glob!("cases/parse/*.tree", |path| {
         let (input, name) = read_case("parse", path);
         let (ast, diags) = lang::parse(FileId(0), &input);
@@ -85,9 +75,6 @@ fn parse() {
 
 #[test]
 fn check() {
-    if !has_cases("check") {
-        return;
-    }
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/cases/check");
     insta::glob!("cases/check/*.tree", |path| {
         let (input, name) = read_case("check", path);
@@ -106,9 +93,6 @@ fn check() {
 
 #[test]
 fn fmt() {
-    if !has_cases("fmt") {
-        return;
-    }
     let mut not_fixed_points = Vec::new();
     insta::glob!("cases/fmt/*.tree", |path| {
         let (input, name) = read_case("fmt", path);
@@ -132,9 +116,6 @@ fn fmt() {
 
 #[test]
 fn run() {
-    if !has_cases("run") {
-        return;
-    }
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/cases/run");
     insta::glob!("cases/run/*.tree", |path| {
         let (input, name) = read_case("run", path);

@@ -2,8 +2,12 @@
 //! here (its own vocabulary and tokenizer) shows that encoding pools, normalises, batches
 //! and truncates, that a head trains and round-trips, and that every missing or damaged
 //! file is an error naming it. With the real model installed (`arbor models install
-//! minilm`; otherwise these tests print "skipped" and pass): the README's similarities and
-//! the shipped head's accuracy.
+//! minilm`; otherwise these tests write a `SKIPPED:` line and pass, or fail under
+//! `ARBOR_REQUIRE_MODELS=1`, see `support/models.rs`): the README's similarities, the
+//! shipped head's accuracy, and (with CLINC150 beside the repository) that the shipped head
+//! is what training writes.
+
+mod support;
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -20,6 +24,7 @@ use arbor_skills::dialogue::intent_data::{
 };
 use candle_core::{DType, Device, Tensor};
 use candle_nn::{VarBuilder, VarMap};
+use support::models::{skip, skip_without_model};
 
 /// A scratch folder, removed when dropped.
 struct Scratch(PathBuf);
@@ -289,8 +294,7 @@ fn a_missing_or_damaged_file_is_an_error_that_names_it() {
 
 /// The installed model, or `None` after saying the test is skipped.
 fn installed(test: &str) -> Option<MinilmModel> {
-    if !minilm::is_installed() {
-        println!("skipped: minilm not installed ({test}; `arbor models install minilm` installs it)");
+    if skip_without_model(test, "minilm", minilm::is_installed()) {
         return None;
     }
     Some(MinilmModel::installed().unwrap_or_else(|e| panic!("{e}")))
@@ -298,7 +302,7 @@ fn installed(test: &str) -> Option<MinilmModel> {
 
 #[test]
 fn the_real_encoder_rates_sentences_as_sentence_transformers_does() {
-    let Some(model) = installed("similarities") else { return };
+    let Some(model) = installed("the_real_encoder_rates_sentences_as_sentence_transformers_does") else { return };
     // the example of the sentence-transformers README and its printed similarities
     let sentences = ["The weather is lovely today.", "It's so sunny outside!", "He drove to the stadium."];
     let e = model.encoder().encode(&sentences).expect("encodes");
@@ -317,7 +321,7 @@ fn figures(model: &dyn IntentModel, examples: &[Example]) -> Evaluation {
 
 #[test]
 fn the_shipped_head_understands_the_test_sentences() {
-    let Some(model) = installed("test accuracy") else { return };
+    let Some(model) = installed("the_shipped_head_understands_the_test_sentences") else { return };
     let mut test = builtin_split("test").expect("shipped");
     test.extend(builtin_split("out_of_scope_test").expect("shipped"));
     let evaluation = figures(&model, &test);
@@ -356,12 +360,12 @@ fn our_train_and_validation() -> (Vec<Example>, Vec<Example>) {
 /// this test writes it instead of comparing.
 #[test]
 fn the_shipped_head_is_what_training_writes() {
-    if !minilm::is_installed() {
-        println!("skipped: minilm not installed (shipped head)");
+    const TEST: &str = "the_shipped_head_is_what_training_writes";
+    if skip_without_model(TEST, "minilm", minilm::is_installed()) {
         return;
     }
     let Some(extra) = clinc("train.tsv") else {
-        println!("skipped: no shared/datasets/clinc150-subset beside the repository");
+        skip(TEST, "no shared/datasets/clinc150-subset beside the repository");
         return;
     };
     let (train, validation) = our_train_and_validation();
