@@ -374,10 +374,11 @@ fn tree_draws_a_good_file_and_reports_a_bad_one() {
     let dir = temp_dir("draw");
     fs::write(dir.join("good.tree"), "tree main {\n  sequence \"greet\" {\n    wait(2s)\n    succeed\n  }\n}\n")
         .expect("write");
+    // each drawing whole: the tree, its sequence's label and both children, in order
     for format in ["unicode", "dot", "mermaid"] {
         let run = arbor_in(&dir, &["tree", "good.tree", "--format", format]);
         assert_eq!(run.code, Some(0), "{format}: {}", run.stderr);
-        assert!(run.stdout.contains("wait"), "{format}: {}", run.stdout);
+        insta::assert_snapshot!(format!("tree_{format}"), run.stdout);
     }
     let run = arbor_in(&cases_dir().join("bad"), &["tree", "syntax_equals.tree"]);
     assert_reported(&run, "tree on a broken file", "syntax_equals.tree:2:12");

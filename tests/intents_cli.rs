@@ -38,11 +38,9 @@ fn eval_reports_per_intent_figures_and_ends_with_the_accuracy_line() {
     let last = stdout.lines().last().expect("output");
     // the figure in docs/SKILLS.md
     assert_eq!(last, "accuracy: 0.847 (111 sentences)", "{stdout}");
-    for label in ["greeting", "goodbye", "bathroom", "tour", "time", "add_to_db", "unknown"] {
-        assert!(stdout.lines().any(|l| l.starts_with(label)), "no row for {label}:\n{stdout}");
-    }
-    assert!(stdout.contains("confusion (rows: the truth, columns: the answer)"), "{stdout}");
-    assert!(stdout.contains("unknown recall: "), "{stdout}");
+    // the whole report: a row of figures for each intent and `unknown`, the confusion
+    // matrix, in-scope accuracy and unknown recall
+    insta::assert_snapshot!("eval_intents_builtin", stdout);
 }
 
 #[test]

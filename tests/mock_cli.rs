@@ -27,9 +27,8 @@ fn sample_copy(name: &str) -> support::TempDir {
 fn the_sample_folder_passes() {
     let (code, stdout, stderr) = arbor_in(repo(), &["test", "examples/testing"]);
     assert_eq!(code, Some(0), "{stdout}{stderr}");
-    assert!(stdout.contains("test examples/testing/greet_by_name.tree ... ok"), "{stdout}");
-    assert!(stdout.contains("test examples/testing/foreign_leaves.tree ... ok"), "{stdout}");
-    assert!(stdout.ends_with("test result: ok. 2 passed; 0 failed\n"), "{stdout}");
+    // a line a test, then the tally
+    insta::assert_snapshot!("test_sample_folder", stdout);
 }
 
 #[test]
@@ -40,11 +39,8 @@ fn a_changed_expectation_fails_with_a_diff_and_bless_writes_it_again() {
     fs::write(&expected, text.replace("Hello Alice!", "Hello Bob!")).expect("write");
     let (code, stdout, _) = arbor_in(&dir, &["test", "."]);
     assert_eq!(code, Some(1), "{stdout}");
-    assert!(stdout.contains("test ./greet_by_name.tree ... FAILED"), "{stdout}");
-    assert!(stdout.contains("the trace differs from ./greet_by_name.expected (- expected, + now)"), "{stdout}");
-    assert!(stdout.contains("- t=0.10s #4 say \"Hello Bob! How can I help you?\""), "{stdout}");
-    assert!(stdout.contains("+ t=0.10s #4 say \"Hello Alice! How can I help you?\""), "{stdout}");
-    assert!(stdout.contains("test result: FAILED. 1 passed; 1 failed"), "{stdout}");
+    // the failing test, the diff of its trace (- Bob expected, + Alice now), the tally
+    insta::assert_snapshot!("test_changed_expectation", stdout);
 
     let (code, stdout, _) = arbor_in(&dir, &["test", ".", "--bless"]);
     assert_eq!(code, Some(0), "{stdout}");
@@ -57,8 +53,7 @@ fn a_changed_expectation_fails_with_a_diff_and_bless_writes_it_again() {
     fs::remove_file(dir.join("foreign_leaves.expected")).expect("remove");
     let (code, stdout, _) = arbor_in(&dir, &["test", "."]);
     assert_eq!(code, Some(1));
-    assert!(stdout.contains("no ./foreign_leaves.expected yet"), "{stdout}");
-    assert!(stdout.contains("--bless"), "{stdout}");
+    insta::assert_snapshot!("test_missing_expectation", stdout);
 }
 
 #[test]
@@ -79,15 +74,10 @@ fn run_with_mock_rules_records_every_call_and_warns_of_rules_that_match_nothing(
     .expect("write");
     let (code, stdout, stderr) = arbor_in(&dir, &["run", "foreign_leaves.tree", "--mock", "rules.yaml"]);
     assert_eq!(code, Some(0), "{stderr}");
-    assert!(stderr.contains("note: `open_gripper` is declared by a mock rule for this run"), "{stderr}");
-    assert!(
-        stderr.contains("warning: the mock rule for path `main/nowhere/*` in `rules.yaml` matches no node"),
-        "{stderr}"
-    );
-    // a tick that changes no status is recorded all the same
-    assert!(stdout.contains("mock tick main/fallback/timeout/move_to_shelf -> RUNNING"), "{stdout}");
-    assert!(stdout.contains("mock tick main/fallback/timeout/move_to_shelf -> SUCCESS"), "{stdout}");
-    assert!(stdout.contains("log \"read 1\""), "{stdout}");
+    // a note for each leaf a rule declares, a warning for the rule that matches no node
+    insta::assert_snapshot!("mock_run_stderr", stderr);
+    // every call, a tick that changes no status (move_to_shelf RUNNING twice) all the same
+    insta::assert_snapshot!("mock_run_trace", stdout);
     let (code, stdout, _) = arbor_in(&dir, &["run", "foreign_leaves.tree", "--mock", "rules.yaml", "--trace", "json"]);
     assert_eq!(code, Some(0));
     let mock: Vec<serde_json::Value> = stdout
@@ -111,8 +101,8 @@ fn a_malformed_rules_file_is_a_located_error_and_nothing_runs() {
     fs::write(dir.join("bad.yaml"), "- skill: open_gripper\n  statuses: [SUCCESS, MAYBE]\n").expect("write");
     let (code, _, stderr) = arbor_in(&dir, &["run", "foreign_leaves.tree", "--mock", "bad.yaml"]);
     assert_eq!(code, Some(2));
-    assert!(stderr.contains("bad.yaml:2:23: `MAYBE` is not a status a skill answers"), "{stderr}");
-    assert!(stderr.contains("hint: RUNNING, SUCCESS or FAILURE"), "{stderr}");
+    // the value at its line and column, the statuses that are allowed
+    insta::assert_snapshot!("mock_rules_bad_status", stderr);
     // without rules, the foreign leaves are unknown nodes
     let (code, _, stderr) = arbor_in(&dir, &["run", "foreign_leaves.tree"]);
     assert_eq!(code, Some(2));
@@ -130,8 +120,8 @@ fn a_mission_runs_against_its_world_with_a_skill_mocked() {
         &["run", "examples/station_master", "--mock", &rules, "--no-render", "--trace", "none", "--until", "20s"],
     );
     assert_eq!(code, Some(3), "{stderr}");
-    // whatever Alice asks, the double hears goodbye
-    assert!(stdout.contains("t=14.80s Alice: Hi! What time is it?\nt=17.00s robot: Goodbye, Alice!"), "{stdout}");
+    // whatever Alice asks, the double hears goodbye: the dialogue of the first 20 s
+    insta::assert_snapshot!("mock_mission_dialogue", stdout);
     // no intent model is loaded for it, so none is named
     assert!(!stderr.contains("intents:"), "{stderr}");
 }

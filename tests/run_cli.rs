@@ -183,8 +183,11 @@ fn listen_hears_a_visitor_once_and_ask_waits_for_the_answer() {
     // the earlier lines were taken: the last listen hears nothing and fails
     assert!(stdout.contains("main/fallback/listen failed: nobody spoke"), "{stdout}");
     assert!(stdout.contains(r#"log "nothing more""#), "{stdout}");
+    // without the trace, what was said and by whom, then the world's and the run's summaries
     let (_, dialogue, _) = arbor(&["run", path(&dir), "--trace", "none"]);
-    assert!(dialogue.contains("pat: Hello robot") && dialogue.contains("robot: What is your name?"), "{dialogue}");
+    let folder = dir.file_name().map(|n| n.to_string_lossy().into_owned()).expect("a folder name");
+    let dialogue = dialogue.replace(&folder, "[mission folder]");
+    insta::assert_snapshot!("run_listen_dialogue", dialogue);
 }
 
 /// `--interactive`: a line typed on stdin is said by the person nearest the robot, whom

@@ -60,21 +60,12 @@ fn every_example_world_loads_records_and_draws() {
     }
 }
 
+/// The whole trace of the station's first 30 s is a snapshot: who appears, speaks and leaves,
+/// and when, then the summary line.
 #[test]
 fn the_station_trace_tells_who_did_what() {
     let printed = simulate(&args(root().join("examples/station"), 30.0), Style::PLAIN).expect("runs");
-    for line in [
-        "t=0.00s  anna appears at (2.00, 12.50)",
-        "robot says \"Good morning, welcome to the station\"",
-        "anna says \"One ticket to Lyon, please\"",
-        "ben says \"Excuse me, where is platform 2?\"",
-        "robot says \"Platform 2 is up the stairs, on the right\"",
-        "ben says \"Thank you!\"",
-        "emma says \"No, I'm waiting for the train!\"",
-        "dev leaves",
-    ] {
-        assert!(printed.stdout.contains(line), "no {line:?} in\n{}", printed.stdout);
-    }
+    insta::assert_snapshot!("sim_station_30s", printed.stdout);
     // Lines come in time order.
     let times: Vec<f64> =
         printed.stdout.lines().filter_map(|l| l.strip_prefix("t=")?.split_once('s')?.0.parse().ok()).collect();
@@ -101,9 +92,8 @@ fn quiet_prints_only_the_summary_and_ascii_adds_the_top_view() {
     assert_eq!(quiet.stdout.lines().count(), 1, "{}", quiet.stdout);
     let view = simulate(&Args { quiet: true, ascii: true, ..args(&world, 5.0) }, Style::PLAIN).expect("runs");
     let lines: Vec<&str> = view.stdout.lines().collect();
-    assert!(lines[0].starts_with("+--") && lines[0].ends_with('+'), "{}", view.stdout);
-    assert!(view.stdout.contains("^ robot at (5.0, 4.0) heading 90 deg"), "{}", view.stdout);
-    assert!(view.stdout.contains("1 tom"), "{}", view.stdout);
+    // the lab after 5 s: the framed map, its legend, the summary line
+    insta::assert_snapshot!("sim_lab_ascii_5s", view.stdout);
     // The top view and its legend fit an 80-column terminal; the summary line follows.
     assert!(lines[..lines.len() - 1].iter().all(|l| l.chars().count() <= 80), "{}", view.stdout);
 }
@@ -206,10 +196,8 @@ fn the_binary_exits_0_on_a_world_and_2_on_a_broken_one() {
     let (code, stdout, stderr) = arbor(&["sim", "world.yaml"], &dir);
     assert_eq!(code, Some(2), "{stderr}");
     assert_eq!(stdout, "");
-    assert!(stderr.contains("world.yaml:4:5"), "{stderr}");
-    assert!(stderr.contains(" 4 │     hieght: 1.7"), "{stderr}");
-    assert!(stderr.contains("did you mean `height`?"), "{stderr}");
-    assert!(stderr.ends_with("nothing was run\n"), "{stderr}");
+    // every problem at its line, with the source shown, and that nothing was run
+    insta::assert_snapshot!("sim_broken_world_stderr", stderr);
     assert_eq!(names_in(&dir), ["world.yaml"]);
 
     let (code, _, stderr) = arbor(&["sim", "examples/station", "--seconds", "-3"], &root());

@@ -253,9 +253,9 @@ fn the_ascii_view_puts_robot_and_people_where_they_are() {
     assert_eq!((rows[1][8], rows[2][8], rows[1][5], rows[1][10]), ('%', '%', '%', '%'), "the counter, {view}");
     assert_eq!(rows[3][8], 't', "the ticket office, {view}");
     assert_eq!(rows[8][4], 'h', "home, {view}");
-    assert!(view.contains("1 alice (walking)"), "{view}");
-    assert!(view.contains("2 bob (not here)"), "{view}");
-    assert!(view.contains("t ticket office"), "{view}");
+    // the whole view: the framed map, then its legend (the robot, each person and what they
+    // are doing, each place's letter)
+    insta::assert_snapshot!("ascii_hall", view);
 
     let facing = |heading: f64| {
         let view = ascii(&scenario, &robot_state(Pose::new(12.25, 4.5, heading)), &[], 42, 12);
