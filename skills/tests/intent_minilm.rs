@@ -397,7 +397,11 @@ fn the_shipped_head_is_what_training_writes() {
         return;
     }
     let shipped = MinilmModel::installed().unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(shipped.threshold(), final_model.threshold());
+    // within rounding, as the probabilities below: the order of the sums (threads, the
+    // CPU's vector width) moves the last bits (0.5452556 shipped, 0.54525554 retrained on
+    // another machine)
+    let (written, retrained) = (shipped.threshold(), final_model.threshold());
+    assert!((written - retrained).abs() < 1e-5, "the shipped head's threshold is stale: {written} vs {retrained}");
     let texts: Vec<&str> = validation.iter().map(|e| e.text.as_str()).collect();
     let a = shipped.probabilities(&texts).expect("runs");
     let b = final_model.probabilities(&texts).expect("runs");
