@@ -9,9 +9,9 @@
 use std::collections::HashMap;
 
 use crate::ast::*;
-use crate::catalog::{nodes, Always, Catalog, Children, Field, NodeCategory, NodeSpec, PortType};
+use crate::catalog::{nodes, Always, Catalog, Children, Field, NodeCategory, NodeSpec, PortSpec, PortType};
 use crate::diag::{did_you_mean, Diagnostic, FileId};
-use crate::expr::{ExprChecker, ExprKind, ExprProblem, AMBIENT};
+use crate::expr::{ExprChecker, ExprKind, ExprProblem, OpClass, Operand, Operation, AMBIENT};
 
 use crate::project::Project;
 
@@ -739,8 +739,10 @@ impl<'a> TreeChecker<'a, '_> {
                     )
                     .hints
                     .push(hint);
+                    continue;
                 }
             }
+            self.check_range(&arg.value, port, spec);
         }
         for port in spec.required_inputs() {
             if !given.iter().any(|(n, _)| *n == port.name) {
@@ -764,6 +766,25 @@ impl<'a> TreeChecker<'a, '_> {
                 .hints
                 .push(hint);
             }
+        }
+    }
+
+    /// A literal number must be in the port's range: `wait(-5s)`, `retry(0)`. What is
+    /// computed is checked when the node runs.
+    fn check_range(&mut self, value: &Value, port: &PortSpec, spec: &NodeSpec) {
+        let (base, shown) = match &value.kind {
+            ValueKind::Int(n) => (*n as f64, n.to_string()),
+            ValueKind::Float(x) => (*x, x.to_string()),
+            ValueKind::Quantity(x, unit) => (x * unit.to_base(), format!("{x}{}", unit.suffix())),
+            ValueKind::Bool(_)
+            | ValueKind::Str(_)
+            | ValueKind::List(_)
+            | ValueKind::Map(_)
+            | ValueKind::Path(_)
+            | ValueKind::Expr(_) => return,
+        };
+        if let Some(out) = port.out_of_range(spec.name, base, &shown) {
+            self.error("out-of-range", value.span, out.message).hints.push(out.hint);
         }
     }
 
@@ -911,6 +932,9 @@ impl<'a> TreeChecker<'a, '_> {
             let field = Ident { name: read.field.clone(), span: Span::new(at, at + read.field.len()) };
             self.check_field(&root, &field);
         }
+        for operation in &report.operations {
+            self.check_operation(operation, expr.span.start);
+        }
         for problem in report.problems {
             match problem {
                 ExprProblem::Unbound { name, offset } => {
@@ -930,6 +954,83 @@ impl<'a> TreeChecker<'a, '_> {
                         .push(hint.to_owned());
                 }
             }
+        }
+    }
+
+    /// An operator whose operands' types are known for sure and cannot agree:
+    /// `visitor.distance > "far"`, `face.known == 3`, `face.confidence && true`. What is
+    /// not known passes: it is checked when it runs.
+    fn check_operation(&mut self, operation: &Operation, start: usize) {
+        let kinds: Vec<Option<(ValueKindOf, PortType)>> = operation
+            .operands
+            .iter()
+            .map(|o| self.operand_type(&o.operand).and_then(|ty| kind_of(ty).map(|k| (k, ty))))
+            .collect();
+        let symbol = operation.symbol.as_str();
+        let op_span = Span::new(start + operation.offset, start + operation.offset + symbol.len());
+        match operation.class {
+            OpClass::Compare | OpClass::Arithmetic => {
+                let ([left, right], [Some((lk, lty)), Some((rk, rty))]) =
+                    (operation.operands.as_slice(), kinds.as_slice())
+                else {
+                    return;
+                };
+                // `+` joins text to anything: `"count: " + n`
+                let joins = symbol == "+" && (*lk == ValueKindOf::Text || *rk == ValueKindOf::Text);
+                if lk == rk || (operation.class == OpClass::Arithmetic && joins) {
+                    return;
+                }
+                let message = if operation.class == OpClass::Compare {
+                    format!("`{symbol}` compares {} with {}", article(*lty), article(*rty))
+                } else {
+                    format!("`{symbol}` cannot take {} and {}", article(*lty), article(*rty))
+                };
+                let hint = format!("`{}` is {} and `{}` is {}", left.text, article(*lty), right.text, article(*rty));
+                self.error("type-mismatch", op_span, message).hints.push(hint);
+            }
+            OpClass::Logic => {
+                for (operand, kind) in operation.operands.iter().zip(&kinds) {
+                    let Some((kind, ty)) = kind else { continue };
+                    if *kind == ValueKindOf::Bool {
+                        continue;
+                    }
+                    let at = start + operand.offset;
+                    self.error(
+                        "type-mismatch",
+                        Span::new(at, at + operand.text.len()),
+                        format!("`{symbol}` takes bools, found {}", article(*ty)),
+                    )
+                    .hints
+                    .push(format!(
+                        "`{}` is {}: compare it to get a bool, e.g. `{} == …`",
+                        operand.text,
+                        article(*ty),
+                        operand.text
+                    ));
+                }
+            }
+        }
+    }
+
+    /// The type of an operand when it is known for sure: a literal, or a name (or a field
+    /// of one) whose every binding in scope has the same type.
+    fn operand_type(&self, operand: &Operand) -> Option<PortType> {
+        let bound = |name: &str| -> Option<PortType> {
+            let mut types = self.scope.iter().filter(|b| b.name == name).map(|b| b.ty);
+            let first = types.next()??;
+            types.all(|ty| ty == Some(first)).then_some(first)
+        };
+        match operand {
+            Operand::Int => Some(PortType::Int),
+            Operand::Float => Some(PortType::Float),
+            Operand::Bool => Some(PortType::Bool),
+            Operand::Text => Some(PortType::String),
+            Operand::Name(name) => bound(name),
+            Operand::Field(name, field) => {
+                let fields = self.fields_of(bound(name)?)?;
+                fields.iter().find(|(n, ..)| n == field).map(|(_, ty, _)| *ty)
+            }
+            Operand::Unknown => None,
         }
     }
 
@@ -1059,6 +1160,29 @@ fn record_fields(catalog: &dyn Catalog) -> HashMap<PortType, &'static [Field]> {
         }
     }
     fields
+}
+
+/// What a value is at run time, for operators: every number-like type is a number there.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum ValueKindOf {
+    Number,
+    Text,
+    Bool,
+}
+
+/// The run-time kind of a port type, when it has exactly one.
+fn kind_of(ty: PortType) -> Option<ValueKindOf> {
+    match ty {
+        PortType::Int | PortType::Float | PortType::Duration | PortType::Angle | PortType::Distance => {
+            Some(ValueKindOf::Number)
+        }
+        PortType::String => Some(ValueKindOf::Text),
+        PortType::Bool => Some(ValueKindOf::Bool),
+        // a person is a name or a record, a place a name, a point or a pose
+        PortType::List | PortType::Map | PortType::Any | PortType::Place | PortType::Person | PortType::Record(_) => {
+            None
+        }
+    }
 }
 
 /// What a switch pattern matches, spans aside: `"a"`, `3`, `2s` as `2 s`.

@@ -39,7 +39,56 @@ pub struct ExprReport {
     pub reads: Vec<String>,
     /// `face.name`: a field read directly from a bound name, with the field's offset.
     pub fields: Vec<FieldRead>,
+    /// Operators whose operands may have types the checker knows: `face.known == 3`.
+    pub operations: Vec<Operation>,
     pub problems: Vec<ExprProblem>,
+}
+
+/// What an operator does with its operands, for type checks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OpClass {
+    /// `== != < <= > >=`: both sides must be of one kind
+    Compare,
+    /// `+ - * / % **`: numbers (`+` also joins text to anything)
+    Arithmetic,
+    /// `&& || !`: every operand a bool
+    Logic,
+}
+
+/// An operator in an expression and its operands: `visitor.distance > "far"`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Operation {
+    /// as written: `">"`, `"&&"`, `"!"`
+    pub symbol: String,
+    pub class: OpClass,
+    /// Byte offset of the operator in the expression's text.
+    pub offset: usize,
+    pub operands: Vec<OperandAt>,
+}
+
+/// One operand of an [`Operation`], with where it starts and how it reads.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct OperandAt {
+    pub operand: Operand,
+    pub offset: usize,
+    /// the operand as users read it: `visitor.distance`, `"far"`, `3`
+    pub text: String,
+}
+
+/// What an operand is, as far as compiling tells; only the checker knows the types of names.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Operand {
+    Int,
+    Float,
+    Bool,
+    /// a string literal, plain or interpolated
+    Text,
+    /// a name bound outside the expression: `n`
+    Name(String),
+    /// a field read from such a name: `face.known`
+    Field(String, String),
+    /// anything else, whose type is known only when it runs
+    Unknown,
 }
 
 /// A field read from a bound name: `face.name`.
@@ -169,8 +218,39 @@ fn collect_reads(ast: &rhai::AST, text: &str, bound: &[&str], report: &mut ExprR
                     report.reads.push(name.to_owned());
                 }
             }
+            Some(ASTNode::Expr(RhaiExpr::FnCall(call, pos))) => {
+                let class = match (call.name.as_str(), call.args.len()) {
+                    ("==" | "!=" | "<" | "<=" | ">" | ">=", 2) => OpClass::Compare,
+                    ("+" | "-" | "*" | "/" | "%" | "**", 2) => OpClass::Arithmetic,
+                    ("!", 1) => OpClass::Logic,
+                    _ => return true,
+                };
+                // an operator, not a function of the same name: `"+"` is not callable by name
+                if call.op_token.is_some() {
+                    let operands = call.args.iter().map(|arg| operand(arg, text, &is_bound)).collect();
+                    report.operations.push(Operation {
+                        symbol: call.name.to_string(),
+                        class,
+                        offset: offset_of(text, *pos),
+                        operands,
+                    });
+                }
+            }
+            Some(ASTNode::Expr(expr @ (RhaiExpr::And(list, pos) | RhaiExpr::Or(list, pos)))) => {
+                let symbol = if matches!(expr, RhaiExpr::And(..)) { "&&" } else { "||" };
+                report.operations.push(Operation {
+                    symbol: symbol.to_owned(),
+                    class: OpClass::Logic,
+                    offset: offset_of(text, *pos),
+                    operands: list.iter().map(|arg| operand(arg, text, &is_bound)).collect(),
+                });
+            }
             Some(ASTNode::Expr(RhaiExpr::Dot(dot, ..))) => {
                 let RhaiExpr::Variable(var, ..) = &dot.lhs else { return true };
+                // a `let` of the script itself shadows the bound name: not a record of ours
+                if var.0.is_some() {
+                    return true;
+                }
                 let property = match &dot.rhs {
                     RhaiExpr::Dot(inner, ..) | RhaiExpr::Index(inner, ..) => &inner.lhs,
                     other => other,
@@ -190,6 +270,39 @@ fn collect_reads(ast: &rhai::AST, text: &str, bound: &[&str], report: &mut ExprR
         }
         true
     });
+}
+
+/// What an operand is: a literal, a bound name, a field of one, or something else.
+fn operand(expr: &RhaiExpr, text: &str, is_bound: &dyn Fn(&str) -> bool) -> OperandAt {
+    let offset = offset_of(text, expr.start_position());
+    let at = |operand: Operand, shown: String| OperandAt { operand, offset, text: shown };
+    // a name of ours: read from outside the expression, not a `let` of the script
+    let outer = |var: &(Option<std::num::NonZeroUsize>, rhai::ImmutableString, rhai::Namespace, u64)| {
+        (var.0.is_none() && var.2.is_empty() && is_bound(var.1.as_str())).then(|| var.1.to_string())
+    };
+    match expr {
+        RhaiExpr::IntegerConstant(n, _) => at(Operand::Int, n.to_string()),
+        RhaiExpr::FloatConstant(x, _) => at(Operand::Float, x.to_string()),
+        RhaiExpr::BoolConstant(b, _) => at(Operand::Bool, b.to_string()),
+        RhaiExpr::StringConstant(s, _) => at(Operand::Text, format!("{:?}", s.as_str())),
+        RhaiExpr::InterpolatedString(..) => at(Operand::Text, "the interpolated string".to_owned()),
+        RhaiExpr::Variable(var, ..) => match outer(var.as_ref()) {
+            Some(name) => at(Operand::Name(name.clone()), name),
+            None => at(Operand::Unknown, String::new()),
+        },
+        RhaiExpr::Dot(dot, ..) => match (&dot.lhs, &dot.rhs) {
+            (RhaiExpr::Variable(var, ..), RhaiExpr::Property(prop, _)) => match outer(var.as_ref()) {
+                Some(name) => {
+                    let field = prop.2.to_string();
+                    let shown = format!("{name}.{field}");
+                    at(Operand::Field(name, field), shown)
+                }
+                None => at(Operand::Unknown, String::new()),
+            },
+            _ => at(Operand::Unknown, String::new()),
+        },
+        _ => at(Operand::Unknown, String::new()),
+    }
 }
 
 /// Whether `name` occurs in `text` as a whole word.

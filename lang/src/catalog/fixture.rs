@@ -4,7 +4,7 @@
 //! designed), frozen here so that `lang` depends on no skill; they are not the reference —
 //! each real skill declares itself beside its code.
 
-use super::{Field, NodeSpec, PortSpec, PortType};
+use super::{Field, NodeSpec, PortSpec, PortType, Range};
 
 /// Every fixture skill, by area.
 pub const SKILLS: &[&NodeSpec] = &[
@@ -288,7 +288,8 @@ pub const DETECT_FACE: NodeSpec = NodeSpec {
             PortType::Float,
             "0.5",
             "detections below this confidence are ignored",
-        ),
+        )
+        .within(Range::Fraction),
         PortSpec::optional(
             "max_distance",
             PortType::Distance,
@@ -317,13 +318,15 @@ pub const IDENTIFY_FACE: NodeSpec = NodeSpec {
 pub const ENROL: NodeSpec = NodeSpec {
     inputs: &[
         PortSpec::required("name", PortType::String, "the name to store the face under"),
-        PortSpec::optional("frames", PortType::Int, "5", "how many frames to capture and average"),
+        PortSpec::optional("frames", PortType::Int, "5", "how many frames to capture and average")
+            .within(Range::AtLeastOne),
         PortSpec::optional(
             "countdown",
             PortType::Int,
             "3",
             "count down aloud from this number before capturing; 0 = no countdown",
-        ),
+        )
+        .within(Range::NonNegative),
     ],
     description: "Remembers the face in front of the robot: counts down aloud, captures `frames` frames, averages their embeddings and writes the face database atomically.",
     example: r#"enrol(name: "Alice")"#,

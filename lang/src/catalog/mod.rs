@@ -261,6 +261,8 @@ pub enum Range {
     Positive,
     /// a count: 1 or more, or -1 for "forever" or "all"
     Count,
+    /// a whole number of 1 or more: frames to capture
+    AtLeastOne,
     /// 0 to 1: probabilities and confidences
     Fraction,
 }
@@ -272,6 +274,7 @@ impl Range {
             Range::NonNegative => value >= 0.0,
             Range::Positive => value > 0.0,
             Range::Count => value == -1.0 || (value >= 1.0 && value.fract() == 0.0),
+            Range::AtLeastOne => value >= 1.0 && value.fract() == 0.0,
             Range::Fraction => (0.0..=1.0).contains(&value),
         }
     }
@@ -282,6 +285,7 @@ impl Range {
             Range::NonNegative => "0 or more".to_owned(),
             Range::Positive => "more than 0".to_owned(),
             Range::Count => "1 or more, or -1 (no limit)".to_owned(),
+            Range::AtLeastOne => "1 or more".to_owned(),
             Range::Fraction => "0 to 1".to_owned(),
         }
     }
@@ -324,6 +328,62 @@ impl PortSpec {
     pub fn is_required(&self) -> bool {
         self.default.is_none()
     }
+
+    /// The numbers the port takes: its own range, else the rule of its type — a duration
+    /// or a distance is never negative — so that no spec has to repeat the rule.
+    pub fn range(&self) -> Option<Range> {
+        self.range.or(match self.ty {
+            PortType::Duration | PortType::Distance => Some(Range::NonNegative),
+            PortType::Int
+            | PortType::Float
+            | PortType::Bool
+            | PortType::String
+            | PortType::Angle
+            | PortType::List
+            | PortType::Map
+            | PortType::Any
+            | PortType::Place
+            | PortType::Person
+            | PortType::Record(_) => None,
+        })
+    }
+
+    /// Why `value` (in base units) does not fit the port of node `node`, when it does not:
+    /// "argument `attempts` of `retry` is 0, out of range". `shown` is the value as the
+    /// user should read it (`-5s`); the checker and the runtime say the same words.
+    pub fn out_of_range(&self, node: &str, value: f64, shown: &str) -> Option<OutOfRange> {
+        let range = self.range()?;
+        (!range.contains(value)).then(|| OutOfRange {
+            message: format!("argument `{}` of `{node}` is {shown}, out of range", self.name),
+            hint: format!("`{}` takes {}", self.name, range.describe()),
+        })
+    }
+
+    /// A value in base units as users write it for this port's type: `-5s`, `-0.5m`, `0`.
+    pub fn show(&self, value: f64) -> String {
+        match self.ty {
+            PortType::Duration => format!("{value}s"),
+            PortType::Distance => format!("{value}m"),
+            PortType::Angle => format!("{value}rad"),
+            PortType::Int
+            | PortType::Float
+            | PortType::Bool
+            | PortType::String
+            | PortType::List
+            | PortType::Map
+            | PortType::Any
+            | PortType::Place
+            | PortType::Person
+            | PortType::Record(_) => format!("{value}"),
+        }
+    }
+}
+
+/// A value outside a port's range, in words: the message and a hint with the range.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct OutOfRange {
+    pub message: String,
+    pub hint: String,
 }
 
 /// One field of an output record: (name, type, description).

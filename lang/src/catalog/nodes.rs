@@ -12,7 +12,7 @@
 //! The special forms `check`, `do`, `if`, `while`, `switch` and `for` are grammar, not
 //! catalog entries.
 
-use super::{Always, NodeSpec, PortSpec, PortType, Turns};
+use super::{Always, NodeSpec, PortSpec, PortType, Range, Turns};
 
 /// The built-in node kinds, one variant per spec of [`ALL`]. The runtime compiles each
 /// variant to its own code; a new one is a spec here, a variant, and a function in
@@ -206,7 +206,8 @@ pub const REPEAT: NodeSpec = NodeSpec {
         PortType::Int,
         "-1",
         "how many successes to run; -1 (or leaving it out) = forever",
-    )],
+    )
+    .within(Range::Count)],
     positional: Some("times"),
     description: "Runs its child again each time it succeeds, `times` times in all, or forever when `times` is -1 or left out.\n\
         - child SUCCESS: count it; after `times` successes, SUCCESS; otherwise start the child again: on the next tick (returning RUNNING) if it finished within this tick, so `repeat(3) { succeed }` takes three ticks\n\
@@ -223,7 +224,8 @@ pub const RETRY: NodeSpec = NodeSpec {
         "attempts",
         PortType::Int,
         "how many tries in all before giving up; -1 = until it succeeds",
-    )],
+    )
+    .within(Range::Count)],
     positional: Some("attempts"),
     description: "Runs its child again when it fails, up to `attempts` tries in all.\n\
         - child SUCCESS: SUCCESS\n\
@@ -301,7 +303,8 @@ pub const RATE: NodeSpec = NodeSpec {
         "hz",
         PortType::Float,
         "how many times a second the child may start",
-    )],
+    )
+    .within(Range::Positive)],
     positional: Some("hz"),
     description: "Throttles its child: a finished child is started again only when 1/hz has passed since it last started; until then the node returns RUNNING without ticking it.\n\
         - child SUCCESS: SUCCESS\n\

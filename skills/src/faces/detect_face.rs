@@ -13,7 +13,7 @@ use crate::motion::values::person_record;
 use crate::perception::{Perception, SeenFace, TrackedPerson};
 use crate::robot::{self, Pose};
 
-use lang::catalog::{Field, NodeSpec, PortSpec, PortType};
+use lang::catalog::{Field, NodeSpec, PortSpec, PortType, Range};
 
 /// Detects the most prominent face in the camera and identifies it.
 pub const DETECT_FACE: NodeSpec = NodeSpec {
@@ -23,7 +23,8 @@ pub const DETECT_FACE: NodeSpec = NodeSpec {
             PortType::Float,
             "0.5",
             "detections below this confidence are ignored",
-        ),
+        )
+        .within(Range::Fraction),
         PortSpec::optional(
             "max_distance",
             PortType::Distance,

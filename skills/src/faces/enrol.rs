@@ -19,19 +19,21 @@ use super::UNKNOWN_BELOW;
 use crate::motion::kit::MotionKit;
 use crate::robot;
 
-use lang::catalog::{NodeSpec, PortSpec, PortType};
+use lang::catalog::{NodeSpec, PortSpec, PortType, Range};
 
 /// Remembers the face in front of the robot under a name.
 pub const ENROL: NodeSpec = NodeSpec {
     inputs: &[
         PortSpec::required("name", PortType::String, "the name to store the face under"),
-        PortSpec::optional("frames", PortType::Int, "5", "how many frames to capture and average"),
+        PortSpec::optional("frames", PortType::Int, "5", "how many frames to capture and average")
+            .within(Range::AtLeastOne),
         PortSpec::optional(
             "countdown",
             PortType::Int,
             "3",
             "count down aloud from this number before capturing; 0 = no countdown",
-        ),
+        )
+        .within(Range::NonNegative),
     ],
     description: "Remembers the face in front of the robot: counts down aloud, captures `frames` frames, averages their embeddings and writes the face database atomically.\n\
         - RUNNING while counting down and capturing\n\
