@@ -9,7 +9,7 @@ use std::collections::HashMap;
 
 use lang::ast::{self, NodeKind, StrPart, ValueKind};
 use lang::catalog::nodes::Builtin;
-use lang::catalog::{Catalog, Kind, NodeSpec};
+use lang::catalog::{Catalog, Kind, NodeSpec, PortSpec};
 use lang::expr::{ExprChecker, ExprKind};
 use lang::{Diagnostic, FileId, Project, Span};
 use rhai::Dynamic;
@@ -455,7 +455,8 @@ impl<'a> Compiler<'a> {
                                 | ArgSrc::Expr(_)
                                 | ArgSrc::Interp(_)
                                 | ArgSrc::List(_)
-                                | ArgSrc::Map(_) => Some(Dynamic::UNIT),
+                                | ArgSrc::Map(_)
+                                | ArgSrc::Ranged { .. } => Some(Dynamic::UNIT),
                             },
                         };
                         self.switches[arms as usize].patterns.push((value, index as u32));
@@ -548,13 +549,17 @@ impl<'a> Compiler<'a> {
             };
             given.insert(port, &arg.value);
         }
-        // where a port's value comes from: its argument, else its default
-        let source = |this: &mut Self, port: &lang::catalog::PortSpec| match given.get(port.name) {
-            Some(value) => Some(this.value(value, scope)),
+        // where a port's value comes from: its argument, else its default (a constant in
+        // range: the spec tests say so)
+        let source = |this: &mut Self, port: &'static PortSpec, node: &'static str| match given.get(port.name) {
+            Some(value) => {
+                let src = this.value(value, scope);
+                Some(this.ranged(src, port, node))
+            }
             None => port.default.map(|default| this.default_value(default, scope)),
         };
         let arg = |this: &mut Self, port: &str| -> u32 {
-            let Some(src) = spec.input(port).and_then(|port| source(this, port)) else { return NONE };
+            let Some(src) = spec.input(port).and_then(|port| source(this, port, spec.name)) else { return NONE };
             this.args.push(src);
             (this.args.len() - 1) as u32
         };
@@ -593,8 +598,11 @@ impl<'a> Compiler<'a> {
                     self.diags.push(self.missing_skill(name, file, call.name.span));
                     return 0;
                 };
-                let inputs: Vec<ArgSrc> =
-                    spec.inputs.iter().map(|port| source(self, port).unwrap_or(ArgSrc::Const(Dynamic::UNIT))).collect();
+                let inputs: Vec<ArgSrc> = spec
+                    .inputs
+                    .iter()
+                    .map(|port| source(self, port, spec.name).unwrap_or(ArgSrc::Const(Dynamic::UNIT)))
+                    .collect();
                 let output = call.output.as_ref().and_then(|out| match scope.resolve(&out.name) {
                     Some(SlotRef::Local(slot)) => Some((slot, out.name.clone())),
                     Some(SlotRef::Global | SlotRef::Clock) | None => None,
@@ -610,6 +618,17 @@ impl<'a> Compiler<'a> {
             self.set_kids(id, &kids);
         }
         id
+    }
+
+    /// `src` checked against `port`'s range whenever it is evaluated, when it is computed
+    /// and the port has a range; a constant was checked before the run and stays as it is,
+    /// so ticking it does no more work than before.
+    fn ranged(&mut self, src: ArgSrc, port: &'static PortSpec, node: &'static str) -> ArgSrc {
+        if matches!(src, ArgSrc::Const(_)) || port.range().is_none() {
+            return src;
+        }
+        self.args.push(src);
+        ArgSrc::Ranged { arg: (self.args.len() - 1) as u32, port, node }
     }
 
     /// A default from a port spec, such as `-1`, `2m` or `""`, parsed once per program.

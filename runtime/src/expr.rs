@@ -76,6 +76,9 @@ pub enum EvalError {
     Runtime(String),
     /// A sandbox limit was hit: a fault.
     Limit(String),
+    /// A computed argument is outside its port's range (`retry(global.n)` with n = 0): a
+    /// fault, never clamped.
+    OutOfRange(String),
 }
 
 /// Whether the text is an expression, a condition or statements.

@@ -13,6 +13,7 @@ use crate::native;
 use crate::skill::{Skill, SkillSpec};
 use crate::status::Status;
 use crate::trace::{self, Event, EventKind, NodeId, TraceMode};
+use lang::catalog::PortSpec;
 
 /// "None" for the `u32` indices in [`Op`].
 pub(crate) const NONE: u32 = u32::MAX;
@@ -138,6 +139,14 @@ pub(crate) enum ArgSrc {
     Interp(Vec<Part>),
     List(Vec<ArgSrc>),
     Map(Vec<(String, ArgSrc)>),
+    /// A computed argument of a port with a range: the source is `Tree::args[arg]`, and its
+    /// value must be in `port`'s range when the node `node` evaluates it. Constants are
+    /// never wrapped (the checker rejected those out of range), so they cost nothing here.
+    Ranged {
+        arg: u32,
+        port: &'static PortSpec,
+        node: &'static str,
+    },
 }
 
 #[derive(Debug, Clone)]
@@ -259,7 +268,7 @@ impl Tree {
         std::mem::take(&mut self.events)
     }
 
-    /// Faults so far: skill errors and scripts stopped by a limit.
+    /// Faults so far: skill errors, scripts stopped by a limit, computed arguments out of range.
     pub fn faults(&self) -> u32 {
         self.faults
     }
@@ -574,6 +583,10 @@ impl Tree {
                 let script = *script;
                 self.eval_script(script)
             }
+            &ArgSrc::Ranged { arg, port, node } => {
+                let value = self.eval_arg(arg)?;
+                in_range(value, port, node)
+            }
             ArgSrc::Field(..) | ArgSrc::Interp(_) | ArgSrc::List(_) | ArgSrc::Map(_) => {
                 // composite sources build a new value anyway; cloning the source is noise
                 let src = arg.clone();
@@ -598,6 +611,10 @@ impl Tree {
                 Ok(value)
             }
             ArgSrc::Expr(script) => self.eval_script(*script),
+            &ArgSrc::Ranged { arg, port, node } => {
+                let value = self.eval_arg(arg)?;
+                in_range(value, port, node)
+            }
             ArgSrc::Interp(parts) => {
                 let mut text = String::new();
                 for part in parts {
@@ -626,14 +643,15 @@ impl Tree {
     }
 
     /// Reports why a node could not evaluate what it needs, and answers FAILURE.
-    /// A sandbox limit is a fault; the rest are failures, with a line when tracing.
+    /// A sandbox limit and an argument out of range are faults; the rest are failures, with
+    /// a line when tracing.
     pub(crate) fn failed(&mut self, id: u32, err: EvalError) -> Status {
         let why = match err {
             EvalError::Unset(name) => {
                 format!("reads `{name}`, which is not set (the skill that binds it failed or has not run)")
             }
             EvalError::Runtime(message) => message,
-            EvalError::Limit(message) => return self.fault(id, message),
+            EvalError::Limit(message) | EvalError::OutOfRange(message) => return self.fault(id, message),
         };
         if self.tracing {
             self.event(id, EventKind::Failed(why));
@@ -641,7 +659,8 @@ impl Tree {
         Status::Failure
     }
 
-    /// Records a fault at a node: a skill error or a sandbox limit.
+    /// Records a fault at a node: a skill error, a sandbox limit, or a computed argument
+    /// out of its port's range.
     pub(crate) fn fault(&mut self, id: u32, message: String) -> Status {
         self.faults += 1;
         self.events.push(Event { time: self.now, node: NodeId(id), kind: EventKind::Fault(message) });
@@ -690,6 +709,15 @@ impl Tree {
             self.event(id, EventKind::Write { name: name.to_owned(), value: value.clone() });
         }
         self.bb.set_local(slot, value);
+    }
+}
+
+/// `value` when it is in `port`'s range; a number outside it is an [`EvalError::OutOfRange`]
+/// in the checker's words. What is not a number is left to the node, which says what it wanted.
+fn in_range(value: Dynamic, port: &PortSpec, node: &str) -> Result<Dynamic, EvalError> {
+    match number(&value).and_then(|x| port.out_of_range(node, x, &port.show(x))) {
+        Some(out) => Err(EvalError::OutOfRange(format!("{}: {}", out.message, out.hint))),
+        None => Ok(value),
     }
 }
 

@@ -9,13 +9,14 @@ use arbor_runtime::{
     compile_source, CompileOptions, Inputs, Registry, SimClock, Skill, SkillContext, SkillError, SkillSpec, Status,
     TraceMode, Tree,
 };
-use lang::catalog::{NodeSpec, PortSpec, PortType};
+use lang::catalog::{NodeSpec, PortSpec, PortType, Range};
 
 /// `action(ticks: int = 1)`: RUNNING for `ticks` ticks after it starts, then SUCCESS;
 /// `action(ticks: 0)` succeeds at once. Its halts are counted in [`halts`].
 pub const ACTION: SkillSpec = NodeSpec {
     inputs: &[
-        PortSpec::optional("ticks", PortType::Int, "1", "how many ticks it runs before it succeeds"),
+        PortSpec::optional("ticks", PortType::Int, "1", "how many ticks it runs before it succeeds")
+            .within(Range::NonNegative),
         PortSpec::optional("result", PortType::String, "\"success\"", "what it answers at the end"),
         PortSpec::optional("name", PortType::String, "\"\"", "a name for the log of halts"),
     ],
