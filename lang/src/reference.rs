@@ -68,7 +68,7 @@ fn entry(out: &mut String, spec: &NodeSpec) {
         for port in spec.inputs {
             let positional = if spec.positional == Some(port.name) { " (positional)" } else { "" };
             let default = port.default.map_or("required".to_owned(), |d| format!("`{d}`"));
-            let range = port.range.map_or("—".to_owned(), |range| range.describe());
+            let range = port.range().map_or("—".to_owned(), |range| range.describe());
             let _ = writeln!(
                 out,
                 "| `{}`{positional} | {} | {default} | {range} | {} |",

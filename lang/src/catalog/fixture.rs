@@ -4,7 +4,7 @@
 //! designed), frozen here so that `lang` depends on no skill; they are not the reference —
 //! each real skill declares itself beside its code.
 
-use super::{Field, NodeSpec, PortSpec, PortType};
+use super::{Field, NodeSpec, PortSpec, PortType, Range};
 
 pub const SKILLS: &[&NodeSpec] = &[
     // motion
@@ -201,7 +201,7 @@ pub const GUIDE: NodeSpec = NodeSpec {
 
 pub const DETECT_FACE: NodeSpec = NodeSpec {
     inputs: &[
-        PortSpec::optional("min_confidence", PortType::Float, "0.5", "-"),
+        PortSpec::optional("min_confidence", PortType::Float, "0.5", "-").within(Range::Fraction),
         PortSpec::optional("max_distance", PortType::Distance, "5.0m", "-"),
     ],
     output: Some(PortType::Record("face")),
@@ -223,8 +223,8 @@ pub const IDENTIFY_FACE: NodeSpec = NodeSpec {
 pub const ENROL: NodeSpec = NodeSpec {
     inputs: &[
         PortSpec::required("name", PortType::String, "-"),
-        PortSpec::optional("frames", PortType::Int, "5", "-"),
-        PortSpec::optional("countdown", PortType::Int, "3", "-"),
+        PortSpec::optional("frames", PortType::Int, "5", "-").within(Range::AtLeastOne),
+        PortSpec::optional("countdown", PortType::Int, "3", "-").within(Range::NonNegative),
     ],
     description: "A test double of a robot skill.",
     example: r#"enrol(name: "Alice")"#,
