@@ -375,16 +375,12 @@ mod tests {
             ": ",
             "~",
         ];
-        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut rng = <rand_pcg::Pcg64Mcg as rand::SeedableRng>::seed_from_u64(17);
         for _ in 0..3000 {
             let mut text = String::new();
-            for _ in 0..(state % 24) {
-                state ^= state << 13;
-                state ^= state >> 7;
-                state ^= state << 17;
-                text.push_str(TOKENS[(state % TOKENS.len() as u64) as usize]);
+            for _ in 0..rand::RngExt::random_range(&mut rng, 0..24) {
+                text.push_str(TOKENS[rand::RngExt::random_range(&mut rng, 0..TOKENS.len())]);
             }
-            state = state.wrapping_add(1);
             match parse(&text, "r.yaml") {
                 Ok(_) => {}
                 Err(err) => assert!(err.render().starts_with("error: r.yaml:"), "{text:?}: {err}"),

@@ -359,6 +359,23 @@ impl<'a> Compiler<'a> {
             }
             return 0;
         }
+        let (id, mut scope) = self.open_frame(file, def, parent, span, given);
+        let body = self.block(&def.body, id, &mut scope);
+        self.set_kids(id, &[body]);
+        id
+    }
+
+    /// The slots, parameters and [`Op::Call`] node of one call of `def`, and the callee's
+    /// scope; out of line, so that the recursion through [`Self::tree_call`] stays small.
+    #[inline(never)]
+    fn open_frame(
+        &mut self,
+        file: FileId,
+        def: &'a ast::TreeDef,
+        parent: u32,
+        span: Span,
+        given: Vec<(String, ArgSrc)>,
+    ) -> (u32, Scope) {
         // every name the tree binds, then one slot per `for`
         let mut names: Vec<String> = def.params.iter().map(|p| p.name.name.clone()).collect();
         let mut loops = 0;
@@ -395,9 +412,7 @@ impl<'a> Compiler<'a> {
         for entry in &mut self.slot_names[first_name..] {
             entry.1 = id;
         }
-        let body = self.block(&def.body, id, &mut scope);
-        self.set_kids(id, &[body]);
-        id
+        (id, scope)
     }
 
     /// One node, or an implicit sequence of several.
@@ -437,49 +452,57 @@ impl<'a> Compiler<'a> {
                 let op = |cond, has_else| Op::While { cond, has_else };
                 self.branches(op, "while", &n.cond, &n.body, n.otherwise.as_ref(), node.span, parent, scope)
             }
-            NodeKind::Switch(switch) => {
-                let subject = self.script(&switch.subject.text, Form::Expression, scope, switch.subject.span);
-                let arms = self.switches.len() as u32;
-                self.switches.push(Switch { patterns: Vec::new() });
-                let id = self.push(Op::Switch { subject, arms }, parent, "switch".to_owned(), file, node.span, true);
-                let mut kids = Vec::new();
-                for (index, arm) in switch.arms.iter().enumerate() {
-                    for pattern in &arm.patterns {
-                        let value = match &pattern.kind {
-                            ast::PatternKind::Wildcard => None,
-                            // patterns are literals, so their values are constants
-                            ast::PatternKind::Literal(value) => match self.value(value, scope) {
-                                ArgSrc::Const(v) => Some(v),
-                                ArgSrc::Name(..)
-                                | ArgSrc::Field(..)
-                                | ArgSrc::Expr(_)
-                                | ArgSrc::Interp(_)
-                                | ArgSrc::List(_)
-                                | ArgSrc::Map(_)
-                                | ArgSrc::Ranged { .. } => Some(Dynamic::UNIT),
-                            },
-                        };
-                        self.switches[arms as usize].patterns.push((value, index as u32));
-                    }
-                    kids.push(self.block(&arm.body, id, scope));
-                }
-                self.set_kids(id, &kids);
-                id
-            }
-            NodeKind::For(for_node) => {
-                let iter = self.script(&for_node.iter.text, Form::Expression, scope, for_node.iter.span);
-                let var = scope.next_loop_slot;
-                scope.next_loop_slot += 1;
-                let state = self.loops.len() as u32;
-                self.loops.push(Loop { var, var_name: for_node.var.name.clone(), items: Vec::new() });
-                let id = self.push(Op::For { iter, state }, parent, "for".to_owned(), file, node.span, true);
-                scope.loop_vars.push((for_node.var.name.clone(), var));
-                let body = self.block(&for_node.body, id, scope);
-                scope.loop_vars.pop();
-                self.set_kids(id, &[body]);
-                id
-            }
+            NodeKind::Switch(switch) => self.switch(switch, node.span, parent, scope),
+            NodeKind::For(for_node) => self.for_loop(for_node, node.span, parent, scope),
         }
+    }
+
+    #[inline(never)]
+    fn switch(&mut self, switch: &'a ast::Switch, span: Span, parent: u32, scope: &mut Scope) -> u32 {
+        let file = scope.file;
+        let subject = self.script(&switch.subject.text, Form::Expression, scope, switch.subject.span);
+        let arms = self.switches.len() as u32;
+        self.switches.push(Switch { patterns: Vec::new() });
+        let id = self.push(Op::Switch { subject, arms }, parent, "switch".to_owned(), file, span, true);
+        let mut kids = Vec::new();
+        for (index, arm) in switch.arms.iter().enumerate() {
+            for pattern in &arm.patterns {
+                let value = match &pattern.kind {
+                    ast::PatternKind::Wildcard => None,
+                    // patterns are literals, so their values are constants
+                    ast::PatternKind::Literal(value) => match self.value(value, scope) {
+                        ArgSrc::Const(v) => Some(v),
+                        ArgSrc::Name(..)
+                        | ArgSrc::Field(..)
+                        | ArgSrc::Expr(_)
+                        | ArgSrc::Interp(_)
+                        | ArgSrc::List(_)
+                        | ArgSrc::Map(_)
+                        | ArgSrc::Ranged { .. } => Some(Dynamic::UNIT),
+                    },
+                };
+                self.switches[arms as usize].patterns.push((value, index as u32));
+            }
+            kids.push(self.block(&arm.body, id, scope));
+        }
+        self.set_kids(id, &kids);
+        id
+    }
+
+    #[inline(never)]
+    fn for_loop(&mut self, for_node: &'a ast::For, span: Span, parent: u32, scope: &mut Scope) -> u32 {
+        let file = scope.file;
+        let iter = self.script(&for_node.iter.text, Form::Expression, scope, for_node.iter.span);
+        let var = scope.next_loop_slot;
+        scope.next_loop_slot += 1;
+        let state = self.loops.len() as u32;
+        self.loops.push(Loop { var, var_name: for_node.var.name.clone(), items: Vec::new() });
+        let id = self.push(Op::For { iter, state }, parent, "for".to_owned(), file, span, true);
+        scope.loop_vars.push((for_node.var.name.clone(), var));
+        let body = self.block(&for_node.body, id, scope);
+        scope.loop_vars.pop();
+        self.set_kids(id, &[body]);
+        id
     }
 
     /// `if` and `while`: a condition, a branch, and maybe an `else` branch.
@@ -505,27 +528,48 @@ impl<'a> Compiler<'a> {
         id
     }
 
+    /// A call of a tree or of a node kind. The two paths are functions of their own, kept
+    /// out of line: a chain of trees calling trees recurses through here, and one frame
+    /// holding both paths' locals made a few hundred levels overflow a test thread's stack.
     fn call(&mut self, call: &'a ast::Call, span: Span, parent: u32, scope: &mut Scope) -> u32 {
+        match self.trees.get(call.name.name.as_str()) {
+            Some(&(tree_file, def)) => self.call_of_tree(call, tree_file, def, span, parent, scope),
+            None => self.call_of_node(call, span, parent, scope),
+        }
+    }
+
+    #[inline(never)]
+    fn call_of_tree(
+        &mut self,
+        call: &'a ast::Call,
+        tree_file: FileId,
+        def: &'a ast::TreeDef,
+        span: Span,
+        parent: u32,
+        scope: &mut Scope,
+    ) -> u32 {
+        if let Some((spec, double)) = self.registry.mocks().and_then(|m| m.double_for_tree(&def.name.name)) {
+            // the whole call is one leaf, named as the call's node would be
+            let index = self.skills.len() as u32;
+            self.skills.push(SkillNode { spec, skill: Box::new(double), inputs: Vec::new(), output: None });
+            return self.push(Op::Skill { index }, parent, def.name.name.clone(), scope.file, span, true);
+        }
+        let mut given = Vec::new();
+        for (i, arg) in call.args.iter().flatten().enumerate() {
+            let param = match &arg.name {
+                Some(n) => n.name.clone(),
+                None => def.params.get(i).map_or_else(String::new, |p| p.name.name.clone()),
+            };
+            given.push((param, self.value(&arg.value, scope)));
+        }
+        self.tree_call(tree_file, def, Some(scope), parent, span, given)
+    }
+
+    #[inline(never)]
+    fn call_of_node(&mut self, call: &'a ast::Call, span: Span, parent: u32, scope: &mut Scope) -> u32 {
         let file = scope.file;
         let name = call.name.name.as_str();
         let segment = call.label.as_ref().and_then(ast::StringLit::as_plain).unwrap_or_else(|| name.to_owned());
-        if let Some(&(tree_file, def)) = self.trees.get(name) {
-            if let Some((spec, double)) = self.registry.mocks().and_then(|m| m.double_for_tree(name)) {
-                // the whole call is one leaf, named as the call's node would be
-                let index = self.skills.len() as u32;
-                self.skills.push(SkillNode { spec, skill: Box::new(double), inputs: Vec::new(), output: None });
-                return self.push(Op::Skill { index }, parent, def.name.name.clone(), file, span, true);
-            }
-            let mut given = Vec::new();
-            for (i, arg) in call.args.iter().flatten().enumerate() {
-                let param = match &arg.name {
-                    Some(n) => n.name.clone(),
-                    None => def.params.get(i).map_or_else(String::new, |p| p.name.name.clone()),
-                };
-                given.push((param, self.value(&arg.value, scope)));
-            }
-            return self.tree_call(tree_file, def, Some(scope), parent, span, given);
-        }
         if self.registry.lookup(name).is_none() {
             self.diags.push(Diagnostic::error("unknown-node", file, call.name.span, format!("unknown node `{name}`")));
             return 0;

@@ -231,6 +231,11 @@ pub fn argmax(values: &[f32]) -> usize {
 }
 
 /// splitmix64: the seeded generator for weights and dropout masks.
+///
+/// The one generator of its kind left outside `rand_pcg`, on purpose: the shipped intent
+/// weights and the figures in docs/SKILLS.md (some read once on a test split) come from
+/// this stream, so swapping it means retraining both models. Issue 22 retrains them;
+/// it moves this to `rand_pcg` then.
 pub(crate) struct SeededRng(u64);
 
 impl SeededRng {
