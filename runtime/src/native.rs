@@ -379,16 +379,10 @@ fn binary(op: BinOp, a: Value, b: Value) -> Option<Value> {
             BinOp::Mul => Int(x.checked_mul(y)?),
             BinOp::Div => Int(x.checked_div(y)?),
             BinOp::Rem => Int(x.checked_rem(y)?),
-            BinOp::Eq => Bool(x == y),
-            BinOp::Ne => Bool(x != y),
-            BinOp::Lt => Bool(x < y),
-            BinOp::Le => Bool(x <= y),
-            BinOp::Gt => Bool(x > y),
-            BinOp::Ge => Bool(x >= y),
+            BinOp::Eq | BinOp::Ne | BinOp::Lt | BinOp::Le | BinOp::Gt | BinOp::Ge => Bool(compare(op, x, y)?),
         },
         (Bool(x), Bool(y)) => match op {
-            BinOp::Eq => Bool(x == y),
-            BinOp::Ne => Bool(x != y),
+            BinOp::Eq | BinOp::Ne => Bool(compare(op, x, y)?),
             BinOp::Add
             | BinOp::Sub
             | BinOp::Mul
@@ -409,15 +403,24 @@ fn binary(op: BinOp, a: Value, b: Value) -> Option<Value> {
                 BinOp::Div | BinOp::Rem if y == 0.0 => return None,
                 BinOp::Div => Float(x / y),
                 BinOp::Rem => Float(x % y),
-                BinOp::Eq => Bool(x == y),
-                BinOp::Ne => Bool(x != y),
-                BinOp::Lt => Bool(x < y),
-                BinOp::Le => Bool(x <= y),
-                BinOp::Gt => Bool(x > y),
-                BinOp::Ge => Bool(x >= y),
+                BinOp::Eq | BinOp::Ne | BinOp::Lt | BinOp::Le | BinOp::Gt | BinOp::Ge => Bool(compare(op, x, y)?),
             }
         }
         (Bool(_), Int(_) | Float(_)) | (Int(_) | Float(_), Bool(_)) => return None,
+    })
+}
+
+/// A comparison of two values of one type; `None` for an arithmetic operator.
+#[inline(always)]
+fn compare<T: PartialOrd>(op: BinOp, x: T, y: T) -> Option<bool> {
+    Some(match op {
+        BinOp::Eq => x == y,
+        BinOp::Ne => x != y,
+        BinOp::Lt => x < y,
+        BinOp::Le => x <= y,
+        BinOp::Gt => x > y,
+        BinOp::Ge => x >= y,
+        BinOp::Add | BinOp::Sub | BinOp::Mul | BinOp::Div | BinOp::Rem => return None,
     })
 }
 

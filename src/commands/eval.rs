@@ -31,13 +31,7 @@ use crate::tracking_eval::{self, TrackingOptions};
 /// the command works from any folder.
 const STATION: &str = include_str!("../../examples/station/world.yaml");
 
-/// Measure a skill on generated episodes.
-#[derive(Debug, Clone, clap::Args)]
-pub struct Args {
-    #[command(subcommand)]
-    pub what: What,
-}
-
+/// Measure a skill on generated episodes: what `arbor eval` takes as its subcommand.
 #[derive(Debug, Clone, clap::Subcommand)]
 pub enum What {
     /// Navigation among moving people: success, collisions, path ratio, Hall-zone intrusions
@@ -139,8 +133,8 @@ pub struct NavArgs {
     pub quiet: bool,
 }
 
-pub fn run(args: &Args) -> ExitCode {
-    match &args.what {
+pub fn run(what: &What) -> ExitCode {
+    match what {
         What::Nav(nav) => run_nav(nav),
         What::Tracking(tracking) => run_tracking(tracking),
         What::Intents(intents) => run_intents(intents),

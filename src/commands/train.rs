@@ -21,13 +21,7 @@ use crate::arg_values::BackendArg;
 use crate::error_report::error_report;
 use crate::output::{eprint_str, print_str, shown};
 
-/// Train a learned skill from the project's data.
-#[derive(Debug, Clone, clap::Args)]
-pub struct Args {
-    #[command(subcommand)]
-    pub what: What,
-}
-
+/// Train a learned skill from the project's data: what `arbor train` takes as its subcommand.
 #[derive(Debug, Clone, clap::Subcommand)]
 pub enum What {
     /// The intent classifier behind `classify_intent`
@@ -64,8 +58,8 @@ pub struct IntentArgs {
 /// The folder of the project's own sentences, from a checkout's root.
 const DATA_DIR: &str = "skills/data/intents";
 
-pub fn run(args: &Args) -> ExitCode {
-    match &args.what {
+pub fn run(what: &What) -> ExitCode {
+    match what {
         What::Intent(intent) => run_intent(intent),
     }
 }

@@ -286,18 +286,6 @@ fn io_words(e: &std::io::Error) -> String {
 /// A problem found in the raw text, before YAML: placed at byte `offset` of `text`, with
 /// no field path.
 fn text_diagnostic(path: &Path, text: &str, offset: usize, message: String, hint: String) -> WorldDiagnostic {
-    let (line, column) = line_col(text, offset);
+    let (line, column) = stdx::text::line_col(text, offset);
     WorldDiagnostic { file: path.to_path_buf(), line, column, path: String::new(), message, hint: Some(hint) }
-}
-
-/// 1-based line and column (in characters) of a byte offset in `text`.
-fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let mut offset = offset.min(text.len());
-    while !text.is_char_boundary(offset) {
-        offset -= 1;
-    }
-    let before = &text[..offset];
-    let line = before.bytes().filter(|&b| b == b'\n').count() + 1;
-    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
-    (line, before[line_start..].chars().count() + 1)
 }

@@ -397,25 +397,21 @@ pub fn segment_within(costmap: &Costmap, a: Point2<f64>, b: Point2<f64>, allowed
         return false;
     }
     let (dx, dy) = (bx - ax, by - ay);
-    let step_x: isize = if dx > 0.0 { 1 } else { -1 };
-    let step_y: isize = if dy > 0.0 { 1 } else { -1 };
-    // Parameter t ∈ [0, 1] along the segment at which the next column / row boundary is crossed.
-    let t_delta_x = if dx != 0.0 { 1.0 / dx.abs() } else { f64::INFINITY };
-    let t_delta_y = if dy != 0.0 { 1.0 / dy.abs() } else { f64::INFINITY };
-    let mut t_max_x = if dx > 0.0 {
-        ((col + 1) as f64 - ax) / dx
-    } else if dx < 0.0 {
-        (col as f64 - ax) / dx
-    } else {
-        f64::INFINITY
+    // Per axis: the step, and the parameter t ∈ [0, 1] along the segment at which the
+    // first and each further cell boundary is crossed.
+    let axis = |cell: isize, start: f64, d: f64| -> (isize, f64, f64) {
+        let step = if d > 0.0 { 1 } else { -1 };
+        let (delta, first) = if d > 0.0 {
+            (1.0 / d, ((cell + 1) as f64 - start) / d)
+        } else if d < 0.0 {
+            (-1.0 / d, (cell as f64 - start) / d)
+        } else {
+            (f64::INFINITY, f64::INFINITY)
+        };
+        (step, delta, first)
     };
-    let mut t_max_y = if dy > 0.0 {
-        ((row + 1) as f64 - ay) / dy
-    } else if dy < 0.0 {
-        (row as f64 - ay) / dy
-    } else {
-        f64::INFINITY
-    };
+    let (step_x, t_delta_x, mut t_max_x) = axis(col, ax, dx);
+    let (step_y, t_delta_y, mut t_max_y) = axis(row, ay, dy);
     // Counting the crossings left makes the walk end exactly in b's cell whatever rounding
     // does to the t values.
     let mut left_x = (end_col - col).abs();
