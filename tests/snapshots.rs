@@ -120,9 +120,11 @@ fn run() {
     insta::glob!("cases/run/*.tree", |path| {
         let (input, name) = read_case("run", path);
         let rel = name.trim_start_matches("run/");
-        let registry = arbor::commands::run::registry();
-        let output = match arbor::commands::run::prepare_in(&root, "run", rel, &registry, arbor::report::Style::PLAIN) {
-            Err(not_ready) => format!("not run:\n{}", not_ready.report),
+        let registry = arbor::program::registry();
+        let entry = arbor::program::EntryFile { root: root.clone(), root_shown: "run".to_owned(), rel: rel.to_owned() };
+        let style = arbor::report::Style::PLAIN;
+        let output = match arbor::program::prepare(&entry, &registry, style) {
+            Err(err) => format!("not run:\n{}", err.render(style)),
             Ok(mut tree) => {
                 tree.set_trace(runtime::TraceMode::On);
                 let options = runtime::run::RunOptions { max_ticks: Some(1000), ..Default::default() };

@@ -6,11 +6,11 @@
 //! Exit codes: 0 the root succeeded, 1 it failed, 3 it was still RUNNING when a limit
 //! stopped it, 2 the program has errors, a file cannot be read, or a fault happened.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use runtime::run::{RunOptions, RunSummary, DEFAULT_MAX_TICKS};
-use runtime::{Registry, Status, Time, TraceMode};
+use runtime::{Status, Time, TraceMode};
 
 use crate::arg_values::{parse_duration, BackendArg};
 use crate::mission::{self, Mission, MissionOptions, Trace};
@@ -106,27 +106,6 @@ fn parse_hz(text: &str) -> Result<f64, String> {
     }
 }
 
-/// The skills a program can use without a world, where `tests/snapshots.rs` looks for them.
-pub use crate::program::registry;
-
-/// A [`program::ProgramError`] rendered, as `tests/snapshots.rs` compares it.
-pub struct NotReady {
-    pub report: String,
-}
-
-/// [`program::prepare`] of the file `rel` under `root` (shown as `root_shown`), its error
-/// rendered in `style`; kept where `tests/snapshots.rs` calls it.
-pub fn prepare_in(
-    root: &Path,
-    root_shown: &str,
-    rel: &str,
-    registry: &Registry,
-    style: Style,
-) -> Result<runtime::Tree, NotReady> {
-    let entry = EntryFile { root: root.to_owned(), root_shown: root_shown.to_owned(), rel: rel.to_owned() };
-    program::prepare(&entry, registry, style).map_err(|err| NotReady { report: err.render(style) })
-}
-
 pub fn run(args: &Args) -> ExitCode {
     match Mission::find(&args.file, args.world.as_deref()) {
         Ok(Some(mission)) => return run_mission(args, &mission),
@@ -147,7 +126,7 @@ pub fn run(args: &Args) -> ExitCode {
         eprint_str("error: `--interactive` speaks for a person in a world\n  = hint: run a mission folder, or add `--world WORLD.yaml`\n");
         return ExitCode::from(2);
     }
-    let mut registry = registry();
+    let mut registry = program::registry();
     match load_mocks(args) {
         Ok(Some(mocks)) => {
             for name in registry.set_mocks(mocks) {
