@@ -11,6 +11,7 @@
 
 pub mod dialogue;
 pub mod faces;
+pub mod intention;
 pub mod motion;
 pub mod perception;
 pub mod robot;
