@@ -7,6 +7,7 @@ pub mod arg_values;
 pub mod commands;
 pub mod error_report;
 pub mod fs_loader;
+pub mod intention_data;
 pub mod mission;
 pub mod mock_rules;
 pub mod nav_eval;
