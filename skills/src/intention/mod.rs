@@ -8,6 +8,7 @@
 //! generator and the evaluators in the root crate, which label and score with it.
 
 pub mod features;
+pub mod model;
 
 /// What a person walking near the robot is about to do, as the robot sees it: "left" and
 /// "right" are the robot's.
