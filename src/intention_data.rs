@@ -26,7 +26,8 @@ use sim::rng::{hash_name, SimRng, Stream};
 use sim::scenario::{Behaviour, Interaction, PersonSpec};
 use sim::state::Activity;
 use sim::{Scenario, World};
-use skills::intention::features::Keypoints;
+use skills::intention::features::{mirrored, window_features, Keypoints, Scaling, WINDOW};
+use skills::intention::model::Windows;
 use skills::intention::Intention;
 use skills::perception::Perception;
 
@@ -336,6 +337,37 @@ fn run_episode(base: &Scenario, options: &DataOptions, index: usize) -> Result<E
         }
     }
     Ok(Episode { index, person, intention, runs })
+}
+
+/// What the hall's camera image is wide, pixels: [`Scaling::Image`] divides by it.
+pub fn image_width() -> f32 {
+    hall().robot.camera.width_px as f32
+}
+
+/// The windows of `episodes` on `side` (all of them for `None`), every `stride`-th of each
+/// run, at most `frames` frames long (the early-prediction curve's shorter views), as
+/// features; with `mirror`, each again as its mirror image under the mirrored label.
+pub fn windows(
+    episodes: &[Episode],
+    side: Option<Split>,
+    scaling: Scaling,
+    stride: usize,
+    frames: usize,
+    mirror: bool,
+) -> Windows {
+    let width = image_width();
+    let mut out = Windows::default();
+    for episode in episodes.iter().filter(|e| side.is_none_or(|side| split_of(e.person) == side)) {
+        for (run, end) in episode.windows().filter(|(_, end)| end % stride.max(1) == 0) {
+            let n = (end + 1).min(WINDOW).min(frames.max(1));
+            let features = window_features(&run.frames[end + 1 - n..=end], scaling, width);
+            out.push(&features, episode.intention);
+            if mirror {
+                out.push(&mirrored(&features), episode.intention.mirrored());
+            }
+        }
+    }
+    out
 }
 
 #[cfg(test)]

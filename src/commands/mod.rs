@@ -10,6 +10,7 @@ pub mod run;
 pub mod sim;
 pub mod test;
 pub mod train;
+pub mod train_intention;
 pub mod tree;
 
 use std::process::ExitCode;

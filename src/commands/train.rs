@@ -26,6 +26,8 @@ use crate::output::{eprint_str, print_str, shown};
 pub enum What {
     /// The intent classifier behind `classify_intent`
     Intent(IntentArgs),
+    /// The intention network behind `predict_intention`, on walks generated in the simulator
+    Intention(super::train_intention::IntentionArgs),
 }
 
 #[derive(Debug, Clone, clap::Args)]
@@ -61,6 +63,7 @@ const DATA_DIR: &str = "skills/data/intents";
 pub fn run(what: &What) -> ExitCode {
     match what {
         What::Intent(intent) => run_intent(intent),
+        What::Intention(intention) => super::train_intention::run(intention),
     }
 }
 
