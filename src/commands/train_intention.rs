@@ -7,6 +7,8 @@
 //! architectures with and without normalisation on the same split and prints the table
 //! instead of writing weights. Exit codes: 0 trained, 2 on errors.
 
+#![allow(clippy::disallowed_methods, reason = "training times are reported to people; no tree sees them")]
+
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
