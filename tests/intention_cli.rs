@@ -14,7 +14,7 @@ fn a_short_training_writes_weights_that_load() {
     assert_eq!(code, Some(0), "{stdout}\n{stderr}");
     let last = stdout.lines().last().unwrap_or("");
     assert!(last.starts_with("validation accuracy ") && last.ends_with("wrote w.safetensors"), "{stdout}");
-    let bytes = std::fs::read(&dir.join("w.safetensors")).expect("written");
+    let bytes = std::fs::read(dir.join("w.safetensors")).expect("written");
     let model = IntentionModel::from_bytes(&bytes).expect("loads");
     assert_eq!((model.architecture.name(), model.hidden), ("lstm", 30));
 }
@@ -28,5 +28,5 @@ fn too_few_walks_and_an_unknown_network_are_refused() {
     let (code, _, stderr) = arbor_in(&dir, &["train", "intention", "--architecture", "transformer"]);
     assert_eq!(code, Some(2));
     assert!(stderr.contains("`transformer` is not one of lstm, gru, conv, mlp"), "{stderr}");
-    assert!(!&dir.join("w.safetensors").exists());
+    assert!(!dir.join("w.safetensors").exists());
 }
