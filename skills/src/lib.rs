@@ -45,6 +45,10 @@ pub const SKILLS: &[Entry] = &[
     Entry::robot(&faces::detect_face::DETECT_FACE, |s| Box::new(faces::detect_face::DetectFace::new(s.kit()))),
     Entry::robot(&faces::identify_face::IDENTIFY_FACE, |s| Box::new(faces::identify_face::IdentifyFace::new(s.kit()))),
     Entry::robot(&faces::enrol::ENROL, |s| Box::new(faces::enrol::Enrol::new(s.kit()))),
+    // intention
+    Entry::robot(&intention::predict_intention::PREDICT_INTENTION, |s| {
+        Box::new(intention::predict_intention::PredictIntention::new(s.kit()))
+    }),
     // dialogue: `say` needs no robot (the mission passes what it says to the world)
     Entry::free(&dialogue::say::SAY, || Box::new(dialogue::say::Say::new())),
     Entry { spec: &dialogue::classify_intent::CLASSIFY_INTENT, make: Make::IntentModel },

@@ -9,6 +9,7 @@
 
 pub mod features;
 pub mod model;
+pub mod predict_intention;
 
 /// What a person walking near the robot is about to do, as the robot sees it: "left" and
 /// "right" are the robot's.
