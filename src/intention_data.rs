@@ -77,7 +77,7 @@ pub struct DataOptions {
     /// People wandering about besides the actor.
     pub crowd: usize,
     /// People drawn outside the training ranges (taller, shorter, faster, slower) and a
-    /// noisier camera: `arbor eval intention --shift`.
+    /// camera with twice the pixel noise: `arbor eval intention --shift`.
     pub shift: bool,
 }
 
@@ -239,6 +239,9 @@ fn run_episode(base: &Scenario, options: &DataOptions, index: usize) -> Result<E
     let mut rng = SimRng::new(options.seed, Stream::Setup, (1 << 32) + index as u64);
     let mut scenario = base.clone();
     scenario.seed = options.seed.wrapping_mul(1_000_003).wrapping_add(index as u64);
+    if options.shift {
+        scenario.robot.camera.pixel_noise *= 2.0;
+    }
     let name = format!("person_{person}");
     scenario.people = vec![PersonSpec {
         face_seed: hash_name(&name),

@@ -8,6 +8,7 @@ pub mod commands;
 pub mod error_report;
 pub mod fs_loader;
 pub mod intention_data;
+pub mod intention_eval;
 pub mod mission;
 pub mod mock_rules;
 pub mod nav_eval;

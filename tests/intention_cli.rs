@@ -30,3 +30,31 @@ fn too_few_walks_and_an_unknown_network_are_refused() {
     assert!(stderr.contains("`transformer` is not one of lstm, gru, conv, mlp"), "{stderr}");
     assert!(!dir.join("w.safetensors").exists());
 }
+
+#[test]
+fn eval_reports_the_classes_the_curve_and_ends_with_the_accuracy_line() {
+    let dir = temp_dir("eval_intention");
+    let (code, stdout, stderr) = arbor_in(&dir, &["eval", "intention", "--episodes", "18", "--seed", "77"]);
+    assert_eq!(code, Some(0), "{stdout}\n{stderr}");
+    for label in skills::intention::Intention::ALL.map(|i| i.label()) {
+        assert!(stdout.lines().any(|l| l.starts_with(label)), "{label} missing:\n{stdout}");
+    }
+    assert!(stdout.contains("avoiding_left as towards_left: "), "{stdout}");
+    let curve: Vec<&str> = stdout.lines().skip_while(|l| !l.starts_with("early prediction")).skip(1).take(8).collect();
+    assert_eq!(curve.len(), 8, "{stdout}");
+    assert!(curve[0].trim_start().starts_with("4: ") && curve[7].trim_start().starts_with("32: "), "{curve:?}");
+    let last = stdout.lines().last().unwrap_or("");
+    assert!(last.starts_with("accuracy: 0.") && last.ends_with(" windows)"), "{last}");
+}
+
+#[test]
+fn eval_refuses_weights_that_are_not_a_model() {
+    let dir = temp_dir("eval_intention_bad_model");
+    std::fs::write(dir.join("bad.safetensors"), b"nonsense").expect("write");
+    let (code, stdout, stderr) = arbor_in(&dir, &["eval", "intention", "--model", "bad.safetensors"]);
+    assert_eq!(code, Some(2), "{stdout}");
+    assert!(stderr.starts_with("error: bad.safetensors: "), "{stderr}");
+    let (code, _, stderr) = arbor_in(&dir, &["eval", "intention", "--model", "missing.safetensors"]);
+    assert_eq!(code, Some(2));
+    assert!(stderr.starts_with("error: cannot read missing.safetensors: "), "{stderr}");
+}

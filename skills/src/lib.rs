@@ -9,6 +9,7 @@
 //! Learned models are trained by `arbor train` from the repository's data and shipped as
 //! safetensors under `skills/models/`.
 
+pub mod confusion;
 pub mod dialogue;
 pub mod faces;
 pub mod intention;

@@ -18,12 +18,15 @@ use skills::dialogue::intent::builtin::BuiltinModel;
 use skills::dialogue::intent::evaluation::Evaluation;
 use skills::dialogue::intent::{self, Backend, IntentError, IntentModel};
 use skills::dialogue::intent_data;
+use skills::intention::model::IntentionModel;
 use skills::motion::metrics::{self, EpisodeMetrics};
 
 use crate::arg_values::BackendArg;
 use crate::error_report::error_report;
+use crate::intention_data::DataOptions;
+use crate::intention_eval;
 use crate::nav_eval::{self, EvalOptions};
-use crate::output::{eprint_str, print_str};
+use crate::output::{eprint_str, print_str, shown};
 use crate::report::Style;
 use crate::tracking_eval::{self, TrackingOptions};
 
@@ -47,6 +50,30 @@ pub enum What {
     /// Each FILE is a TSV with a header naming the columns `text` and `intent` (or
     /// `label`). Ends with the line `accuracy: 0.xxx (N sentences)`.
     Intents(IntentsArgs),
+    /// The intention network on walks generated afresh: precision, recall, confusion, the
+    /// hard pairs, the early-prediction curve
+    ///
+    /// Ends with the line `accuracy: 0.xxx (N windows)`, over windows of 32 frames.
+    Intention(IntentionArgs),
+}
+
+#[derive(Debug, Clone, clap::Args)]
+pub struct IntentionArgs {
+    /// How many walks to generate (nine interactions a person)
+    #[arg(long, default_value_t = 90)]
+    pub episodes: usize,
+
+    /// The seed of the people and their walks (training uses 1 unless told otherwise)
+    #[arg(long, default_value_t = 1001)]
+    pub seed: u64,
+
+    /// Also measure people drawn outside the training ranges and a noisier camera
+    #[arg(long)]
+    pub shift: bool,
+
+    /// Weights to measure [default: the shipped skills/models/intention.safetensors]
+    #[arg(long, value_name = "FILE.safetensors")]
+    pub model: Option<PathBuf>,
 }
 
 #[derive(Debug, Clone, clap::Args)]
@@ -138,6 +165,7 @@ pub fn run(what: &What) -> ExitCode {
         What::Nav(nav) => run_nav(nav),
         What::Tracking(tracking) => run_tracking(tracking),
         What::Intents(intents) => run_intents(intents),
+        What::Intention(intention) => run_intention(intention),
     }
 }
 
@@ -218,6 +246,40 @@ fn load_world(world: Option<&Path>) -> Result<sim::Scenario, ExitCode> {
         eprint_str(&report);
         ExitCode::from(2)
     })
+}
+
+fn run_intention(args: &IntentionArgs) -> ExitCode {
+    let model = match &args.model {
+        Some(path) => std::fs::read(path)
+            .map_err(|e| format!("cannot read {}: {e}", shown(path)))
+            .and_then(|bytes| IntentionModel::from_bytes(&bytes).map_err(|e| format!("{}: {e}", shown(path))))
+            .map(Arc::new),
+        None => skills::intention::predict_intention::shipped(),
+    };
+    let model = match model {
+        Ok(model) => model,
+        Err(why) => {
+            eprint_str(&format!("error: {why}\n"));
+            return ExitCode::from(2);
+        }
+    };
+    let options = DataOptions { episodes: args.episodes, seed: args.seed, ..Default::default() };
+    print_str(&format!(
+        "generating {} walks (seed {}){} …\n",
+        args.episodes,
+        args.seed,
+        if args.shift { " and as many by shifted people" } else { "" }
+    ));
+    match intention_eval::evaluate(&model, &options, args.shift) {
+        Ok(report) => {
+            print_str(&report.render());
+            ExitCode::SUCCESS
+        }
+        Err(err) => {
+            eprint_str(&format!("error: {err}\n"));
+            ExitCode::from(2)
+        }
+    }
 }
 
 fn run_tracking(args: &TrackingArgs) -> ExitCode {

@@ -4,6 +4,7 @@
 use std::fmt::Write as _;
 
 use super::Intent;
+use crate::confusion::{share, Confusion};
 use crate::dialogue::intent_data::{Example, INTENTS, UNKNOWN};
 
 /// The labels in table order: the intents, then `unknown`.
@@ -18,8 +19,8 @@ fn index_of(label: &str) -> usize {
 /// The counts behind every figure.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Evaluation {
-    /// `confusion[truth][predicted]`, in [`labels`] order.
-    pub confusion: Vec<Vec<usize>>,
+    /// Truth against answer, in [`labels`] order.
+    pub confusion: Confusion,
     /// The sentences the model got wrong: text, truth, prediction.
     pub mistakes: Vec<(String, &'static str, &'static str)>,
 }
@@ -27,13 +28,12 @@ pub struct Evaluation {
 impl Evaluation {
     /// Compares `predicted` with the labels of `examples` (in the same order).
     pub fn new(examples: &[Example], predicted: &[Intent]) -> Evaluation {
-        let n = labels().len();
-        let mut confusion = vec![vec![0; n]; n];
+        let mut confusion = Confusion::new(labels());
         let mut mistakes = Vec::new();
         for (example, intent) in examples.iter().zip(predicted) {
             let truth = index_of(&example.label);
             let guess = index_of(intent.label);
-            confusion[truth][guess] += 1;
+            confusion.add(truth, guess);
             if truth != guess {
                 mistakes.push((example.text.clone(), labels()[truth], labels()[guess]));
             }
@@ -42,18 +42,16 @@ impl Evaluation {
     }
 
     pub fn sentences(&self) -> usize {
-        self.confusion.iter().flatten().sum()
+        self.confusion.total()
     }
 
     fn right(&self, rows: std::ops::Range<usize>) -> (usize, usize) {
-        let right = rows.clone().map(|i| self.confusion[i][i]).sum();
-        let all = rows.map(|i| self.confusion[i].iter().sum::<usize>()).sum();
-        (right, all)
+        self.confusion.right(rows)
     }
 
     /// The share labelled right, of all sentences.
     pub fn accuracy(&self) -> f64 {
-        share(self.right(0..labels().len()))
+        self.confusion.accuracy()
     }
 
     /// The share labelled right, of the sentences that are one of the intents; `None`
@@ -72,39 +70,14 @@ impl Evaluation {
     /// Precision and recall of a label (`None` when nothing was predicted as it, or when
     /// no sentence is it).
     pub fn precision_recall(&self, label: usize) -> (Option<f64>, Option<f64>) {
-        let predicted: usize = self.confusion.iter().map(|row| row[label]).sum();
-        let actual: usize = self.confusion[label].iter().sum();
-        let right = self.confusion[label][label];
-        ((predicted > 0).then(|| share((right, predicted))), (actual > 0).then(|| share((right, actual))))
+        self.confusion.precision_recall(label)
     }
 
     /// The report: per-label precision and recall, the confusion matrix, the mistakes
     /// (at most `show_mistakes`), and last `accuracy: 0.xxx (N sentences)`.
     pub fn render(&self, show_mistakes: usize) -> String {
         let labels = labels();
-        let width = labels.iter().map(|l| l.len()).max().unwrap_or(7).max(9);
-        let figure = |x: Option<f64>| x.map_or_else(|| "-".to_string(), |x| format!("{x:.3}"));
-        let mut out = String::new();
-        let _ = writeln!(out, "{:<width$}  precision  recall  sentences", "label");
-        for (i, label) in labels.iter().enumerate() {
-            let (precision, recall) = self.precision_recall(i);
-            let actual: usize = self.confusion[i].iter().sum();
-            let _ = writeln!(out, "{label:<width$}  {:>9}  {:>6}  {actual:>9}", figure(precision), figure(recall));
-        }
-        let _ = writeln!(out, "\nconfusion (rows: the truth, columns: the answer)");
-        let short: Vec<String> = labels.iter().map(|l| l.chars().take(8).collect()).collect();
-        let _ = write!(out, "{:<width$}", "");
-        for name in &short {
-            let _ = write!(out, " {name:>8}");
-        }
-        out.push('\n');
-        for (label, row) in labels.iter().zip(&self.confusion) {
-            let _ = write!(out, "{label:<width$}");
-            for count in row {
-                let _ = write!(out, " {count:>8}");
-            }
-            out.push('\n');
-        }
+        let mut out = self.confusion.table("sentences");
         if !self.mistakes.is_empty() && show_mistakes > 0 {
             let _ = writeln!(out, "\nmistakes ({}):", self.mistakes.len());
             for (text, truth, guess) in self.mistakes.iter().take(show_mistakes) {
@@ -125,14 +98,6 @@ impl Evaluation {
         }
         let _ = writeln!(out, "accuracy: {:.3} ({} sentences)", self.accuracy(), self.sentences());
         out
-    }
-}
-
-fn share((n, of): (usize, usize)) -> f64 {
-    if of == 0 {
-        0.0
-    } else {
-        n as f64 / of as f64
     }
 }
 

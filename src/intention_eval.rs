@@ -1,0 +1,133 @@
+//! `arbor eval intention`: the intention network measured on walks generated afresh.
+//!
+//! The walks come from [`crate::intention_data`] with the evaluation's own seed: other
+//! people, other walks than any training saw. The headline figure is over windows of the
+//! full 32 frames; the early-prediction curve reads the same walks through shorter windows
+//! (the last k frames, for windows that had at least k). With `--shift`, the same count of
+//! walks by people drawn outside the training ranges is measured too, and the drop said.
+
+use std::fmt::Write as _;
+
+use skills::confusion::Confusion;
+use skills::intention::features::{Scaling, WINDOW};
+use skills::intention::model::{argmax, IntentionModel, ModelError, Windows};
+use skills::intention::Intention;
+
+use crate::intention_data::{self, DataError, DataOptions, Episode};
+
+/// Frames seen, for the early-prediction curve.
+pub const CURVE: [usize; 8] = [4, 8, 12, 16, 20, 24, 28, 32];
+
+/// Pairs the original found hard, reported apart: how often one was read as the other.
+const HARD_PAIRS: [(Intention, Intention); 4] = [
+    (Intention::AvoidingLeft, Intention::TowardsLeft),
+    (Intention::AvoidingRight, Intention::TowardsRight),
+    (Intention::CrossingLeft, Intention::Leaving),
+    (Intention::CrossingRight, Intention::Leaving),
+];
+
+#[derive(Debug, thiserror::Error)]
+pub enum IntentionEvalError {
+    #[error(transparent)]
+    Data(#[from] DataError),
+    #[error("the network failed: {0}")]
+    Model(#[from] ModelError),
+}
+
+/// What the evaluation measured.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IntentionReport {
+    pub walks: usize,
+    pub seed: u64,
+    /// Over full windows.
+    pub confusion: Confusion,
+    /// `(frames, accuracy, windows)`.
+    pub curve: Vec<(usize, f64, usize)>,
+    /// Accuracy over full windows of people outside the training ranges, when asked.
+    pub shifted: Option<(f64, usize)>,
+}
+
+/// Measures `model` on `options.episodes` fresh walks (and as many shifted ones when
+/// `shift`).
+pub fn evaluate(
+    model: &IntentionModel,
+    options: &DataOptions,
+    shift: bool,
+) -> Result<IntentionReport, IntentionEvalError> {
+    let episodes = intention_data::generate(options, |_| {})?;
+    let mut confusion = Confusion::new(Intention::ALL.iter().map(|i| i.label()).collect());
+    let full = full_windows(&episodes, WINDOW);
+    for (p, &truth) in model.probabilities(&full)?.iter().zip(&full.labels) {
+        confusion.add(truth as usize, argmax(p));
+    }
+    let mut curve = Vec::with_capacity(CURVE.len());
+    for frames in CURVE {
+        let windows = full_windows(&episodes, frames);
+        curve.push((frames, model.accuracy(&windows)?, windows.len()));
+    }
+    let shifted = if shift {
+        let shifted = intention_data::generate(&DataOptions { shift: true, ..*options }, |_| {})?;
+        let windows = full_windows(&shifted, WINDOW);
+        Some((model.accuracy(&windows)?, windows.len()))
+    } else {
+        None
+    };
+    Ok(IntentionReport { walks: episodes.len(), seed: options.seed, confusion, curve, shifted })
+}
+
+/// The windows that saw at least `frames` frames, cut to their last `frames`.
+fn full_windows(episodes: &[Episode], frames: usize) -> Windows {
+    let mut out = Windows::default();
+    let width = intention_data::image_width();
+    for episode in episodes {
+        for (run, end) in episode.windows().filter(|(_, end)| end + 1 >= frames) {
+            let window = &run.frames[end + 1 - frames..=end];
+            out.push(&skills::intention::features::window_features(window, Scaling::Body, width), episode.intention);
+        }
+    }
+    out
+}
+
+impl IntentionReport {
+    /// The report as `arbor eval intention` prints it, ending with the accuracy line.
+    pub fn render(&self) -> String {
+        let mut out = format!(
+            "walks: {} (seed {}), windows of {WINDOW} frames: {}\n\n",
+            self.walks,
+            self.seed,
+            self.confusion.total()
+        );
+        out.push_str(&self.confusion.table("windows"));
+        out.push_str("\nhard pairs (windows of the first read as the second, and back):\n");
+        for (a, b) in HARD_PAIRS {
+            let (ia, ib) = (a.index(), b.index());
+            let counts = &self.confusion.counts;
+            let _ = writeln!(
+                out,
+                "  {} as {}: {} of {}; {} as {}: {} of {}",
+                a.label(),
+                b.label(),
+                counts[ia][ib],
+                counts[ia].iter().sum::<usize>(),
+                b.label(),
+                a.label(),
+                counts[ib][ia],
+                counts[ib].iter().sum::<usize>()
+            );
+        }
+        out.push_str("\nearly prediction (frames seen: accuracy, windows):\n");
+        for (frames, accuracy, windows) in &self.curve {
+            let _ = writeln!(out, "  {frames:>2}: {accuracy:.3} ({windows})");
+        }
+        let accuracy = self.confusion.accuracy();
+        if let Some((shifted, windows)) = self.shifted {
+            let _ = writeln!(
+                out,
+                "\nshifted people (taller, shorter, faster, slower than any trained on): {shifted:.3} ({windows} windows), {:+.1} points",
+                (shifted - accuracy) * 100.0
+            );
+        }
+        let _ = writeln!(out, "\naccuracy: {accuracy:.3} ({} windows)", self.confusion.total());
+        out
+    }
+}
