@@ -18,7 +18,8 @@ use crate::motion::values::PersonKey;
 
 use lang::catalog::{Field, NodeSpec, PortSpec, PortType};
 
-/// Frames a track needs before the prediction is made: half a window.
+/// Frames a track needs before the prediction is made: half a window, where the
+/// early-prediction curve of `arbor eval intention` reaches 0.85 (docs/SKILLS.md).
 pub const ENOUGH_FRAMES: usize = 16;
 
 /// Predicts what a tracked person is about to do.
