@@ -59,6 +59,11 @@ fn the_tour_visits_three_stops_and_ends_at_home_seed_2() {
 }
 
 #[test]
+fn the_corridor_greeter_reads_each_passer_by_seed_1() {
+    check("examples/corridor_greeter", 1);
+}
+
+#[test]
 fn the_station_master_serves_five_visitors_seed_1() {
     check("examples/station_master", 1);
 }
@@ -188,7 +193,9 @@ fn halting_navigate_stops_the_robot_within_one_control_step() {
 /// what the robot does must come with redrawn pictures.
 #[test]
 fn the_committed_mission_pictures_are_what_the_readme_commands_draw() {
-    for (example, flags) in [("guide", ""), ("tour", ""), ("station_master", " --intents builtin")] {
+    for (example, flags) in
+        [("guide", ""), ("tour", ""), ("station_master", " --intents builtin"), ("corridor_greeter", "")]
+    {
         let root = Path::new(env!("CARGO_MANIFEST_DIR"));
         let readme = std::fs::read_to_string(root.join("examples").join(example).join("README.md")).expect("readme");
         let command = format!("arbor run examples/{example}{flags} --render examples/{example}/run.svg");
