@@ -7,6 +7,7 @@ pub mod arg_values;
 pub mod commands;
 pub mod error_report;
 pub mod fs_loader;
+pub mod greeter_eval;
 pub mod intention_data;
 pub mod intention_eval;
 pub mod mission;

@@ -58,3 +58,21 @@ fn eval_refuses_weights_that_are_not_a_model() {
     assert_eq!(code, Some(2));
     assert!(stderr.starts_with("error: cannot read missing.safetensors: "), "{stderr}");
 }
+
+#[test]
+fn the_greeter_is_scored_on_generated_visits() {
+    let dir = temp_dir("eval_greeter");
+    let (code, stdout, stderr) = arbor_in(&dir, &["eval", "corridor_greeter", "--episodes", "2", "--seed", "5"]);
+    assert_eq!(code, Some(0), "{stdout}\n{stderr}");
+    let counted: usize = stdout
+        .lines()
+        .filter(|l| skills::intention::Intention::ALL.iter().any(|i| l.starts_with(i.label())))
+        .map(|l| l.split_whitespace().skip(1).filter_map(|n| n.parse::<usize>().ok()).sum::<usize>())
+        .sum();
+    assert_eq!(counted, 6, "two episodes of three visitors:\n{stdout}");
+    let last = stdout.lines().last().unwrap_or("");
+    assert!(last.starts_with("right: ") && last.ends_with(" (6 visitors)"), "{last}");
+    let (code, _, stderr) = arbor_in(&dir, &["eval", "corridor_greeter", "--episodes", "0"]);
+    assert_eq!(code, Some(2));
+    assert!(stderr.contains("at least one episode is needed"), "{stderr}");
+}

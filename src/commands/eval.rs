@@ -55,6 +55,24 @@ pub enum What {
     ///
     /// Ends with the line `accuracy: 0.xxx (N windows)`, over windows of 32 frames.
     Intention(IntentionArgs),
+    /// The corridor greeter mission on generated visits: did it greet the right people
+    /// and nobody else?
+    ///
+    /// Three visitors an episode, each acting out an interaction drawn at random. Ends with
+    /// the line `right: 0.xxx (N visitors)`.
+    #[command(name = "corridor_greeter")]
+    CorridorGreeter(GreeterArgs),
+}
+
+#[derive(Debug, Clone, clap::Args)]
+pub struct GreeterArgs {
+    /// How many episodes of three visitors
+    #[arg(long, default_value_t = 50)]
+    pub episodes: usize,
+
+    /// The seed of the visitors
+    #[arg(long, default_value_t = 2001)]
+    pub seed: u64,
 }
 
 #[derive(Debug, Clone, clap::Args)]
@@ -166,6 +184,7 @@ pub fn run(what: &What) -> ExitCode {
         What::Tracking(tracking) => run_tracking(tracking),
         What::Intents(intents) => run_intents(intents),
         What::Intention(intention) => run_intention(intention),
+        What::CorridorGreeter(greeter) => run_greeter(greeter),
     }
 }
 
@@ -246,6 +265,23 @@ fn load_world(world: Option<&Path>) -> Result<sim::Scenario, ExitCode> {
         eprint_str(&report);
         ExitCode::from(2)
     })
+}
+
+fn run_greeter(args: &GreeterArgs) -> ExitCode {
+    print_str(&format!(
+        "running the corridor greeter on {} episodes of 3 visitors (seed {}) …\n",
+        args.episodes, args.seed
+    ));
+    match crate::greeter_eval::evaluate(args.episodes, args.seed) {
+        Ok(report) => {
+            print_str(&report.render());
+            ExitCode::SUCCESS
+        }
+        Err(err) => {
+            eprint_str(&format!("error: {err}\n"));
+            ExitCode::from(2)
+        }
+    }
 }
 
 fn run_intention(args: &IntentionArgs) -> ExitCode {
