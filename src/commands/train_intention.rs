@@ -45,7 +45,7 @@ pub struct IntentionArgs {
     #[arg(long)]
     pub raw: bool,
 
-    /// Train every architecture with and without normalisation and print the table
+    /// Train every architecture on each kind of keypoints and print the table
     /// (writes nothing)
     #[arg(long)]
     pub compare: bool,
@@ -111,7 +111,7 @@ fn train(args: &IntentionArgs) -> Result<(), TrainIntentionError> {
         print_str(
             "| network | keypoints | validation accuracy | best epoch | training time |\n|---|---|---:|---:|---:|\n",
         );
-        for scaling in [Scaling::Body, Scaling::Image] {
+        for scaling in [Scaling::Body, Scaling::Shape, Scaling::Image] {
             for architecture in Architecture::ALL {
                 let settings = Settings { architecture, ..settings };
                 let (_, figures) = fit(&episodes, scaling, &settings, false)?;
@@ -142,7 +142,8 @@ fn train(args: &IntentionArgs) -> Result<(), TrainIntentionError> {
 
 fn scaling_name(scaling: Scaling) -> &'static str {
     match scaling {
-        Scaling::Body => "normalised",
+        Scaling::Body => "normalised, with place",
+        Scaling::Shape => "normalised",
         Scaling::Image => "pixels",
     }
 }

@@ -8,22 +8,29 @@
 //! is padded at the front with frames in which nothing was seen, so that every window has
 //! one shape and an early prediction reads the same way as a late one.
 //!
-//! [`Scaling::Body`] (the default) is the normalisation: the coordinates are taken
-//! relative to the window's body centre (the mean over its frames of the neck, else the
-//! middle of the shoulders and hips it saw) and divided by the window's body size (the
-//! median torso length, neck to mid-hip, in pixels). So a tall person near the robot and
-//! a short one far away give the same numbers for the same walk, while what moves within
-//! the window — drifting across the image, growing as they come closer — stays in them.
-//! [`Scaling::Image`] keeps the pixels (divided by the image width, for the optimiser's
-//! sake): the comparison's "without normalisation".
+//! [`Scaling::Shape`] is the normalisation: the coordinates are taken relative to the
+//! window's body centre (the mean over its frames of the neck, else the middle of the
+//! shoulders and hips it saw) and divided by the window's body size (the median torso
+//! length, neck to mid-hip, in pixels). So a tall person near the robot and a short one
+//! far away give the same numbers for the same walk, while what moves within the window —
+//! drifting, growing as they come closer — stays in them. [`Scaling::Body`] (the default)
+//! adds, per frame, where the body is in the image and how big it looks (its centre and
+//! torso length over the image width), which the shape alone throws away and which tells
+//! a walk past the robot from a walk to its side. [`Scaling::Image`] keeps the pixels
+//! (divided by the image width, for the optimiser's sake): the comparison's "without
+//! normalisation". The last [`PLACE_FEATURES`] numbers of a frame are the place; they
+//! are 0 but for [`Scaling::Body`].
 
 use crate::robot::KEYPOINTS;
 
 /// Frames a window holds: the original's sliding window.
 pub const WINDOW: usize = 32;
 
-/// Numbers per frame: x, y and seen, for each of the 18 keypoints.
-pub const FRAME_FEATURES: usize = KEYPOINTS * 3;
+/// Numbers per frame for the body's place in the image: its centre (x, y) and torso length.
+pub const PLACE_FEATURES: usize = 3;
+
+/// Numbers per frame: x, y and seen, for each of the 18 keypoints, then the place.
+pub const FRAME_FEATURES: usize = KEYPOINTS * 3 + PLACE_FEATURES;
 
 /// One frame's keypoints as the tracker keeps them.
 pub type Keypoints = [[f32; 3]; KEYPOINTS];
@@ -41,8 +48,10 @@ const MIRROR_PAIRS: [(usize, usize); 8] = [(2, 5), (3, 6), (4, 7), (8, 11), (9, 
 /// How the coordinates are scaled.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Scaling {
-    /// Relative to the window's body centre, in units of its torso length.
+    /// [`Scaling::Shape`], and the body's place and size in the image each frame.
     Body,
+    /// Relative to the window's body centre, in units of its torso length.
+    Shape,
     /// Pixels divided by the image width: no normalisation.
     Image,
 }
@@ -60,13 +69,14 @@ pub fn window_features(frames: &[Keypoints], scaling: Scaling, image_width: f32)
     let frames = &frames[frames.len().saturating_sub(WINDOW)..];
     let mut out = vec![0.0f32; WINDOW * FRAME_FEATURES];
     let (centre, size) = match scaling {
-        Scaling::Body => match body_frame(frames) {
+        Scaling::Body | Scaling::Shape => match body_frame(frames) {
             Some(frame) => frame,
             // nothing of a body was seen: every frame reads as missed
             None => return out,
         },
         Scaling::Image => ([0.0, 0.0], image_width.max(1.0)),
     };
+    let width = image_width.max(1.0);
     let pad = WINDOW - frames.len();
     for (t, keypoints) in frames.iter().enumerate() {
         let row = &mut out[(pad + t) * FRAME_FEATURES..(pad + t + 1) * FRAME_FEATURES];
@@ -77,8 +87,39 @@ pub fn window_features(frames: &[Keypoints], scaling: Scaling, image_width: f32)
                 row[k * 3 + 2] = 1.0;
             }
         }
+        if scaling == Scaling::Body {
+            let (centre, torso) = frame_body(keypoints);
+            if let Some(c) = centre {
+                // about the image's centre line, so that a mirror image negates it
+                row[KEYPOINTS * 3] = c[0] / width - 0.5;
+                row[KEYPOINTS * 3 + 1] = c[1] / width;
+            }
+            row[KEYPOINTS * 3 + 2] = torso.unwrap_or(0.0) / width;
+        }
     }
     out
+}
+
+/// One frame's body centre (the neck, else mid-shoulders, else mid-hips) and torso length
+/// (neck to mid-hip), in pixels, where seen.
+fn frame_body(keypoints: &Keypoints) -> (Option<[f32; 2]>, Option<f32>) {
+    let middle = |a: usize, b: usize| match (seen(&keypoints[a]), seen(&keypoints[b])) {
+        (true, true) => Some([(keypoints[a][0] + keypoints[b][0]) / 2.0, (keypoints[a][1] + keypoints[b][1]) / 2.0]),
+        (true, false) => Some([keypoints[a][0], keypoints[a][1]]),
+        (false, true) => Some([keypoints[b][0], keypoints[b][1]]),
+        (false, false) => None,
+    };
+    let neck = if seen(&keypoints[NECK]) {
+        Some([keypoints[NECK][0], keypoints[NECK][1]])
+    } else {
+        middle(R_SHOULDER, L_SHOULDER)
+    };
+    let hip = middle(R_HIP, L_HIP);
+    let torso = match (neck, hip) {
+        (Some(n), Some(h)) => Some(((n[0] - h[0]).powi(2) + (n[1] - h[1]).powi(2)).sqrt()),
+        (Some(_), None) | (None, Some(_)) | (None, None) => None,
+    };
+    (neck.or(hip), torso)
 }
 
 /// The window's body centre and size in pixels, or `None` when no frame shows a torso.
@@ -86,26 +127,9 @@ fn body_frame(frames: &[Keypoints]) -> Option<([f32; 2], f32)> {
     let mut centres = Vec::with_capacity(frames.len());
     let mut torsos = Vec::with_capacity(frames.len());
     for keypoints in frames {
-        let middle = |a: usize, b: usize| match (seen(&keypoints[a]), seen(&keypoints[b])) {
-            (true, true) => {
-                Some([(keypoints[a][0] + keypoints[b][0]) / 2.0, (keypoints[a][1] + keypoints[b][1]) / 2.0])
-            }
-            (true, false) => Some([keypoints[a][0], keypoints[a][1]]),
-            (false, true) => Some([keypoints[b][0], keypoints[b][1]]),
-            (false, false) => None,
-        };
-        let neck = if seen(&keypoints[NECK]) {
-            Some([keypoints[NECK][0], keypoints[NECK][1]])
-        } else {
-            middle(R_SHOULDER, L_SHOULDER)
-        };
-        let hip = middle(R_HIP, L_HIP);
-        if let Some(centre) = neck.or(hip) {
-            centres.push(centre);
-        }
-        if let (Some(n), Some(h)) = (neck, hip) {
-            torsos.push(((n[0] - h[0]).powi(2) + (n[1] - h[1]).powi(2)).sqrt());
-        }
+        let (centre, torso) = frame_body(keypoints);
+        centres.extend(centre);
+        torsos.extend(torso);
     }
     if centres.is_empty() {
         return None;
@@ -130,6 +154,7 @@ pub fn mirrored(features: &[f32]) -> Vec<f32> {
         for k in 0..KEYPOINTS {
             row[k * 3] = -row[k * 3];
         }
+        row[KEYPOINTS * 3] = -row[KEYPOINTS * 3];
         for (a, b) in MIRROR_PAIRS {
             for c in 0..3 {
                 row.swap(a * 3 + c, b * 3 + c);
@@ -164,11 +189,22 @@ mod tests {
         // near: big and low in the image; far: a third the size, elsewhere
         let near: Vec<Keypoints> = (0..WINDOW).map(|t| body(300.0 + 3.0 * t as f32, 200.0, 90.0)).collect();
         let far: Vec<Keypoints> = (0..WINDOW).map(|t| body(100.0 + 1.0 * t as f32, 240.0, 30.0)).collect();
-        let a = window_features(&near, Scaling::Body, 640.0);
-        let b = window_features(&far, Scaling::Body, 640.0);
+        let a = window_features(&near, Scaling::Shape, 640.0);
+        let b = window_features(&far, Scaling::Shape, 640.0);
         for (x, y) in a.iter().zip(&b) {
             assert!((x - y).abs() < 1e-4, "{x} vs {y}");
         }
+        // with the place, the same shape near or far: only the place differs
+        let (place_a, place_b) =
+            (window_features(&near, Scaling::Body, 640.0), window_features(&far, Scaling::Body, 640.0));
+        let place = KEYPOINTS * 3;
+        for t in 0..WINDOW {
+            assert_eq!(frame(&place_a, t)[..place], frame(&a, t)[..place]);
+            assert!((frame(&place_a, t)[place + 2] - 90.0 / 640.0).abs() < 1e-6, "the torso over the width");
+            assert!((frame(&place_b, t)[place + 2] - 30.0 / 640.0).abs() < 1e-6);
+            assert!((frame(&place_a, t)[place] - ((300.0 + 3.0 * t as f32) / 640.0 - 0.5)).abs() < 1e-6);
+        }
+        assert!(frame(&a, 0)[place..].iter().all(|x| *x == 0.0), "no place without Scaling::Body");
         // the drift across the image is kept: the first and last necks differ
         assert!(frame(&a, WINDOW - 1)[NECK * 3] - frame(&a, 0)[NECK * 3] > 0.9);
         // without normalisation they differ
@@ -217,6 +253,8 @@ mod tests {
         let features = window_features(&frames, Scaling::Body, 640.0);
         let mirror = mirrored(&features);
         let (a, m) = (frame(&features, 3), frame(&mirror, 3));
+        assert_eq!(m[KEYPOINTS * 3], -a[KEYPOINTS * 3], "the place is mirrored too");
+        assert_eq!(m[KEYPOINTS * 3 + 2], a[KEYPOINTS * 3 + 2]);
         assert_eq!(m[L_SHOULDER * 3], -a[R_SHOULDER * 3]);
         assert_eq!(m[L_SHOULDER * 3 + 1], a[R_SHOULDER * 3 + 1]);
         assert_eq!(m[NECK * 3], -a[NECK * 3]);
