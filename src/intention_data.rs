@@ -17,8 +17,6 @@
 //! come from another seed: other people, other walks.
 
 use std::path::Path;
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
 
 use sim::geometry::Pose;
 use sim::map::GridError;
@@ -175,26 +173,13 @@ pub fn generate(options: &DataOptions, done: impl Fn(usize) + Sync) -> Result<Ve
         return Err(DataError::NoEpisodes);
     }
     let base = hall();
-    let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<Result<Episode, DataError>>>> = Mutex::new(vec![None; options.episodes]);
-    let workers = std::thread::available_parallelism().map_or(1, |n| n.get()).min(options.episodes);
-    std::thread::scope(|scope| {
-        for _ in 0..workers {
-            scope.spawn(|| loop {
-                let index = next.fetch_add(1, Ordering::Relaxed);
-                if index >= options.episodes {
-                    break;
-                }
-                let episode = run_episode(&base, options, index);
-                done(index);
-                if let Some(slot) = results.lock().unwrap_or_else(|p| p.into_inner()).get_mut(index) {
-                    *slot = Some(episode);
-                }
-            });
-        }
-    });
-    let results = results.into_inner().unwrap_or_else(|p| p.into_inner());
-    results.into_iter().map(|r| r.unwrap_or(Err(DataError::NoEpisodes))).collect()
+    crate::parallel::in_order(options.episodes, |index| {
+        let episode = run_episode(&base, options, index);
+        done(index);
+        episode
+    })
+    .into_iter()
+    .collect()
 }
 
 /// A person of the study: drawn once per person, the same in each of their walks.

@@ -14,6 +14,7 @@ pub mod mission;
 pub mod mock_rules;
 pub mod nav_eval;
 pub mod output;
+pub mod parallel;
 pub mod picture;
 pub mod program;
 pub mod repl;

@@ -12,9 +12,6 @@
 //! An episode is a pure function of the world, the seed and its index, so episodes run on
 //! every core and the results do not depend on how many there are.
 
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
-
 use nalgebra::Point2;
 use sim::geometry::Pose;
 use sim::map::GridError;
@@ -85,8 +82,6 @@ pub enum NavEvalError {
     /// An episode's world has no map to plan on.
     #[error(transparent)]
     EpisodeMap(GridError),
-    #[error("an episode did not run")]
-    DidNotRun,
 }
 
 impl Arena {
@@ -244,30 +239,16 @@ pub fn evaluate(
     done: impl Fn(usize, &EpisodeMetrics) + Sync,
 ) -> Result<Vec<EpisodeMetrics>, NavEvalError> {
     let arena = Arena::new(base)?;
-    let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<Result<EpisodeMetrics, NavEvalError>>>> =
-        Mutex::new((0..options.episodes).map(|_| None).collect());
-    let workers = std::thread::available_parallelism().map_or(1, |n| n.get()).min(options.episodes.max(1));
-    std::thread::scope(|scope| {
-        for _ in 0..workers {
-            scope.spawn(|| loop {
-                let index = next.fetch_add(1, Ordering::Relaxed);
-                if index >= options.episodes {
-                    break;
-                }
-                let result = match arena.setup(options, index) {
-                    Some(setup) => arena.run(&setup, options),
-                    None => Err(NavEvalError::NoStartAndGoal(index)),
-                };
-                if let Ok(metrics) = &result {
-                    done(index, metrics);
-                }
-                if let Some(slot) = results.lock().unwrap_or_else(|p| p.into_inner()).get_mut(index) {
-                    *slot = Some(result);
-                }
-            });
+    crate::parallel::in_order(options.episodes, |index| {
+        let result = match arena.setup(options, index) {
+            Some(setup) => arena.run(&setup, options),
+            None => Err(NavEvalError::NoStartAndGoal(index)),
+        };
+        if let Ok(metrics) = &result {
+            done(index, metrics);
         }
-    });
-    let results = results.into_inner().unwrap_or_else(|p| p.into_inner());
-    results.into_iter().map(|r| r.unwrap_or(Err(NavEvalError::DidNotRun))).collect()
+        result
+    })
+    .into_iter()
+    .collect()
 }

@@ -272,9 +272,14 @@ fn run_greeter(args: &GreeterArgs) -> ExitCode {
         "running the corridor greeter on {} episodes of 3 visitors (seed {}) …\n",
         args.episodes, args.seed
     ));
-    match crate::greeter_eval::evaluate(args.episodes, args.seed) {
-        Ok(report) => {
-            print_str(&report.render());
+    print_report(crate::greeter_eval::evaluate(args.episodes, args.seed).map(|report| report.render()))
+}
+
+/// A report printed, or the error that stopped it: exit 0 or 2.
+fn print_report(report: Result<String, impl std::fmt::Display>) -> ExitCode {
+    match report {
+        Ok(text) => {
+            print_str(&text);
             ExitCode::SUCCESS
         }
         Err(err) => {
@@ -306,16 +311,7 @@ fn run_intention(args: &IntentionArgs) -> ExitCode {
         args.seed,
         if args.shift { " and as many by shifted people" } else { "" }
     ));
-    match intention_eval::evaluate(&model, &options, args.shift) {
-        Ok(report) => {
-            print_str(&report.render());
-            ExitCode::SUCCESS
-        }
-        Err(err) => {
-            eprint_str(&format!("error: {err}\n"));
-            ExitCode::from(2)
-        }
-    }
+    print_report(intention_eval::evaluate(&model, &options, args.shift).map(|report| report.render()))
 }
 
 fn run_tracking(args: &TrackingArgs) -> ExitCode {
