@@ -60,11 +60,7 @@ pub fn evaluate(
     for (p, &truth) in model.probabilities(&full)?.iter().zip(&full.labels) {
         confusion.add(truth as usize, argmax(p));
     }
-    let mut curve = Vec::with_capacity(CURVE.len());
-    for frames in CURVE {
-        let windows = full_windows(&episodes, frames);
-        curve.push((frames, model.accuracy(&windows)?, windows.len()));
-    }
+    let curve = curve(model, &episodes)?;
     let shifted = if shift {
         let shifted = intention_data::generate(&DataOptions { shift: true, ..*options }, |_| {})?;
         let windows = full_windows(&shifted, WINDOW);
@@ -73,6 +69,19 @@ pub fn evaluate(
         None
     };
     Ok(IntentionReport { walks: episodes.len(), seed: options.seed, confusion, curve, shifted })
+}
+
+/// The early-prediction curve over `episodes`: for each count of [`CURVE`], the accuracy
+/// over the windows that saw that many frames, cut to their last that many, and how many
+/// windows that was.
+pub fn curve(model: &IntentionModel, episodes: &[Episode]) -> Result<Vec<(usize, f64, usize)>, ModelError> {
+    CURVE
+        .iter()
+        .map(|&frames| {
+            let windows = full_windows(episodes, frames);
+            Ok((frames, model.accuracy(&windows)?, windows.len()))
+        })
+        .collect()
 }
 
 /// The windows that saw at least `frames` frames, cut to their last `frames`.

@@ -129,6 +129,16 @@ fn train(args: &IntentionArgs) -> Result<(), TrainIntentionError> {
     }
     let scaling = if args.raw { Scaling::Image } else { Scaling::Body };
     let (model, figures) = fit(&episodes, scaling, &settings, true)?;
+    if scaling == Scaling::Body {
+        // how many frames are enough for `predict_intention`, judged on validation only
+        let validation: Vec<_> =
+            episodes.iter().filter(|e| intention_data::split_of(e.person) == Split::Validation).cloned().collect();
+        let points: Vec<String> = crate::intention_eval::curve(&model, &validation)?
+            .iter()
+            .map(|(frames, accuracy, _)| format!("{frames}: {accuracy:.3}"))
+            .collect();
+        print_str(&format!("validation early prediction (frames seen: accuracy): {}\n", points.join(", ")));
+    }
     model.save(&out)?;
     print_str(&format!(
         "validation accuracy {:.3} at epoch {} ({:.0} s of training); wrote {}\n",
