@@ -333,21 +333,27 @@ pub fn image_width() -> f32 {
 }
 
 /// The windows of `episodes` on `side` (all of them for `None`), every `stride`-th of each
-/// run, at most `frames` frames long (the early-prediction curve's shorter views), as
-/// features; with `mirror`, each again as its mirror image under the mirrored label.
+/// run, as features; with `mirror`, each again as its mirror image under the mirrored
+/// label. `cut: None` takes every window, up to [`WINDOW`] frames long (a young track's
+/// shorter); `Some(k)` only those that saw at least `k` frames, cut to their last `k` (the
+/// early-prediction curve's views).
 pub fn windows(
     episodes: &[Episode],
     side: Option<Split>,
     scaling: Scaling,
     stride: usize,
-    frames: usize,
+    cut: Option<usize>,
     mirror: bool,
 ) -> Windows {
     let width = image_width();
     let mut out = Windows::default();
     for episode in episodes.iter().filter(|e| side.is_none_or(|side| split_of(e.person) == side)) {
         for (run, end) in episode.windows().filter(|(_, end)| end % stride.max(1) == 0) {
-            let n = (end + 1).min(WINDOW).min(frames.max(1));
+            let n = match cut {
+                None => (end + 1).min(WINDOW),
+                Some(k) if end + 1 >= k => k,
+                Some(_) => continue,
+            };
             let features = window_features(&run.frames[end + 1 - n..=end], scaling, width);
             out.push(&features, episode.intention);
             if mirror {

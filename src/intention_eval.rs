@@ -8,9 +8,10 @@
 
 use std::fmt::Write as _;
 
+use skills::confusion::argmax;
 use skills::confusion::Confusion;
 use skills::intention::features::{Scaling, WINDOW};
-use skills::intention::model::{argmax, IntentionModel, ModelError, Windows};
+use skills::intention::model::{IntentionModel, ModelError, Windows};
 use skills::intention::Intention;
 
 use crate::intention_data::{self, DataError, DataOptions, Episode};
@@ -84,17 +85,10 @@ pub fn curve(model: &IntentionModel, episodes: &[Episode]) -> Result<Vec<(usize,
         .collect()
 }
 
-/// The windows that saw at least `frames` frames, cut to their last `frames`.
+/// The windows that saw at least `frames` frames, cut to their last `frames`, as the
+/// shipped network reads them.
 fn full_windows(episodes: &[Episode], frames: usize) -> Windows {
-    let mut out = Windows::default();
-    let width = intention_data::image_width();
-    for episode in episodes {
-        for (run, end) in episode.windows().filter(|(_, end)| end + 1 >= frames) {
-            let window = &run.frames[end + 1 - frames..=end];
-            out.push(&skills::intention::features::window_features(window, Scaling::Body, width), episode.intention);
-        }
-    }
-    out
+    intention_data::windows(episodes, None, Scaling::Body, 1, Some(frames), false)
 }
 
 impl IntentionReport {

@@ -86,6 +86,11 @@ impl Confusion {
     }
 }
 
+/// A classifier's answer: the index of the largest score (the first of equals).
+pub fn argmax(values: &[f32]) -> usize {
+    values.iter().enumerate().fold((0, f32::MIN), |best, (i, &v)| if v > best.1 { (i, v) } else { best }).0
+}
+
 /// `n / of`, 0 when there is nothing.
 pub fn share((n, of): (usize, usize)) -> f64 {
     if of == 0 {

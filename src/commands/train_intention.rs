@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
-use skills::intention::features::{Scaling, WINDOW};
+use skills::intention::features::Scaling;
 use skills::intention::model::{self, Architecture, IntentionModel, ModelError, Settings};
 
 use crate::error_report::error_report;
@@ -165,8 +165,8 @@ fn fit(
     settings: &Settings,
     verbose: bool,
 ) -> Result<(IntentionModel, (f64, usize, f64)), TrainIntentionError> {
-    let train = intention_data::windows(episodes, Some(Split::Train), scaling, STRIDE, WINDOW, true);
-    let validation = intention_data::windows(episodes, Some(Split::Validation), scaling, 1, WINDOW, false);
+    let train = intention_data::windows(episodes, Some(Split::Train), scaling, STRIDE, None, true);
+    let validation = intention_data::windows(episodes, Some(Split::Validation), scaling, 1, None, false);
     if verbose {
         print_str(&format!(
             "training a {} of {} units on {} windows (mirrored included), validating on {}\n",
@@ -185,10 +185,6 @@ fn fit(
             ));
         }
     })?;
-    let best = epochs.iter().fold(None::<&model::Epoch>, |best, e| match best {
-        Some(b) if b.validation_accuracy >= e.validation_accuracy => Some(b),
-        Some(_) | None => Some(e),
-    });
-    let (accuracy, epoch) = best.map_or((0.0, 0), |b| (b.validation_accuracy, b.epoch));
+    let (accuracy, epoch) = model::best_epoch(&epochs).map_or((0.0, 0), |b| (b.validation_accuracy, b.epoch));
     Ok((model, (accuracy, epoch, started.elapsed().as_secs_f64())))
 }

@@ -60,7 +60,4 @@ pub fn identify(db: Option<&FaceDb>, embedding: &[f32]) -> Identity {
     }
 }
 
-/// `x` to three decimals: records are read by people in traces.
-pub(crate) fn rounded(x: f64) -> rhai::Dynamic {
-    ((x * 1000.0).round() / 1000.0).into()
-}
+pub(crate) use crate::motion::values::rounded;

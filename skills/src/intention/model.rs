@@ -18,6 +18,7 @@ use rand_pcg::Pcg64Mcg;
 
 use super::features::{FRAME_FEATURES, WINDOW};
 use super::Intention;
+use crate::confusion::argmax;
 
 /// Classes the networks tell apart.
 pub const CLASSES: usize = Intention::ALL.len();
@@ -279,9 +280,13 @@ impl IntentionModel {
     }
 }
 
-/// The index of the largest number (the first of equals).
-pub fn argmax(values: &[f32]) -> usize {
-    values.iter().enumerate().fold((0, f32::MIN), |best, (i, &v)| if v > best.1 { (i, v) } else { best }).0
+/// The epoch with the best validation accuracy (the first of equals): the one whose
+/// weights [`train`] keeps.
+pub fn best_epoch(epochs: &[Epoch]) -> Option<&Epoch> {
+    epochs.iter().fold(None, |best: Option<&Epoch>, e| match best {
+        Some(b) if b.validation_accuracy >= e.validation_accuracy => Some(b),
+        Some(_) | None => Some(e),
+    })
 }
 
 /// One epoch's figures.
@@ -309,7 +314,7 @@ pub fn train(
     let mut rng = Pcg64Mcg::seed_from_u64(settings.seed ^ 0x5eed);
     let mut order: Vec<usize> = (0..train.len()).collect();
     let mut epochs = Vec::with_capacity(settings.epochs);
-    let mut best: Option<(f64, HashMap<String, Tensor>)> = None;
+    let mut kept: Option<HashMap<String, Tensor>> = None;
     for epoch in 1..=settings.epochs {
         // Fisher–Yates from the seeded generator
         for i in (1..order.len()).rev() {
@@ -327,14 +332,14 @@ pub fn train(
         let figures = Epoch { epoch, loss: total / batches.max(1) as f64, validation_accuracy };
         progress(&figures);
         epochs.push(figures);
-        if best.as_ref().is_none_or(|(accuracy, _)| validation_accuracy > *accuracy) {
+        if best_epoch(&epochs).is_some_and(|best| best.epoch == epoch) {
             let data = model.varmap.data().lock().unwrap_or_else(|p| p.into_inner());
             let weights =
                 data.iter().map(|(n, v)| Ok((n.clone(), v.as_tensor().copy()?))).collect::<Result<_, ModelError>>()?;
-            best = Some((validation_accuracy, weights));
+            kept = Some(weights);
         }
     }
-    if let Some((_, weights)) = best {
+    if let Some(weights) = kept {
         let data = model.varmap.data().lock().unwrap_or_else(|p| p.into_inner());
         for (name, var) in data.iter() {
             if let Some(tensor) = weights.get(name) {

@@ -1,7 +1,7 @@
 //! `predict_intention(person) -> intention`: what a tracked person is about to do, read
 //! from their body's keypoints over the track's last camera frames.
 //!
-//! It reads only the tracker's keypoints of the person's track (`Perception::tracks`), the
+//! It reads only the tracker's keypoints of the person's track (`Perception::keypoints`), the
 //! window's features as `features` makes them, and the shipped network
 //! (`skills/models/intention.safetensors`, written by `arbor train intention`).
 
@@ -11,10 +11,11 @@ use rhai::Map;
 use runtime::{Inputs, Skill, SkillContext, SkillError, Status};
 
 use super::features::{window_features, Keypoints, Scaling, WINDOW};
-use super::model::{argmax, IntentionModel, Windows};
+use super::model::{IntentionModel, Windows};
 use super::Intention;
+use crate::confusion::argmax;
 use crate::motion::kit::MotionKit;
-use crate::motion::values::PersonKey;
+use crate::motion::values::{rounded, PersonKey};
 
 use lang::catalog::{Field, NodeSpec, PortSpec, PortType};
 
@@ -91,38 +92,31 @@ impl PredictIntention {
         let Some(key) = self.who.clone() else {
             return Err(SkillError::new("predict_intention was ticked without being started"));
         };
-        let id = key.find(&self.kit.people()).map(|p| p.id.clone());
-        let track =
-            id.and_then(|id| self.kit.perception().tracks().into_iter().find(|t| t.confirmed && t.label() == id));
-        let Some(track) = track else {
+        let Some(person) = key.find(&self.kit.people()).map(|p| p.id.clone()) else {
             ctx.explain_failure(format!("{} is not tracked", key.label()));
             return Ok(Status::Failure);
         };
-        if track.keypoints.len() < ENOUGH_FRAMES {
+        let perception = self.kit.perception();
+        let frames: Vec<Keypoints> = perception.keypoints(&person).iter().map(|f| f.keypoints).collect();
+        if frames.len() < ENOUGH_FRAMES {
             return Ok(Status::Running);
         }
-        let frames: Vec<Keypoints> = track.keypoints.iter().map(|f| f.keypoints).collect();
-        let width = crate::robot::lock(self.kit.robot()).camera().intrinsics.width as f32;
+        let width = perception.intrinsics().width as f32;
         let model = shipped().map_err(SkillError::new)?;
         let prediction = predict(&model, &frames, width).map_err(SkillError::new)?;
         let mut probabilities = Map::new();
         for (intention, p) in Intention::ALL.iter().zip(&prediction.probabilities) {
-            probabilities.insert(intention.label().into(), rounded(*p).into());
+            probabilities.insert(intention.label().into(), rounded(f64::from(*p)));
         }
         let confidence = prediction.probabilities.get(prediction.intention.index()).copied().unwrap_or(0.0);
         let mut record = Map::new();
         record.insert("label".into(), prediction.intention.label().into());
-        record.insert("confidence".into(), rounded(confidence).into());
+        record.insert("confidence".into(), rounded(f64::from(confidence)));
         record.insert("probabilities".into(), probabilities.into());
         record.insert("frames".into(), (prediction.frames as i64).into());
         ctx.set_output(record.into());
         Ok(Status::Success)
     }
-}
-
-/// A probability to three decimals, as people read it in a trace.
-fn rounded(p: f32) -> f64 {
-    (f64::from(p) * 1000.0).round() / 1000.0
 }
 
 impl Skill for PredictIntention {

@@ -134,9 +134,10 @@ impl PersonKey {
     }
 }
 
-/// `x` to the millimetre (or milliradian): records are read by people in traces, and a
-/// tracker is not more precise than that.
-fn rounded(x: f64) -> Dynamic {
+/// `x` to three decimals — the millimetre, the milliradian, a thousandth of a
+/// probability: records are read by people in traces, and no sensor or model here is more
+/// precise than that.
+pub(crate) fn rounded(x: f64) -> Dynamic {
     ((x * 1000.0).round() / 1000.0).into()
 }
 

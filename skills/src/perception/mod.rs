@@ -22,7 +22,7 @@ use std::sync::{Arc, Mutex, MutexGuard};
 
 use nalgebra::{Point2, Vector2};
 
-use crate::robot::{Heard, Pose, Robot};
+use crate::robot::{Heard, Intrinsics, Pose, Robot};
 use tracker::{Track, Tracker, TrackerConfig};
 
 /// A person as the robot perceives them now: one confirmed track.
@@ -101,6 +101,8 @@ struct State {
     names: BTreeMap<u64, Recognition>,
     /// What the microphone heard lately, attributed when it was heard.
     lines: Vec<AttributedLine>,
+    /// The camera of the last frame: what its keypoints' pixels mean.
+    intrinsics: Intrinsics,
 }
 
 /// The people tracker and the names it has learnt, shared by the skills of a run.
@@ -122,6 +124,7 @@ impl Perception {
                 faces: Vec::new(),
                 names: BTreeMap::new(),
                 lines: Vec::new(),
+                intrinsics: Intrinsics::default(),
             }),
         })
     }
@@ -159,6 +162,7 @@ impl Perception {
         }
         state.lines.retain(|l| l.heard.time >= time - LINES_KEPT);
         state.pose = pose;
+        state.intrinsics = camera.intrinsics;
         let faces = camera
             .detections
             .iter()
@@ -207,6 +211,11 @@ impl Perception {
     /// The faces in the camera's last frame.
     pub fn faces(&self) -> Vec<SeenFace> {
         self.lock().faces.clone()
+    }
+
+    /// The camera the keypoints were seen with (its last frame's; the default before any).
+    pub fn intrinsics(&self) -> Intrinsics {
+        self.lock().intrinsics
     }
 
     /// The last `frames` keypoint frames of track `id`, oldest first.

@@ -225,10 +225,7 @@ pub fn choose_threshold(in_scope: &[(Vec<f32>, usize)], out_of_scope: &[Vec<f32>
     (low + candidates[last]) / 2.0
 }
 
-/// The index of the largest number (the first of equals).
-pub fn argmax(values: &[f32]) -> usize {
-    values.iter().enumerate().fold((0, f32::MIN), |best, (i, &v)| if v > best.1 { (i, v) } else { best }).0
-}
+pub use crate::confusion::argmax;
 
 /// splitmix64: the seeded generator for weights and dropout masks.
 ///
