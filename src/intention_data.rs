@@ -4,10 +4,11 @@
 //! One episode is one person acting out one interaction in a hall, laid out from 8 to
 //! 10 m in front of the robot as the original filmed it (leaving starts beside the robot),
 //! with other people wandering about to hide them now and then. People differ in height,
-//! build and walking speed, and the simulator varies each walk's lateral offsets. The
-//! robot stands still; at every camera frame its tracker takes the frame, and the track
-//! that follows the actor gives its keypoints — with the camera's noise, missed joints and
-//! occlusion — exactly as a skill would read them.
+//! build and walking speed, and the simulator varies each walk's lateral offsets, the
+//! bearing it starts from and the foot it starts on. The robot stands still; at every
+//! camera frame its tracker takes the frame, and the track that follows the actor gives
+//! its keypoints — with the camera's noise, missed joints and occlusion — exactly as a
+//! skill would read them.
 //!
 //! This module is on the evaluators' side of the seam: it reads the simulator's truth to
 //! know which track is the actor and what they are doing, to label; the features are only
@@ -18,6 +19,8 @@
 
 use std::path::Path;
 
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64Mcg;
 use sim::geometry::Pose;
 use sim::map::GridError;
 use sim::rng::{hash_name, SimRng, Stream};
@@ -74,8 +77,8 @@ pub struct DataOptions {
     pub hz: f64,
     /// People wandering about besides the actor.
     pub crowd: usize,
-    /// People drawn outside the training ranges (taller, shorter, faster, slower) and a
-    /// camera with twice the pixel noise: `arbor eval intention --shift`.
+    /// People outside the training ranges, one [`Shift`] each in turn:
+    /// `arbor eval intention --shift`.
     pub shift: bool,
 }
 
@@ -107,6 +110,8 @@ pub struct Episode {
     pub index: usize,
     pub person: usize,
     pub intention: Intention,
+    /// How the person lies outside the training ranges, in a shifted study.
+    pub shift: Option<Shift>,
     /// The actor's track's keypoints, one entry a camera frame that saw them, in runs of
     /// one track each (a new run when the tracker lost the actor and started a new track).
     pub runs: Vec<Run>,
@@ -182,6 +187,47 @@ pub fn generate(options: &DataOptions, done: impl Fn(usize) + Sync) -> Result<Ve
     .collect()
 }
 
+/// How a shifted person lies outside what training saw: one way each, so that the drop
+/// can be told apart by cause.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Shift {
+    /// Up to 15 cm taller than the tallest trained on.
+    Taller,
+    /// Up to 15 cm shorter than the shortest.
+    Shorter,
+    /// Up to 0.3 m/s faster than the fastest.
+    Faster,
+    /// Up to 0.3 m/s slower than the slowest.
+    Slower,
+    /// A usual person, seen by a camera with twice the pixel noise.
+    Noisier,
+}
+
+impl Shift {
+    pub const ALL: [Shift; 5] = [Shift::Taller, Shift::Shorter, Shift::Faster, Shift::Slower, Shift::Noisier];
+
+    /// Person `person`'s shift: the kinds in turn, moved on by one every five people, so
+    /// that any ten people have each kind twice and the validation people (every fifth)
+    /// have every kind too.
+    pub fn of(person: usize) -> Shift {
+        Shift::ALL[(person + person / 5) % Shift::ALL.len()]
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Shift::Taller => "taller",
+            Shift::Shorter => "shorter",
+            Shift::Faster => "faster",
+            Shift::Slower => "slower",
+            Shift::Noisier => "noisier camera",
+        }
+    }
+}
+
+/// How far outside the training ranges shifted people are drawn: metres of height, m/s.
+const SHIFT_HEIGHT: f64 = 0.15;
+const SHIFT_SPEED: f64 = 0.3;
+
 /// A person of the study: drawn once per person, the same in each of their walks.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Walker {
@@ -191,29 +237,26 @@ pub struct Walker {
 }
 
 impl Walker {
-    /// Person `person` of the seed's study; under `shift`, outside the training ranges.
+    /// Person `person` of the seed's study; under `shift`, outside the training ranges in
+    /// the way of [`Shift::of`] (a [`Shift::Noisier`] person is a usual one).
     pub fn draw(seed: u64, person: usize, shift: bool) -> Walker {
         let mut rng = SimRng::new(seed, Stream::Setup, person as u64);
-        let outside = |rng: &mut SimRng, (lo, hi): (f64, f64), margin: f64| {
-            if rng.range(0.0, 1.0) < 0.5 {
-                rng.range(lo - margin, lo)
-            } else {
-                rng.range(hi, hi + margin)
-            }
+        let mut walker = Walker {
+            height: rng.range(HEIGHT.0, HEIGHT.1),
+            radius: rng.range(RADIUS.0, RADIUS.1),
+            speed: rng.range(SPEED.0, SPEED.1),
         };
         if shift {
-            Walker {
-                height: outside(&mut rng, HEIGHT, 0.15),
-                radius: rng.range(RADIUS.0, RADIUS.1),
-                speed: outside(&mut rng, SPEED, 0.3),
-            }
-        } else {
-            Walker {
-                height: rng.range(HEIGHT.0, HEIGHT.1),
-                radius: rng.range(RADIUS.0, RADIUS.1),
-                speed: rng.range(SPEED.0, SPEED.1),
+            let beyond = rng.range(0.0, 1.0);
+            match Shift::of(person) {
+                Shift::Taller => walker.height = HEIGHT.1 + SHIFT_HEIGHT * beyond,
+                Shift::Shorter => walker.height = HEIGHT.0 - SHIFT_HEIGHT * beyond,
+                Shift::Faster => walker.speed = SPEED.1 + SHIFT_SPEED * beyond,
+                Shift::Slower => walker.speed = SPEED.0 - SHIFT_SPEED * beyond,
+                Shift::Noisier => {}
             }
         }
+        walker
     }
 }
 
@@ -224,7 +267,8 @@ fn run_episode(base: &Scenario, options: &DataOptions, index: usize) -> Result<E
     let mut rng = SimRng::new(options.seed, Stream::Setup, (1 << 32) + index as u64);
     let mut scenario = base.clone();
     scenario.seed = options.seed.wrapping_mul(1_000_003).wrapping_add(index as u64);
-    if options.shift {
+    let shift = options.shift.then(|| Shift::of(person));
+    if shift == Some(Shift::Noisier) {
         scenario.robot.camera.pixel_noise *= 2.0;
     }
     let name = format!("person_{person}");
@@ -324,7 +368,7 @@ fn run_episode(base: &Scenario, options: &DataOptions, index: usize) -> Result<E
             run.acting.push(acting);
         }
     }
-    Ok(Episode { index, person, intention, runs })
+    Ok(Episode { index, person, intention, shift, runs })
 }
 
 /// What the hall's camera image is wide, pixels: [`Scaling::Image`] divides by it.
@@ -332,36 +376,100 @@ pub fn image_width() -> f32 {
     hall().robot.camera.width_px as f32
 }
 
+/// Which views of each window [`windows`] gives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Views {
+    /// Every window as the skill reads it: up to [`WINDOW`] frames (a young track's fewer).
+    Whole,
+    /// Only the windows that saw at least `k` frames, cut to their last `k`: the
+    /// early-prediction curve's views.
+    Last(usize),
+    /// Each window whole and once more cut shorter and played back faster or slower:
+    /// `n` frames, `n` drawn from [`SHORTEST`] to as many as the run holds, at a rate drawn
+    /// from [`RATES`] (seeded by the episode). Training for early prediction, so that a
+    /// short window is not only ever the start of a walk, and for walkers quicker or
+    /// slower than any in the study.
+    WholeAndVaried,
+}
+
+/// How much faster or slower [`Views::WholeAndVaried`] plays a view back: its rate is
+/// drawn evenly in log between these (chosen on the shifted validation people: 0.7–1.4
+/// lost 1.3 points there, this 0.6).
+pub const RATES: (f64, f64) = (0.5, 1.6);
+
+/// The shortest window [`Views::WholeAndVaried`] cuts to, frames.
+pub const SHORTEST: usize = 4;
+
 /// The windows of `episodes` on `side` (all of them for `None`), every `stride`-th of each
-/// run, as features; with `mirror`, each again as its mirror image under the mirrored
-/// label. `cut: None` takes every window, up to [`WINDOW`] frames long (a young track's
-/// shorter); `Some(k)` only those that saw at least `k` frames, cut to their last `k` (the
-/// early-prediction curve's views).
+/// run, as features, in the views asked for; with `mirror`, each again as its mirror image
+/// under the mirrored label.
 pub fn windows(
     episodes: &[Episode],
     side: Option<Split>,
     scaling: Scaling,
     stride: usize,
-    cut: Option<usize>,
+    views: Views,
     mirror: bool,
 ) -> Windows {
     let width = image_width();
     let mut out = Windows::default();
+    let mut push = |frames: &[Keypoints], intention: Intention| {
+        let features = window_features(frames, scaling, width);
+        out.push(&features, intention);
+        if mirror {
+            out.push(&mirrored(&features), intention.mirrored());
+        }
+    };
     for episode in episodes.iter().filter(|e| side.is_none_or(|side| split_of(e.person) == side)) {
+        let mut rng = Pcg64Mcg::seed_from_u64(episode.index as u64);
         for (run, end) in episode.windows().filter(|(_, end)| end % stride.max(1) == 0) {
-            let n = match cut {
-                None => (end + 1).min(WINDOW),
-                Some(k) if end + 1 >= k => k,
-                Some(_) => continue,
+            let seen = (end + 1).min(WINDOW);
+            let n = match views {
+                Views::Whole | Views::WholeAndVaried => seen,
+                Views::Last(k) if end + 1 >= k => k,
+                Views::Last(_) => continue,
             };
-            let features = window_features(&run.frames[end + 1 - n..=end], scaling, width);
-            out.push(&features, episode.intention);
-            if mirror {
-                out.push(&mirrored(&features), episode.intention.mirrored());
+            push(&run.frames[end + 1 - n..=end], episode.intention);
+            if views == Views::WholeAndVaried && seen > SHORTEST {
+                let rate = (rng.random_range(RATES.0.ln()..RATES.1.ln())).exp();
+                // as many frames as the run holds at that rate, and at most a window
+                let most = ((end as f64 / rate).floor() as usize + 1).min(WINDOW);
+                if most > SHORTEST {
+                    let shorter = rng.random_range(SHORTEST..=most);
+                    push(&played_at(&run.frames[..=end], shorter, rate), episode.intention);
+                }
             }
         }
     }
     out
+}
+
+/// The last `n` frames of `frames` played back at `rate` (2: twice as fast), oldest first:
+/// frame `i` is taken `(n − 1 − i) × rate` frames before the last, a joint between two
+/// frames interpolated where both saw it, else taken from the nearer one if it did.
+fn played_at(frames: &[Keypoints], n: usize, rate: f64) -> Vec<Keypoints> {
+    let last = frames.len() - 1;
+    (0..n)
+        .filter_map(|i| {
+            let at = last as f64 - (n - 1 - i) as f64 * rate;
+            if at < 0.0 {
+                return None;
+            }
+            let lo = at.floor() as usize;
+            let hi = (lo + 1).min(last);
+            let w = (at - lo as f64) as f32;
+            let mut out = frames[lo];
+            for (k, point) in out.iter_mut().enumerate() {
+                let (a, b) = (frames[lo][k], frames[hi][k]);
+                *point = match (a[2] > 0.0, b[2] > 0.0) {
+                    (true, true) => [a[0] + (b[0] - a[0]) * w, a[1] + (b[1] - a[1]) * w, a[2] + (b[2] - a[2]) * w],
+                    (true, false) | (false, true) | (false, false) if w > 0.5 => b,
+                    (true, false) | (false, true) | (false, false) => a,
+                };
+            }
+            Some(out)
+        })
+        .collect()
 }
 
 #[cfg(test)]
@@ -397,13 +505,61 @@ mod tests {
     }
 
     #[test]
-    fn shifted_people_are_outside_the_training_ranges() {
+    fn shifted_people_are_outside_the_training_ranges_one_way_each() {
         for person in 0..50 {
             let usual = Walker::draw(3, person, false);
             assert!((HEIGHT.0..=HEIGHT.1).contains(&usual.height) && (SPEED.0..=SPEED.1).contains(&usual.speed));
             let shifted = Walker::draw(3, person, true);
-            assert!(!(HEIGHT.0 < shifted.height && shifted.height < HEIGHT.1), "{shifted:?}");
-            assert!(!(SPEED.0 < shifted.speed && shifted.speed < SPEED.1), "{shifted:?}");
+            let tall = (HEIGHT.0..=HEIGHT.1).contains(&shifted.height);
+            let fast = (SPEED.0..=SPEED.1).contains(&shifted.speed);
+            let (height_inside, speed_inside) = match Shift::of(person) {
+                Shift::Taller | Shift::Shorter => (false, true),
+                Shift::Faster | Shift::Slower => (true, false),
+                Shift::Noisier => (true, true),
+            };
+            assert_eq!((tall, fast), (height_inside, speed_inside), "{:?}: {shifted:?}", Shift::of(person));
         }
+    }
+
+    #[test]
+    fn ten_people_and_the_validation_people_meet_every_shift() {
+        for people in [(0..10).collect::<Vec<_>>(), (0..25).filter(|&p| split_of(p) == Split::Validation).collect()] {
+            for kind in Shift::ALL {
+                assert!(people.iter().any(|&p| Shift::of(p) == kind), "{kind:?} missing from {people:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn varied_views_come_beside_the_whole_ones_and_are_seeded() {
+        let options = DataOptions { episodes: 9, crowd: 0, ..DataOptions::default() };
+        let episodes = generate(&options, |_| {}).expect("generates");
+        let whole = windows(&episodes, None, Scaling::Body, 3, Views::Whole, false);
+        let both = windows(&episodes, None, Scaling::Body, 3, Views::WholeAndVaried, false);
+        assert!(both.len() > whole.len() && both.len() <= 2 * whole.len(), "{} of {}", both.len(), whole.len());
+        assert_eq!(both, windows(&episodes, None, Scaling::Body, 3, Views::WholeAndVaried, false));
+    }
+
+    #[test]
+    fn played_back_twice_as_fast_a_view_takes_every_other_frame_and_half_way_between() {
+        let frame = |t: f32, seen: bool| -> Keypoints {
+            let mut k = [[0.0; 3]; 18];
+            k[0] = [t, 2.0 * t, 0.9];
+            k[1] = if seen { [t, t, 0.8] } else { [0.0; 3] };
+            k
+        };
+        let frames: Vec<Keypoints> = (0..10).map(|t| frame(t as f32, t % 3 != 1)).collect();
+        let fast = played_at(&frames, 4, 2.0);
+        let firsts: Vec<f32> = fast.iter().map(|k| k[0][0]).collect();
+        assert_eq!(firsts, vec![3.0, 5.0, 7.0, 9.0]);
+        // at half speed: between frames, joints seen on both sides interpolated
+        let slow = played_at(&frames, 3, 0.5);
+        assert_eq!(slow.iter().map(|k| k[0][0]).collect::<Vec<_>>(), vec![8.0, 8.5, 9.0]);
+        assert_eq!(slow[1][0], [8.5, 17.0, 0.9]);
+        // frame 7 missed joint 1: between 7 and 8 it comes from the nearer frame's
+        let between = played_at(&frames[..9], 3, 0.4);
+        assert_eq!(between.iter().map(|k| k[1]).collect::<Vec<_>>(), vec![[0.0; 3], [8.0, 8.0, 0.8], [8.0, 8.0, 0.8]]);
+        // a view longer than the run at its rate starts with the run
+        assert_eq!(played_at(&frames, 8, 2.0).len(), 5);
     }
 }

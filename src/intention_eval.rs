@@ -4,7 +4,8 @@
 //! people, other walks than any training saw. The headline figure is over windows of the
 //! full 32 frames; the early-prediction curve reads the same walks through shorter windows
 //! (the last k frames, for windows that had at least k). With `--shift`, the same count of
-//! walks by people drawn outside the training ranges is measured too, and the drop said.
+//! walks by people outside the training ranges is measured too — each person shifted one
+//! way, so that the drop is told apart by cause — and the drop said.
 
 use std::fmt::Write as _;
 
@@ -14,7 +15,7 @@ use skills::intention::features::{Scaling, WINDOW};
 use skills::intention::model::{IntentionModel, ModelError, Windows};
 use skills::intention::Intention;
 
-use crate::intention_data::{self, DataError, DataOptions, Episode};
+use crate::intention_data::{self, DataError, DataOptions, Episode, Shift, Views};
 
 /// Frames seen, for the early-prediction curve.
 pub const CURVE: [usize; 8] = [4, 8, 12, 16, 20, 24, 28, 32];
@@ -44,8 +45,16 @@ pub struct IntentionReport {
     pub confusion: Confusion,
     /// `(frames, accuracy, windows)`.
     pub curve: Vec<(usize, f64, usize)>,
-    /// Accuracy over full windows of people outside the training ranges, when asked.
-    pub shifted: Option<(f64, usize)>,
+    /// Over full windows of people outside the training ranges, when asked: all of them,
+    /// then each way of being outside, as `(accuracy, windows)`.
+    pub shifted: Option<Shifted>,
+}
+
+/// The shifted study's figures.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Shifted {
+    pub all: (f64, usize),
+    pub by_kind: Vec<(Shift, f64, usize)>,
 }
 
 /// Measures `model` on `options.episodes` fresh walks (and as many shifted ones when
@@ -64,12 +73,46 @@ pub fn evaluate(
     let curve = curve(model, &episodes)?;
     let shifted = if shift {
         let shifted = intention_data::generate(&DataOptions { shift: true, ..*options }, |_| {})?;
-        let windows = full_windows(&shifted, WINDOW);
-        Some((model.accuracy(&windows)?, windows.len()))
+        Some(measure_shifted(model, &shifted)?)
     } else {
         None
     };
     Ok(IntentionReport { walks: episodes.len(), seed: options.seed, confusion, curve, shifted })
+}
+
+/// The accuracy over full windows of shifted walks: all of them, then each way.
+pub fn measure_shifted(model: &IntentionModel, shifted: &[Episode]) -> Result<Shifted, ModelError> {
+    let windows = full_windows(shifted, WINDOW);
+    let all = (model.accuracy(&windows)?, windows.len());
+    let mut by_kind = Vec::new();
+    for kind in Shift::ALL {
+        let theirs: Vec<Episode> = shifted.iter().filter(|e| e.shift == Some(kind)).cloned().collect();
+        let windows = full_windows(&theirs, WINDOW);
+        if !windows.is_empty() {
+            by_kind.push((kind, model.accuracy(&windows)?, windows.len()));
+        }
+    }
+    Ok(Shifted { all, by_kind })
+}
+
+impl Shifted {
+    /// The lines that say the drop from `accuracy`, the usual people's.
+    pub fn render(&self, accuracy: f64) -> String {
+        let (all, windows) = self.all;
+        let mut out = format!(
+            "shifted people (outside the training ranges, one way each): {all:.3} ({windows} windows), {:+.1} points\n",
+            (all - accuracy) * 100.0
+        );
+        for (kind, shifted, windows) in &self.by_kind {
+            let _ = writeln!(
+                out,
+                "  {:<15} {shifted:.3} ({windows} windows), {:+.1} points",
+                format!("{}:", kind.name()),
+                (shifted - accuracy) * 100.0
+            );
+        }
+        out
+    }
 }
 
 /// The early-prediction curve over `episodes`: for each count of [`CURVE`], the accuracy
@@ -88,7 +131,7 @@ pub fn curve(model: &IntentionModel, episodes: &[Episode]) -> Result<Vec<(usize,
 /// The windows that saw at least `frames` frames, cut to their last `frames`, as the
 /// shipped network reads them.
 fn full_windows(episodes: &[Episode], frames: usize) -> Windows {
-    intention_data::windows(episodes, None, Scaling::Body, 1, Some(frames), false)
+    intention_data::windows(episodes, None, Scaling::Body, 1, Views::Last(frames), false)
 }
 
 impl IntentionReport {
@@ -123,12 +166,9 @@ impl IntentionReport {
             let _ = writeln!(out, "  {frames:>2}: {accuracy:.3} ({windows})");
         }
         let accuracy = self.confusion.accuracy();
-        if let Some((shifted, windows)) = self.shifted {
-            let _ = writeln!(
-                out,
-                "\nshifted people (taller, shorter, faster, slower than any trained on): {shifted:.3} ({windows} windows), {:+.1} points",
-                (shifted - accuracy) * 100.0
-            );
+        if let Some(shifted) = &self.shifted {
+            out.push('\n');
+            out.push_str(&shifted.render(accuracy));
         }
         let _ = writeln!(out, "\naccuracy: {accuracy:.3} ({} windows)", self.confusion.total());
         out

@@ -5,6 +5,7 @@
 
 pub mod arg_values;
 pub mod commands;
+pub mod confusion_plot;
 pub mod error_report;
 pub mod fs_loader;
 pub mod greeter_eval;

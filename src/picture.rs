@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use sim::render::{self, RenderOptions};
+use sim::render::{self, Picture, RenderOptions};
 use sim::{Recording, Scenario};
 
 use crate::error_report::error_report;
@@ -70,6 +70,18 @@ pub fn write(
         Format::Svg => render::svg(scenario, recording, options).into_bytes(),
         Format::Png => render::png(scenario, recording, options).map_err(PictureError::Encode)?,
     };
-    stdx::fs::write_atomically(path, &bytes)
-        .map_err(|source| PictureError::Unwritable { path: path.to_owned(), source })
+    save(path, &bytes)
+}
+
+/// Writes a laid-out picture (a chart, not a run) in `format` over `path`.
+pub fn write_picture(path: &Path, picture: &Picture, format: Format) -> Result<(), PictureError> {
+    let bytes = match format {
+        Format::Svg => render::picture_svg(picture).into_bytes(),
+        Format::Png => render::picture_png(picture).map_err(PictureError::Encode)?,
+    };
+    save(path, &bytes)
+}
+
+fn save(path: &Path, bytes: &[u8]) -> Result<(), PictureError> {
+    stdx::fs::write_atomically(path, bytes).map_err(|source| PictureError::Unwritable { path: path.to_owned(), source })
 }

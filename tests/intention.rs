@@ -6,7 +6,7 @@ mod support;
 use std::fs;
 use std::path::Path;
 
-use arbor::intention_data::{self, DataOptions};
+use arbor::intention_data::{self, DataOptions, Views};
 use skills::intention::features::{Scaling, WINDOW};
 use skills::intention::predict_intention::{shipped, ENOUGH_FRAMES};
 use skills::intention::Intention;
@@ -57,7 +57,7 @@ fn the_shipped_network_beats_any_constant_answer_on_walks_it_never_saw() {
     let model = shipped().expect("the shipped weights load");
     let options = DataOptions { episodes: 27, seed: 9_001, ..DataOptions::default() };
     let episodes = intention_data::generate(&options, |_| {}).expect("generates");
-    let windows = intention_data::windows(&episodes, None, Scaling::Body, 2, None, false);
+    let windows = intention_data::windows(&episodes, None, Scaling::Body, 2, Views::Whole, false);
     let accuracy = model.accuracy(&windows).expect("runs");
     // a constant answer is right as often as its class is common
     let mut counts = [0usize; Intention::ALL.len()];

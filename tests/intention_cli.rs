@@ -32,9 +32,12 @@ fn too_few_walks_and_an_unknown_network_are_refused() {
 }
 
 #[test]
-fn eval_reports_the_classes_the_curve_and_ends_with_the_accuracy_line() {
+fn eval_reports_the_classes_the_curve_the_shift_and_ends_with_the_accuracy_line() {
     let dir = temp_dir("eval_intention");
-    let (code, stdout, stderr) = arbor_in(&dir, &["eval", "intention", "--episodes", "18", "--seed", "77"]);
+    let (code, stdout, stderr) = arbor_in(
+        &dir,
+        &["eval", "intention", "--episodes", "18", "--seed", "77", "--shift", "--plot", "confusion.png"],
+    );
     assert_eq!(code, Some(0), "{stdout}\n{stderr}");
     for label in skills::intention::Intention::ALL.map(|i| i.label()) {
         assert!(stdout.lines().any(|l| l.starts_with(label)), "{label} missing:\n{stdout}");
@@ -43,8 +46,28 @@ fn eval_reports_the_classes_the_curve_and_ends_with_the_accuracy_line() {
     let curve: Vec<&str> = stdout.lines().skip_while(|l| !l.starts_with("early prediction")).skip(1).take(8).collect();
     assert_eq!(curve.len(), 8, "{stdout}");
     assert!(curve[0].trim_start().starts_with("4: ") && curve[7].trim_start().starts_with("32: "), "{curve:?}");
+    // two people, each shifted one way: the first two ways
+    assert!(stdout.contains("shifted people (outside the training ranges, one way each): 0."), "{stdout}");
+    for kind in ["taller:", "shorter:"] {
+        assert!(stdout.lines().any(|l| l.trim_start().starts_with(kind) && l.ends_with(" points")), "{kind}\n{stdout}");
+    }
+    assert!(stdout.contains("wrote the confusion matrix to confusion.png"), "{stdout}");
+    let png = std::fs::read(dir.join("confusion.png")).expect("the plot is written");
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    let size = |at: usize| u32::from_be_bytes([png[at], png[at + 1], png[at + 2], png[at + 3]]);
+    assert!(size(16) > 600 && size(20) > 600, "{} × {}", size(16), size(20));
     let last = stdout.lines().last().unwrap_or("");
     assert!(last.starts_with("accuracy: 0.") && last.ends_with(" windows)"), "{last}");
+}
+
+#[test]
+fn a_plot_name_without_a_picture_format_is_refused_before_any_walk() {
+    let dir = temp_dir("eval_intention_plot");
+    let (code, stdout, stderr) = arbor_in(&dir, &["eval", "intention", "--plot", "confusion.jpg"]);
+    assert_eq!(code, Some(2), "{stdout}");
+    assert!(stderr.contains("cannot tell the picture format of `confusion.jpg`"), "{stderr}");
+    assert!(stderr.contains("name it `….svg` or `….png`"), "{stderr}");
+    assert!(!stdout.contains("generating"), "{stdout}");
 }
 
 #[test]

@@ -1,20 +1,20 @@
-# A hall, 26 × 22 m, with the robot at its post in the middle of the west half, facing
+# A hall, 26 × 23 m, with the robot at its post in the middle of the west half, facing
 # east. Seven people come one after another, thirteen seconds apart, from 9 m away: one
 # walks up to the robot, two head for its sides, two come at it and pass it, two cross in
 # front of it. The robot's camera reaches 12 m, far enough to read them as they come.
 name: corridor greeter
-size: [26, 22]
+size: [26, 23]
 seed: 3
 
 walls:
-  - points: [[0, 0], [26, 0], [26, 22], [0, 22]]
+  - points: [[0, 0], [26, 0], [26, 23], [0, 23]]
     closed: true
     thickness: 0.2
 
 places:
-  - {name: post, at: [8, 11], heading: 0}
-  - {name: left of post, at: [8, 12.3], heading: 0}
-  - {name: right of post, at: [8, 9.7], heading: 0}
+  - {name: post, at: [8, 11.5], heading: 0}
+  - {name: left of post, at: [8, 12.8], heading: 0}
+  - {name: right of post, at: [8, 10.2], heading: 0}
 
 robot:
   start: post

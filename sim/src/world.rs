@@ -7,7 +7,7 @@
 
 use crate::geometry::{Point2, Pose, Vector2};
 use crate::human::face::face_identity;
-use crate::human::mind::{interaction_route, Intent, Mind, Senses};
+use crate::human::mind::{interaction_route, Intent, Mind, RouteJitter, Senses};
 use crate::human::route::Router;
 use crate::human::walk::{desired_velocity, SocialForce, Walker};
 use crate::map::{GridError, OccupancyGrid, StaticMap};
@@ -71,12 +71,19 @@ impl World {
         let seed = scenario.seed;
         let robot_start = scenario.robot.start;
         let mut minds = Vec::new();
+        let mut phases = vec![0.0; scenario.people.len()];
         for (id, person) in scenario.people.iter_mut().enumerate() {
             let mut route = Vec::new();
             if let Behaviour::Interaction { scenario: which, distance } = person.behaviour {
                 let mut rng = SimRng::new(seed, Stream::Person, id as u64);
-                let jitter = (rng.range(-1.0, 1.0), rng.range(-1.0, 1.0));
+                let jitter = RouteJitter {
+                    first: rng.range(-1.0, 1.0),
+                    second: rng.range(-1.0, 1.0),
+                    bearing: rng.range(-1.0, 1.0),
+                };
                 let (start, points) = interaction_route(which, distance, &robot_start, jitter);
+                // people set off at any point of their stride, not all on the same foot
+                phases[id] = rng.range(0.0, 1.0);
                 person.start = start;
                 route = points;
             }
@@ -98,7 +105,7 @@ impl World {
                 face_heading: spec.start.heading,
                 height: spec.height,
                 radius: spec.radius,
-                gait_phase: 0.0,
+                gait_phase: phases[id],
                 reach: 0.0,
                 interaction: match spec.behaviour {
                     Behaviour::Interaction { scenario, .. } => Some(scenario),

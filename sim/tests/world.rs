@@ -320,6 +320,41 @@ fn the_nine_interaction_scenarios_play_out_around_the_robot() {
 }
 
 #[test]
+fn people_acting_out_one_scenario_start_from_other_bearings_on_other_feet() {
+    let mut scenario = room();
+    scenario.size = Vector2::new(30.0, 20.0);
+    scenario.walls.clear();
+    scenario.robot.start = Pose::new(10.0, 10.0, 0.0);
+    for name in ["hal", "ida", "jo", "kim"] {
+        scenario.people.push(person(
+            name,
+            (0.0, 0.0),
+            Behaviour::Interaction { scenario: Interaction::Meet, distance: 8.0 },
+        ));
+    }
+    let world = World::new(scenario);
+    let robot = world.robot().pose;
+    let bearings: Vec<f64> = world
+        .people()
+        .iter()
+        .map(|p| {
+            let local = robot.to_local(p.position);
+            local.y.atan2(local.x)
+        })
+        .collect();
+    let phases: Vec<f64> = world.people().iter().map(|p| p.gait_phase).collect();
+    for i in 0..bearings.len() {
+        // within the 5° and the 0.3 m of lateral offset at 8 m the simulator varies by
+        assert!(bearings[i].abs() < 5f64.to_radians() + (0.3f64 / 8.0).atan() + 1e-9, "{bearings:?}");
+        assert!((0.0..1.0).contains(&phases[i]), "{phases:?}");
+        for j in 0..i {
+            assert!((bearings[i] - bearings[j]).abs() > 1e-6, "{bearings:?}");
+            assert!((phases[i] - phases[j]).abs() > 1e-6, "{phases:?}");
+        }
+    }
+}
+
+#[test]
 fn the_scan_sees_walls_and_people_at_their_distances() {
     let mut scenario = room();
     scenario.robot.scan.noise = 0.0;

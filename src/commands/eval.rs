@@ -29,6 +29,7 @@ use crate::nav_eval::{self, EvalOptions};
 use crate::output::{eprint_str, print_str, shown};
 use crate::report::Style;
 use crate::tracking_eval::{self, TrackingOptions};
+use crate::{confusion_plot, picture};
 
 /// The world `arbor eval nav` uses without `--world`: the station hall, built in so that
 /// the command works from any folder.
@@ -92,6 +93,10 @@ pub struct IntentionArgs {
     /// Weights to measure [default: the shipped skills/models/intention.safetensors]
     #[arg(long, value_name = "FILE.safetensors")]
     pub model: Option<PathBuf>,
+
+    /// Also draw the confusion matrix into this picture (`.png` or `.svg`)
+    #[arg(long, value_name = "FILE")]
+    pub plot: Option<PathBuf>,
 }
 
 #[derive(Debug, Clone, clap::Args)]
@@ -272,7 +277,14 @@ fn run_greeter(args: &GreeterArgs) -> ExitCode {
         "running the corridor greeter on {} episodes of 3 visitors (seed {}) …\n",
         args.episodes, args.seed
     ));
-    print_report(crate::greeter_eval::evaluate(args.episodes, args.seed).map(|report| report.render()))
+    match crate::greeter_eval::evaluate(args.episodes, args.seed) {
+        // a generated world that does not load says why, each problem in full
+        Err(crate::greeter_eval::GreeterEvalError::Mission(err)) => {
+            eprint_str(&err.render(Style::PLAIN));
+            ExitCode::from(2)
+        }
+        report => print_report(report.map(|report| report.render())),
+    }
 }
 
 /// A report printed, or the error that stopped it: exit 0 or 2.
@@ -290,6 +302,15 @@ fn print_report(report: Result<String, impl std::fmt::Display>) -> ExitCode {
 }
 
 fn run_intention(args: &IntentionArgs) -> ExitCode {
+    // a picture name that cannot be written is said before minutes of walks, not after
+    let plot = match args.plot.as_deref().map(|path| picture::Format::of(path).map(|format| (path, format))) {
+        None => None,
+        Some(Ok(plot)) => Some(plot),
+        Some(Err(err)) => {
+            eprint_str(&err.render());
+            return ExitCode::from(2);
+        }
+    };
     let model = match &args.model {
         Some(path) => std::fs::read(path)
             .map_err(|e| format!("cannot read {}: {e}", shown(path)))
@@ -311,7 +332,25 @@ fn run_intention(args: &IntentionArgs) -> ExitCode {
         args.seed,
         if args.shift { " and as many by shifted people" } else { "" }
     ));
-    print_report(intention_eval::evaluate(&model, &options, args.shift).map(|report| report.render()))
+    let report = match intention_eval::evaluate(&model, &options, args.shift) {
+        Ok(report) => report,
+        Err(err) => return print_report(Err(err)),
+    };
+    if let Some((path, format)) = plot {
+        let title = format!(
+            "predict_intention: {} windows of {} walks (seed {})",
+            report.confusion.total(),
+            report.walks,
+            report.seed
+        );
+        let picture = confusion_plot::confusion_picture(&report.confusion, &title);
+        if let Err(err) = picture::write_picture(path, &picture, format) {
+            eprint_str(&err.render());
+            return ExitCode::from(2);
+        }
+        print_str(&format!("wrote the confusion matrix to {}\n", shown(path)));
+    }
+    print_report(Ok::<_, std::convert::Infallible>(report.render()))
 }
 
 fn run_tracking(args: &TrackingArgs) -> ExitCode {

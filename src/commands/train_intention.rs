@@ -3,7 +3,9 @@
 //!
 //! Episodes come from [`crate::intention_data`]: one in five people (all their walks) is
 //! validation, which picks the epoch. The training windows are every `stride`-th window of
-//! each walk, each also mirrored; validation is every window. `--compare` trains the four
+//! each walk, each also cut shorter and played back faster or slower
+//! ([`Views::WholeAndVaried`]), and all of those mirrored; validation is every window as
+//! the skill reads it. `--compare` trains the four
 //! architectures with and without normalisation on the same split and prints the table
 //! instead of writing weights. Exit codes: 0 trained, 2 on errors.
 
@@ -13,11 +15,11 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
-use skills::intention::features::Scaling;
+use skills::intention::features::{Scaling, WINDOW};
 use skills::intention::model::{self, Architecture, IntentionModel, ModelError, Settings};
 
 use crate::error_report::error_report;
-use crate::intention_data::{self, DataError, DataOptions, Split};
+use crate::intention_data::{self, DataError, DataOptions, Split, Views};
 use crate::output::{eprint_str, print_str, shown};
 
 /// Where the shipped weights live, from a checkout's root.
@@ -138,6 +140,17 @@ fn train(args: &IntentionArgs) -> Result<(), TrainIntentionError> {
             .map(|(frames, accuracy, _)| format!("{frames}: {accuracy:.3}"))
             .collect();
         print_str(&format!("validation early prediction (frames seen: accuracy): {}\n", points.join(", ")));
+        // the validation people again, each outside the training ranges one way
+        let shifted: Vec<_> = intention_data::generate(&DataOptions { shift: true, ..options }, |_| {})?
+            .into_iter()
+            .filter(|e| intention_data::split_of(e.person) == Split::Validation)
+            .collect();
+        let whole = intention_data::windows(&validation, None, scaling, 1, Views::Last(WINDOW), false);
+        let accuracy = model.accuracy(&whole)?;
+        print_str(&format!(
+            "validation at {WINDOW} frames {accuracy:.3}; {}",
+            crate::intention_eval::measure_shifted(&model, &shifted)?.render(accuracy)
+        ));
     }
     model.save(&out)?;
     print_str(&format!(
@@ -165,8 +178,8 @@ fn fit(
     settings: &Settings,
     verbose: bool,
 ) -> Result<(IntentionModel, (f64, usize, f64)), TrainIntentionError> {
-    let train = intention_data::windows(episodes, Some(Split::Train), scaling, STRIDE, None, true);
-    let validation = intention_data::windows(episodes, Some(Split::Validation), scaling, 1, None, false);
+    let train = intention_data::windows(episodes, Some(Split::Train), scaling, STRIDE, Views::WholeAndVaried, true);
+    let validation = intention_data::windows(episodes, Some(Split::Validation), scaling, 1, Views::Whole, false);
     if verbose {
         print_str(&format!(
             "training a {} of {} units on {} windows (mirrored included), validating on {}\n",

@@ -1,5 +1,5 @@
-//! A person's body in 3D: the 18 OpenPose COCO keypoints, sized by stature and posed by a
-//! gait model.
+//! A person's body in 3D: the 18 OpenPose COCO keypoints, sized by stature and build and
+//! posed by a gait model.
 //!
 //! Proportions are fractions of stature (Drillis & Contini, REFERENCE.md E.2); the walk is
 //! the simple sagittal generator of REFERENCE.md E.3 (hip a cosine, knee a stance bump and
@@ -146,6 +146,10 @@ pub mod head {
     pub const BREADTH: f64 = 0.15;
 }
 
+/// The body radius (the default person's, metres) at which shoulders and hips have the
+/// proportions above; a person's widths scale with their radius over this.
+pub const REFERENCE_RADIUS: f64 = 0.3;
+
 /// The stature the absolute head measures were taken at (Huston's 50th-percentile male).
 pub const REFERENCE_STATURE: f64 = 1.759;
 
@@ -250,8 +254,10 @@ fn pose(person: &PersonState, sway_time: Option<f64>) -> [Point3<f64>; KEYPOINTS
 
     let shoulder_z = p::SHOULDER * h - drop;
     let hip_z = p::HIP * h - drop;
-    let half_shoulders = 0.5 * p::SHOULDER_WIDTH * h;
-    let half_hips = 0.5 * p::HIP_WIDTH * h;
+    // build: a broader body is broader at the shoulders and hips, not taller
+    let build = person.radius / REFERENCE_RADIUS;
+    let half_shoulders = 0.5 * p::SHOULDER_WIDTH * h * build;
+    let half_hips = 0.5 * p::HIP_WIDTH * h * build;
 
     let mut k = [Point3::origin(); KEYPOINTS];
     k[NECK] = at(Vector3::zeros(), shoulder_z);
@@ -382,6 +388,21 @@ mod tests {
         assert!(k[L_SHOULDER].y > k[R_SHOULDER].y);
         assert!(k[NOSE].x > k[NECK].x && k[NOSE].x > k[L_EAR].x);
         assert!(close(k[NECK].x, 2.0, 1e-9) && close(k[NECK].y, 1.0, 1e-9));
+    }
+
+    #[test]
+    fn a_broader_body_has_wider_shoulders_and_hips_at_the_same_heights() {
+        let width = |k: &[Point3<f64>; KEYPOINTS], a: usize, b: usize| (k[a] - k[b]).norm();
+        let usual = person(Activity::Standing, 0.0);
+        let broad = PersonState { radius: 0.36, ..usual.clone() };
+        let (u, b) = (keypoints_3d(&usual), keypoints_3d(&broad));
+        let shoulders = width(&u, R_SHOULDER, L_SHOULDER);
+        assert!(close(shoulders, proportion::SHOULDER_WIDTH * 1.75, 1e-9), "the default radius: the proportions");
+        assert!(close(width(&b, R_SHOULDER, L_SHOULDER), shoulders * 1.2, 1e-9));
+        assert!(close(width(&b, R_HIP, L_HIP), width(&u, R_HIP, L_HIP) * 1.2, 1e-9));
+        for k in 0..KEYPOINTS {
+            assert!(close(u[k].z, b[k].z, 1e-12), "keypoint {k} moved up or down");
+        }
     }
 
     #[test]

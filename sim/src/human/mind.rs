@@ -605,18 +605,35 @@ fn face(facing: &Facing, senses: &Senses<'_>, intent: &mut Intent) {
     }
 }
 
+/// How one person's walk departs from the scenario's layout, each part from −1 to 1.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RouteJitter {
+    /// The lateral offset of the first point, in units of [`LATERAL_JITTER`].
+    pub first: f64,
+    /// The lateral offset of the second point, the same way.
+    pub second: f64,
+    /// The start point's bearing from the robot, turned about it by up to [`BEARING_JITTER`].
+    pub bearing: f64,
+}
+
+/// How far a walk's lateral offsets vary between people, metres.
+pub const LATERAL_JITTER: f64 = 0.3;
+/// How far a walk's start bearing varies between people, radians (5°): people set off
+/// from a little further round, not all from one spot.
+pub const BEARING_JITTER: f64 = 5.0 * std::f64::consts::PI / 180.0;
+
 /// Lays out an interaction scenario in the robot's frame (x forward, y left), `distance`
 /// metres out, then turns it into world points. Returns the start pose and the route.
-/// `jitter` (−1..1 pairs) varies the lateral offsets a little between people.
+/// `jitter` varies the lateral offsets and the start's bearing a little between people.
 pub fn interaction_route(
     scenario: Interaction,
     distance: f64,
     robot: &Pose,
-    jitter: (f64, f64),
+    jitter: RouteJitter,
 ) -> (Pose, Vec<Point2<f64>>) {
     let d = distance.max(1.5);
-    let (j1, j2) = (jitter.0 * 0.3, jitter.1 * 0.3);
-    let local: Vec<(f64, f64)> = match scenario {
+    let (j1, j2) = (jitter.first * LATERAL_JITTER, jitter.second * LATERAL_JITTER);
+    let mut local: Vec<(f64, f64)> = match scenario {
         Interaction::CrossLeft => vec![(d * 0.6 + j1, -d), (d * 0.6 + j2, d)],
         Interaction::CrossRight => vec![(d * 0.6 + j1, d), (d * 0.6 + j2, -d)],
         // Meeting ends, and leaving starts, at the edge of Hall's personal zone (1.2 m):
@@ -629,6 +646,9 @@ pub fn interaction_route(
         Interaction::TowardsRight => vec![(d, -0.5 + j1), (0.2, -1.0)],
         Interaction::Stand => vec![(d * 0.6 + j1, j2)],
     };
+    let (sin, cos) = (jitter.bearing * BEARING_JITTER).sin_cos();
+    let (x, y) = local[0];
+    local[0] = (x * cos - y * sin, x * sin + y * cos);
     let points: Vec<Point2<f64>> = local.iter().map(|&(x, y)| robot.to_world(Vector2::new(x, y))).collect();
     let start = points[0];
     let heading = match points.get(1) {

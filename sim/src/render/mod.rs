@@ -17,9 +17,20 @@ mod scene;
 mod svg;
 
 pub use ascii::ascii;
-pub use png::{png, PngError};
-pub use scene::pixel_of;
-pub use svg::svg;
+pub use png::{picture_png, png, PngError};
+pub use scene::{pixel_of, Anchor, Cap, Item, Pen, Picture, Rgba};
+pub use svg::{picture_svg, svg};
+
+/// How wide `text` is drawn at `scale`, pixels: the bitmap font's measure, which the SVG
+/// keeps too, so that other pictures (charts) can lay text out.
+pub fn text_width(text: &str, scale: u32) -> u32 {
+    font::width(text) * scale
+}
+
+/// How high a line of text is drawn at `scale`, pixels.
+pub fn text_height(scale: u32) -> u32 {
+    font::HEIGHT * scale
+}
 
 /// How a picture is drawn.
 #[derive(Clone, Debug, PartialEq)]

@@ -9,7 +9,7 @@ use std::fmt;
 use tiny_skia::{Color, FillRule, LineCap, LineJoin, Paint, PathBuilder, Pixmap, Rect, Stroke, StrokeDash, Transform};
 
 use super::font;
-use super::scene::{self, Anchor, Cap, Item, Pen, Rgba};
+use super::scene::{self, Anchor, Cap, Item, Pen, Picture, Rgba};
 use super::RenderOptions;
 use crate::record::Recording;
 use crate::scenario::Scenario;
@@ -36,7 +36,11 @@ impl std::error::Error for PngError {}
 
 /// Draws `recording` over `scenario` as PNG bytes: the same picture as [`super::svg`].
 pub fn png(scenario: &Scenario, recording: &Recording, options: &RenderOptions) -> Result<Vec<u8>, PngError> {
-    let picture = scene::layout(scenario, recording, options);
+    picture_png(&scene::layout(scenario, recording, options))
+}
+
+/// Rasterises a laid-out picture as PNG bytes.
+pub fn picture_png(picture: &Picture) -> Result<Vec<u8>, PngError> {
     let (width, height) = (picture.width, picture.height);
     let mut pixmap = Pixmap::new(width, height).ok_or(PngError::Size { width, height })?;
     pixmap.fill(color(picture.background));

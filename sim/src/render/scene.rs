@@ -30,11 +30,11 @@ pub struct Rgba {
 
 impl Rgba {
     /// An opaque colour from `0xRRGGBB`.
-    const fn hex(rgb: u32) -> Rgba {
+    pub const fn hex(rgb: u32) -> Rgba {
         Rgba { r: (rgb >> 16) as u8, g: (rgb >> 8) as u8, b: rgb as u8, a: 255 }
     }
 
-    const fn alpha(self, a: u8) -> Rgba {
+    pub const fn alpha(self, a: u8) -> Rgba {
         Rgba { a, ..self }
     }
 }
@@ -57,7 +57,7 @@ pub struct Pen {
 }
 
 impl Pen {
-    fn new(color: Rgba, width: f64) -> Pen {
+    pub fn new(color: Rgba, width: f64) -> Pen {
         Pen { color, width, dash: None, cap: Cap::Round }
     }
 

@@ -7,14 +7,18 @@
 
 use std::fmt::Write as _;
 
-use super::scene::{self, Anchor, Cap, Item, Pen, Rgba};
+use super::scene::{self, Anchor, Cap, Item, Pen, Picture, Rgba};
 use super::RenderOptions;
 use crate::record::Recording;
 use crate::scenario::Scenario;
 
 /// Draws `recording` over `scenario` as an SVG document.
 pub fn svg(scenario: &Scenario, recording: &Recording, options: &RenderOptions) -> String {
-    let picture = scene::layout(scenario, recording, options);
+    picture_svg(&scene::layout(scenario, recording, options))
+}
+
+/// Writes a laid-out picture as an SVG document.
+pub fn picture_svg(picture: &Picture) -> String {
     let mut out = String::with_capacity(64 * 1024);
     let (w, h) = (picture.width, picture.height);
     // `write!` into a String cannot fail; the results are ignored on purpose.

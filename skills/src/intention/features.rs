@@ -14,9 +14,9 @@
 //! length, neck to mid-hip, in pixels). So a tall person near the robot and a short one
 //! far away give the same numbers for the same walk, while what moves within the window —
 //! drifting, growing as they come closer — stays in them. [`Scaling::Body`] (the default)
-//! adds, per frame, where the body is in the image and how big it looks (its centre and
-//! torso length over the image width), which the shape alone throws away and which tells
-//! a walk past the robot from a walk to its side. [`Scaling::Image`] keeps the pixels
+//! adds, per frame, where the body is in the image and how big it looks (its centre, its
+//! torso length and the height of its lower foot, over the image width), which the shape
+//! alone throws away and which tells a walk past the robot from a walk to its side. [`Scaling::Image`] keeps the pixels
 //! (divided by the image width, for the optimiser's sake): the comparison's "without
 //! normalisation". The last [`PLACE_FEATURES`] numbers of a frame are the place; they
 //! are 0 but for [`Scaling::Body`].
@@ -26,8 +26,9 @@ use crate::robot::KEYPOINTS;
 /// Frames a window holds: the original's sliding window.
 pub const WINDOW: usize = 32;
 
-/// Numbers per frame for the body's place in the image: its centre (x, y) and torso length.
-pub const PLACE_FEATURES: usize = 3;
+/// Numbers per frame for the body's place in the image: its centre (x, y), its torso
+/// length and the height of its lower foot.
+pub const PLACE_FEATURES: usize = 4;
 
 /// Numbers per frame: x, y and seen, for each of the 18 keypoints, then the place.
 pub const FRAME_FEATURES: usize = KEYPOINTS * 3 + PLACE_FEATURES;
@@ -40,6 +41,8 @@ const R_SHOULDER: usize = 2;
 const L_SHOULDER: usize = 5;
 const R_HIP: usize = 8;
 const L_HIP: usize = 11;
+const R_ANKLE: usize = 10;
+const L_ANKLE: usize = 13;
 
 /// The left–right pairs of COCO-18 (shoulder, elbow, wrist, hip, knee, ankle, eye, ear),
 /// swapped when an image is mirrored.
@@ -95,6 +98,11 @@ pub fn window_features(frames: &[Keypoints], scaling: Scaling, image_width: f32)
                 row[KEYPOINTS * 3 + 1] = c[1] / width;
             }
             row[KEYPOINTS * 3 + 2] = torso.unwrap_or(0.0) / width;
+            // Where the feet meet the floor says how far away the person is whatever their
+            // height (the camera is fixed on the robot, above a flat floor); size alone
+            // cannot tell a tall person far off from a short one near.
+            let feet = [R_ANKLE, L_ANKLE].into_iter().filter(|&k| seen(&keypoints[k])).map(|k| keypoints[k][1]);
+            row[KEYPOINTS * 3 + 3] = feet.fold(0.0, f32::max) / width;
         }
     }
     out

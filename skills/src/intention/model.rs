@@ -3,10 +3,10 @@
 //! Four architectures over the same `(batch, WINDOW, FRAME_FEATURES)` input, for the
 //! original's comparison: an LSTM (the original's: its last hidden state into a linear
 //! layer), a GRU the same way, a 1-D temporal convolution (two layers of width-5
-//! kernels, the second with stride 2, averaged over time), and an MLP over the flattened
-//! window. Trained with Adam on cross-entropy in mini-batches; every weight starts from a
-//! seeded generator and batches are shuffled by it, so a training is repeatable on one
-//! machine (candle's own CPU generator cannot be seeded).
+//! kernels, the second with stride 2, its frames read in order by a linear layer), and an
+//! MLP over the flattened window. Trained with Adam on cross-entropy in mini-batches;
+//! every weight starts from a seeded generator and batches are shuffled by it, so a
+//! training is repeatable on one machine (candle's own CPU generator cannot be seeded).
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -180,7 +180,8 @@ impl IntentionModel {
                 Net::Conv(
                     candle_nn::conv1d(FRAME_FEATURES, hidden, 5, same, vb.pp("conv1"))?,
                     candle_nn::conv1d(hidden, hidden, 5, strided, vb.pp("conv2"))?,
-                    candle_nn::linear(hidden, CLASSES, vb.pp("head"))?,
+                    // the second layer halves the frames; the head reads them all, in order
+                    candle_nn::linear(hidden * WINDOW.div_ceil(2), CLASSES, vb.pp("head"))?,
                 )
             }
             Architecture::Mlp => Net::Mlp(
@@ -206,9 +207,11 @@ impl IntentionModel {
             }
             Net::Conv(first, second, head) => {
                 let x = x.transpose(1, 2)?.contiguous()?;
-                let x = first.forward(&x)?.relu()?;
-                let x = second.forward(&x)?.relu()?;
-                head.forward(&x.mean(D::Minus1)?)?
+                // GELU, not ReLU: windows are mostly zeros (front padding, missed joints),
+                // and ReLU units died in the first steps of Adam, leaving nothing to learn
+                let x = first.forward(&x)?.gelu()?;
+                let x = second.forward(&x)?.gelu()?;
+                head.forward(&x.flatten_from(1)?)?
             }
             Net::Mlp(hidden, head) => {
                 let x = x.flatten_from(1)?;

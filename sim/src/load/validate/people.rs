@@ -21,7 +21,7 @@ impl Cx {
     ) -> PersonSpec {
         let robot_start = robot.start;
         self.name(&path.key("name"), &person.name);
-        let radius = self.positive(&path.key("radius"), person.radius, 0.3);
+        let radius = self.positive(&path.key("radius"), person.radius, crate::human::body::REFERENCE_RADIUS);
         let behaviour = match person.behaviour {
             Some(b) => self.behaviour(&path.key("behaviour"), b, places, solids),
             None => Behaviour::Stand { facing: Facing::Robot },

@@ -3,7 +3,7 @@
 
 use super::{list, Cx, Solids, MAX_MAP_SIDE};
 use crate::geometry::{closest_on_segment, Point2, Pose, Vector2};
-use crate::human::mind::interaction_route;
+use crate::human::mind::{interaction_route, RouteJitter, LATERAL_JITTER};
 use crate::load::file::{ObstacleFile, PlaceFile, WallFile, Xy};
 use crate::load::locate::FieldPath;
 use crate::scenario::{Behaviour, Interaction, Obstacle, PersonSpec, Place, RobotSpec, Shape, Wall};
@@ -98,14 +98,19 @@ impl Cx {
         if !solids.size_known {
             return;
         }
-        let (start, route) = interaction_route(scenario, distance, &robot, (0.0, 0.0));
-        let margin = radius + 0.3;
-        let corners: Vec<Point2<f64>> = std::iter::once(start.position).chain(route).collect();
-        // Every 10 cm along the way, not only the corners: a layout must not cross a wall.
-        let mut along = vec![corners[0]];
-        for pair in corners.windows(2) {
-            let steps = ((pair[1] - pair[0]).norm() / 0.1).ceil().max(1.0) as usize;
-            along.extend((1..=steps).map(|k| pair[0] + (pair[1] - pair[0]) * (k as f64 / steps as f64)));
+        // the lateral offsets are within the margin; the start's bearing, at both extremes
+        let margin = radius + LATERAL_JITTER;
+        let mut along = Vec::new();
+        for bearing in [-1.0, 1.0] {
+            let (start, route) =
+                interaction_route(scenario, distance, &robot, RouteJitter { bearing, ..RouteJitter::default() });
+            let corners: Vec<Point2<f64>> = std::iter::once(start.position).chain(route).collect();
+            // Every 10 cm along the way, not only the corners: a layout must not cross a wall.
+            along.push(corners[0]);
+            for pair in corners.windows(2) {
+                let steps = ((pair[1] - pair[0]).norm() / 0.1).ceil().max(1.0) as usize;
+                along.extend((1..=steps).map(|k| pair[0] + (pair[1] - pair[0]) * (k as f64 / steps as f64)));
+            }
         }
         for at in along {
             let size = solids.size;
