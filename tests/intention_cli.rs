@@ -28,6 +28,9 @@ fn too_few_walks_and_an_unknown_network_are_refused() {
     let (code, _, stderr) = arbor_in(&dir, &["train", "intention", "--architecture", "transformer"]);
     assert_eq!(code, Some(2));
     assert!(stderr.contains("`transformer` is not one of lstm, gru, conv, mlp"), "{stderr}");
+    let (code, _, stderr) = arbor_in(&dir, &["train", "intention", "--hidden", "0"]);
+    assert_eq!(code, Some(2));
+    assert!(stderr.contains("`0` is not a count of units from 1 to 1024"), "{stderr}");
     assert!(!dir.join("w.safetensors").exists());
 }
 

@@ -39,6 +39,10 @@ pub struct IntentionArgs {
     #[arg(long, default_value = "lstm", value_parser = parse_architecture)]
     pub architecture: Architecture,
 
+    /// Hidden units of the network (the original's LSTM had 30)
+    #[arg(long, default_value_t = Settings::default().hidden, value_parser = parse_hidden)]
+    pub hidden: usize,
+
     /// Epochs of training; the best on validation is kept
     #[arg(long, default_value_t = Settings::default().epochs)]
     pub epochs: usize,
@@ -59,6 +63,13 @@ pub struct IntentionArgs {
 
 fn parse_architecture(text: &str) -> Result<Architecture, String> {
     Architecture::from_name(text).ok_or_else(|| format!("`{text}` is not one of lstm, gru, conv, mlp"))
+}
+
+fn parse_hidden(text: &str) -> Result<usize, String> {
+    match text.parse::<usize>() {
+        Ok(units) if (1..=1024).contains(&units) => Ok(units),
+        Ok(_) | Err(_) => Err(format!("`{text}` is not a count of units from 1 to 1024")),
+    }
 }
 
 /// Every this many windows of a walk is trained on: neighbours overlap in 31 of 32 frames.
@@ -107,8 +118,13 @@ fn train(args: &IntentionArgs) -> Result<(), TrainIntentionError> {
     print_str(&format!("generating {} walks (seed {}) …\n", options.episodes, options.seed));
     let episodes = intention_data::generate(&options, |_| {})?;
     print_str(&format!("generated in {:.0} s\n", started.elapsed().as_secs_f64()));
-    let settings =
-        Settings { architecture: args.architecture, epochs: args.epochs, seed: args.seed, ..Settings::default() };
+    let settings = Settings {
+        architecture: args.architecture,
+        hidden: args.hidden,
+        epochs: args.epochs,
+        seed: args.seed,
+        ..Settings::default()
+    };
     if args.compare {
         print_str(
             "| network | keypoints | validation accuracy | best epoch | training time |\n|---|---|---:|---:|---:|\n",

@@ -19,8 +19,9 @@ use crate::motion::values::{rounded, PersonKey};
 
 use lang::catalog::{Field, NodeSpec, PortSpec, PortType};
 
-/// Frames a track needs before the prediction is made: half a window, where the
-/// early-prediction curve of `arbor eval intention` reaches 0.85 (docs/SKILLS.md).
+/// Frames a track needs before the prediction is made: half a window (1.6 s at the
+/// camera's 10 Hz). On the validation people the shipped network reads 0.925 there, 3.4
+/// points under a full window, and each 0.4 s more buys about a point (docs/SKILLS.md).
 pub const ENOUGH_FRAMES: usize = 16;
 
 /// Predicts what a tracked person is about to do.
