@@ -35,7 +35,9 @@ use skills::perception::Perception;
 use crate::robot::WorldRobot;
 
 /// The hall the episodes are walked in: 26 × 22 m, the robot at (8, 11) facing east, so
-/// that a walk laid out 10 m ahead, across or past the robot stays inside the walls.
+/// that a walk laid out 10 m ahead, across or past the robot stays inside the walls (a
+/// crossing's start at 10 m and 5° further round is 0.5 m from them: nearer than a world
+/// file's layout check allows, which this hall, built in code, does not go through).
 const HALL: &str = "\
 name: intention hall
 size: [26, 22]
@@ -191,13 +193,13 @@ pub fn generate(options: &DataOptions, done: impl Fn(usize) + Sync) -> Result<Ve
 /// can be told apart by cause.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Shift {
-    /// Up to 15 cm taller than the tallest trained on.
+    /// Up to [`SHIFT_HEIGHT`] taller than the tallest trained on.
     Taller,
-    /// Up to 15 cm shorter than the shortest.
+    /// Up to [`SHIFT_HEIGHT`] shorter than the shortest.
     Shorter,
-    /// Up to 0.3 m/s faster than the fastest.
+    /// Up to [`SHIFT_SPEED`] faster than the fastest.
     Faster,
-    /// Up to 0.3 m/s slower than the slowest.
+    /// Up to [`SHIFT_SPEED`] slower than the slowest.
     Slower,
     /// A usual person, seen by a camera with twice the pixel noise.
     Noisier,
@@ -207,8 +209,8 @@ impl Shift {
     pub const ALL: [Shift; 5] = [Shift::Taller, Shift::Shorter, Shift::Faster, Shift::Slower, Shift::Noisier];
 
     /// Person `person`'s shift: the kinds in turn, moved on by one every five people, so
-    /// that any ten people have each kind twice and the validation people (every fifth)
-    /// have every kind too.
+    /// that the first ten people (a 90-walk study) have each kind twice and the validation
+    /// people (every fifth) have every kind too.
     pub fn of(person: usize) -> Shift {
         Shift::ALL[(person + person / 5) % Shift::ALL.len()]
     }
@@ -385,8 +387,9 @@ pub enum Views {
     /// early-prediction curve's views.
     Last(usize),
     /// Each window whole and once more cut shorter and played back faster or slower:
-    /// `n` frames, `n` drawn from [`SHORTEST`] to as many as the run holds, at a rate drawn
-    /// from [`RATES`] (seeded by the episode). Training for early prediction, so that a
+    /// `n` frames at a rate drawn from [`RATES`], `n` drawn from [`SHORTEST`] to as many as
+    /// the run holds at that rate (at most [`WINDOW`]; no second view when that is only
+    /// [`SHORTEST`]), seeded by the episode's index alone, so every study draws the same. Training for early prediction, so that a
     /// short window is not only ever the start of a walk, and for walkers quicker or
     /// slower than any in the study.
     WholeAndVaried,
@@ -510,14 +513,14 @@ mod tests {
             let usual = Walker::draw(3, person, false);
             assert!((HEIGHT.0..=HEIGHT.1).contains(&usual.height) && (SPEED.0..=SPEED.1).contains(&usual.speed));
             let shifted = Walker::draw(3, person, true);
-            let tall = (HEIGHT.0..=HEIGHT.1).contains(&shifted.height);
-            let fast = (SPEED.0..=SPEED.1).contains(&shifted.speed);
-            let (height_inside, speed_inside) = match Shift::of(person) {
+            let height_inside = (HEIGHT.0..=HEIGHT.1).contains(&shifted.height);
+            let speed_inside = (SPEED.0..=SPEED.1).contains(&shifted.speed);
+            let expected = match Shift::of(person) {
                 Shift::Taller | Shift::Shorter => (false, true),
                 Shift::Faster | Shift::Slower => (true, false),
                 Shift::Noisier => (true, true),
             };
-            assert_eq!((tall, fast), (height_inside, speed_inside), "{:?}: {shifted:?}", Shift::of(person));
+            assert_eq!((height_inside, speed_inside), expected, "{:?}: {shifted:?}", Shift::of(person));
         }
     }
 

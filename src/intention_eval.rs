@@ -50,11 +50,20 @@ pub struct IntentionReport {
     pub shifted: Option<Shifted>,
 }
 
-/// The shifted study's figures.
+/// An accuracy and how many windows it is over.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Measured {
+    pub accuracy: f64,
+    pub windows: usize,
+}
+
+/// The shifted study's figures, each beside the same people as drawn for training (the
+/// same walks: only the height, the speed or the camera's noise differ), so that a drop
+/// says what the shift cost rather than how hard those people's walks were anyway.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Shifted {
-    pub all: (f64, usize),
-    pub by_kind: Vec<(Shift, f64, usize)>,
+    pub all: (Measured, Measured),
+    pub by_kind: Vec<(Shift, Measured, Measured)>,
 }
 
 /// Measures `model` on `options.episodes` fresh walks (and as many shifted ones when
@@ -73,43 +82,51 @@ pub fn evaluate(
     let curve = curve(model, &episodes)?;
     let shifted = if shift {
         let shifted = intention_data::generate(&DataOptions { shift: true, ..*options }, |_| {})?;
-        Some(measure_shifted(model, &shifted)?)
+        Some(measure_shifted(model, &shifted, &episodes)?)
     } else {
         None
     };
     Ok(IntentionReport { walks: episodes.len(), seed: options.seed, confusion, curve, shifted })
 }
 
-/// The accuracy over full windows of shifted walks: all of them, then each way.
-pub fn measure_shifted(model: &IntentionModel, shifted: &[Episode]) -> Result<Shifted, ModelError> {
-    let windows = full_windows(shifted, WINDOW);
-    let all = (model.accuracy(&windows)?, windows.len());
+/// The accuracy over full windows of `shifted` walks and of the same people's `usual`
+/// ones: all of them, then each way of being shifted.
+pub fn measure_shifted(model: &IntentionModel, shifted: &[Episode], usual: &[Episode]) -> Result<Shifted, ModelError> {
+    let measure = |episodes: &[Episode]| -> Result<Measured, ModelError> {
+        let windows = full_windows(episodes, WINDOW);
+        Ok(Measured { accuracy: model.accuracy(&windows)?, windows: windows.len() })
+    };
+    let all = (measure(shifted)?, measure(usual)?);
     let mut by_kind = Vec::new();
     for kind in Shift::ALL {
-        let theirs: Vec<Episode> = shifted.iter().filter(|e| e.shift == Some(kind)).cloned().collect();
-        let windows = full_windows(&theirs, WINDOW);
-        if !windows.is_empty() {
-            by_kind.push((kind, model.accuracy(&windows)?, windows.len()));
+        let theirs = |episodes: &[Episode]| -> Vec<Episode> {
+            episodes.iter().filter(|e| Shift::of(e.person) == kind).cloned().collect()
+        };
+        let (shifted, usual) = (measure(&theirs(shifted))?, measure(&theirs(usual))?);
+        if shifted.windows > 0 && usual.windows > 0 {
+            by_kind.push((kind, shifted, usual));
         }
     }
     Ok(Shifted { all, by_kind })
 }
 
 impl Shifted {
-    /// The lines that say the drop from `accuracy`, the usual people's.
-    pub fn render(&self, accuracy: f64) -> String {
-        let (all, windows) = self.all;
-        let mut out = format!(
-            "shifted people (outside the training ranges, one way each): {all:.3} ({windows} windows), {:+.1} points\n",
-            (all - accuracy) * 100.0
-        );
-        for (kind, shifted, windows) in &self.by_kind {
-            let _ = writeln!(
-                out,
-                "  {:<15} {shifted:.3} ({windows} windows), {:+.1} points",
-                format!("{}:", kind.name()),
-                (shifted - accuracy) * 100.0
-            );
+    /// The lines that say each drop.
+    pub fn render(&self) -> String {
+        let line = |shifted: &Measured, usual: &Measured| {
+            format!(
+                "{:.3} ({} windows) against {:.3} ({} windows) as drawn for training: {:+.1} points",
+                shifted.accuracy,
+                shifted.windows,
+                usual.accuracy,
+                usual.windows,
+                (shifted.accuracy - usual.accuracy) * 100.0
+            )
+        };
+        let mut out =
+            format!("shifted people (outside the training ranges, one way each): {}\n", line(&self.all.0, &self.all.1));
+        for (kind, shifted, usual) in &self.by_kind {
+            let _ = writeln!(out, "  {:<15} {}", format!("{}:", kind.name()), line(shifted, usual));
         }
         out
     }
@@ -168,7 +185,7 @@ impl IntentionReport {
         let accuracy = self.confusion.accuracy();
         if let Some(shifted) = &self.shifted {
             out.push('\n');
-            out.push_str(&shifted.render(accuracy));
+            out.push_str(&shifted.render());
         }
         let _ = writeln!(out, "\naccuracy: {accuracy:.3} ({} windows)", self.confusion.total());
         out

@@ -49,10 +49,12 @@ fn eval_reports_the_classes_the_curve_the_shift_and_ends_with_the_accuracy_line(
     let curve: Vec<&str> = stdout.lines().skip_while(|l| !l.starts_with("early prediction")).skip(1).take(8).collect();
     assert_eq!(curve.len(), 8, "{stdout}");
     assert!(curve[0].trim_start().starts_with("4: ") && curve[7].trim_start().starts_with("32: "), "{curve:?}");
-    // two people, each shifted one way: the first two ways
+    // two people, each shifted one way: the first two ways, each against themselves unshifted
     assert!(stdout.contains("shifted people (outside the training ranges, one way each): 0."), "{stdout}");
     for kind in ["taller:", "shorter:"] {
-        assert!(stdout.lines().any(|l| l.trim_start().starts_with(kind) && l.ends_with(" points")), "{kind}\n{stdout}");
+        let line =
+            stdout.lines().find(|l| l.trim_start().starts_with(kind)).unwrap_or_else(|| panic!("{kind}\n{stdout}"));
+        assert!(line.contains(" as drawn for training: ") && line.ends_with(" points"), "{line}");
     }
     assert!(stdout.contains("wrote the confusion matrix to confusion.png"), "{stdout}");
     let png = std::fs::read(dir.join("confusion.png")).expect("the plot is written");
@@ -70,6 +72,10 @@ fn a_plot_name_without_a_picture_format_is_refused_before_any_walk() {
     assert_eq!(code, Some(2), "{stdout}");
     assert!(stderr.contains("cannot tell the picture format of `confusion.jpg`"), "{stderr}");
     assert!(stderr.contains("name it `….svg` or `….png`"), "{stderr}");
+    assert!(!stdout.contains("generating"), "{stdout}");
+    let (code, stdout, stderr) = arbor_in(&dir, &["eval", "intention", "--plot", "missing/confusion.png"]);
+    assert_eq!(code, Some(2), "{stdout}");
+    assert!(stderr.contains("no folder missing to write the picture into"), "{stderr}");
     assert!(!stdout.contains("generating"), "{stdout}");
 }
 

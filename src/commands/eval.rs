@@ -302,7 +302,7 @@ fn print_report(report: Result<String, impl std::fmt::Display>) -> ExitCode {
 }
 
 fn run_intention(args: &IntentionArgs) -> ExitCode {
-    // a picture name that cannot be written is said before minutes of walks, not after
+    // a picture name without a format, or in no folder, is said before minutes of walks
     let plot = match args.plot.as_deref().map(|path| picture::Format::of(path).map(|format| (path, format))) {
         None => None,
         Some(Ok(plot)) => Some(plot),
@@ -311,6 +311,12 @@ fn run_intention(args: &IntentionArgs) -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    if let Some((path, _)) = plot {
+        if let Some(folder) = path.parent().filter(|f| !f.as_os_str().is_empty() && !f.is_dir()) {
+            eprint_str(&format!("error: no folder {} to write the picture into\n", shown(folder)));
+            return ExitCode::from(2);
+        }
+    }
     let model = match &args.model {
         Some(path) => std::fs::read(path)
             .map_err(|e| format!("cannot read {}: {e}", shown(path)))
@@ -345,6 +351,8 @@ fn run_intention(args: &IntentionArgs) -> ExitCode {
         );
         let picture = confusion_plot::confusion_picture(&report.confusion, &title);
         if let Err(err) = picture::write_picture(path, &picture, format) {
+            // the minutes of measuring are not lost with the picture
+            print_str(&report.render());
             eprint_str(&err.render());
             return ExitCode::from(2);
         }

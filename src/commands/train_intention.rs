@@ -15,8 +15,8 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
-use skills::intention::features::{Scaling, WINDOW};
-use skills::intention::model::{self, Architecture, IntentionModel, ModelError, Settings};
+use skills::intention::features::Scaling;
+use skills::intention::model::{self, Architecture, IntentionModel, ModelError, Settings, MAX_HIDDEN};
 
 use crate::error_report::error_report;
 use crate::intention_data::{self, DataError, DataOptions, Split, Views};
@@ -39,7 +39,8 @@ pub struct IntentionArgs {
     #[arg(long, default_value = "lstm", value_parser = parse_architecture)]
     pub architecture: Architecture,
 
-    /// Hidden units of the network (the original's LSTM had 30)
+    /// Hidden units of the network: the recurrent state or the convolution's channels
+    /// (the MLP's layer has four times as many; the original's LSTM had 30)
     #[arg(long, default_value_t = Settings::default().hidden, value_parser = parse_hidden)]
     pub hidden: usize,
 
@@ -67,8 +68,8 @@ fn parse_architecture(text: &str) -> Result<Architecture, String> {
 
 fn parse_hidden(text: &str) -> Result<usize, String> {
     match text.parse::<usize>() {
-        Ok(units) if (1..=1024).contains(&units) => Ok(units),
-        Ok(_) | Err(_) => Err(format!("`{text}` is not a count of units from 1 to 1024")),
+        Ok(units) if (1..=MAX_HIDDEN).contains(&units) => Ok(units),
+        Ok(_) | Err(_) => Err(format!("`{text}` is not a count of units from 1 to {MAX_HIDDEN}")),
     }
 }
 
@@ -161,11 +162,9 @@ fn train(args: &IntentionArgs) -> Result<(), TrainIntentionError> {
             .into_iter()
             .filter(|e| intention_data::split_of(e.person) == Split::Validation)
             .collect();
-        let whole = intention_data::windows(&validation, None, scaling, 1, Views::Last(WINDOW), false);
-        let accuracy = model.accuracy(&whole)?;
         print_str(&format!(
-            "validation at {WINDOW} frames {accuracy:.3}; {}",
-            crate::intention_eval::measure_shifted(&model, &shifted)?.render(accuracy)
+            "validation, {}",
+            crate::intention_eval::measure_shifted(&model, &shifted, &validation)?.render()
         ));
     }
     model.save(&out)?;

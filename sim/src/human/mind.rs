@@ -616,6 +616,10 @@ pub struct RouteJitter {
     pub bearing: f64,
 }
 
+/// The shortest distance a scenario is laid out at, metres: nearer, its points would
+/// crowd the robot (meeting stops at 1.2 m). The loader refuses less.
+pub const SHORTEST_LAYOUT: f64 = 1.5;
+
 /// How far a walk's lateral offsets vary between people, metres.
 pub const LATERAL_JITTER: f64 = 0.3;
 /// How far a walk's start bearing varies between people, radians (5°): people set off
@@ -631,7 +635,8 @@ pub fn interaction_route(
     robot: &Pose,
     jitter: RouteJitter,
 ) -> (Pose, Vec<Point2<f64>>) {
-    let d = distance.max(1.5);
+    // the loader refuses less; a scenario built in code gets the shortest layout
+    let d = distance.max(SHORTEST_LAYOUT);
     let (j1, j2) = (jitter.first * LATERAL_JITTER, jitter.second * LATERAL_JITTER);
     let mut local: Vec<(f64, f64)> = match scenario {
         Interaction::CrossLeft => vec![(d * 0.6 + j1, -d), (d * 0.6 + j2, d)],

@@ -256,6 +256,20 @@ mod tests {
     }
 
     #[test]
+    fn the_lower_seen_foot_gives_the_floor_height_and_mirroring_keeps_it() {
+        let mut frames: Vec<Keypoints> = (0..WINDOW).map(|_| body(320.0, 200.0, 60.0)).collect();
+        frames[WINDOW - 1][R_ANKLE] = [315.0, 400.0, 0.9];
+        frames[WINDOW - 1][L_ANKLE] = [325.0, 384.0, 0.9];
+        frames[WINDOW - 2][L_ANKLE] = [325.0, 390.0, 0.9];
+        let features = window_features(&frames, Scaling::Body, 640.0);
+        let foot = |f: &[f32], t: usize| frame(f, t)[KEYPOINTS * 3 + 3];
+        assert_eq!(foot(&features, WINDOW - 1), 400.0 / 640.0, "the lower of the two");
+        assert_eq!(foot(&features, WINDOW - 2), 390.0 / 640.0, "the one seen");
+        assert_eq!(foot(&features, 0), 0.0, "no foot seen");
+        assert_eq!(foot(&mirrored(&features), WINDOW - 1), foot(&features, WINDOW - 1), "a height, not mirrored");
+    }
+
+    #[test]
     fn mirroring_swaps_sides_negates_x_and_twice_is_nothing() {
         let frames: Vec<Keypoints> = (0..WINDOW).map(|t| body(200.0 + 2.0 * t as f32, 240.0, 60.0)).collect();
         let features = window_features(&frames, Scaling::Body, 640.0);

@@ -23,6 +23,9 @@ use crate::confusion::argmax;
 /// Classes the networks tell apart.
 pub const CLASSES: usize = Intention::ALL.len();
 
+/// The widest network trained or read, units.
+pub const MAX_HIDDEN: usize = 1024;
+
 /// Which network.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Architecture {
@@ -265,7 +268,7 @@ impl IntentionModel {
             .into_iter()
             .find(|a| a.code() == code)
             .ok_or_else(|| ModelError::Format(format!("unknown architecture {code}")))?;
-        if !((1.0..=4096.0).contains(&hidden) && hidden.fract() == 0.0) {
+        if !((1.0..=MAX_HIDDEN as f32).contains(&hidden) && hidden.fract() == 0.0) {
             return Err(ModelError::Format(format!("a width of {hidden}")));
         }
         let model = IntentionModel::build(VarMap::new(), architecture, hidden as usize)?;

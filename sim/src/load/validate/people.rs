@@ -2,6 +2,7 @@
 
 use super::{list, Cx, Solids, FOLLOW_DISTANCE, MAX_PERSON_SPEED, PLAIN_KINDS};
 use crate::geometry::Point2;
+use crate::human::mind::SHORTEST_LAYOUT;
 use crate::load::error::suggest;
 use crate::load::file::{BehaviourFile, FacingFile, FollowFile, PersonFile, SayFile, TouchKindFile, Waypoint};
 use crate::load::locate::FieldPath;
@@ -205,7 +206,17 @@ impl Cx {
             }
         }
         if let Some(scenario) = interaction {
-            let distance = self.positive(&path.key("distance"), b.distance, 4.0);
+            let mut distance = self.positive(&path.key("distance"), b.distance, 4.0);
+            if distance < SHORTEST_LAYOUT {
+                self.problem(
+                    &path.key("distance"),
+                    format!(
+                        "a `{kind}` scenario needs at least {SHORTEST_LAYOUT} m to be laid out in, found {distance}"
+                    ),
+                    Some("it is how far ahead of the robot the walk is laid out".to_string()),
+                );
+                distance = SHORTEST_LAYOUT;
+            }
             return Behaviour::Interaction { scenario, distance };
         }
         match kind {

@@ -3,7 +3,7 @@
 
 use super::{list, Cx, Solids, MAX_MAP_SIDE};
 use crate::geometry::{closest_on_segment, Point2, Pose, Vector2};
-use crate::human::mind::{interaction_route, RouteJitter, LATERAL_JITTER};
+use crate::human::mind::{interaction_route, RouteJitter, BEARING_JITTER, LATERAL_JITTER};
 use crate::load::file::{ObstacleFile, PlaceFile, WallFile, Xy};
 use crate::load::locate::FieldPath;
 use crate::scenario::{Behaviour, Interaction, Obstacle, PersonSpec, Place, RobotSpec, Shape, Wall};
@@ -83,7 +83,8 @@ impl Cx {
 
     /// Checks that a circle (a point when `radius` is 0) lies in the map and clear of solids.
     /// An interaction scenario is laid out around the robot; every point of it must be
-    /// free for the person, with room for the ±0.3 m the simulator varies it by.
+    /// free for the person, with room for the lateral offsets and start bearings the
+    /// simulator varies it by ([`LATERAL_JITTER`], [`BEARING_JITTER`]).
     #[allow(clippy::too_many_arguments)]
     pub(super) fn layout_fits(
         &mut self,
@@ -98,14 +99,24 @@ impl Cx {
         if !solids.size_known {
             return;
         }
-        // the lateral offsets are within the margin; the start's bearing, at both extremes
+        // The lateral offsets are within the margin. The start's bearing fans out about the
+        // robot: the whole route at the middle of the fan, then the first leg from starts
+        // no more than 10 cm apart across it.
         let margin = radius + LATERAL_JITTER;
-        let mut along = Vec::new();
-        for bearing in [-1.0, 1.0] {
-            let (start, route) =
+        let (start, route) = interaction_route(scenario, distance, &robot, RouteJitter::default());
+        let first = route.first().copied().unwrap_or(start.position);
+        let mut legs: Vec<Vec<Point2<f64>>> = vec![std::iter::once(start.position).chain(route).collect()];
+        let reach = (start.position - robot.position).norm();
+        let fan = ((2.0 * BEARING_JITTER * reach / 0.1).ceil() as usize).max(1);
+        for k in 0..=fan {
+            let bearing = -1.0 + 2.0 * k as f64 / fan as f64;
+            let (start, _) =
                 interaction_route(scenario, distance, &robot, RouteJitter { bearing, ..RouteJitter::default() });
-            let corners: Vec<Point2<f64>> = std::iter::once(start.position).chain(route).collect();
-            // Every 10 cm along the way, not only the corners: a layout must not cross a wall.
+            legs.push(vec![start.position, first]);
+        }
+        // Every 10 cm along the way, not only the corners: a layout must not cross a wall.
+        let mut along = Vec::new();
+        for corners in &legs {
             along.push(corners[0]);
             for pair in corners.windows(2) {
                 let steps = ((pair[1] - pair[0]).norm() / 0.1).ceil().max(1.0) as usize;
