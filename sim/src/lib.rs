@@ -10,6 +10,7 @@
 //! - [`sensors`] turn the world into what the robot perceives;
 //! - [`render`] draws a [`Recording`] of a run as SVG, PNG or ASCII.
 
+pub mod chain;
 pub mod geometry;
 pub mod human;
 pub mod load;
