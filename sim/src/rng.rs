@@ -27,6 +27,8 @@ pub enum Stream {
     Setup = 7,
     /// Where the camera's depth and pinhole put each person (range and bearing noise).
     Depth = 8,
+    /// The arm's motor babbling.
+    Babble = 9,
 }
 
 /// A seeded generator with the few draws the simulator needs.

@@ -15,8 +15,10 @@
 //! velocity terms come from it, and [`Chain::accelerations`] solves the forward dynamics
 //! `M(q) q̈ = τ + τ_ext − b(q, q̇)`. Angles are relative: joint `i`'s angle is link `i`'s
 //! turn from link `i − 1` (the first from the arm's mount), positive to the left.
-//! [`servo`] drives the joints by velocity commands within the motors' limits.
+//! [`servo`] drives the joints by velocity commands within the motors' limits, [`babble`]
+//! makes the random commands an arm learns its dynamics from.
 
+pub mod babble;
 pub mod servo;
 
 use nalgebra::{DMatrix, DVector, Point2, Vector2};
