@@ -10,6 +10,7 @@
 //! safetensors under `skills/models/`.
 
 pub mod confusion;
+pub mod contact;
 pub mod dialogue;
 pub mod faces;
 pub mod intention;
