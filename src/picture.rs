@@ -45,6 +45,10 @@ pub enum PictureError {
     Encode(render::PngError),
     #[error("cannot write `{}`: {}", shown(.path), describe_io_error(.source))]
     Unwritable { path: PathBuf, source: std::io::Error },
+    #[error("cannot write `{}`: it is a folder", shown(.0))]
+    IsAFolder(PathBuf),
+    #[error("cannot write `{}`: there is no folder `{}`", shown(.path), shown(.folder))]
+    NoFolder { path: PathBuf, folder: PathBuf },
 }
 
 impl PictureError {
@@ -52,10 +56,26 @@ impl PictureError {
     pub fn render(&self) -> String {
         let hint = match self {
             PictureError::UnknownFormat(_) => Some("name it `….svg` or `….png`"),
-            PictureError::Encode(_) | PictureError::Unwritable { .. } => None,
+            PictureError::Encode(_)
+            | PictureError::Unwritable { .. }
+            | PictureError::IsAFolder(_)
+            | PictureError::NoFolder { .. } => None,
         };
         error_report(self, hint)
     }
+}
+
+/// Whether a picture can be written at `path`: its folder exists and it is not a folder
+/// itself. Commands ask before minutes of work, not after.
+pub fn check_destination(path: &Path) -> Result<(), PictureError> {
+    let folder = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    if path.is_dir() {
+        return Err(PictureError::IsAFolder(path.to_owned()));
+    }
+    if !folder.is_dir() {
+        return Err(PictureError::NoFolder { path: path.to_owned(), folder: folder.to_owned() });
+    }
+    Ok(())
 }
 
 /// Draws the run in `format` and writes it over `path`.

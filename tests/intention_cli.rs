@@ -75,7 +75,7 @@ fn a_plot_name_without_a_picture_format_is_refused_before_any_walk() {
     assert!(!stdout.contains("generating"), "{stdout}");
     let (code, stdout, stderr) = arbor_in(&dir, &["eval", "intention", "--plot", "missing/confusion.png"]);
     assert_eq!(code, Some(2), "{stdout}");
-    assert!(stderr.contains("no folder missing to write the picture into"), "{stderr}");
+    assert!(stderr.contains("cannot write `missing/confusion.png`: there is no folder `missing`"), "{stderr}");
     assert!(!stdout.contains("generating"), "{stdout}");
 }
 

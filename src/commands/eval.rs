@@ -302,21 +302,17 @@ fn print_report(report: Result<String, impl std::fmt::Display>) -> ExitCode {
 }
 
 fn run_intention(args: &IntentionArgs) -> ExitCode {
-    // a picture name without a format, or in no folder, is said before minutes of walks
-    let plot = match args.plot.as_deref().map(|path| picture::Format::of(path).map(|format| (path, format))) {
-        None => None,
-        Some(Ok(plot)) => Some(plot),
-        Some(Err(err)) => {
+    // a picture that cannot be written is said before minutes of walks, not after
+    let plot = args.plot.as_deref().map(|path| {
+        picture::Format::of(path).and_then(|format| picture::check_destination(path).map(|()| (path, format)))
+    });
+    let plot = match plot.transpose() {
+        Ok(plot) => plot,
+        Err(err) => {
             eprint_str(&err.render());
             return ExitCode::from(2);
         }
     };
-    if let Some((path, _)) = plot {
-        if let Some(folder) = path.parent().filter(|f| !f.as_os_str().is_empty() && !f.is_dir()) {
-            eprint_str(&format!("error: no folder {} to write the picture into\n", shown(folder)));
-            return ExitCode::from(2);
-        }
-    }
     let model = match &args.model {
         Some(path) => std::fs::read(path)
             .map_err(|e| format!("cannot read {}: {e}", shown(path)))

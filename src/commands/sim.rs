@@ -132,10 +132,6 @@ pub enum SimError {
     TooManyFrames(usize),
     #[error(transparent)]
     World(#[from] WorldFileError),
-    #[error("cannot write `{}`: it is a folder", shown(.0))]
-    PictureIsAFolder(PathBuf),
-    #[error("cannot write `{}`: there is no folder `{}`", shown(.path), shown(.folder))]
-    NoFolderForPicture { path: PathBuf, folder: PathBuf },
     #[error("cannot use `{}` for frames: {}", shown(.path), describe_io_error(.source))]
     FramesUnusable { path: PathBuf, source: std::io::Error },
     #[error("`{}` is not a folder", shown(.0))]
@@ -164,10 +160,7 @@ impl SimError {
             SimError::FramesFolderNotEmpty { path, .. } => {
                 Some(format!("choose a new folder, like `--frames {}/frames`", shown(path)))
             }
-            SimError::Unreadable { .. }
-            | SimError::PictureIsAFolder(_)
-            | SimError::NoFolderForPicture { .. }
-            | SimError::FramesUnusable { .. } => None,
+            SimError::Unreadable { .. } | SimError::FramesUnusable { .. } => None,
         };
         error_report(self, hint.as_deref())
     }
@@ -193,13 +186,7 @@ fn simulate_world(args: &Args) -> Result<Printed, SimError> {
     let mut scenario = crate::world_file::load(&world_path)?;
     if let Some(path) = &args.render {
         // Refuse a picture that cannot be written before the run, not after it.
-        let parent = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-        if path.is_dir() {
-            return Err(SimError::PictureIsAFolder(path.clone()));
-        }
-        if !parent.is_dir() {
-            return Err(SimError::NoFolderForPicture { path: path.clone(), folder: parent.to_owned() });
-        }
+        picture::check_destination(path)?;
     }
     if let Some(dir) = &args.frames {
         prepare_frames_dir(dir)?;
