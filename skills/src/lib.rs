@@ -17,6 +17,7 @@ pub mod intention;
 pub mod motion;
 pub mod perception;
 pub mod robot;
+pub mod training;
 
 use std::sync::{Arc, OnceLock};
 

@@ -15,6 +15,8 @@ use candle_nn::{AdamW, Linear, Optimizer, ParamsAdamW, VarBuilder, VarMap};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 
+use crate::training;
+
 /// Why a model was not trained or run.
 #[derive(Debug, thiserror::Error)]
 pub enum DynamicsError {
@@ -267,19 +269,7 @@ pub fn train(
     let layers = DynamicsModel::build(&varmap, size, settings.hidden, train.state_size)?;
     let mut rng = Pcg64Mcg::seed_from_u64(settings.seed);
     // weights in PyTorch's default range, ±1/√fan_in, from the seeded generator
-    {
-        let data = varmap.data().lock().unwrap_or_else(|p| p.into_inner());
-        let mut names: Vec<&String> = data.keys().collect();
-        names.sort();
-        for name in names {
-            let var = &data[name];
-            let layer = name.rsplit_once('.').map_or(name.as_str(), |(layer, _)| layer);
-            let fan_in: usize = data.get(&format!("{layer}.weight")).map_or(1, |w| w.shape().dims()[1]);
-            let bound = 1.0 / (fan_in.max(1) as f32).sqrt();
-            let values: Vec<f32> = (0..var.elem_count()).map(|_| rng.random_range(-bound..bound)).collect();
-            var.set(&Tensor::from_vec(values, var.shape(), &Device::Cpu)?)?;
-        }
-    }
+    training::init_uniform(&varmap, &mut rng, &[], settings.hidden)?;
     let model = DynamicsModel {
         layers,
         dropout: settings.dropout,
@@ -295,11 +285,9 @@ pub fn train(
     let mut optimiser = AdamW::new(varmap.all_vars(), params)?;
     let mut order: Vec<usize> = (0..n).collect();
     let mut errors = Vec::with_capacity(settings.epochs);
-    let mut kept: Option<Vec<(String, Tensor)>> = None;
+    let mut kept = None;
     for _ in 0..settings.epochs {
-        for i in (1..order.len()).rev() {
-            order.swap(i, rng.random_range(0..=i));
-        }
+        training::shuffle(&mut order, &mut rng);
         for rows in order.chunks(settings.batch.max(1)) {
             let (x, y) = model.batch(train, rows)?;
             let loss = (model.forward(&x, Some(&mut rng))? - y)?.sqr()?.mean_all()?;
@@ -307,22 +295,12 @@ pub fn train(
         }
         let error = model.error(validation)?;
         if errors.iter().all(|&e| error < e) {
-            let data = varmap.data().lock().unwrap_or_else(|p| p.into_inner());
-            kept = Some(
-                data.iter()
-                    .map(|(k, v)| Ok((k.clone(), v.as_tensor().copy()?)))
-                    .collect::<Result<_, DynamicsError>>()?,
-            );
+            kept = Some(training::snapshot(&varmap)?);
         }
         errors.push(error);
     }
     if let Some(weights) = kept {
-        let data = varmap.data().lock().unwrap_or_else(|p| p.into_inner());
-        for (name, tensor) in weights {
-            if let Some(var) = data.get(&name) {
-                var.set(&tensor)?;
-            }
-        }
+        training::restore(&varmap, &weights)?;
     }
     Ok((model, errors))
 }

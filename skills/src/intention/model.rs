@@ -13,12 +13,13 @@ use std::path::Path;
 
 use candle_core::{DType, Device, Module, Tensor, D};
 use candle_nn::{AdamW, Conv1d, Conv1dConfig, Linear, Optimizer, ParamsAdamW, VarBuilder, VarMap, GRU, LSTM, RNN};
-use rand::{RngExt, SeedableRng};
+use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
 
 use super::features::{FRAME_FEATURES, WINDOW};
 use super::Intention;
 use crate::confusion::argmax;
+use crate::training;
 
 /// Classes the networks tell apart.
 pub const CLASSES: usize = Intention::ALL.len();
@@ -143,26 +144,8 @@ impl IntentionModel {
     pub fn new(architecture: Architecture, hidden: usize, seed: u64) -> Result<IntentionModel, ModelError> {
         let varmap = VarMap::new();
         let model = IntentionModel::build(varmap, architecture, hidden)?;
-        let mut rng = Pcg64Mcg::seed_from_u64(seed);
-        let data = model.varmap.data().lock().unwrap_or_else(|p| p.into_inner());
-        let mut names: Vec<&String> = data.keys().collect();
-        names.sort();
-        for name in names {
-            let var = &data[name];
-            let shape = var.shape().clone();
-            // PyTorch's defaults: ±1/√hidden for a recurrent layer, else ±1/√fan_in of the
-            // layer (what one output reads), for its weights and its biases alike
-            let fan_in = if name.starts_with("lstm.") || name.starts_with("gru.") {
-                hidden
-            } else {
-                let layer = name.rsplit_once('.').map_or(name.as_str(), |(layer, _)| layer);
-                data.get(&format!("{layer}.weight")).map_or(1, |w| w.shape().dims().iter().skip(1).product())
-            };
-            let bound = 1.0 / (fan_in.max(1) as f32).sqrt();
-            let values: Vec<f32> = (0..shape.elem_count()).map(|_| rng.random_range(-bound..bound)).collect();
-            var.set(&Tensor::from_vec(values, shape, &Device::Cpu)?)?;
-        }
-        drop(data);
+        // PyTorch's defaults: ±1/√hidden for a recurrent layer, else ±1/√fan_in
+        training::init_uniform(&model.varmap, &mut Pcg64Mcg::seed_from_u64(seed), &["lstm.", "gru."], hidden)?;
         Ok(model)
     }
 
@@ -320,12 +303,9 @@ pub fn train(
     let mut rng = Pcg64Mcg::seed_from_u64(settings.seed ^ 0x5eed);
     let mut order: Vec<usize> = (0..train.len()).collect();
     let mut epochs = Vec::with_capacity(settings.epochs);
-    let mut kept: Option<HashMap<String, Tensor>> = None;
+    let mut kept = None;
     for epoch in 1..=settings.epochs {
-        // Fisher–Yates from the seeded generator
-        for i in (1..order.len()).rev() {
-            order.swap(i, rng.random_range(0..=i));
-        }
+        training::shuffle(&mut order, &mut rng);
         let (mut total, mut batches) = (0.0, 0);
         for rows in order.chunks(settings.batch.max(1)) {
             let (x, y) = train.tensor(rows, &Device::Cpu)?;
@@ -339,25 +319,19 @@ pub fn train(
         progress(&figures);
         epochs.push(figures);
         if best_epoch(&epochs).is_some_and(|best| best.epoch == epoch) {
-            let data = model.varmap.data().lock().unwrap_or_else(|p| p.into_inner());
-            let weights =
-                data.iter().map(|(n, v)| Ok((n.clone(), v.as_tensor().copy()?))).collect::<Result<_, ModelError>>()?;
-            kept = Some(weights);
+            kept = Some(training::snapshot(&model.varmap)?);
         }
     }
     if let Some(weights) = kept {
-        let data = model.varmap.data().lock().unwrap_or_else(|p| p.into_inner());
-        for (name, var) in data.iter() {
-            if let Some(tensor) = weights.get(name) {
-                var.set(tensor)?;
-            }
-        }
+        training::restore(&model.varmap, &weights)?;
     }
     Ok((model, epochs))
 }
 
 #[cfg(test)]
 mod tests {
+    use rand::RngExt;
+
     use super::*;
 
     /// Windows whose class is written in one feature's drift, with noise.
