@@ -406,8 +406,8 @@ pub const SHORTEST: usize = 4;
 /// The windows of `episodes` on `side` (all of them for `None`), every `stride`-th of each
 /// run, as features, in the views asked for; with `mirror`, each again as its mirror image
 /// under the mirrored label.
-pub fn windows(
-    episodes: &[Episode],
+pub fn windows<'a>(
+    episodes: impl IntoIterator<Item = &'a Episode>,
     side: Option<Split>,
     scaling: Scaling,
     stride: usize,
@@ -423,7 +423,7 @@ pub fn windows(
             out.push(&mirrored(&features), intention.mirrored());
         }
     };
-    for episode in episodes.iter().filter(|e| side.is_none_or(|side| split_of(e.person) == side)) {
+    for episode in episodes.into_iter().filter(|e| side.is_none_or(|side| split_of(e.person) == side)) {
         let mut rng = Pcg64Mcg::seed_from_u64(episode.index as u64);
         for (run, end) in episode.windows().filter(|(_, end)| end % stride.max(1) == 0) {
             let seen = (end + 1).min(WINDOW);

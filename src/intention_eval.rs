@@ -92,17 +92,16 @@ pub fn evaluate(
 /// The accuracy over full windows of `shifted` walks and of the same people's `usual`
 /// ones: all of them, then each way of being shifted.
 pub fn measure_shifted(model: &IntentionModel, shifted: &[Episode], usual: &[Episode]) -> Result<Shifted, ModelError> {
-    let measure = |episodes: &[Episode]| -> Result<Measured, ModelError> {
-        let windows = full_windows(episodes, WINDOW);
+    // the walks of the people shifted `kind` (everyone's for `None`)
+    let measure = |episodes: &[Episode], kind: Option<Shift>| -> Result<Measured, ModelError> {
+        let theirs = episodes.iter().filter(|e| kind.is_none_or(|kind| Shift::of(e.person) == kind));
+        let windows = full_windows(theirs, WINDOW);
         Ok(Measured { accuracy: model.accuracy(&windows)?, windows: windows.len() })
     };
-    let all = (measure(shifted)?, measure(usual)?);
+    let all = (measure(shifted, None)?, measure(usual, None)?);
     let mut by_kind = Vec::new();
     for kind in Shift::ALL {
-        let theirs = |episodes: &[Episode]| -> Vec<Episode> {
-            episodes.iter().filter(|e| Shift::of(e.person) == kind).cloned().collect()
-        };
-        let (shifted, usual) = (measure(&theirs(shifted))?, measure(&theirs(usual))?);
+        let (shifted, usual) = (measure(shifted, Some(kind))?, measure(usual, Some(kind))?);
         if shifted.windows > 0 && usual.windows > 0 {
             by_kind.push((kind, shifted, usual));
         }
@@ -147,7 +146,7 @@ pub fn curve(model: &IntentionModel, episodes: &[Episode]) -> Result<Vec<(usize,
 
 /// The windows that saw at least `frames` frames, cut to their last `frames`, as the
 /// shipped network reads them.
-fn full_windows(episodes: &[Episode], frames: usize) -> Windows {
+fn full_windows<'a>(episodes: impl IntoIterator<Item = &'a Episode>, frames: usize) -> Windows {
     intention_data::windows(episodes, None, Scaling::Body, 1, Views::Last(frames), false)
 }
 
