@@ -1,5 +1,5 @@
 # A robotics lab, 10 × 8 m. The robot stands in the middle facing the workbench, its
-# arm sweeping back and forth in front of it. Four people try it out: Tom and Vic walk
+# arm of three links sweeping back and forth in front of it. Four people try it out: Tom and Vic walk
 # up and touch the arm, Uma and Wen reach for it and pull back at the last moment
 # (a feint). A safety skill should stop the arm for a touch and carry on after a feint.
 name: lab
@@ -24,14 +24,20 @@ places:
 
 robot:
   start: home
-  arm: {sweep: {from: -60, to: 60, period: 6}}
+  arm:
+    # shoulder, elbow, wrist: 0.75 m in all, the shoulder's motor the strongest
+    links:
+      - {length: 0.3, mass: 1.5, min: -90, max: 90, max_torque: 12}
+      - {length: 0.25, mass: 1.0, min: -90, max: 90, max_torque: 8, start: 20}
+      - {length: 0.2, mass: 0.5, min: -90, max: 90, max_torque: 4, start: -20}
+    sweep: {from: -60, to: 60, period: 6}
 
 people:
   - name: tom
     start: {at: [3, 6], heading: -45}
     says:
       - {at: 3, text: "Let me try the arm"}
-    touch: {at: 4, kind: touch}
+    touch: {at: 4, kind: touch, link: 2}
   - name: uma
     start: {at: [7.5, 6], heading: -135}
     says:
@@ -41,7 +47,7 @@ people:
     start: door
     appear: 14
     behaviour: {kind: waypoints, points: [[3, 2.5]]}
-    touch: {at: 20, kind: touch}
+    touch: {at: 20, kind: touch, link: 1}
   - name: wen
     start: {at: [8, 2.5], heading: 150}
     appear: 20

@@ -5,6 +5,12 @@
 
 pub use nalgebra::{Point2, Vector2};
 
+/// `v` turned counter-clockwise by `angle` radians.
+pub fn rotate(v: Vector2<f64>, angle: f64) -> Vector2<f64> {
+    let (s, c) = angle.sin_cos();
+    Vector2::new(c * v.x - s * v.y, s * v.x + c * v.y)
+}
+
 /// A position and a heading in the world frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Pose {
@@ -25,8 +31,7 @@ impl Pose {
 
     /// A point given in this pose's frame (x forward, y left), in the world frame.
     pub fn to_world(&self, local: Vector2<f64>) -> Point2<f64> {
-        let (s, c) = self.heading.sin_cos();
-        self.position + Vector2::new(c * local.x - s * local.y, s * local.x + c * local.y)
+        self.position + rotate(local, self.heading)
     }
 
     /// A world point in this pose's frame (x forward, y left).

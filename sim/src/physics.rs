@@ -5,7 +5,8 @@
 //!   it and people can shove it, as they would a real base;
 //! - people are kinematic bodies moved by the social-force walk; each has a small hand
 //!   collider that touches but never pushes;
-//! - the arm is a sensor capsule on its own kinematic body, placed from the joint angle.
+//! - each of the arm's links is a sensor capsule on its own kinematic body, placed from
+//!   the joint angles.
 //!
 //! Rapier works in f32 and glam; the rest of the simulator in f64 and nalgebra. The
 //! conversions live here and nowhere else.
@@ -30,7 +31,7 @@ const ARM: Group = Group::GROUP_5;
 const ROBOT_MASS: f32 = 40.0;
 /// Radius of a hand, metres.
 pub const HAND_RADIUS: f64 = 0.05;
-/// Radius of the arm's link, metres.
+/// Radius of the arm's links, metres.
 pub const ARM_RADIUS: f64 = 0.04;
 
 fn groups(member: Group, filter: Group) -> InteractionGroups {
@@ -57,8 +58,8 @@ pub struct Physics {
     world: PhysicsWorld,
     robot: RigidBodyHandle,
     robot_collider: ColliderHandle,
-    arm_body: RigidBodyHandle,
-    arm: ColliderHandle,
+    /// One body and capsule per link, from the shoulder out.
+    arm: Vec<(RigidBodyHandle, ColliderHandle)>,
     people: Vec<PersonBodies>,
     statics: Vec<ColliderHandle>,
 }
@@ -125,13 +126,20 @@ impl Physics {
                 .collision_groups(groups(ROBOT, STATIC | PERSON | HAND))
                 .solver_groups(groups(ROBOT, STATIC | PERSON)),
         );
-        let (arm_body, arm) = world.insert(
-            RigidBodyBuilder::kinematic_position_based(),
-            ColliderBuilder::capsule_x((spec.arm.length / 2.0) as f32, ARM_RADIUS as f32)
-                .sensor(true)
-                .active_collision_types(ActiveCollisionTypes::all())
-                .collision_groups(groups(ARM, PERSON | HAND)),
-        );
+        let arm = spec
+            .arm
+            .links
+            .iter()
+            .map(|link| {
+                world.insert(
+                    RigidBodyBuilder::kinematic_position_based(),
+                    ColliderBuilder::capsule_x((link.length / 2.0) as f32, ARM_RADIUS as f32)
+                        .sensor(true)
+                        .active_collision_types(ActiveCollisionTypes::all())
+                        .collision_groups(groups(ARM, PERSON | HAND)),
+                )
+            })
+            .collect();
 
         let mut people = Vec::new();
         for person in &scenario.people {
@@ -153,7 +161,7 @@ impl Physics {
             people.push(PersonBodies { body, collider, hand_body, hand });
         }
 
-        Physics { world, robot, robot_collider, arm_body, arm, people, statics }
+        Physics { world, robot, robot_collider, arm, people, statics }
     }
 
     /// Sets the robot's wheel velocities for the coming step.
@@ -164,12 +172,15 @@ impl Physics {
         }
     }
 
-    /// Places the arm's link between its shoulder and tip for the coming step.
-    pub fn place_arm(&mut self, base: Point2<f64>, tip: Point2<f64>) {
-        let mid = nalgebra::center(&base, &tip);
-        let d = tip - base;
-        if let Some(body) = self.world.bodies.get_mut(self.arm_body) {
-            body.set_next_kinematic_position(Pose2::new(point(mid), d.y.atan2(d.x) as f32));
+    /// Places the arm's links between `points` (the shoulder, each joint, the tip) for the
+    /// coming step.
+    pub fn place_arm(&mut self, points: &[Point2<f64>]) {
+        for (&(handle, _), ends) in self.arm.iter().zip(points.windows(2)) {
+            let mid = nalgebra::center(&ends[0], &ends[1]);
+            let d = ends[1] - ends[0];
+            if let Some(body) = self.world.bodies.get_mut(handle) {
+                body.set_next_kinematic_position(Pose2::new(point(mid), d.y.atan2(d.x) as f32));
+            }
         }
     }
 
@@ -243,8 +254,10 @@ impl Physics {
     /// Whether a person's hand or body touches the arm now.
     pub fn person_touches_arm(&self, person: usize) -> bool {
         let Some(p) = self.people.get(person) else { return false };
-        self.world.narrow_phase.intersection_pair(self.arm, p.hand) == Some(true)
-            || self.world.narrow_phase.intersection_pair(self.arm, p.collider) == Some(true)
+        self.arm.iter().any(|&(_, link)| {
+            self.world.narrow_phase.intersection_pair(link, p.hand) == Some(true)
+                || self.world.narrow_phase.intersection_pair(link, p.collider) == Some(true)
+        })
     }
 
     /// The distance to the first wall, obstacle or person along a ray from the robot, up to

@@ -17,8 +17,8 @@ pub struct Recording {
 pub struct Sample {
     pub time: f64,
     pub robot: Pose,
-    /// The arm's tip, world frame.
-    pub arm_tip: Point2<f64>,
+    /// The arm's shoulder, joints and tip, world frame.
+    pub arm: Vec<Point2<f64>>,
     /// One entry per person in the world file; `None` while absent.
     pub people: Vec<Option<Pose>>,
 }

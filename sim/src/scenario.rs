@@ -4,6 +4,7 @@
 //! here is plain data: metres, seconds, radians, with every default already applied, so
 //! the rest of the simulator never re-validates or converts.
 
+use crate::chain::{Chain, Link};
 use crate::geometry::{Point2, Pose, Vector2};
 use std::path::PathBuf;
 
@@ -99,7 +100,7 @@ pub struct Place {
     pub radius: f64,
 }
 
-/// The robot: a differential drive with a camera, a range scanner and a one-joint arm.
+/// The robot: a differential drive with a camera, a range scanner, a depth grid and an arm.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RobotSpec {
     /// Where it starts (default: the place `home` if there is one, else the map centre).
@@ -171,25 +172,64 @@ pub struct GridSpec {
     pub noise: f64,
 }
 
-/// The arm: one revolute joint at `mount`, a link of `length`.
+/// The arm: a planar chain of revolute joints from `mount`, one link per joint, the first
+/// joint at the mount (issue 19's arm has three; the default has one).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ArmSpec {
     /// The shoulder in the robot frame (x forward, y left), metres (default (0.1, -0.2)).
     pub mount: Vector2<f64>,
-    /// Link length, metres (default 0.6).
+    /// From the shoulder out; never empty.
+    pub links: Vec<LinkSpec>,
+    /// What the arm does from the start when no command says otherwise (default: hold).
+    pub motion: Option<ArmMotion>,
+}
+
+impl ArmSpec {
+    /// The links' dynamics.
+    pub fn chain(&self) -> Chain {
+        Chain::new(self.links.iter().map(|l| Link { length: l.length, mass: l.mass }).collect())
+    }
+
+    pub fn start_angles(&self) -> Vec<f64> {
+        self.links.iter().map(|l| l.start_angle).collect()
+    }
+
+    /// The shoulder, each joint and the tip in the world, for the robot at `pose` and the
+    /// joints at `angles`.
+    pub fn points(&self, pose: &Pose, angles: &[f64]) -> Vec<Point2<f64>> {
+        self.chain().points(angles).iter().map(|p| pose.to_world(self.mount + p.coords)).collect()
+    }
+}
+
+/// One joint and the link it turns.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LinkSpec {
+    /// Metres, joint to joint (default 0.6).
     pub length: f64,
-    /// Joint limits, radians, 0 = pointing forward, positive to the left (default −90°..90°).
+    /// Kilograms, a uniform rod (default 2).
+    pub mass: f64,
+    /// The joint's stops, radians, relative to the link before (the first: to the robot's
+    /// heading), positive to the left (default −90°..90°).
     pub min_angle: f64,
     pub max_angle: f64,
-    /// Joint speed and acceleration limits (default 1.5 rad/s, 6 rad/s²).
+    /// Rad/s the joint's servo allows (default 1.5).
     pub max_velocity: f64,
+    /// Rad/s² a position move plans its braking with (default 6).
     pub max_accel: f64,
+    /// N·m the joint's motor gives either way (default 12: holds a hand's push at the tip).
+    pub max_torque: f64,
     /// Starting angle, radians (default 0).
     pub start_angle: f64,
-    /// Link mass, kg (default 2), for the torque the joint reports.
-    pub mass: f64,
-    /// When set, the arm sweeps back and forth from the start (default none).
-    pub motion: Option<ArmSweep>,
+}
+
+/// What an arm does by itself.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ArmMotion {
+    /// The first joint sweeps back and forth; the others hold their start.
+    Sweep(ArmSweep),
+    /// Motor babbling (`chain::babble`): random velocity commands to every joint, seeded by
+    /// the world's seed.
+    Babble,
 }
 
 /// A back-and-forth arm motion between two angles.
@@ -366,6 +406,9 @@ pub struct Touch {
     pub at: f64,
     /// Touch the arm, or approach and turn back just before it.
     pub kind: TouchKind,
+    /// The link aimed at, from the shoulder out (0 = the first); `None`: the arm's outer
+    /// half.
+    pub link: Option<usize>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -387,12 +430,15 @@ pub enum Command {
     Drive { v: f64, w: f64 },
     /// Stop driving.
     Stop,
-    /// Move the arm to an angle, radians.
-    ArmTo(f64),
-    /// Turn the arm at a rate, rad/s.
-    ArmVelocity(f64),
-    /// Sweep the arm back and forth.
+    /// Move the arm's first joints to these angles, radians; any joints beyond hold where
+    /// they are.
+    ArmTo(Vec<f64>),
+    /// Turn the arm's first joints at these rates, rad/s; any joints beyond hold still.
+    ArmVelocity(Vec<f64>),
+    /// Sweep the arm's first joint back and forth; the others hold where they are.
     ArmSweep(ArmSweep),
+    /// Babble: random velocity commands to every joint (`chain::babble`).
+    ArmBabble,
     /// Say a line (people may answer: `SpeechTrigger::RobotSaid`).
     Say(String),
 }
@@ -445,16 +491,21 @@ impl Default for GridSpec {
 
 impl Default for ArmSpec {
     fn default() -> ArmSpec {
-        ArmSpec {
-            mount: Vector2::new(0.1, -0.2),
+        ArmSpec { mount: Vector2::new(0.1, -0.2), links: vec![LinkSpec::default()], motion: None }
+    }
+}
+
+impl Default for LinkSpec {
+    fn default() -> LinkSpec {
+        LinkSpec {
             length: 0.6,
+            mass: 2.0,
             min_angle: -90f64.to_radians(),
             max_angle: 90f64.to_radians(),
             max_velocity: 1.5,
             max_accel: 6.0,
+            max_torque: 12.0,
             start_angle: 0.0,
-            mass: 2.0,
-            motion: None,
         }
     }
 }

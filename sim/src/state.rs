@@ -21,21 +21,35 @@ pub struct RobotState {
     pub speed: f64,
     pub turn_rate: f64,
     pub radius: f64,
-    pub arm: JointState,
-    /// The arm's tip in the world frame.
-    pub arm_tip: Point2<f64>,
-    /// The arm's shoulder in the world frame.
-    pub arm_base: Point2<f64>,
+    /// The arm's joints, from the shoulder out.
+    pub arm: Vec<JointState>,
+    /// The arm's shoulder, each joint after it, and its tip, world frame: one point more
+    /// than joints.
+    pub arm_points: Vec<Point2<f64>>,
 }
 
-/// The arm joint's state, readable by skills.
+impl RobotState {
+    /// The arm's shoulder, world frame.
+    pub fn arm_base(&self) -> Point2<f64> {
+        self.arm_points.first().copied().unwrap_or(self.pose.position)
+    }
+
+    /// The arm's tip, world frame.
+    pub fn arm_tip(&self) -> Point2<f64> {
+        self.arm_points.last().copied().unwrap_or(self.pose.position)
+    }
+}
+
+/// One arm joint's state.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct JointState {
-    /// Radians, 0 = forward, positive to the robot's left.
+    /// Radians from the link before (the first joint: from the robot's heading), positive
+    /// to the robot's left.
     pub angle: f64,
     pub velocity: f64,
     pub acceleration: f64,
-    /// Newton-metres the motor applies (inertia plus any push from a touch).
+    /// Newton-metres the motor applies: what moving the arm takes, and what holding its
+    /// course against a push takes.
     pub torque: f64,
 }
 

@@ -5,6 +5,7 @@
 //! resolves contacts; and what happened becomes events. Nothing here reads the wall
 //! clock or an unseeded generator, so a run is a function of the scenario and the seed.
 
+use crate::chain::Push;
 use crate::geometry::{Point2, Pose, Vector2};
 use crate::human::face::face_identity;
 use crate::human::mind::{interaction_route, Intent, Mind, RouteJitter, Senses};
@@ -117,7 +118,7 @@ impl World {
                 identity: face_identity(spec.face_seed),
             })
             .collect::<Vec<_>>();
-        let arm = Arm::new(&scenario.robot.arm);
+        let arm = Arm::new(&scenario.robot.arm, scenario.seed);
         let robot = robot_state(&scenario, scenario.robot.start, 0.0, 0.0, &arm);
         let touching = vec![(false, false); people.len()];
         let last_contact = vec![(0, 0); people.len()];
@@ -267,16 +268,15 @@ impl World {
             Command::Stop => self.drive.command(&self.scenario.robot, 0.0, 0.0),
             // A command that is not a number (or a sweep of no duration) holds the arm
             // where it is rather than poisoning the joint.
-            Command::ArmTo(angle) if angle.is_finite() => self.arm.mode = ArmMode::Position(*angle),
-            Command::ArmVelocity(rate) if rate.is_finite() => self.arm.mode = ArmMode::Velocity(*rate),
+            Command::ArmTo(angles) if angles.iter().all(|a| a.is_finite()) => self.arm.go_to(angles),
+            Command::ArmVelocity(rates) if rates.iter().all(|r| r.is_finite()) => self.arm.turn_at(rates),
             Command::ArmSweep(sweep)
                 if sweep.from.is_finite() && sweep.to.is_finite() && sweep.period.is_finite() && sweep.period > 0.0 =>
             {
-                self.arm.mode = ArmMode::Sweep { sweep: *sweep, since: now }
+                self.arm.mode = ArmMode::Sweep { sweep: *sweep, since: now, hold: self.arm.angles().to_vec() }
             }
-            Command::ArmTo(_) | Command::ArmVelocity(_) | Command::ArmSweep(_) => {
-                self.arm.mode = ArmMode::Position(self.arm.joint.angle)
-            }
+            Command::ArmBabble => self.arm.mode = ArmMode::Babble,
+            Command::ArmTo(_) | Command::ArmVelocity(_) | Command::ArmSweep(_) => self.arm.hold(),
             Command::Say(text) => {
                 self.robot_lines.push((now, text.clone()));
                 self.push(Event::RobotSaid { text: text.clone() });
@@ -309,14 +309,14 @@ impl World {
         self.walk(&intents);
         self.drive.update(&self.scenario.robot, self.dt);
         self.physics.drive(&self.robot.pose, self.drive.speed, self.drive.turn_rate);
-        let external = self.arm_push();
-        self.arm.update(&self.scenario.robot.arm, now + self.dt, self.dt, external);
+        let pushes = self.arm_pushes();
+        self.arm.update(now + self.dt, self.dt, &pushes);
         self.physics.step();
         self.step += 1;
         let pose = self.physics.robot_pose().unwrap_or(self.robot.pose);
         let pose = Pose { heading: wrap(pose.heading), ..pose };
         self.robot = robot_state(&self.scenario, pose, self.drive.speed, self.drive.turn_rate, &self.arm);
-        self.physics.place_arm(self.robot.arm_base, self.robot.arm_tip);
+        self.physics.place_arm(&self.robot.arm_points);
         self.detect_contacts();
         self.speak();
     }
@@ -351,7 +351,7 @@ impl World {
         Sample {
             time: self.time(),
             robot: self.robot.pose,
-            arm_tip: self.robot.arm_tip,
+            arm: self.robot.arm_points.clone(),
             people: self
                 .people
                 .iter()
@@ -429,8 +429,7 @@ impl World {
                 me: Pose { position: person.position, heading: person.body_heading },
                 velocity: person.velocity,
                 robot: self.robot.pose,
-                arm_base: self.robot.arm_base,
-                arm_tip: self.robot.arm_tip,
+                arm: &self.robot.arm_points,
                 touching_arm: self.touching[id].1,
                 robot_lines: &self.robot_lines,
                 map: &self.map,
@@ -523,23 +522,41 @@ impl World {
         }
     }
 
-    /// The torque people's hands put on the arm now.
-    fn arm_push(&self) -> f64 {
-        let base = self.robot.arm_base;
-        let dir = (self.robot.arm_tip - base).try_normalize(1e-9).unwrap_or_else(|| Vector2::new(1.0, 0.0));
-        let mut torque = 0.0;
+    /// The pushes of the hands on the arm now: each touching hand presses on the nearest
+    /// point of the nearest link with `TOUCH_FORCE`, across the link and away from the
+    /// person's side of it, in the arm's mount frame.
+    fn arm_pushes(&self) -> Vec<Push> {
+        let points = &self.robot.arm_points;
+        let heading = self.robot.pose.heading;
+        let mut out = Vec::new();
         for (id, &(_, arm)) in self.touching.iter().enumerate() {
             if !arm {
                 continue;
             }
             let hand = hand_position(&self.people[id]);
-            let offset = hand - base;
-            let lever = offset.dot(&dir).clamp(0.0, self.scenario.robot.arm.length);
-            // The hand pushes the link away from the person's side of it.
-            let side = dir.x * offset.y - dir.y * offset.x;
-            torque += -side.signum() * TOUCH_FORCE * lever;
+            let nearest = points
+                .windows(2)
+                .enumerate()
+                .map(|(link, ends)| {
+                    let d = ends[1] - ends[0];
+                    let along = if d.norm_squared() > 1e-12 {
+                        ((hand - ends[0]).dot(&d) / d.norm_squared()).clamp(0.0, 1.0)
+                    } else {
+                        0.0
+                    };
+                    let at = ends[0] + d * along;
+                    (link, along * d.norm(), (hand - at).norm(), d)
+                })
+                .min_by(|a, b| a.2.total_cmp(&b.2));
+            let Some((link, along, _, d)) = nearest else { continue };
+            let Some(dir) = d.try_normalize(1e-9) else { continue };
+            let across = Vector2::new(-dir.y, dir.x);
+            let side = (hand - points[link]).dot(&across);
+            // into the mount frame, where the chain's dynamics are written
+            let force = crate::geometry::rotate(across * (-side.signum() * TOUCH_FORCE), -heading);
+            out.push(Push { link, along, force });
         }
-        torque
+        out
     }
 
     fn detect_contacts(&mut self) {
@@ -643,13 +660,13 @@ impl World {
     pub fn state_line(&self) -> String {
         let r = &self.robot;
         let mut line = format!(
-            "t={:.2}s  robot ({:.4}, {:.4}, {:.2}°) v={:.3} arm={:.2}°",
+            "t={:.2}s  robot ({:.4}, {:.4}, {:.2}°) v={:.3} arm={}",
             self.time(),
             r.pose.position.x,
             r.pose.position.y,
             r.pose.heading.to_degrees(),
             r.speed,
-            r.arm.angle.to_degrees()
+            r.arm.iter().map(|j| format!("{:.2}°", j.angle.to_degrees())).collect::<Vec<_>>().join(",")
         );
         for p in self.people.iter().filter(|p| p.present()) {
             line.push_str(&format!(
@@ -685,10 +702,14 @@ fn turn_towards(current: f64, target: f64, max_step: f64) -> f64 {
 
 fn robot_state(scenario: &Scenario, pose: Pose, speed: f64, turn_rate: f64, arm: &Arm) -> RobotState {
     let spec = &scenario.robot;
-    let base = pose.to_world(spec.arm.mount);
-    let direction = pose.heading + arm.joint.angle;
-    let tip = base + Vector2::new(direction.cos(), direction.sin()) * spec.arm.length;
-    RobotState { pose, speed, turn_rate, radius: spec.radius, arm: arm.joint, arm_tip: tip, arm_base: base }
+    RobotState {
+        pose,
+        speed,
+        turn_rate,
+        radius: spec.radius,
+        arm: arm.joints(),
+        arm_points: spec.arm.points(&pose, arm.angles()),
+    }
 }
 
 /// The robot's sensors, read from the world as it is now. Each reading's noise depends

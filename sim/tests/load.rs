@@ -16,8 +16,8 @@ use arbor_sim::load::{
 };
 use arbor_sim::rng::hash_name;
 use arbor_sim::scenario::{
-    ArmSpec, ArmSweep, Behaviour, CameraSpec, Command, Facing, Follow, GridSpec, Interaction, RobotSpec, ScanSpec,
-    Scenario, Shape, SpeechTrigger, TouchKind,
+    ArmMotion, ArmSpec, ArmSweep, Behaviour, CameraSpec, Command, Facing, Follow, GridSpec, Interaction, LinkSpec,
+    RobotSpec, ScanSpec, Scenario, Shape, SpeechTrigger, TouchKind,
 };
 use std::f64::consts::PI;
 use std::fs;
@@ -252,14 +252,17 @@ fn the_station_fixture_converts_units_and_applies_defaults() {
         r.arm,
         ArmSpec {
             mount: Vector2::new(0.1, -0.25),
-            length: 0.5,
-            min_angle: deg(-45.0),
-            max_angle: deg(60.0),
-            max_velocity: deg(45.0),
-            max_accel: deg(90.0),
-            start_angle: deg(10.0),
-            mass: 1.5,
-            motion: Some(ArmSweep { from: deg(-30.0), to: deg(30.0), period: 4.0 }),
+            links: vec![LinkSpec {
+                length: 0.5,
+                min_angle: deg(-45.0),
+                max_angle: deg(60.0),
+                max_velocity: deg(45.0),
+                max_accel: deg(90.0),
+                start_angle: deg(10.0),
+                mass: 1.5,
+                ..LinkSpec::default()
+            }],
+            motion: Some(ArmMotion::Sweep(ArmSweep { from: deg(-30.0), to: deg(30.0), period: 4.0 })),
         }
     );
 
@@ -322,8 +325,8 @@ fn the_station_fixture_converts_units_and_applies_defaults() {
         [
             (0.0, &Command::Drive { v: 0.5, w: deg(10.0) }),
             (4.0, &Command::Stop),
-            (5.0, &Command::ArmTo(deg(45.0))),
-            (6.0, &Command::ArmVelocity(deg(30.0))),
+            (5.0, &Command::ArmTo(vec![deg(45.0)])),
+            (6.0, &Command::ArmVelocity(vec![deg(30.0)])),
             (7.0, &Command::ArmSweep(ArmSweep { from: deg(-30.0), to: deg(30.0), period: 4.0 })),
             (8.0, &Command::Say("Hello, welcome to the station".into())),
         ]

@@ -37,7 +37,7 @@ fn person(name: &str, at: (f64, f64)) -> PersonSpec {
 /// bob appears late, touches the arm and leaves.
 fn hall() -> Scenario {
     let mut bob = person("bob", (15.0, 8.0));
-    bob.touch = Some(Touch { at: 6.0, kind: TouchKind::Touch });
+    bob.touch = Some(Touch { at: 6.0, kind: TouchKind::Touch, link: None });
     Scenario {
         name: "hall".to_owned(),
         size: Vector2::new(20.0, 10.0),
@@ -83,10 +83,10 @@ fn hall_run() -> Recording {
     for i in 0..=100 {
         let t = f64::from(i) * 0.1;
         let robot = Pose::new(2.0 + 0.5 * t, 2.0, 0.0);
-        let arm_tip = robot.to_world(Vector2::new(0.7, -0.2));
+        let arm = vec![robot.to_world(Vector2::new(0.1, -0.2)), robot.to_world(Vector2::new(0.7, -0.2))];
         let alice = Some(Pose::new(3.0 + t, 1.0, 0.0));
         let bob = (4.0..8.0).contains(&t).then(|| Pose::new(15.0 - (t - 4.0), 8.0 - (t - 4.0), -2.4));
-        samples.push(Sample { time: t, robot, arm_tip, people: vec![alice, bob] });
+        samples.push(Sample { time: t, robot, arm, people: vec![alice, bob] });
     }
     let event = |step: u64, event: Event| TimedEvent { step, time: step as f64 / 50.0, event };
     Recording {
@@ -199,9 +199,8 @@ fn robot_state(pose: Pose) -> RobotState {
         speed: 0.0,
         turn_rate: 0.0,
         radius: 0.3,
-        arm: JointState::default(),
-        arm_tip: pose.to_world(Vector2::new(0.7, -0.2)),
-        arm_base: pose.to_world(Vector2::new(0.1, -0.2)),
+        arm: vec![JointState::default()],
+        arm_points: vec![pose.to_world(Vector2::new(0.1, -0.2)), pose.to_world(Vector2::new(0.7, -0.2))],
     }
 }
 

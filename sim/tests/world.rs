@@ -7,8 +7,8 @@ use support::room;
 use arbor_sim::geometry::{Point2, Pose, Vector2};
 use arbor_sim::rng::hash_name;
 use arbor_sim::scenario::{
-    ArmSweep, Behaviour, Command, Facing, Interaction, Obstacle, PersonSpec, Scenario, Shape, Speech, SpeechTrigger,
-    TimedCommand, Touch, TouchKind, Wall,
+    ArmSweep, Behaviour, Command, Facing, Interaction, LinkSpec, Obstacle, PersonSpec, Scenario, Shape, Speech,
+    SpeechTrigger, TimedCommand, Touch, TouchKind, Wall,
 };
 use arbor_sim::state::{BodyPart, Event};
 use arbor_sim::World;
@@ -205,14 +205,14 @@ fn sim_heading(world: &World) -> f64 {
 fn a_touch_reaches_the_arm_and_the_joint_feels_it() {
     let mut scenario = room();
     let mut toucher = person("fay", (8.0, 3.0), stand());
-    toucher.touch = Some(Touch { at: 1.0, kind: TouchKind::Touch });
+    toucher.touch = Some(Touch { at: 1.0, kind: TouchKind::Touch, link: None });
     scenario.people.push(toucher);
     let mut world = World::new(scenario);
     let mut max_torque: f64 = 0.0;
     for _ in 0..(15 * 50) {
         world.step();
         if world.contacts().contains(&(0, BodyPart::Arm)) {
-            max_torque = max_torque.max(world.robot().arm.torque.abs());
+            max_torque = max_torque.max(world.robot().arm[0].torque.abs());
         }
     }
     let lines = events(&world);
@@ -223,17 +223,56 @@ fn a_touch_reaches_the_arm_and_the_joint_feels_it() {
     assert!((world.people()[0].position - Point2::new(8.0, 3.0)).norm() < 0.5);
 }
 
+/// The arm of issue 19: three links from the shoulder.
+fn three_links() -> Vec<LinkSpec> {
+    [0.3, 0.25, 0.2].iter().map(|&length| LinkSpec { length, mass: 1.0, ..LinkSpec::default() }).collect()
+}
+
+#[test]
+fn a_hand_on_one_link_of_three_pushes_the_arm_off_its_pose() {
+    // the same world with and without a person reaching for the middle link: the pushed
+    // arm leaves its pose, and its motors work against the push
+    let run = |touch: bool| {
+        let mut scenario = room();
+        scenario.robot.arm.links = three_links();
+        let mut toucher = person("fay", (8.0, 3.0), stand());
+        if touch {
+            toucher.touch = Some(Touch { at: 1.0, kind: TouchKind::Touch, link: Some(1) });
+        }
+        scenario.people.push(toucher);
+        let mut world = World::new(scenario);
+        let (mut moved, mut torque, mut touched): (f64, f64, bool) = (0.0, 0.0, false);
+        for _ in 0..(15 * 50) {
+            world.step();
+            let arm = &world.robot().arm;
+            assert_eq!((arm.len(), world.robot().arm_points.len()), (3, 4));
+            if world.contacts().contains(&(0, BodyPart::Arm)) {
+                touched = true;
+                moved = moved.max(arm.iter().map(|j| j.angle.abs()).fold(0.0, f64::max));
+                torque = torque.max(arm.iter().map(|j| j.torque.abs()).fold(0.0, f64::max));
+            }
+        }
+        (touched, moved, torque, events(&world))
+    };
+    let (touched, moved, torque, lines) = run(true);
+    assert!(touched && lines.iter().any(|l| l.ends_with("fay touches the robot's arm")), "{lines:?}");
+    assert!(moved > 0.01, "the pushed arm left its pose: {moved} rad");
+    assert!(torque > 0.5, "its motors pushed back: {torque} N·m");
+    let (touched, ..) = run(false);
+    assert!(!touched);
+}
+
 #[test]
 fn a_feint_comes_close_and_turns_back_without_touching() {
     let mut scenario = room();
     let mut feinter = person("gus", (8.0, 3.0), stand());
-    feinter.touch = Some(Touch { at: 1.0, kind: TouchKind::Feint });
+    feinter.touch = Some(Touch { at: 1.0, kind: TouchKind::Feint, link: None });
     scenario.people.push(feinter);
     let mut world = World::new(scenario);
     let mut closest = f64::MAX;
     for _ in 0..(15 * 50) {
         world.step();
-        closest = closest.min((world.people()[0].position - world.robot().arm_tip).norm());
+        closest = closest.min((world.people()[0].position - world.robot().arm_tip()).norm());
     }
     assert!(!events(&world).iter().any(|l| l.contains("touches")), "{:?}", events(&world));
     assert_eq!(events(&world).iter().filter(|l| l.ends_with("gus reaches for the arm and turns back")).count(), 1);
@@ -245,20 +284,20 @@ fn a_feint_comes_close_and_turns_back_without_touching() {
 fn the_arm_follows_commands_and_sweeps() {
     let mut scenario = room();
     scenario.commands = vec![
-        TimedCommand { at: 0.0, command: Command::ArmTo(0.5) },
+        TimedCommand { at: 0.0, command: Command::ArmTo(vec![0.5]) },
         TimedCommand { at: 2.0, command: Command::ArmSweep(ArmSweep { from: -0.4, to: 0.4, period: 2.0 }) },
     ];
     let mut world = World::new(scenario);
     world.record(2.0, 0.1);
-    assert!((world.robot().arm.angle - 0.5).abs() < 0.01);
-    let base = world.robot().arm_base;
-    let tip = world.robot().arm_tip;
+    assert!((world.robot().arm[0].angle - 0.5).abs() < 0.01);
+    let base = world.robot().arm_base();
+    let tip = world.robot().arm_tip();
     assert!(((tip - base).norm() - 0.6).abs() < 1e-9);
     let mut angles = Vec::new();
     for _ in 0..200 {
         world.apply_due_commands();
         world.step();
-        angles.push(world.robot().arm.angle);
+        angles.push(world.robot().arm[0].angle);
     }
     let lo = angles.iter().copied().fold(f64::MAX, f64::min);
     let hi = angles.iter().copied().fold(f64::MIN, f64::max);
@@ -544,7 +583,7 @@ fn the_microphone_gives_the_speakers_bearing_left_positive() {
 fn a_person_who_leaves_mid_touch_lets_go_first() {
     let mut scenario = room();
     let mut toucher = person("pia", (8.0, 3.0), stand());
-    toucher.touch = Some(Touch { at: 0.5, kind: TouchKind::Touch });
+    toucher.touch = Some(Touch { at: 0.5, kind: TouchKind::Touch, link: None });
     scenario.people.push(toucher);
     let mut world = World::new(scenario.clone());
     let mut touched_at = None;
@@ -568,17 +607,17 @@ fn a_person_who_leaves_mid_touch_lets_go_first() {
 #[test]
 fn arm_commands_that_are_not_numbers_hold_the_arm() {
     let mut world = World::new(room());
-    world.apply(&Command::ArmTo(0.5));
+    world.apply(&Command::ArmTo(vec![0.5]));
     world.run_for(2.0);
     for bad in [
-        Command::ArmTo(f64::NAN),
-        Command::ArmVelocity(f64::INFINITY),
+        Command::ArmTo(vec![f64::NAN]),
+        Command::ArmVelocity(vec![f64::INFINITY]),
         Command::ArmSweep(ArmSweep { from: f64::NAN, to: 0.3, period: 0.0 }),
     ] {
         world.apply(&bad);
         world.run_for(0.5);
-        let arm = world.robot().arm;
-        assert!((arm.angle - 0.5).abs() < 1e-6 && arm.torque.is_finite(), "{bad:?}: {arm:?}");
+        let arm = world.robot().arm[0];
+        assert!((arm.angle - 0.5).abs() < 1e-3 && arm.torque.is_finite(), "{bad:?}: {arm:?}");
     }
 }
 

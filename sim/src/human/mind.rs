@@ -75,8 +75,8 @@ pub struct Senses<'a> {
     /// My velocity, m/s.
     pub velocity: Vector2<f64>,
     pub robot: Pose,
-    pub arm_base: Point2<f64>,
-    pub arm_tip: Point2<f64>,
+    /// The robot's arm: its shoulder, each joint, its tip.
+    pub arm: &'a [Point2<f64>],
     /// Whether this person's hand or body touches the arm now.
     pub touching_arm: bool,
     /// The robot's lines said since the last step, with their times.
@@ -250,8 +250,7 @@ impl Mind {
         let Some(touch) = spec.touch else { return false };
         let now = senses.time;
         let me = senses.me.position;
-        // Stand off the arm's outer half, on the person's side of it.
-        let target = nalgebra::center(&senses.arm_base, &senses.arm_tip).lerp(&senses.arm_tip, 0.5);
+        let target = touch_target(senses.arm, touch.link);
         let away = (me - target).try_normalize(1e-6).unwrap_or_else(|| Vector2::new(1.0, 0.0));
         loop {
             match self.touch.clone() {
@@ -661,4 +660,15 @@ pub fn interaction_route(
         None => (robot.position.y - start.y).atan2(robot.position.x - start.x),
     };
     (Pose { position: start, heading }, points[1..].to_vec())
+}
+
+/// Where a hand reaches on the arm (`points`: the shoulder, each joint, the tip): the
+/// middle of link `link`, or with no link named, three quarters of the way out from the
+/// shoulder to the tip (the outer half, where a hand meets an arm held out).
+fn touch_target(points: &[Point2<f64>], link: Option<usize>) -> Point2<f64> {
+    let (Some(base), Some(tip)) = (points.first(), points.last()) else { return Point2::origin() };
+    match link {
+        Some(link) if link + 1 < points.len() => nalgebra::center(&points[link], &points[link + 1]),
+        Some(_) | None => base + (tip - base) * 0.75,
+    }
 }

@@ -201,6 +201,7 @@ fn struct_words(name: &str) -> &str {
         "ScanFile" => "a range scanner",
         "GridFile" => "a grid",
         "ArmFile" => "an arm",
+        "LinkFile" => "an arm link",
         "SweepFile" => "an arm sweep",
         "PersonFile" => "a person",
         "BehaviourFile" => "a behaviour",

@@ -130,15 +130,54 @@ pub struct GridFile {
 #[serde(deny_unknown_fields)]
 pub struct ArmFile {
     pub mount: Option<Xy>,
+    /// A one-link arm's link, given inline, or every link in `links`.
     pub length: Option<f64>,
     /// Degrees, degrees per second, degrees per second squared.
     pub min: Option<f64>,
     pub max: Option<f64>,
     pub max_velocity: Option<f64>,
     pub max_accel: Option<f64>,
+    /// Newton-metres.
+    pub max_torque: Option<f64>,
     pub start: Option<f64>,
     pub mass: Option<f64>,
+    pub links: Option<Vec<LinkFile>>,
     pub sweep: Option<SweepFile>,
+    pub babble: Option<bool>,
+}
+
+/// One joint and its link.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LinkFile {
+    pub length: Option<f64>,
+    /// Degrees, degrees per second, degrees per second squared.
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+    pub max_velocity: Option<f64>,
+    pub max_accel: Option<f64>,
+    /// Newton-metres.
+    pub max_torque: Option<f64>,
+    pub start: Option<f64>,
+    pub mass: Option<f64>,
+}
+
+impl ArmFile {
+    /// The link given inline, for a one-link arm; `None` when no field of it is.
+    pub fn inline_link(&self) -> Option<LinkFile> {
+        let link = LinkFile {
+            length: self.length,
+            min: self.min,
+            max: self.max,
+            max_velocity: self.max_velocity,
+            max_accel: self.max_accel,
+            max_torque: self.max_torque,
+            start: self.start,
+            mass: self.mass,
+        };
+        let LinkFile { length, min, max, max_velocity, max_accel, max_torque, start, mass } = &link;
+        [length, min, max, max_velocity, max_accel, max_torque, start, mass].iter().any(|f| f.is_some()).then_some(link)
+    }
 }
 
 #[derive(Debug, Deserialize)]
@@ -211,6 +250,8 @@ pub struct SayFile {
 pub struct TouchFile {
     pub at: f64,
     pub kind: Option<TouchKindFile>,
+    /// The link aimed at, 0 = the first from the shoulder.
+    pub link: Option<i64>,
 }
 
 #[derive(Clone, Copy, Debug, Deserialize)]
@@ -232,6 +273,7 @@ pub struct CommandFile {
     /// Degrees per second.
     pub arm_velocity: Option<f64>,
     pub arm_sweep: Option<SweepFile>,
+    pub arm_babble: Option<bool>,
     pub say: Option<String>,
 }
 

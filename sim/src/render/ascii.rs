@@ -67,8 +67,8 @@ pub fn ascii(scenario: &Scenario, robot: &RobotState, people: &[PersonState], co
     for person in people.iter().filter(|p| p.present()) {
         grid.mark(&mut cells, person.position, person_char(person.id));
     }
-    if grid.cell(robot.arm_tip) != grid.cell(robot.pose.position) {
-        grid.mark(&mut cells, robot.arm_tip, '*');
+    if grid.cell(robot.arm_tip()) != grid.cell(robot.pose.position) {
+        grid.mark(&mut cells, robot.arm_tip(), '*');
     }
     grid.mark(&mut cells, robot.pose.position, heading_char(robot.pose));
 

@@ -634,17 +634,14 @@ fn paths(
     out.push(Item::EndGroup);
 
     out.push(Item::Group("robot"));
-    let arm_mount = scenario.robot.arm.mount;
     let radius = (scenario.robot.radius * frame.k).max(4.0 * u);
     let (start, end) = match (samples.first(), samples.last()) {
-        (Some(first), Some(last)) => ((first.robot, first.arm_tip), (last.robot, last.arm_tip)),
+        (Some(first), Some(last)) => ((first.robot, first.arm.clone()), (last.robot, last.arm.clone())),
         (Some(_), None) | (None, Some(_)) | (None, None) => {
             let pose = scenario.robot.start;
             let arm = &scenario.robot.arm;
-            let base = pose.to_world(arm_mount);
-            let tip =
-                base + rotate(Vector2::new(arm.start_angle.cos(), arm.start_angle.sin()), pose.heading) * arm.length;
-            ((pose, tip), (pose, tip))
+            let points = arm.points(&pose, &arm.start_angles());
+            ((pose, points.clone()), (pose, points))
         }
     };
     let mut path: Vec<(f64, f64)> = Vec::new();
@@ -654,7 +651,9 @@ fn paths(
     // Where the arm's tip went: a faint trail, an arc for a sweeping arm.
     let mut trail: Vec<(f64, f64)> = Vec::new();
     for sample in samples {
-        push_thinned(&mut trail, frame.px(sample.arm_tip));
+        if let Some(tip) = sample.arm.last() {
+            push_thinned(&mut trail, frame.px(*tip));
+        }
     }
     if trail.len() > 2 {
         out.push(Item::Path {
@@ -673,20 +672,15 @@ fn paths(
             pen: Some(Pen::new(ROBOT.alpha(200), 2.5 * u).dashed(7.0 * u, 4.0 * u)),
         });
         arrows_along(out, &path, arrow_every, arrow_size, ROBOT);
-        robot_body(out, frame, start.0, start.0.to_world(arm_mount), start.1, radius, 90, u);
+        robot_body(out, frame, start.0, &start.1, radius, 90, u);
     }
-    robot_body(out, frame, end.0, end.0.to_world(arm_mount), end.1, radius, 255, u);
+    robot_body(out, frame, end.0, &end.1, radius, 255, u);
     let (sx, sy) = frame.px(start.0.position);
     let (ex, ey) = frame.px(end.0.position);
     placer.taken.push(Bounds::around(ex, ey, radius * 1.2));
     placer.taken.push(Bounds::around(sx, sy, radius * 1.2));
     labels.push(Label { text: "robot".to_owned(), color: ROBOT, border: Some(ROBOT), anchor: (sx, sy), gap: radius });
     out.push(Item::EndGroup);
-}
-
-fn rotate(v: Vector2<f64>, angle: f64) -> Vector2<f64> {
-    let (s, c) = angle.sin_cos();
-    Vector2::new(c * v.x - s * v.y, s * v.x + c * v.y)
 }
 
 /// Adds `p` unless it is within half a pixel of the last point: long runs sampled at 10 Hz
@@ -755,19 +749,10 @@ fn body(out: &mut Vec<Item>, (cx, cy): (f64, f64), r: f64, heading: f64, color: 
     out.push(Item::Circle { cx, cy, r, fill: Some(color), pen: Some(Pen::new(WHITE, 1.5 * u)) });
 }
 
-/// The robot: its round body with a white wedge along its heading, and the arm from the
-/// shoulder to the tip on top. `alpha` fades the start pose.
-#[allow(clippy::too_many_arguments, reason = "one drawing call with the pose, its arm and its look")]
-fn robot_body(
-    out: &mut Vec<Item>,
-    frame: &Frame,
-    pose: Pose,
-    base: Point2<f64>,
-    tip: Point2<f64>,
-    r: f64,
-    alpha: u8,
-    u: f64,
-) {
+/// The robot: its round body with a white wedge along its heading, and the arm's links
+/// from the shoulder (`arm`: the shoulder, each joint, the tip) on top. `alpha` fades the
+/// start pose.
+fn robot_body(out: &mut Vec<Item>, frame: &Frame, pose: Pose, arm: &[Point2<f64>], r: f64, alpha: u8, u: f64) {
     let (cx, cy) = frame.px(pose.position);
     out.push(Item::Circle {
         cx,
@@ -788,11 +773,11 @@ fn robot_body(
         fill: Some(WHITE.alpha(alpha)),
         pen: None,
     });
-    let b = frame.px(base);
-    let t = frame.px(tip);
+    let points: Vec<(f64, f64)> = arm.iter().map(|p| frame.px(*p)).collect();
+    let (Some(&b), Some(&t)) = (points.first(), points.last()) else { return };
     let arm_w = (0.07 * frame.k).max(2.5 * u);
     out.push(Item::Path {
-        points: vec![b, t],
+        points: points.clone(),
         closed: false,
         fill: None,
         pen: Some(Pen::new(ARM.alpha(alpha), arm_w)),
@@ -804,6 +789,16 @@ fn robot_body(
         fill: Some(ARM.alpha(alpha)),
         pen: Some(Pen::new(WHITE.alpha(alpha), u)),
     });
+    // the elbows, smaller than the shoulder
+    for &(x, y) in &points[1..points.len() - 1] {
+        out.push(Item::Circle {
+            cx: x,
+            cy: y,
+            r: arm_w * 0.6,
+            fill: Some(ARM.alpha(alpha)),
+            pen: Some(Pen::new(WHITE.alpha(alpha), u)),
+        });
+    }
     out.push(Item::Circle { cx: t.0, cy: t.1, r: arm_w * 0.7, fill: Some(ARM.alpha(alpha)), pen: None });
 }
 
@@ -874,7 +869,11 @@ fn markers(
                     continue;
                 };
                 let at = match part {
-                    BodyPart::Arm => closest_on_segment(who.position, robot.to_world(scenario.robot.arm.mount), tip),
+                    BodyPart::Arm => tip
+                        .windows(2)
+                        .map(|ends| closest_on_segment(who.position, ends[0], ends[1]))
+                        .min_by(|a, b| (a - who.position).norm().total_cmp(&(b - who.position).norm()))
+                        .unwrap_or(robot.position),
                     BodyPart::Body => {
                         let d = who.position - robot.position;
                         let n = d.norm();
@@ -1027,16 +1026,17 @@ fn person_at(samples: &[&Sample], t: f64, i: usize) -> Option<Pose> {
     }
 }
 
-/// Where the robot and its arm tip were at time `t`, between samples.
-fn robot_at(samples: &[&Sample], t: f64) -> Option<(Pose, Point2<f64>)> {
+/// Where the robot and its arm (shoulder, joints, tip) were at time `t`, between samples.
+fn robot_at(samples: &[&Sample], t: f64) -> Option<(Pose, Vec<Point2<f64>>)> {
     let (a, b) = around(samples, t)?;
     let sa = samples[a];
     match b {
         Some(b) => {
             let sb = samples[b];
             let f = fraction(sa, sb, t);
-            Some((lerp_pose(sa.robot, sb.robot, f), sa.arm_tip + (sb.arm_tip - sa.arm_tip) * f))
+            let arm = sa.arm.iter().zip(&sb.arm).map(|(pa, pb)| pa + (pb - pa) * f).collect();
+            Some((lerp_pose(sa.robot, sb.robot, f), arm))
         }
-        None => Some((sa.robot, sa.arm_tip)),
+        None => Some((sa.robot, sa.arm.clone())),
     }
 }

@@ -27,15 +27,25 @@ impl Cx {
             if !(min..=max).contains(&angle) {
                 self.problem(&path.key("arm_to"), out_of_limits("`arm_to`", angle, min, max), None);
             }
-            actions.push(("arm_to", Command::ArmTo(angle.clamp(min, max).to_radians())));
+            actions.push(("arm_to", Command::ArmTo(vec![angle.clamp(min, max).to_radians()])));
         }
         if let Some(rate) = c.arm_velocity {
             let rate = self.number(&path.key("arm_velocity"), Some(rate), 0.0);
-            actions.push(("arm_velocity", Command::ArmVelocity(rate.to_radians())));
+            actions.push(("arm_velocity", Command::ArmVelocity(vec![rate.to_radians()])));
         }
         if let Some(sweep) = c.arm_sweep {
             let sweep = self.sweep(&path.key("arm_sweep"), sweep, min, max);
             actions.push(("arm_sweep", Command::ArmSweep(sweep)));
+        }
+        if let Some(babble) = c.arm_babble {
+            if !babble {
+                self.problem(
+                    &path.key("arm_babble"),
+                    "`arm_babble: false` does nothing",
+                    Some("write `arm_babble: true`, or `arm_to` to hold the arm".into()),
+                );
+            }
+            actions.push(("arm_babble", Command::ArmBabble));
         }
         if let Some(text) = c.say {
             if text.trim().is_empty() {
@@ -48,7 +58,10 @@ impl Cx {
                 self.problem(
                     path,
                     "a command needs an action",
-                    Some("give one of `drive`, `stop`, `arm_to`, `arm_velocity`, `arm_sweep`, `say`".into()),
+                    Some(
+                        "give one of `drive`, `stop`, `arm_to`, `arm_velocity`, `arm_sweep`, `arm_babble`, `say`"
+                            .into(),
+                    ),
                 );
                 None
             }

@@ -78,12 +78,27 @@ impl Cx {
                 speech.push(line);
             }
         }
-        let touch = person.touch.map(|t| Touch {
-            at: self.non_negative(&path.key("touch").key("at"), Some(t.at), 0.0),
-            kind: match t.kind {
-                Some(TouchKindFile::Touch) | None => TouchKind::Touch,
-                Some(TouchKindFile::Feint) => TouchKind::Feint,
-            },
+        let touch = person.touch.map(|t| {
+            let links = robot.arm.links.len();
+            let link = t.link.and_then(|link| match usize::try_from(link) {
+                Ok(link) if link < links => Some(link),
+                Ok(_) | Err(_) => {
+                    self.problem(
+                        &path.key("touch").key("link"),
+                        format!("the arm has no link {link}"),
+                        Some(format!("links count from 0 at the shoulder: give 0 to {}", links - 1)),
+                    );
+                    None
+                }
+            });
+            Touch {
+                at: self.non_negative(&path.key("touch").key("at"), Some(t.at), 0.0),
+                kind: match t.kind {
+                    Some(TouchKindFile::Touch) | None => TouchKind::Touch,
+                    Some(TouchKindFile::Feint) => TouchKind::Feint,
+                },
+                link,
+            }
         });
         let follows =
             person.follows.map(|f| self.follow(&path.key("follows"), f, radius, robot.radius, places, solids));

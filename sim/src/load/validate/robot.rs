@@ -2,9 +2,9 @@
 
 use super::{field_name, out_of_limits, Cx, Solids, MAX_GRID_CELLS, MAX_SCAN_RAYS};
 use crate::geometry::Pose;
-use crate::load::file::{ArmFile, CameraFile, GridFile, RobotFile, ScanFile, Start, SweepFile};
+use crate::load::file::{ArmFile, CameraFile, GridFile, LinkFile, RobotFile, ScanFile, Start, SweepFile};
 use crate::load::locate::FieldPath;
-use crate::scenario::{ArmSpec, ArmSweep, CameraSpec, GridSpec, Place, RobotSpec, ScanSpec};
+use crate::scenario::{ArmMotion, ArmSpec, ArmSweep, CameraSpec, GridSpec, LinkSpec, Place, RobotSpec, ScanSpec};
 
 impl Cx {
     pub(super) fn start(&mut self, path: &FieldPath, start: Start, places: &[Place]) -> Option<Pose> {
@@ -122,8 +122,51 @@ impl Cx {
             Some(m) => self.point(&path.key("mount"), m).coords,
             None => d.mount,
         };
-        let mut min = self.number(&path.key("min"), arm.min, -90.0);
-        let mut max = self.number(&path.key("max"), arm.max, 90.0);
+        let inline = arm.inline_link();
+        let links: Vec<(LinkSpec, (f64, f64))> = match (arm.links, inline) {
+            (Some(links), inline) => {
+                if inline.is_some() {
+                    self.problem(
+                        path,
+                        "the arm gives `links` and also a link's fields of its own",
+                        Some("with `links`, give `length`, `min`, `max` and the rest in each link".into()),
+                    );
+                }
+                if links.is_empty() {
+                    self.problem(&path.key("links"), "an arm needs at least one link", None);
+                }
+                links.into_iter().enumerate().map(|(i, link)| self.link(&path.key("links").index(i), link)).collect()
+            }
+            (None, Some(link)) => vec![self.link(path, link)],
+            (None, None) => vec![(LinkSpec::default(), (-90.0, 90.0))],
+        };
+        // the first joint's stops in degrees, as written, for the sweep and the commands
+        let (min, max) = links.first().map_or((-90.0, 90.0), |(_, degrees)| *degrees);
+        self.arm_limits = (min, max);
+        let links: Vec<LinkSpec> = links.into_iter().map(|(link, _)| link).collect();
+        let links = if links.is_empty() { d.links } else { links };
+        let sweep = arm.sweep.map(|s| self.sweep(&path.key("sweep"), s, min, max));
+        let motion = match (sweep, arm.babble) {
+            (Some(_), Some(true)) => {
+                self.problem(
+                    &path.key("babble"),
+                    "the arm cannot both sweep and babble",
+                    Some("drop `sweep` or `babble`".into()),
+                );
+                sweep.map(ArmMotion::Sweep)
+            }
+            (Some(sweep), _) => Some(ArmMotion::Sweep(sweep)),
+            (None, Some(true)) => Some(ArmMotion::Babble),
+            (None, Some(false) | None) => None,
+        };
+        ArmSpec { mount, links, motion }
+    }
+
+    /// One joint and its link (degrees in, radians out), with its stops in degrees.
+    fn link(&mut self, path: &FieldPath, link: LinkFile) -> (LinkSpec, (f64, f64)) {
+        let d = LinkSpec::default();
+        let mut min = self.number(&path.key("min"), link.min, -90.0);
+        let mut max = self.number(&path.key("max"), link.max, 90.0);
         if min > max {
             self.problem(
                 &path.key("min"),
@@ -132,23 +175,21 @@ impl Cx {
             );
             (min, max) = (-90.0, 90.0);
         }
-        self.arm_limits = (min, max);
-        let start = self.number(&path.key("start"), arm.start, 0.0_f64.clamp(min, max));
+        let start = self.number(&path.key("start"), link.start, 0.0_f64.clamp(min, max));
         if !(min..=max).contains(&start) {
             self.problem(&path.key("start"), out_of_limits("the arm's `start`", start, min, max), None);
         }
-        let motion = arm.sweep.map(|s| self.sweep(&path.key("sweep"), s, min, max));
-        ArmSpec {
-            mount,
-            length: self.positive(&path.key("length"), arm.length, d.length),
+        let spec = LinkSpec {
+            length: self.positive(&path.key("length"), link.length, d.length),
+            mass: self.positive(&path.key("mass"), link.mass, d.mass),
             min_angle: min.to_radians(),
             max_angle: max.to_radians(),
-            max_velocity: self.positive_deg(&path.key("max_velocity"), arm.max_velocity, d.max_velocity),
-            max_accel: self.positive_deg(&path.key("max_accel"), arm.max_accel, d.max_accel),
+            max_velocity: self.positive_deg(&path.key("max_velocity"), link.max_velocity, d.max_velocity),
+            max_accel: self.positive_deg(&path.key("max_accel"), link.max_accel, d.max_accel),
+            max_torque: self.positive(&path.key("max_torque"), link.max_torque, d.max_torque),
             start_angle: start.clamp(min, max).to_radians(),
-            mass: self.positive(&path.key("mass"), arm.mass, d.mass),
-            motion,
-        }
+        };
+        (spec, (min, max))
     }
 
     /// A sweep within the arm's limits (degrees in, radians out).
