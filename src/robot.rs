@@ -4,7 +4,8 @@
 //! simulated robot, hands out the static map rasterised once, and gives the sensors'
 //! readings as a robot's drivers would: camera detections without identities and with the
 //! depth's and the pinhole's noise, the laser's sweep, and what the microphone heard with
-//! its direction of arrival and loudness. Names, person indices and true velocities stay
+//! its direction of arrival and loudness, the arm's joints as their encoders and torque
+//! sensors read them, and the depth grid. Names, person indices and true velocities stay
 //! in the world, for evaluators.
 
 use std::sync::{Arc, Mutex};
@@ -14,7 +15,8 @@ use sim::scenario::Command;
 use sim::World;
 use skills::motion::costmap::StaticGrid;
 use skills::robot::{
-    CameraFrame, Detection, DriveLimits, FaceObservation, Heard, Intrinsics, LaserScan, Place, Pose, Robot, SharedRobot,
+    ArmCommand, ArmSensing, CameraFrame, DepthGrid, Detection, DriveLimits, FaceObservation, Heard, Intrinsics,
+    JointLimits, LaserScan, Place, Pose, Robot, SharedRobot,
 };
 
 /// Metres per cell of the map planners see (Nav2's default resolution).
@@ -186,6 +188,47 @@ impl Robot for WorldRobot {
 
     fn time_of_day(&self) -> f64 {
         self.world.time_of_day()
+    }
+
+    fn arm(&self) -> Option<ArmSensing> {
+        let reading = self.world.joint_reading();
+        let links = &self.world.scenario().robot.arm.links;
+        Some(ArmSensing {
+            time: self.world.time(),
+            angles: reading.angles,
+            velocities: reading.velocities,
+            torques: reading.torques,
+            commands: self.world.arm_commands().to_vec(),
+            joints: links
+                .iter()
+                .map(|l| JointLimits {
+                    min: l.min_angle,
+                    max: l.max_angle,
+                    max_velocity: l.max_velocity,
+                    length: l.length,
+                })
+                .collect(),
+        })
+    }
+
+    fn command_arm(&mut self, command: ArmCommand) {
+        let command = match command {
+            ArmCommand::Velocities(rates) => Command::ArmVelocity(rates),
+            ArmCommand::Angles(angles) => Command::ArmTo(angles),
+            // no angles given: every joint holds where it is
+            ArmCommand::Hold => Command::ArmTo(Vec::new()),
+        };
+        self.world.apply(&command);
+    }
+
+    fn depth_grid(&self) -> Option<DepthGrid> {
+        let grid = self.world.local_grid();
+        Some(DepthGrid {
+            time: self.world.time(),
+            cells: grid.cells,
+            resolution: grid.resolution,
+            heights: grid.heights,
+        })
     }
 
     fn face_database(&self) -> Option<std::path::PathBuf> {

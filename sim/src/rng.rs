@@ -29,6 +29,8 @@ pub enum Stream {
     Depth = 8,
     /// The arm's motor babbling.
     Babble = 9,
+    /// The arm's joint sensors.
+    Joints = 10,
 }
 
 /// A seeded generator with the few draws the simulator needs.

@@ -182,6 +182,25 @@ pub struct ArmSpec {
     pub links: Vec<LinkSpec>,
     /// What the arm does from the start when no command says otherwise (default: hold).
     pub motion: Option<ArmMotion>,
+    /// The joints' sensors' noise.
+    pub noise: JointNoise,
+}
+
+/// Standard deviations of the joints' sensors.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointNoise {
+    /// Radians (default 0.002: a 12-bit encoder's step and its play).
+    pub angle: f64,
+    /// Rad/s (default 0.02: a velocity differenced from such an encoder and filtered).
+    pub velocity: f64,
+    /// N·m (default 0.05: a strain-gauge torque sensor's noise).
+    pub torque: f64,
+}
+
+impl Default for JointNoise {
+    fn default() -> JointNoise {
+        JointNoise { angle: 0.002, velocity: 0.02, torque: 0.05 }
+    }
 }
 
 impl ArmSpec {
@@ -491,7 +510,12 @@ impl Default for GridSpec {
 
 impl Default for ArmSpec {
     fn default() -> ArmSpec {
-        ArmSpec { mount: Vector2::new(0.1, -0.2), links: vec![LinkSpec::default()], motion: None }
+        ArmSpec {
+            mount: Vector2::new(0.1, -0.2),
+            links: vec![LinkSpec::default()],
+            motion: None,
+            noise: JointNoise::default(),
+        }
     }
 }
 

@@ -740,11 +740,25 @@ impl World {
         )
     }
 
+    /// The arm's joints as their sensors read them now.
+    pub fn joint_reading(&self) -> crate::sensors::joints::JointReading {
+        crate::sensors::joints::read(&self.robot.arm, &self.scenario.robot.arm.noise, self.scenario.seed, self.step)
+    }
+
+    /// The velocities the arm's servos were last told, rad/s, one per joint: what the
+    /// robot itself commanded, known without a sensor.
+    pub fn arm_commands(&self) -> &[f64] {
+        self.arm.commands()
+    }
+
     /// The depth grid ahead of the robot.
     pub fn local_grid(&self) -> crate::sensors::grid::LocalGrid {
+        let hands: Vec<Point2<f64>> = self.people.iter().map(hand_position).collect();
         crate::sensors::grid::local_grid(
             &self.map,
             &self.people,
+            &hands,
+            &self.robot.arm_points,
             &self.scenario.robot.grid,
             &self.robot.pose,
             self.scenario.seed,

@@ -263,6 +263,7 @@ fn the_station_fixture_converts_units_and_applies_defaults() {
                 ..LinkSpec::default()
             }],
             motion: Some(ArmMotion::Sweep(ArmSweep { from: deg(-30.0), to: deg(30.0), period: 4.0 })),
+            ..ArmSpec::default()
         }
     );
 

@@ -10,6 +10,7 @@ use arbor_sim::scenario::{
     ArmSweep, Behaviour, Command, Facing, Interaction, LinkSpec, Obstacle, PersonSpec, Scenario, Shape, Speech,
     SpeechTrigger, TimedCommand, Touch, TouchKind, Wall,
 };
+use arbor_sim::sensors::grid::ARM_HEIGHT;
 use arbor_sim::state::{BodyPart, Event};
 use arbor_sim::World;
 
@@ -247,6 +248,12 @@ fn a_hand_on_one_link_of_three_pushes_the_arm_off_its_pose() {
             let arm = &world.robot().arm;
             assert_eq!((arm.len(), world.robot().arm_points.len()), (3, 4));
             if world.contacts().contains(&(0, BodyPart::Arm)) {
+                if !touched {
+                    // the reaching arm shows in the depth grid, at about shoulder height
+                    let grid = world.local_grid();
+                    let reach = (0.8 * 1.7) as f32;
+                    assert!(grid.heights.iter().any(|h| (h - reach).abs() < 1e-3), "the reaching arm is seen");
+                }
                 touched = true;
                 moved = moved.max(arm.iter().map(|j| j.angle.abs()).fold(0.0, f64::max));
                 torque = torque.max(arm.iter().map(|j| j.torque.abs()).fold(0.0, f64::max));
@@ -448,6 +455,8 @@ fn the_depth_grid_shows_what_stands_ahead() {
     // Jo stands 2 m ahead and 1 m to the right: row 40, column 52.
     assert!((grid.at(40, 52) - 1.7).abs() < 1e-6);
     assert_eq!(grid.at(40, 12), 0.0, "nothing on the left");
+    // The robot's own arm points straight on from 0.2 m to the right: columns 35–36.
+    assert_eq!(f64::from(grid.at(8, 35)), f64::from(ARM_HEIGHT as f32), "the arm, as a camera on the robot sees it");
 }
 
 #[test]

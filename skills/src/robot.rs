@@ -168,6 +168,60 @@ impl LaserScan {
     }
 }
 
+/// The arm's joints as the robot senses them, from the shoulder out, with what it
+/// commanded them and their limits: all a robot knows of its own arm.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ArmSensing {
+    /// When, seconds on the robot's clock.
+    pub time: f64,
+    /// Encoder angles, radians, each relative to the link before (the first to the
+    /// robot's heading), + = left.
+    pub angles: Vec<f64>,
+    /// Rad/s.
+    pub velocities: Vec<f64>,
+    /// The joints' torque sensors, N·m.
+    pub torques: Vec<f64>,
+    /// The velocities last commanded, rad/s.
+    pub commands: Vec<f64>,
+    pub joints: Vec<JointLimits>,
+}
+
+/// One joint's stops and speed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointLimits {
+    /// Radians.
+    pub min: f64,
+    pub max: f64,
+    /// Rad/s.
+    pub max_velocity: f64,
+    /// The link it turns, metres.
+    pub length: f64,
+}
+
+/// What the arm is told to do.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ArmCommand {
+    /// Turn each joint at this rate, rad/s (within its limit), until told otherwise.
+    Velocities(Vec<f64>),
+    /// Go to these joint angles, radians, and hold them.
+    Angles(Vec<f64>),
+    /// Hold every joint where it is.
+    Hold,
+}
+
+/// The egocentric depth grid ahead of the robot: the height of what stands in each cell
+/// (0 for free floor), as a depth camera looking down sees it, with its noise.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DepthGrid {
+    pub time: f64,
+    /// Cells along each side: row 0 is nearest, column 0 on the robot's right.
+    pub cells: usize,
+    /// Metres per cell.
+    pub resolution: f64,
+    /// Metres, row-major.
+    pub heights: Vec<f32>,
+}
+
 /// A conversational voice at 1 m, dB SPL.
 pub const VOICE_AT_1M: f64 = 60.0;
 
@@ -240,6 +294,21 @@ pub trait Robot {
     /// The local time of day, seconds after midnight.
     fn time_of_day(&self) -> f64 {
         self.time().rem_euclid(86_400.0)
+    }
+
+    /// The arm's joints now; `None` for a robot without an arm.
+    fn arm(&self) -> Option<ArmSensing> {
+        None
+    }
+
+    /// Tells the arm what to do; a robot without an arm ignores it.
+    fn command_arm(&mut self, command: ArmCommand) {
+        let _ = command;
+    }
+
+    /// The depth grid's latest frame; `None` for a robot without one.
+    fn depth_grid(&self) -> Option<DepthGrid> {
+        None
     }
 
     /// Where the face database is, if the robot has one.

@@ -5,11 +5,15 @@
 //! nearest, column 0 is on the robot's right. Occupancy is `height > 0`; the heights tell
 //! a table from a wall from a person, which a contact-anticipation model can use.
 
-use crate::geometry::{Pose, Vector2};
+use crate::geometry::{closest_on_segment, Point2, Pose, Vector2};
 use crate::map::StaticMap;
 use crate::rng::{SimRng, Stream};
 use crate::scenario::GridSpec;
 use crate::state::PersonState;
+
+fn distance_to_segment(p: Point2<f64>, a: Point2<f64>, b: Point2<f64>) -> f64 {
+    (p - closest_on_segment(p, a, b)).norm()
+}
 
 /// One grid, row-major.
 #[derive(Clone, Debug, PartialEq)]
@@ -33,11 +37,24 @@ impl LocalGrid {
     }
 }
 
-/// Samples the grid ahead of `pose`. People count as tall as they are; anything outside
-/// the map reads as wall.
+/// How high a reaching arm is seen, as a share of the person's height (about the
+/// shoulder's: REFERENCE's body proportions put it at 0.82).
+const REACH_HEIGHT: f64 = 0.8;
+/// How high the robot's own arm is, metres: it lies in one plane, above the base.
+pub const ARM_HEIGHT: f64 = 0.9;
+/// Half the width a reaching arm or the robot's arm shows, metres.
+const LIMB_HALF_WIDTH: f64 = 0.04;
+
+/// Samples the grid ahead of `pose`. People count as tall as they are, and an arm they
+/// reach out with shows from their body to their hand at shoulder height; the robot's own
+/// arm (`arm`: its shoulder, joints and tip) shows at `ARM_HEIGHT`, as a depth camera on
+/// the robot sees it. Anything outside the map reads as wall.
+#[allow(clippy::too_many_arguments, reason = "the world's parts a grid sees, each once")]
 pub fn local_grid(
     map: &StaticMap,
     people: &[PersonState],
+    hands: &[Point2<f64>],
+    arm: &[Point2<f64>],
     spec: &GridSpec,
     pose: &Pose,
     seed: u64,
@@ -48,8 +65,12 @@ pub fn local_grid(
     let mut grid = LocalGrid { cells, resolution: spec.resolution, heights: vec![0.0; cells * cells] };
     let size = map.size();
     let reach = cells as f64 * spec.resolution * 1.5;
-    let near: Vec<&PersonState> =
-        people.iter().filter(|p| p.present() && (p.position - pose.position).norm() < reach + p.radius).collect();
+    let near: Vec<(&PersonState, Point2<f64>)> = people
+        .iter()
+        .zip(hands)
+        .filter(|(p, _)| p.present() && (p.position - pose.position).norm() < reach + p.radius + 1.0)
+        .map(|(p, hand)| (p, *hand))
+        .collect();
     for row in 0..cells {
         for col in 0..cells {
             let world = pose.to_world(grid.cell_center(row, col));
@@ -58,10 +79,15 @@ pub fn local_grid(
             } else {
                 map.height_at(world)
             };
-            for person in &near {
+            for (person, hand) in &near {
                 if (person.position - world).norm() <= person.radius {
                     height = height.max(person.height);
+                } else if person.reach > 0.05 && distance_to_segment(world, person.position, *hand) <= LIMB_HALF_WIDTH {
+                    height = height.max(person.height * REACH_HEIGHT);
                 }
+            }
+            if arm.windows(2).any(|ends| distance_to_segment(world, ends[0], ends[1]) <= LIMB_HALF_WIDTH) {
+                height = height.max(ARM_HEIGHT);
             }
             // Noise only where something stands: a depth camera does not see bumps in the floor.
             if height > 0.0 && spec.noise > 0.0 {

@@ -2,5 +2,6 @@
 
 pub mod camera;
 pub mod grid;
+pub mod joints;
 pub mod microphone;
 pub mod scan;

@@ -159,7 +159,7 @@ impl Cx {
             (None, Some(true)) => Some(ArmMotion::Babble),
             (None, Some(false) | None) => None,
         };
-        ArmSpec { mount, links, motion }
+        ArmSpec { mount, links, motion, noise: d.noise }
     }
 
     /// One joint and its link (degrees in, radians out), with its stops in degrees.
