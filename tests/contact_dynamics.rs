@@ -53,7 +53,7 @@ fn episode(seed: u64, index: u64, pushes: &[(usize, usize, usize, f64)]) -> Vec<
     let mut out = Vec::with_capacity(STEPS + 1);
     let mut sensed = sense(&joints, &mut noise);
     for step in 0..STEPS {
-        let commands = babble.next(&limits.velocity);
+        let commands = babble.next(&limits.velocity, &joints.angles, &limits.angles);
         let active: Vec<Push> = pushes
             .iter()
             .filter(|(first, steps, _, _)| (*first..first + steps).contains(&step))

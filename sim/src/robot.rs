@@ -189,7 +189,7 @@ impl Arm {
                     feed + self.toward(0, target - angles[0])
                 })
                 .collect(),
-            ArmMode::Babble => self.babble.next(&self.limits.velocity),
+            ArmMode::Babble => self.babble.next(&self.limits.velocity, &angles, &self.limits.angles),
         };
         let commands: Vec<f64> =
             commands.iter().zip(&self.limits.velocity).map(|(c, limit)| c.clamp(-limit, *limit)).collect();
@@ -257,8 +257,8 @@ mod tests {
         for _ in 0..200 {
             arm.update(0.0, 0.02, &[]);
         }
-        assert_eq!(arm.angles()[0], link.max_angle);
-        assert_eq!(arm.joints()[0].velocity, 0.0);
+        assert!((arm.angles()[0] - link.max_angle).abs() < 1e-3 && arm.angles()[0] <= link.max_angle);
+        assert!(arm.joints()[0].velocity.abs() < 1e-3);
     }
 
     #[test]

@@ -22,6 +22,8 @@ use crate::state::{Activity, BodyPart, Event, PersonState, RobotState, TimedEven
 use std::cell::RefCell;
 use stdx::angle::wrap;
 
+/// How long a person's arm is, shoulder to hand, as a share of their height.
+const ARM_SHARE: f64 = 0.26;
 /// The push a touching hand puts on the arm, newtons.
 const TOUCH_FORCE: f64 = 12.0;
 /// Steps without contact before a touch counts as released (0.2 s at 50 Hz).
@@ -692,7 +694,8 @@ fn part_name(part: BodyPart) -> &'static str {
 pub fn hand_position(person: &PersonState) -> Point2<f64> {
     let forward = Vector2::new(person.body_heading.cos(), person.body_heading.sin());
     let right = Vector2::new(forward.y, -forward.x);
-    let out = person.radius * 0.5 + person.reach * (0.45 + HAND_RADIUS + ARM_RADIUS);
+    // an arm's length from shoulder to fingertips is about 0.26 of the stature (0.45 m at 1.75 m)
+    let out = person.radius * 0.5 + person.reach * (ARM_SHARE * person.height + HAND_RADIUS + ARM_RADIUS);
     person.position + forward * out + right * (person.radius * 0.6 * (1.0 - person.reach))
 }
 

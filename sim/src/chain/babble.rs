@@ -3,14 +3,19 @@
 //! The original's scheme, per step: a coin `π ~ Bernoulli(0.5)` picks one of two Gaussian
 //! modes, `u ~ π·N(μ, σ²I) + (1 − π)·N(−μ, σ²I)`, and the action is smoothed with the last,
 //! `aₜ = (u + aₜ₋₁) / 2`. With μ = 0.1 and σ = 0.05 every joint drifts one way or the other
-//! for a few steps at a time. Actions are in units of the joints' velocity limit here:
-//! [`Babble::next`] gives velocity commands of `aₜ × limit`.
+//! for a few steps at a time. The original does not say its actions' unit; here an action
+//! of 2μ is a joint's velocity limit ([`Babble::next`] gives `aₜ / 2μ × limit`), so that a
+//! babbling arm turns about as fast as a working one — a model of its dynamics must know
+//! the speeds it will be used at.
 
 use crate::rng::{SimRng, Stream};
 
 /// The original's μ and σ.
 pub const MEAN: f64 = 0.1;
 pub const SPREAD: f64 = 0.05;
+
+/// The share of a joint's range near each stop that babbling turns away from.
+pub const STOP_MARGIN: f64 = 0.1;
 
 /// A seeded babbler for an arm of `joints()` joints.
 #[derive(Clone, Debug)]
@@ -46,9 +51,23 @@ impl Babble {
         &self.action
     }
 
-    /// The next velocity commands: the action times each joint's `limits`, rad/s.
-    pub fn next(&mut self, limits: &[f64]) -> Vec<f64> {
-        self.next_action().iter().zip(limits).map(|(a, limit)| a * limit).collect()
+    /// The next velocity commands, rad/s, for joints at `angles` between their `stops`: an
+    /// action of 2μ is each joint's limit in `limits` (a larger one is clamped to it, as
+    /// the servo would). Within [`STOP_MARGIN`] of a stop a joint's action turns away from
+    /// it, so that the babbling explores the workspace and not the stops, as an arm's
+    /// exploration is kept off its end stops.
+    pub fn next(&mut self, limits: &[f64], angles: &[f64], stops: &[(f64, f64)]) -> Vec<f64> {
+        let unit = 2.0 * self.mean;
+        self.next_action();
+        for ((a, angle), (low, high)) in self.action.iter_mut().zip(angles).zip(stops) {
+            let margin = STOP_MARGIN * (high - low);
+            if *angle > high - margin {
+                *a = -a.abs();
+            } else if *angle < low + margin {
+                *a = a.abs();
+            }
+        }
+        self.action.iter().zip(limits).map(|(a, limit)| (a / unit * limit).clamp(-limit, *limit)).collect()
     }
 }
 
@@ -83,6 +102,17 @@ mod tests {
     fn commands_scale_with_each_joints_limit() {
         let (mut a, mut b) = (Babble::new(2, 3, 0), Babble::new(2, 3, 0));
         let action = a.next_action().to_vec();
-        assert_eq!(b.next(&[1.5, 3.0]), vec![action[0] * 1.5, action[1] * 3.0]);
+        let unit = 2.0 * MEAN;
+        let stops = [(-1.0, 1.0); 2];
+        assert_eq!(b.next(&[1.5, 3.0], &[0.0, 0.0], &stops), vec![action[0] / unit * 1.5, action[1] / unit * 3.0]);
+    }
+
+    #[test]
+    fn near_a_stop_babbling_turns_away_from_it() {
+        let mut babble = Babble::new(2, 5, 0);
+        for _ in 0..200 {
+            let commands = babble.next(&[1.0, 1.0], &[0.95, -0.95], &[(-1.0, 1.0); 2]);
+            assert!(commands[0] <= 0.0 && commands[1] >= 0.0, "{commands:?}");
+        }
     }
 }

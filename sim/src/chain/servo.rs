@@ -70,7 +70,15 @@ impl Servo {
             let wanted: Vec<f64> = (0..n)
                 .map(|i| {
                     let command = if commands[i].is_finite() { commands[i] } else { 0.0 };
-                    self.rate * (command.clamp(-limits.velocity[i], limits.velocity[i]) - next.velocities[i])
+                    let command = command.clamp(-limits.velocity[i], limits.velocity[i]);
+                    // soft stops: a command towards a stop slows as the joint nears it, so the
+                    // arm settles against it rather than slamming into it (a gain of a
+                    // quarter of the servo's rate: the two in series are critically damped)
+                    let (low, high) = limits.angles[i];
+                    let soft = self.rate / 4.0;
+                    let command =
+                        command.clamp(-soft * (next.angles[i] - low).max(0.0), soft * (high - next.angles[i]).max(0.0));
+                    self.rate * (command - next.velocities[i])
                 })
                 .collect();
             let planned = chain.inverse(&next.angles, &next.velocities, &wanted);
@@ -144,12 +152,19 @@ mod tests {
     }
 
     #[test]
-    fn a_joint_rests_against_its_stop() {
+    fn a_joint_slows_onto_its_stop_and_rests_there() {
         let (chain, limits) = arm();
         let states = run(&chain, &limits, &[1.5, 0.0, 0.0], &[], 100);
         let last = states.last().expect("stepped");
-        assert_eq!(last.angles[0], 1.6);
-        assert_eq!(last.velocities[0], 0.0);
+        assert!((last.angles[0] - 1.6).abs() < 1e-3 && last.angles[0] <= 1.6, "{last:?}");
+        assert!(last.velocities[0].abs() < 1e-3, "{last:?}");
+        // it arrives slowing down, not at full speed
+        let arriving = states.iter().find(|s| s.angles[0] > 1.5).expect("arrives");
+        assert!(arriving.velocities[0] < 1.0, "{arriving:?}");
+        // a push still holds it against the stop
+        let push = Push { link: 0, along: 0.2, force: Vector2::new(0.0, 30.0) };
+        let pushed = run(&chain, &limits, &[1.5, 0.0, 0.0], &[push], 100);
+        assert!(pushed.iter().all(|s| s.angles[0] <= 1.6));
     }
 
     #[test]
