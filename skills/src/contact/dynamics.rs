@@ -10,6 +10,8 @@
 //! generator, so training and prediction repeat exactly (candle's own dropout draws from a
 //! generator that cannot be seeded).
 
+use std::collections::HashMap;
+
 use candle_core::{DType, Device, Module, Tensor};
 use candle_nn::{AdamW, Linear, Optimizer, ParamsAdamW, VarBuilder, VarMap};
 use rand::{RngExt, SeedableRng};
@@ -26,6 +28,8 @@ pub enum DynamicsError {
     NoData,
     #[error("a transition has {found} numbers where {expected} were expected")]
     Shape { expected: usize, found: usize },
+    #[error("not a dynamics model: {0}")]
+    Format(String),
 }
 
 /// Transitions `(state, action) → next state`, row by row.
@@ -223,6 +227,71 @@ impl DynamicsModel {
         Ok(predictions)
     }
 
+    /// The numbers of the state it predicts.
+    pub fn state_size(&self) -> usize {
+        self.state_size
+    }
+
+    /// The weights, the scales and the shape, for a safetensors file, under `prefix`.
+    pub fn tensors(&self, prefix: &str) -> Result<HashMap<String, Tensor>, DynamicsError> {
+        let mut out = HashMap::new();
+        for (name, layer) in ["in", "hidden", "out"].iter().zip(&self.layers) {
+            out.insert(format!("{prefix}{name}.weight"), layer.weight().clone());
+            if let Some(bias) = layer.bias() {
+                out.insert(format!("{prefix}{name}.bias"), bias.clone());
+            }
+        }
+        let cpu = &Device::Cpu;
+        for (name, values) in [
+            ("inputs.mean", &self.inputs.mean),
+            ("inputs.spread", &self.inputs.spread),
+            ("change.mean", &self.change.mean),
+            ("change.spread", &self.change.spread),
+        ] {
+            out.insert(format!("{prefix}{name}"), Tensor::new(values.as_slice(), cpu)?);
+        }
+        let shape = [self.state_size as f32, self.action_size as f32, self.dropout as f32];
+        out.insert(format!("{prefix}shape"), Tensor::new(&shape, cpu)?);
+        Ok(out)
+    }
+
+    /// A model from [`DynamicsModel::tensors`]' names under `prefix`.
+    pub fn from_tensors(tensors: &HashMap<String, Tensor>, prefix: &str) -> Result<DynamicsModel, DynamicsError> {
+        let get = |name: &str| {
+            tensors.get(&format!("{prefix}{name}")).ok_or_else(|| DynamicsError::Format(format!("no `{prefix}{name}`")))
+        };
+        let shape = get("shape")?.to_vec1::<f32>()?;
+        let [state, action, dropout] = shape.as_slice() else {
+            return Err(DynamicsError::Format("a shape of the wrong size".into()));
+        };
+        let (state_size, action_size) = (*state as usize, *action as usize);
+        let layer = |name: &str| -> Result<Linear, DynamicsError> {
+            Ok(Linear::new(get(&format!("{name}.weight"))?.clone(), Some(get(&format!("{name}.bias"))?.clone())))
+        };
+        let layers = [layer("in")?, layer("hidden")?, layer("out")?];
+        let scale = |name: &str, size: usize| -> Result<Vec<f32>, DynamicsError> {
+            let values = get(name)?.to_vec1::<f32>()?;
+            if values.len() == size {
+                Ok(values)
+            } else {
+                Err(DynamicsError::Format(format!("`{name}` has {} numbers, not {size}", values.len())))
+            }
+        };
+        let input = state_size + action_size;
+        let (first, last) = (layers[0].weight().dims(), layers[2].weight().dims());
+        if first.get(1) != Some(&input) || last.first() != Some(&state_size) {
+            return Err(DynamicsError::Format("layers that do not fit the shape".into()));
+        }
+        Ok(DynamicsModel {
+            layers,
+            dropout: f64::from(*dropout),
+            inputs: Scale { mean: scale("inputs.mean", input)?, spread: scale("inputs.spread", input)? },
+            change: Scale { mean: scale("change.mean", state_size)?, spread: scale("change.spread", state_size)? },
+            state_size,
+            action_size,
+        })
+    }
+
     /// The mean squared error of the standardised change over `data`, without dropout.
     pub fn error(&self, data: &Transitions) -> Result<f64, DynamicsError> {
         if data.is_empty() {
@@ -339,6 +408,15 @@ mod tests {
         assert!((p[0].mean[0] - (0.5 - 0.02)).abs() < 0.05 && (p[0].mean[1] - (-0.18 + 0.4)).abs() < 0.05, "{p:?}");
         let (again, _) = train(&train_set, &validation, &settings()).expect("trains");
         assert_eq!(again.predict(&[&row], 30, 9).expect("runs"), p);
+        // through a labeller's file and back, the same predictions
+        let labeller = crate::contact::labels::Labeller { model, floor: vec![1e-4, 1e-4], threshold: 12.5 };
+        let dir = tempfile::tempdir().expect("a temporary folder");
+        let path = dir.path().join("labeller.safetensors");
+        labeller.save(&path).expect("saves");
+        let read = crate::contact::labels::Labeller::load_bytes(&std::fs::read(&path).expect("reads")).expect("loads");
+        assert_eq!((read.floor.clone(), read.threshold), (labeller.floor.clone(), 12.5));
+        assert_eq!(read.model.predict(&[&row], 30, 9).expect("runs"), p);
+        assert!(crate::contact::labels::Labeller::load_bytes(b"no model").is_err());
     }
 
     #[test]
