@@ -21,6 +21,9 @@ use sim::rng::{hash_name, SimRng, Stream};
 use sim::scenario::{ArmMotion, ArmSweep, Behaviour, Facing, PersonSpec, Touch, TouchKind};
 use sim::state::BodyPart;
 use sim::{Scenario, World};
+use skills::contact::anticipation::Sequence;
+use skills::contact::dynamics::DynamicsError;
+use skills::contact::labels::{Labeller, Step};
 use skills::robot::Robot;
 
 use crate::robot::WorldRobot;
@@ -300,6 +303,47 @@ pub fn babbling(seed: u64, episodes: usize, seconds: f64) -> Result<Vec<Vec<ArmS
     .collect()
 }
 
+/// An approach's steps as the dynamics model reads them: each step's state and action,
+/// and the state sensed after it (the last step has no after, and is left out).
+pub fn step_rows(steps: &[ArmStep]) -> Vec<Step<'_>> {
+    steps
+        .windows(2)
+        .map(|pair| Step { state: &pair[0].sensed, action: &pair[0].command, next: &pair[1].sensed })
+        .collect()
+}
+
+/// The labeller's label of each step of `steps` (the last one: not labelled), seeded.
+pub fn step_labels(labeller: &Labeller, steps: &[ArmStep], seed: u64) -> Result<Vec<bool>, DynamicsError> {
+    let mut labels: Vec<bool> = labeller.label(&step_rows(steps), seed)?.into_iter().map(|(_, l)| l).collect();
+    labels.push(false);
+    Ok(labels)
+}
+
+/// An approach as the anticipation network reads it: each frame's grid, the arm's state
+/// and action at the frame's step, and the frame's label — whether any step from it to
+/// the next frame is labelled in `labels` (one per step).
+pub fn sequence(approach: &Approach, labels: &[bool]) -> Sequence {
+    let mut grids = Vec::with_capacity(approach.frames.len() * approach.frames.first().map_or(0, |f| f.grid.len()));
+    let mut state_action = Vec::with_capacity(approach.frames.len() * (STATE + ACTION));
+    let mut frame_labels = Vec::with_capacity(approach.frames.len());
+    for (i, frame) in approach.frames.iter().enumerate() {
+        grids.extend_from_slice(&frame.grid);
+        if let Some(step) = approach.steps.get(frame.step) {
+            state_action.extend_from_slice(&step.sensed);
+            state_action.extend_from_slice(&step.command);
+        }
+        let end = approach.frames.get(i + 1).map_or(approach.steps.len(), |next| next.step);
+        frame_labels.push(labels.get(frame.step..end.min(labels.len())).is_some_and(|span| span.iter().any(|l| *l)));
+    }
+    Sequence { grids, state_action, labels: frame_labels }
+}
+
+/// Each frame's truth: whether a hand was on the arm at any step from it to the next.
+pub fn frame_truth(approach: &Approach) -> Vec<bool> {
+    let truth: Vec<bool> = approach.steps.iter().map(|s| s.touched).collect();
+    sequence(approach, &truth).labels
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -342,5 +386,13 @@ mod tests {
         }
         let again = super::approaches(&options, &[0], |_| {}).expect("generates");
         assert_eq!(approaches, again, "seeded");
+        // as the network reads it: a frame per 5 steps, labelled from its steps
+        let first = &approaches[0];
+        let truth: Vec<bool> = first.steps.iter().map(|s| s.touched).collect();
+        let seq = sequence(first, &truth);
+        assert_eq!((seq.len(), seq.state_action.len(), seq.grids.len()), (100, 1200, 100 * 64 * 64));
+        assert_eq!(seq.labels.iter().any(|l| *l), !first.feint);
+        assert_eq!(frame_truth(first), seq.labels);
+        assert_eq!(step_rows(&first.steps).len(), 499);
     }
 }

@@ -7,6 +7,8 @@ pub mod arg_values;
 pub mod commands;
 pub mod confusion_plot;
 pub mod contact_data;
+pub mod contact_eval;
+pub mod contact_plot;
 pub mod error_report;
 pub mod fs_loader;
 pub mod greeter_eval;

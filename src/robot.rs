@@ -66,6 +66,28 @@ impl WorldRobot {
     }
 }
 
+impl WorldRobot {
+    fn arm_sensing(&self, time: f64, reading: sim::sensors::joints::JointReading, commands: Vec<f64>) -> ArmSensing {
+        let links = &self.world.scenario().robot.arm.links;
+        ArmSensing {
+            time,
+            angles: reading.angles,
+            velocities: reading.velocities,
+            torques: reading.torques,
+            commands,
+            joints: links
+                .iter()
+                .map(|l| JointLimits {
+                    min: l.min_angle,
+                    max: l.max_angle,
+                    max_velocity: l.max_velocity,
+                    length: l.length,
+                })
+                .collect(),
+        }
+    }
+}
+
 impl Robot for WorldRobot {
     fn time(&self) -> f64 {
         self.world.time()
@@ -192,23 +214,15 @@ impl Robot for WorldRobot {
 
     fn arm(&self) -> Option<ArmSensing> {
         let reading = self.world.joint_reading();
-        let links = &self.world.scenario().robot.arm.links;
-        Some(ArmSensing {
-            time: self.world.time(),
-            angles: reading.angles,
-            velocities: reading.velocities,
-            torques: reading.torques,
-            commands: self.world.arm_commands().to_vec(),
-            joints: links
-                .iter()
-                .map(|l| JointLimits {
-                    min: l.min_angle,
-                    max: l.max_angle,
-                    max_velocity: l.max_velocity,
-                    length: l.length,
-                })
-                .collect(),
-        })
+        Some(self.arm_sensing(self.world.time(), reading, self.world.arm_commands().to_vec()))
+    }
+
+    fn arm_since(&self, since: f64) -> Vec<ArmSensing> {
+        self.world
+            .arm_log()
+            .filter(|entry| entry.time > since + 1e-9)
+            .map(|entry| self.arm_sensing(entry.time, entry.reading.clone(), entry.commands.clone()))
+            .collect()
     }
 
     fn command_arm(&mut self, command: ArmCommand) {

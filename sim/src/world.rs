@@ -20,6 +20,7 @@ use crate::scenario::{Behaviour, Command, Scenario};
 use crate::sensors::microphone::Utterance;
 use crate::state::{Activity, BodyPart, Event, PersonState, RobotState, TimedEvent};
 use std::cell::RefCell;
+use std::collections::VecDeque;
 use stdx::angle::wrap;
 
 /// How long a person's arm is, shoulder to hand, as a share of their height.
@@ -61,6 +62,20 @@ pub struct World {
     next_command: usize,
     /// Route planners for people, one per body radius, built when first needed.
     routers: RefCell<Vec<(f64, Router)>>,
+    /// The arm's joint states of the last [`ARM_LOG`] steps, as a driver buffers them.
+    arm_log: VecDeque<ArmLogEntry>,
+}
+
+/// Physics steps of joint states the world keeps: 5 s at 50 Hz.
+const ARM_LOG: usize = 250;
+
+/// One physics step of the arm as its sensors read it after the step, and the velocities
+/// commanded during it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ArmLogEntry {
+    pub time: f64,
+    pub reading: crate::sensors::joints::JointReading,
+    pub commands: Vec<f64>,
 }
 
 impl World {
@@ -143,6 +158,7 @@ impl World {
             robot_lines: Vec::new(),
             next_command: 0,
             routers: RefCell::new(Vec::new()),
+            arm_log: VecDeque::with_capacity(ARM_LOG),
             scenario,
         }
     }
@@ -321,6 +337,12 @@ impl World {
         self.physics.place_arm(&self.robot.arm_points);
         self.detect_contacts();
         self.speak();
+        if self.arm_log.len() == ARM_LOG {
+            self.arm_log.pop_front();
+        }
+        let entry =
+            ArmLogEntry { time: self.time(), reading: self.joint_reading(), commands: self.arm.commands().to_vec() };
+        self.arm_log.push_back(entry);
     }
 
     /// Steps until `seconds` have passed.
@@ -746,6 +768,11 @@ impl World {
     /// The arm's joints as their sensors read them now.
     pub fn joint_reading(&self) -> crate::sensors::joints::JointReading {
         crate::sensors::joints::read(&self.robot.arm, &self.scenario.robot.arm.noise, self.scenario.seed, self.step)
+    }
+
+    /// The arm's joint states of the last 5 s, one a physics step, oldest first.
+    pub fn arm_log(&self) -> impl Iterator<Item = &ArmLogEntry> {
+        self.arm_log.iter()
     }
 
     /// The velocities the arm's servos were last told, rad/s, one per joint: what the

@@ -52,6 +52,15 @@ pub const SKILLS: &[Entry] = &[
     Entry::robot(&intention::predict_intention::PREDICT_INTENTION, |s| {
         Box::new(intention::predict_intention::PredictIntention::new(s.kit()))
     }),
+    // contact
+    Entry::robot(&contact::anticipate_contact::ANTICIPATE_CONTACT, |s| {
+        Box::new(contact::anticipate_contact::AnticipateContact::new(s.arm()))
+    }),
+    Entry::robot(&contact::detect_perturbation::DETECT_PERTURBATION, |s| {
+        Box::new(contact::detect_perturbation::DetectPerturbation::new(s.arm()))
+    }),
+    Entry::robot(&contact::move_arm::MOVE_ARM, |s| Box::new(contact::move_arm::MoveArm::new(s.robot()))),
+    Entry::robot(&contact::move_arm::RETRACT_ARM, |s| Box::new(contact::move_arm::MoveArm::retract(s.robot()))),
     // dialogue: `say` needs no robot (the mission passes what it says to the world)
     Entry::free(&dialogue::say::SAY, || Box::new(dialogue::say::Say::new())),
     Entry { spec: &dialogue::classify_intent::CLASSIFY_INTENT, make: Make::IntentModel },
@@ -90,14 +99,23 @@ impl Entry {
     }
 }
 
-/// What the robot's skills share in a run: the robot with its people tracker, and what
-/// was heard.
+/// What the robot's skills share in a run: the robot with its people tracker, what was
+/// heard, and the watch over its arm.
 struct Senses {
     kit: Arc<MotionKit>,
     ears: Arc<Ears>,
+    arm: Arc<contact::watch::ArmWatch>,
 }
 
 impl Senses {
+    fn robot(&self) -> SharedRobot {
+        Arc::clone(self.kit.robot())
+    }
+
+    fn arm(&self) -> Arc<contact::watch::ArmWatch> {
+        Arc::clone(&self.arm)
+    }
+
     fn kit(&self) -> Arc<MotionKit> {
         Arc::clone(&self.kit)
     }
@@ -150,7 +168,8 @@ pub fn register_robot(registry: &mut Registry, robot: SharedRobot) -> Arc<percep
     registry.attach_robot();
     let perception = perception::Perception::new();
     let kit = MotionKit::with_perception(robot, Arc::clone(&perception));
-    let senses = Arc::new(Senses { kit, ears: Ears::new() });
+    let arm = contact::watch::ArmWatch::new(Arc::clone(kit.robot()));
+    let senses = Arc::new(Senses { kit, ears: Ears::new(), arm });
     for entry in SKILLS {
         if let Make::Robot(make) = entry.make {
             let senses = Arc::clone(&senses);

@@ -301,6 +301,13 @@ pub trait Robot {
         None
     }
 
+    /// The arm's joint states after `since` (seconds on the robot's clock), one per step
+    /// of its controller, oldest first, as a driver buffers them (the last few seconds);
+    /// each one's `commands` are those it ran under. A robot without an arm has none.
+    fn arm_since(&self, since: f64) -> Vec<ArmSensing> {
+        self.arm().filter(|arm| arm.time > since).into_iter().collect()
+    }
+
     /// Tells the arm what to do; a robot without an arm ignores it.
     fn command_arm(&mut self, command: ArmCommand) {
         let _ = command;

@@ -63,6 +63,11 @@ pub enum What {
     /// the line `right: 0.xxx (N visitors)`.
     #[command(name = "corridor_greeter")]
     CorridorGreeter(GreeterArgs),
+    /// Touch anticipation on the contact study's held-out participants: the per-horizon
+    /// table, the contacts foreseen, the feints, the ablations
+    ///
+    /// Ends with the line `mcc_all: 0.xxx mcc_t1: 0.xxx (N steps)`.
+    Contact(super::eval_contact::ContactArgs),
 }
 
 #[derive(Debug, Clone, clap::Args)]
@@ -190,6 +195,7 @@ pub fn run(what: &What) -> ExitCode {
         What::Intents(intents) => run_intents(intents),
         What::Intention(intention) => run_intention(intention),
         What::CorridorGreeter(greeter) => run_greeter(greeter),
+        What::Contact(contact) => super::eval_contact::run(contact),
     }
 }
 

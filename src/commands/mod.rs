@@ -4,12 +4,14 @@ pub mod bench;
 pub mod check;
 pub mod docs;
 pub mod eval;
+pub mod eval_contact;
 pub mod fmt;
 pub mod models;
 pub mod run;
 pub mod sim;
 pub mod test;
 pub mod train;
+pub mod train_contact;
 pub mod train_intention;
 pub mod tree;
 

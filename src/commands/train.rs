@@ -28,6 +28,9 @@ pub enum What {
     Intent(IntentArgs),
     /// The intention network behind `predict_intention`, on walks generated in the simulator
     Intention(super::train_intention::IntentionArgs),
+    /// The arm's dynamics model and the touch-anticipation network behind
+    /// `detect_perturbation` and `anticipate_contact`, on a simulated study
+    Contact(super::train_contact::ContactArgs),
 }
 
 #[derive(Debug, Clone, clap::Args)]
@@ -64,6 +67,7 @@ pub fn run(what: &What) -> ExitCode {
     match what {
         What::Intent(intent) => run_intent(intent),
         What::Intention(intention) => super::train_intention::run(intention),
+        What::Contact(contact) => super::train_contact::run(contact),
     }
 }
 

@@ -61,7 +61,8 @@ impl Pen {
         Pen { color, width, dash: None, cap: Cap::Round }
     }
 
-    fn dashed(self, on: f64, off: f64) -> Pen {
+    /// The same pen drawing dashes `on` long with gaps `off` long.
+    pub fn dashed(self, on: f64, off: f64) -> Pen {
         Pen { dash: Some((on, off)), ..self }
     }
 

@@ -8,8 +8,8 @@
 //! over that vector carries how they move. A ConvLSTM keeps its state as feature maps and
 //! convolves it every step, which costs tens of times more per frame on a CPU, and candle
 //! has none, so it would be hand-built from `conv2d` — for a scene whose dynamics is one
-//! body's path. Encoder: three strided 2-D convolutions (8, 16 and 16 channels, 64 → 32 →
-//! 16 → 8 cells) and a linear layer to 64 numbers; the state and action are standardised
+//! body's path. Encoder: three strided 2-D convolutions (8, 16 and 16 channels; 4 × 4
+//! patches, then 3 × 3: 64 → 16 → 8 → 4 cells) and a linear layer to 64 numbers; the state and action are standardised
 //! and joined to them; one recurrent layer; a linear head of [`HORIZON`] logits.
 //!
 //! Trained only on the self-supervised labels (`labels.rs`), with the original's weighted
@@ -165,17 +165,13 @@ impl AnticipationModel {
     fn build(settings: AnticipationSettings) -> Result<AnticipationModel, AnticipationError> {
         let varmap = VarMap::new();
         let vb = VarBuilder::from_varmap(&varmap, DType::F32, &Device::Cpu);
-        let conv = |cin, cout, k, name: &str| {
-            candle_nn::conv2d(
-                cin,
-                cout,
-                k,
-                Conv2dConfig { padding: k / 2, stride: 2, ..Default::default() },
-                vb.pp(name),
-            )
+        let conv = |cin, cout, k, stride, padding, name: &str| {
+            candle_nn::conv2d(cin, cout, k, Conv2dConfig { padding, stride, ..Default::default() }, vb.pp(name))
         };
-        let convs = [conv(1, 8, 5, "conv1")?, conv(8, 16, 3, "conv2")?, conv(16, 16, 3, "conv3")?];
-        let embed = candle_nn::linear(16 * (GRID / 8) * (GRID / 8), EMBEDDING, vb.pp("embed"))?;
+        // 4 × 4 patches of 20 cm first (a hand still lights its patch), then two strided
+        // 3 × 3 layers: 64 → 16 → 8 → 4 cells
+        let convs = [conv(1, 8, 4, 4, 0, "conv1")?, conv(8, 16, 3, 2, 1, "conv2")?, conv(16, 16, 3, 2, 1, "conv3")?];
+        let embed = candle_nn::linear(16 * (GRID / 16) * (GRID / 16), EMBEDDING, vb.pp("embed"))?;
         let input = EMBEDDING + if settings.state_action { STATE_ACTION } else { 0 };
         let recurrent = match settings.cell {
             Cell::Lstm => Recurrent::Lstm(candle_nn::lstm(
