@@ -254,10 +254,13 @@ impl AnticipationModel {
     fn logits(&self, sequences: &[&Sequence]) -> Result<(Tensor, usize), AnticipationError> {
         let (grids, sa, frames) = self.padded(sequences);
         let x = self.frame_inputs(&grids, &sa, sequences.len(), frames)?;
-        let hidden = match &self.recurrent {
-            Recurrent::Lstm(lstm) => lstm.states_to_tensor(&lstm.seq(&x)?)?,
-            Recurrent::Gru(gru) => gru.states_to_tensor(&gru.seq(&x)?)?,
+        // each frame's hidden state, stacked along the frames (candle's GRU
+        // `states_to_tensor` concatenates them instead, so neither is used)
+        let states: Vec<Tensor> = match &self.recurrent {
+            Recurrent::Lstm(lstm) => lstm.seq(&x)?.into_iter().map(|s| s.h).collect(),
+            Recurrent::Gru(gru) => gru.seq(&x)?.into_iter().map(|s| s.h).collect(),
         };
+        let hidden = Tensor::stack(&states, 1)?;
         Ok((self.head.forward(&hidden)?, frames))
     }
 
@@ -634,6 +637,30 @@ mod tests {
         let read = AnticipationModel::load_bytes(&std::fs::read(&path).expect("reads")).expect("loads");
         assert_eq!(read.probabilities(&validation[0]).expect("runs"), whole);
         assert!(AnticipationModel::load_bytes(b"not a model").is_err());
+    }
+
+    #[test]
+    fn every_variant_gives_ten_chances_a_frame() {
+        let sequences = approaching(2, 3);
+        for (cell, grid, state_action) in
+            [(Cell::Gru, GridInput::Depth, true), (Cell::Lstm, GridInput::Occupancy, false)]
+        {
+            let settings = AnticipationSettings {
+                cell,
+                grid,
+                state_action,
+                epochs: 1,
+                hidden: 8,
+                ..AnticipationSettings::default()
+            };
+            let (model, _) = train(&sequences, &sequences, &settings, |_, _| {}).expect("trains");
+            let p = model.probabilities(&sequences[0]).expect("runs");
+            assert_eq!(p.len(), sequences[0].len(), "{cell:?}");
+            let mut memory = model.memory().expect("memory");
+            let first =
+                model.step(&mut memory, &sequences[0].grids[..GRID * GRID], &sequences[0].state_action[..STATE_ACTION]);
+            assert!((first.expect("steps")[0] - p[0][0]).abs() < 1e-4, "{cell:?}");
+        }
     }
 
     #[test]
