@@ -3,10 +3,11 @@
 //!
 //! As the original's study: 13 participants, 9 to train on, 1 for validation and 3 held out
 //! ([`split_of`]), 40–50 % of each one's approaches feints, the arm sweeping back and
-//! forth while they come. Each participant is drawn once ([`Participant::draw`]) with their
-//! own height (and with it their reach), build, walking speed and habits: where they come
-//! from, which link they go for, how long they wait, how often they feint. One episode is
-//! one approach.
+//! forth while they come — half the approaches as the world sweeps it, half as a tree
+//! moves it from one pose to another (`move_arm`). Each participant is drawn once
+//! ([`Participant::draw`]) with their own height (and with it their reach), build,
+//! walking speed and habits: where they come from, which link they go for, how long they
+//! wait, how often they feint. One episode is one approach.
 //!
 //! What is recorded is what the robot senses through the `Robot` seam — the joints'
 //! encoders, velocities and torque sensors with their noise, the velocities it commanded,
@@ -24,7 +25,7 @@ use sim::{Scenario, World};
 use skills::contact::anticipation::Sequence;
 use skills::contact::dynamics::DynamicsError;
 use skills::contact::labels::{Labeller, Step};
-use skills::robot::Robot;
+use skills::robot::{ArmCommand, Robot};
 
 use crate::robot::WorldRobot;
 
@@ -206,7 +207,12 @@ fn approach(base: &Scenario, options: &StudyOptions, participant: usize, index: 
     let mut rng = SimRng::new(options.seed, Stream::Setup, (4 << 32) + (participant as u64) * 10_000 + index as u64);
     let mut scenario = base.clone();
     scenario.seed = options.seed.wrapping_mul(1_000_003).wrapping_add((participant * 10_000 + index) as u64);
-    sweep_from(&mut scenario, &mut rng);
+    let work = if rng.uniform() < 0.5 {
+        sweep_from(&mut scenario, &mut rng);
+        None
+    } else {
+        Some(moves_from(&mut scenario, &mut rng))
+    };
     let feint = rng.uniform() < who.feints;
     let link = if rng.uniform() < 0.6 { who.favourite_link } else { (rng.uniform() * 3.0) as usize % 3 };
     let robot = scenario.robot.start;
@@ -235,7 +241,7 @@ fn approach(base: &Scenario, options: &StudyOptions, participant: usize, index: 
     let mut world = World::new(scenario);
     world.admit_people();
     let mut robot = WorldRobot::new(world).map_err(StudyError::Map)?;
-    let (steps, frames) = record(&mut robot, EPISODE);
+    let (steps, frames) = record(&mut robot, EPISODE, work.as_ref());
     Ok(Approach { participant, feint, steps, frames })
 }
 
@@ -252,9 +258,43 @@ fn sweep_from(scenario: &mut Scenario, rng: &mut SimRng) {
     scenario.robot.arm.motion = Some(ArmMotion::Sweep(sweep));
 }
 
+/// The arm working as a tree moves it (`move_arm` from one pose to the other and back):
+/// the two poses, and the share of the joints' top speed it moves at.
+#[derive(Debug, Clone, PartialEq)]
+struct Moves {
+    poses: [Vec<f64>; 2],
+    pace: f64,
+}
+
+/// Point-to-point moves for one episode: the shoulder between ±40–60°, the elbow and wrist
+/// at angles of their own, at 0.4 to 1 of the top speed.
+fn moves_from(scenario: &mut Scenario, rng: &mut SimRng) -> Moves {
+    let amplitude = rng.range(40f64.to_radians(), 60f64.to_radians());
+    let rest: Vec<f64> =
+        (1..scenario.robot.arm.links.len()).map(|_| rng.range(-40f64.to_radians(), 40f64.to_radians())).collect();
+    let pose = |shoulder: f64| std::iter::once(shoulder).chain(rest.iter().copied()).collect::<Vec<f64>>();
+    let links = &mut scenario.robot.arm.links;
+    links[0].start_angle = rng.range(-amplitude, amplitude);
+    for (link, angle) in links.iter_mut().skip(1).zip(&rest) {
+        link.start_angle = *angle;
+    }
+    scenario.robot.arm.motion = None;
+    Moves { poses: [pose(amplitude), pose(-amplitude)], pace: rng.range(0.4, 1.0) }
+}
+
+/// Joints within this of their pose, and slower than [`STILL`], have arrived (as `move_arm`
+/// sees it): radians, rad/s.
+const ARRIVED: f64 = 0.035;
+const STILL: f64 = 0.05;
+
 /// Steps the world for `seconds`, recording the arm at every step and a depth frame at
-/// [`FRAME_HZ`].
-fn record(robot: &mut WorldRobot, seconds: f64) -> (Vec<ArmStep>, Vec<Frame>) {
+/// [`FRAME_HZ`]; with `moves`, the arm goes from one pose to the other as a tree would
+/// move it, else it does what its world says (a sweep).
+fn record(robot: &mut WorldRobot, seconds: f64, moves: Option<&Moves>) -> (Vec<ArmStep>, Vec<Frame>) {
+    let mut towards = 0;
+    if let Some(moves) = moves {
+        robot.command_arm(ArmCommand::Angles { angles: moves.poses[0].clone(), pace: moves.pace });
+    }
     let dt = robot.world().dt();
     let count = (seconds / dt).round() as usize;
     let every = (1.0 / (FRAME_HZ * dt)).round().max(1.0) as usize;
@@ -262,6 +302,19 @@ fn record(robot: &mut WorldRobot, seconds: f64) -> (Vec<ArmStep>, Vec<Frame>) {
     let mut frames = Vec::with_capacity(count / every + 1);
     for step in 0..count {
         let Some(arm) = robot.arm() else { break };
+        if let Some(moves) = moves {
+            let pose = &moves.poses[towards];
+            let there = arm
+                .angles
+                .iter()
+                .zip(pose)
+                .zip(&arm.velocities)
+                .all(|((a, p), v)| (a - p).abs() < ARRIVED && v.abs() < STILL);
+            if there {
+                towards = 1 - towards;
+                robot.command_arm(ArmCommand::Angles { angles: moves.poses[towards].clone(), pace: moves.pace });
+            }
+        }
         if step % every == 0 {
             if let Some(grid) = robot.depth_grid() {
                 let grid = grid.heights.iter().map(|h| (h * 100.0).round().clamp(0.0, 255.0) as u8).collect();
@@ -297,7 +350,7 @@ pub fn babbling(seed: u64, episodes: usize, seconds: f64) -> Result<Vec<Vec<ArmS
         }
         scenario.robot.arm.motion = Some(ArmMotion::Babble);
         let mut robot = WorldRobot::new(World::new(scenario)).map_err(StudyError::Map)?;
-        Ok(record(&mut robot, seconds).0)
+        Ok(record(&mut robot, seconds, None).0)
     })
     .into_iter()
     .collect()

@@ -24,6 +24,7 @@ pub mod program;
 pub mod repl;
 pub mod report;
 pub mod robot;
+pub mod safe_arm_eval;
 pub mod tracking_eval;
 pub mod tree_files;
 pub mod world_file;

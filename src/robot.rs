@@ -228,9 +228,9 @@ impl Robot for WorldRobot {
     fn command_arm(&mut self, command: ArmCommand) {
         let command = match command {
             ArmCommand::Velocities(rates) => Command::ArmVelocity(rates),
-            ArmCommand::Angles(angles) => Command::ArmTo(angles),
+            ArmCommand::Angles { angles, pace } => Command::ArmTo { angles, pace },
             // no angles given: every joint holds where it is
-            ArmCommand::Hold => Command::ArmTo(Vec::new()),
+            ArmCommand::Hold => Command::ArmTo { angles: Vec::new(), pace: 1.0 },
         };
         self.world.apply(&command);
     }

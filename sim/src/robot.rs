@@ -83,6 +83,8 @@ pub struct Arm {
     babble: Babble,
     /// The velocities last commanded, one per joint.
     commands: Vec<f64>,
+    /// The share of each joint's top speed a position move runs at.
+    pace: f64,
 }
 
 impl Arm {
@@ -109,6 +111,7 @@ impl Arm {
             accelerations: vec![0.0; links.len()],
             babble: Babble::new(links.len(), seed, 0),
             commands: vec![0.0; links.len()],
+            pace: 1.0,
         }
     }
 
@@ -138,9 +141,11 @@ impl Arm {
         &self.commands
     }
 
-    /// Sets the first joints' targets (`ArmMode::Position`); the joints beyond hold where
-    /// they are. Targets outside a joint's stops go to the stop.
-    pub fn go_to(&mut self, angles: &[f64]) {
+    /// Sets the first joints' targets (`ArmMode::Position`), reached at `pace` (0 to 1) of
+    /// each joint's top speed; the joints beyond hold where they are. Targets outside a
+    /// joint's stops go to the stop.
+    pub fn go_to(&mut self, angles: &[f64], pace: f64) {
+        self.pace = pace;
         let mut targets = self.joints.angles.clone();
         for (target, angle) in targets.iter_mut().zip(angles) {
             *target = *angle;
@@ -159,6 +164,7 @@ impl Arm {
 
     /// Holds every joint where it is.
     pub fn hold(&mut self) {
+        self.pace = 1.0;
         self.mode = ArmMode::Position(self.joints.angles.clone());
     }
 
@@ -203,7 +209,7 @@ impl Arm {
     /// overshooting when braking at its `max_accel` (v = √(2·a·|e|)), capped at its speed.
     fn toward(&self, joint: usize, error: f64) -> f64 {
         // The 0.8 leaves room for the step-wise braking, which lags the continuous law.
-        let v = (2.0 * 0.8 * self.brake[joint] * error.abs()).sqrt().min(self.limits.velocity[joint]);
+        let v = (2.0 * 0.8 * self.brake[joint] * error.abs()).sqrt().min(self.limits.velocity[joint] * self.pace);
         // Near the target a proportional term takes over, its gain a quarter of the servo's
         // rate: the two in series are critically damped, so the joint settles without
         // overshoot.
@@ -242,7 +248,7 @@ mod tests {
         let spec = one_link();
         let link = spec.links[0];
         let mut arm = Arm::new(&spec, 1);
-        arm.go_to(&[0.8]);
+        arm.go_to(&[0.8], 1.0);
         let mut max = f64::MIN;
         for _ in 0..150 {
             arm.update(0.0, 0.02, &[]);
@@ -289,7 +295,7 @@ mod tests {
             ..ArmSpec::default()
         };
         let mut arm = Arm::new(&spec, 1);
-        arm.go_to(&[-0.4]);
+        arm.go_to(&[-0.4], 1.0);
         for _ in 0..200 {
             arm.update(0.0, 0.02, &[]);
         }

@@ -449,9 +449,9 @@ pub enum Command {
     Drive { v: f64, w: f64 },
     /// Stop driving.
     Stop,
-    /// Move the arm's first joints to these angles, radians; any joints beyond hold where
-    /// they are.
-    ArmTo(Vec<f64>),
+    /// Move the arm's first joints to these angles, radians, at `pace` (0 to 1) of each
+    /// joint's top speed; any joints beyond hold where they are.
+    ArmTo { angles: Vec<f64>, pace: f64 },
     /// Turn the arm's first joints at these rates, rad/s; any joints beyond hold still.
     ArmVelocity(Vec<f64>),
     /// Sweep the arm's first joint back and forth; the others hold where they are.

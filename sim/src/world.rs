@@ -286,7 +286,11 @@ impl World {
             Command::Stop => self.drive.command(&self.scenario.robot, 0.0, 0.0),
             // A command that is not a number (or a sweep of no duration) holds the arm
             // where it is rather than poisoning the joint.
-            Command::ArmTo(angles) if angles.iter().all(|a| a.is_finite()) => self.arm.go_to(angles),
+            Command::ArmTo { angles, pace }
+                if angles.iter().all(|a| a.is_finite()) && pace.is_finite() && *pace > 0.0 =>
+            {
+                self.arm.go_to(angles, pace.min(1.0))
+            }
             Command::ArmVelocity(rates) if rates.iter().all(|r| r.is_finite()) => self.arm.turn_at(rates),
             Command::ArmSweep(sweep)
                 if sweep.from.is_finite() && sweep.to.is_finite() && sweep.period.is_finite() && sweep.period > 0.0 =>
@@ -294,7 +298,7 @@ impl World {
                 self.arm.mode = ArmMode::Sweep { sweep: *sweep, since: now, hold: self.arm.angles().to_vec() }
             }
             Command::ArmBabble => self.arm.mode = ArmMode::Babble,
-            Command::ArmTo(_) | Command::ArmVelocity(_) | Command::ArmSweep(_) => self.arm.hold(),
+            Command::ArmTo { .. } | Command::ArmVelocity(_) | Command::ArmSweep(_) => self.arm.hold(),
             Command::Say(text) => {
                 self.robot_lines.push((now, text.clone()));
                 self.push(Event::RobotSaid { text: text.clone() });

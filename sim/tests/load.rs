@@ -326,7 +326,7 @@ fn the_station_fixture_converts_units_and_applies_defaults() {
         [
             (0.0, &Command::Drive { v: 0.5, w: deg(10.0) }),
             (4.0, &Command::Stop),
-            (5.0, &Command::ArmTo(vec![deg(45.0)])),
+            (5.0, &Command::ArmTo { angles: vec![deg(45.0)], pace: 1.0 }),
             (6.0, &Command::ArmVelocity(vec![deg(30.0)])),
             (7.0, &Command::ArmSweep(ArmSweep { from: deg(-30.0), to: deg(30.0), period: 4.0 })),
             (8.0, &Command::Say("Hello, welcome to the station".into())),

@@ -291,7 +291,7 @@ fn a_feint_comes_close_and_turns_back_without_touching() {
 fn the_arm_follows_commands_and_sweeps() {
     let mut scenario = room();
     scenario.commands = vec![
-        TimedCommand { at: 0.0, command: Command::ArmTo(vec![0.5]) },
+        TimedCommand { at: 0.0, command: Command::ArmTo { angles: vec![0.5], pace: 1.0 } },
         TimedCommand { at: 2.0, command: Command::ArmSweep(ArmSweep { from: -0.4, to: 0.4, period: 2.0 }) },
     ];
     let mut world = World::new(scenario);
@@ -616,10 +616,10 @@ fn a_person_who_leaves_mid_touch_lets_go_first() {
 #[test]
 fn arm_commands_that_are_not_numbers_hold_the_arm() {
     let mut world = World::new(room());
-    world.apply(&Command::ArmTo(vec![0.5]));
+    world.apply(&Command::ArmTo { angles: vec![0.5], pace: 1.0 });
     world.run_for(2.0);
     for bad in [
-        Command::ArmTo(vec![f64::NAN]),
+        Command::ArmTo { angles: vec![f64::NAN], pace: 1.0 },
         Command::ArmVelocity(vec![f64::INFINITY]),
         Command::ArmSweep(ArmSweep { from: f64::NAN, to: 0.3, period: 0.0 }),
     ] {

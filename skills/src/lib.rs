@@ -59,8 +59,8 @@ pub const SKILLS: &[Entry] = &[
     Entry::robot(&contact::detect_perturbation::DETECT_PERTURBATION, |s| {
         Box::new(contact::detect_perturbation::DetectPerturbation::new(s.arm()))
     }),
-    Entry::robot(&contact::move_arm::MOVE_ARM, |s| Box::new(contact::move_arm::MoveArm::new(s.robot()))),
-    Entry::robot(&contact::move_arm::RETRACT_ARM, |s| Box::new(contact::move_arm::MoveArm::retract(s.robot()))),
+    Entry::robot(&contact::move_arm::MOVE_ARM, |s| Box::new(contact::move_arm::MoveArm::new(s.arm()))),
+    Entry::robot(&contact::move_arm::RETRACT_ARM, |s| Box::new(contact::move_arm::MoveArm::retract(s.arm()))),
     // dialogue: `say` needs no robot (the mission passes what it says to the world)
     Entry::free(&dialogue::say::SAY, || Box::new(dialogue::say::Say::new())),
     Entry { spec: &dialogue::classify_intent::CLASSIFY_INTENT, make: Make::IntentModel },
@@ -108,10 +108,6 @@ struct Senses {
 }
 
 impl Senses {
-    fn robot(&self) -> SharedRobot {
-        Arc::clone(self.kit.robot())
-    }
-
     fn arm(&self) -> Arc<contact::watch::ArmWatch> {
         Arc::clone(&self.arm)
     }

@@ -203,8 +203,9 @@ pub struct JointLimits {
 pub enum ArmCommand {
     /// Turn each joint at this rate, rad/s (within its limit), until told otherwise.
     Velocities(Vec<f64>),
-    /// Go to these joint angles, radians, and hold them.
-    Angles(Vec<f64>),
+    /// Go to these joint angles, radians, at `pace` (0 to 1) of each joint's top speed,
+    /// and hold them.
+    Angles { angles: Vec<f64>, pace: f64 },
     /// Hold every joint where it is.
     Hold,
 }

@@ -68,6 +68,24 @@ pub enum What {
     ///
     /// Ends with the line `mcc_all: 0.xxx mcc_t1: 0.xxx (N steps)`.
     Contact(super::eval_contact::ContactArgs),
+    /// The safe arm mission on generated approaches: touches foreseen in time, feints that
+    /// made the arm fold for nothing
+    ///
+    /// One participant an episode, drawn as the contact study draws them. Ends with the
+    /// line `anticipated: 0.xxx needless: 0.xxx (N episodes)`.
+    #[command(name = "safe_arm")]
+    SafeArm(SafeArmArgs),
+}
+
+#[derive(Debug, Clone, clap::Args)]
+pub struct SafeArmArgs {
+    /// How many approaches, one participant each
+    #[arg(long, default_value_t = 50)]
+    pub episodes: usize,
+
+    /// The seed of the participants (the contact study trains on seed 1)
+    #[arg(long, default_value_t = 6001)]
+    pub seed: u64,
 }
 
 #[derive(Debug, Clone, clap::Args)]
@@ -196,6 +214,7 @@ pub fn run(what: &What) -> ExitCode {
         What::Intention(intention) => run_intention(intention),
         What::CorridorGreeter(greeter) => run_greeter(greeter),
         What::Contact(contact) => super::eval_contact::run(contact),
+        What::SafeArm(args) => run_safe_arm(args),
     }
 }
 
@@ -290,6 +309,17 @@ fn run_greeter(args: &GreeterArgs) -> ExitCode {
             ExitCode::from(2)
         }
         report => print_report(report.map(|report| report.render())),
+    }
+}
+
+fn run_safe_arm(args: &SafeArmArgs) -> ExitCode {
+    print_str(&format!("running the safe arm on {} approaches (seed {}) …\n", args.episodes, args.seed));
+    match crate::safe_arm_eval::evaluate(args.episodes, args.seed) {
+        Err(crate::safe_arm_eval::SafeArmEvalError::Mission(err)) => {
+            eprint_str(&err.render(Style::PLAIN));
+            ExitCode::from(2)
+        }
+        report => print_report(report.map(|episodes| crate::safe_arm_eval::render(&episodes, args.seed))),
     }
 }
 

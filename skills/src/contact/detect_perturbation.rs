@@ -10,14 +10,20 @@ use runtime::{Inputs, Skill, SkillContext, SkillError, Status};
 use super::watch::ArmWatch;
 use crate::motion::values::rounded;
 
-use lang::catalog::{Field, NodeSpec, PortType};
+use lang::catalog::{Field, NodeSpec, PortSpec, PortType, Range};
 
 pub const DETECT_PERTURBATION: NodeSpec = NodeSpec {
-    inputs: &[],
+    inputs: &[PortSpec::optional(
+        "lasting",
+        PortType::Duration,
+        "0.1s",
+        "how long the arm must depart from the prediction to count as pushed: a hand's push lasts, a start or stop of the arm's own is over within a few steps",
+    )
+    .within(Range::NonNegative)],
     output: Some(PortType::Record("perturbation")),
     output_fields: PERTURBATION_FIELDS,
     description: "Whether something pushes the arm now: the arm's dynamics model, trained on its own babbling by `arbor train contact`, predicts each joint state from the last and its command (20 passes with dropout: a mean and a spread), and a sensed state further off than the spread and the sensors' noise explain is a push.\n\
-        - SUCCESS while the arm is pushed, with the push\n\
+        - SUCCESS while the arm has been pushed for `lasting` or longer, with the push\n\
         - FAILURE when it moves as predicted (the reason gives the score), or the robot has no arm\n\
         - halted: nothing to stop",
     example: "detect_perturbation() -> perturbation\nlog(\"pushed on link {perturbation.link}\")",
@@ -36,11 +42,12 @@ pub const PERTURBATION_FIELDS: &[Field] = &[
 
 pub struct DetectPerturbation {
     watch: Arc<ArmWatch>,
+    lasting: f64,
 }
 
 impl DetectPerturbation {
     pub fn new(watch: Arc<ArmWatch>) -> DetectPerturbation {
-        DetectPerturbation { watch }
+        DetectPerturbation { watch, lasting: 0.1 }
     }
 
     fn attempt(&mut self, ctx: &mut SkillContext) -> Result<Status, SkillError> {
@@ -52,7 +59,7 @@ impl DetectPerturbation {
             ctx.explain_failure("no joint states yet");
             return Ok(Status::Failure);
         };
-        match since {
+        match since.filter(|since| latest.time - since + 1e-9 >= self.lasting) {
             Some(since) => {
                 let mut record = Map::new();
                 record.insert("score".into(), rounded(latest.score));
@@ -70,7 +77,8 @@ impl DetectPerturbation {
 }
 
 impl Skill for DetectPerturbation {
-    fn on_start(&mut self, _inputs: &Inputs, ctx: &mut SkillContext) -> Result<Status, SkillError> {
+    fn on_start(&mut self, inputs: &Inputs, ctx: &mut SkillContext) -> Result<Status, SkillError> {
+        self.lasting = inputs.float("lasting")?;
         self.attempt(ctx)
     }
 

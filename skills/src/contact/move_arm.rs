@@ -1,15 +1,20 @@
 //! `move_arm(to)` and `retract_arm()`: the arm to a pose, through `Robot::command_arm`,
 //! RUNNING until its encoders say it is there.
 
+use std::sync::Arc;
+
 use runtime::{Inputs, Skill, SkillContext, SkillError, Status, Time};
 
-use crate::robot::{self, ArmCommand, ArmSensing, SharedRobot};
+use super::watch::ArmWatch;
+use crate::robot::{self, ArmCommand, ArmSensing};
 
 use lang::catalog::{NodeSpec, PortSpec, PortType, Range};
 
 pub const MOVE_ARM: NodeSpec = NodeSpec {
     inputs: &[
         PortSpec::required("to", PortType::List, "the joints' angles from the shoulder out (`[30deg, -20deg, 10deg]`); joints left out hold where they are"),
+        PortSpec::optional("pace", PortType::Float, "1.0", "the share of each joint's top speed to move at, above 0 and at most 1")
+            .within(Range::Fraction),
         PortSpec::optional("tolerance", PortType::Angle, "2deg", "how near each joint must come").within(Range::Positive),
         PortSpec::optional("timeout", PortType::Duration, "5s", "how long the move may take").within(Range::Positive),
     ],
@@ -48,24 +53,35 @@ enum Goal {
 }
 
 pub struct MoveArm {
-    robot: SharedRobot,
+    watch: Arc<ArmWatch>,
+    /// The number of this move's command to the arm.
+    command: u64,
     goal: Goal,
     target: Vec<f64>,
     tolerance: f64,
+    pace: f64,
     until: Time,
 }
 
 impl MoveArm {
-    pub fn new(robot: SharedRobot) -> MoveArm {
-        MoveArm { robot, goal: Goal::Angles, target: Vec::new(), tolerance: 0.0, until: Time::ZERO }
+    pub fn new(watch: Arc<ArmWatch>) -> MoveArm {
+        MoveArm {
+            watch,
+            command: 0,
+            goal: Goal::Angles,
+            target: Vec::new(),
+            tolerance: 0.0,
+            pace: 1.0,
+            until: Time::ZERO,
+        }
     }
 
-    pub fn retract(robot: SharedRobot) -> MoveArm {
-        MoveArm { goal: Goal::Folded, ..MoveArm::new(robot) }
+    pub fn retract(watch: Arc<ArmWatch>) -> MoveArm {
+        MoveArm { goal: Goal::Folded, ..MoveArm::new(watch) }
     }
 
     fn arm(&self, ctx: &mut SkillContext) -> Option<ArmSensing> {
-        let arm = robot::lock(&self.robot).arm();
+        let arm = robot::lock(self.watch.robot()).arm();
         if arm.is_none() {
             ctx.explain_failure("the robot has no arm");
         }
@@ -116,7 +132,7 @@ impl MoveArm {
                 "the arm is still {:.1}° off after the timeout: something holds it",
                 worst.to_degrees()
             ));
-            robot::lock(&self.robot).command_arm(ArmCommand::Hold);
+            self.watch.hold_unless_newer(self.command);
             return Status::Failure;
         }
         Status::Running
@@ -130,6 +146,11 @@ impl Skill for MoveArm {
         let mut angles = Vec::new();
         if self.goal == Goal::Angles {
             self.tolerance = inputs.float("tolerance")?;
+            self.pace = inputs.float("pace")?;
+            if self.pace <= 0.0 {
+                ctx.explain_failure("`pace` must be above 0: a move at no speed never arrives");
+                return Ok(Status::Failure);
+            }
             let list = inputs.get("to").and_then(|v| v.clone().into_typed_array::<f64>().ok());
             let list = list.or_else(|| {
                 // whole numbers of radians come as ints
@@ -147,6 +168,7 @@ impl Skill for MoveArm {
             }
         } else {
             self.tolerance = 2f64.to_radians();
+            self.pace = 1.0;
         }
         let Some(arm) = self.arm(ctx) else { return Ok(Status::Failure) };
         match self.target(&arm, &angles) {
@@ -156,7 +178,7 @@ impl Skill for MoveArm {
                 return Ok(Status::Failure);
             }
         }
-        robot::lock(&self.robot).command_arm(ArmCommand::Angles(self.target.clone()));
+        self.command = self.watch.command(ArmCommand::Angles { angles: self.target.clone(), pace: self.pace });
         Ok(self.attempt(ctx))
     }
 
@@ -165,6 +187,6 @@ impl Skill for MoveArm {
     }
 
     fn on_halted(&mut self, _ctx: &mut SkillContext) {
-        robot::lock(&self.robot).command_arm(ArmCommand::Hold);
+        self.watch.hold_unless_newer(self.command);
     }
 }

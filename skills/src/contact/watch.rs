@@ -12,7 +12,7 @@ use std::sync::{Arc, Mutex};
 
 use super::anticipation::{AnticipationModel, Memory, GRID, HORIZON, STATE_ACTION};
 use super::labels::{Labeller, Step};
-use crate::robot::{self, ArmSensing, SharedRobot};
+use crate::robot::{self, ArmCommand, ArmSensing, SharedRobot};
 
 /// Depth frames a second the network was trained at.
 pub const FRAME_HZ: f64 = 10.0;
@@ -37,6 +37,8 @@ struct State {
     next_frame: f64,
     risk: Option<(f64, [f32; HORIZON])>,
     seed: u64,
+    /// Arm commands given through the watch so far.
+    commands: u64,
 }
 
 /// The watch over one robot's arm.
@@ -69,12 +71,30 @@ impl ArmWatch {
                 next_frame: 0.0,
                 risk: None,
                 seed: 1,
+                commands: 0,
             }),
         })
     }
 
     pub fn robot(&self) -> &SharedRobot {
         &self.robot
+    }
+
+    /// Tells the arm what to do; the command's number, for [`ArmWatch::hold_unless_newer`].
+    pub fn command(&self, command: ArmCommand) -> u64 {
+        let mut state = self.state.lock().unwrap_or_else(|p| p.into_inner());
+        state.commands += 1;
+        robot::lock(&self.robot).command_arm(command);
+        state.commands
+    }
+
+    /// Holds the arm where it is, unless a command newer than `number` was given since:
+    /// a skill halted after another took the arm over leaves the newer command alone.
+    pub fn hold_unless_newer(&self, number: u64) {
+        let state = self.state.lock().unwrap_or_else(|p| p.into_inner());
+        if state.commands == number {
+            robot::lock(&self.robot).command_arm(ArmCommand::Hold);
+        }
     }
 
     /// Catches up with the robot: labels the buffered joint states, and runs the network
@@ -86,9 +106,13 @@ impl ArmWatch {
         let (readings, grid, now) = {
             let robot = robot::lock(&self.robot);
             let since = state.last.as_ref().map_or(f64::NEG_INFINITY, |last| last.time);
-            let readings = robot.arm_since(since);
+            let mut readings = robot.arm_since(since);
             if readings.is_empty() && state.last.is_none() {
-                return Err("the robot has no arm".into());
+                // nothing buffered yet (the run has just begun): the arm as it is now
+                readings.extend(robot.arm());
+                if readings.is_empty() {
+                    return Err("the robot has no arm".into());
+                }
             }
             let now = robot.time();
             let grid = if now + 1e-9 >= state.next_frame { robot.depth_grid() } else { None };

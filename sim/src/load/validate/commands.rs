@@ -27,7 +27,7 @@ impl Cx {
             if !(min..=max).contains(&angle) {
                 self.problem(&path.key("arm_to"), out_of_limits("`arm_to`", angle, min, max), None);
             }
-            actions.push(("arm_to", Command::ArmTo(vec![angle.clamp(min, max).to_radians()])));
+            actions.push(("arm_to", Command::ArmTo { angles: vec![angle.clamp(min, max).to_radians()], pace: 1.0 }));
         }
         if let Some(rate) = c.arm_velocity {
             let rate = self.number(&path.key("arm_velocity"), Some(rate), 0.0);
