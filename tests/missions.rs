@@ -193,9 +193,13 @@ fn halting_navigate_stops_the_robot_within_one_control_step() {
 /// what the robot does must come with redrawn pictures.
 #[test]
 fn the_committed_mission_pictures_are_what_the_readme_commands_draw() {
-    for (example, flags) in
-        [("guide", ""), ("tour", ""), ("station_master", " --intents builtin"), ("corridor_greeter", "")]
-    {
+    for (example, flags) in [
+        ("guide", ""),
+        ("tour", ""),
+        ("station_master", " --intents builtin"),
+        ("corridor_greeter", ""),
+        ("safe_arm", ""),
+    ] {
         let root = Path::new(env!("CARGO_MANIFEST_DIR"));
         let readme = std::fs::read_to_string(root.join("examples").join(example).join("README.md")).expect("readme");
         let command = format!("arbor run examples/{example}{flags} --render examples/{example}/run.svg");
