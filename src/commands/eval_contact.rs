@@ -87,6 +87,9 @@ pub fn run(args: &ContactArgs) -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    if plot.is_some() && report.example.is_none() {
+        eprint_str("note: no held-out approach was a touch, so there is no picture of the predictors\n");
+    }
     if let (Some((path, format)), Some(trace)) = (plot, &report.example) {
         let title = format!(
             "anticipate_contact: participant {} reaches for the arm (p >= {POSITIVE} counts)",
