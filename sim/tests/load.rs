@@ -16,8 +16,8 @@ use arbor_sim::load::{
 };
 use arbor_sim::rng::hash_name;
 use arbor_sim::scenario::{
-    ArmMotion, ArmSpec, ArmSweep, Behaviour, CameraSpec, Command, Facing, Follow, GridSpec, Interaction, LinkSpec,
-    RobotSpec, ScanSpec, Scenario, Shape, SpeechTrigger, TouchKind,
+    ArmMotion, ArmSpec, ArmSweep, Behaviour, CameraSpec, Command, Facing, Follow, GridSpec, Interaction, JointNoise,
+    LinkSpec, RobotSpec, ScanSpec, Scenario, Shape, SpeechTrigger, TouchKind,
 };
 use std::f64::consts::PI;
 use std::fs;
@@ -263,7 +263,7 @@ fn the_station_fixture_converts_units_and_applies_defaults() {
                 ..LinkSpec::default()
             }],
             motion: Some(ArmMotion::Sweep(ArmSweep { from: deg(-30.0), to: deg(30.0), period: 4.0 })),
-            ..ArmSpec::default()
+            noise: JointNoise { angle: deg(0.2), velocity: deg(2.0), torque: 0.1 },
         }
     );
 

@@ -26,10 +26,10 @@ robot:
   max_accel: 0.5
   max_turn_accel: 180
   earshot: 4
-  camera: {fov: 70, range: 6, height: 1.1, pixel_noise: 2, embedding_noise: 0.1, max_face_angle: 50}
+  camera: {fov: 70, range: 6, height: 1.1, tilt: 12, pixel_noise: 2, embedding_noise: 0.1, max_face_angle: 50}
   scan: {rays: 361, fov: 180, range: 10, noise: 0.02}
-  grid: {cells: 32, resolution: 0.1}
-  arm: {mount: [0.1, -0.25], length: 0.5, min: -45, max: 60, max_velocity: 45, max_accel: 90, start: 10, mass: 1.5, sweep: {from: -30, to: 30, period: 4}}
+  grid: {cells: 32, resolution: 0.1, noise: 0.02}
+  arm: {mount: [0.1, -0.25], length: 0.5, min: -45, max: 60, max_velocity: 45, max_accel: 90, start: 10, mass: 1.5, sweep: {from: -30, to: 30, period: 4}, noise: {angle: 0.2, velocity: 2, torque: 0.1}}
 people:
   - name: alice
     height: 1.65
@@ -44,7 +44,7 @@ people:
       - {at: 3, text: "Hello"}
       - {when_robot_within: 2, text: "Hi robot", repeat: true}
       - {when_robot_says: "hello", text: "Where are the toilets?"}
-      - {after: 2, text: "Thanks"}
+      - {after: 2, text: "Thanks", then: {kind: waypoints, points: [toilets, entrance], leave_at_end: true}}
     touch: {at: 10, kind: feint}
   - name: bob
     start: {at: [25, 20], heading: -90}

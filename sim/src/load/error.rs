@@ -202,6 +202,7 @@ fn struct_words(name: &str) -> &str {
         "GridFile" => "a grid",
         "ArmFile" => "an arm",
         "LinkFile" => "an arm link",
+        "JointNoiseFile" => "the joints' noise",
         "SweepFile" => "an arm sweep",
         "PersonFile" => "a person",
         "BehaviourFile" => "a behaviour",

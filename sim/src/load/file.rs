@@ -144,6 +144,16 @@ pub struct ArmFile {
     pub links: Option<Vec<LinkFile>>,
     pub sweep: Option<SweepFile>,
     pub babble: Option<bool>,
+    pub noise: Option<JointNoiseFile>,
+}
+
+/// The joints' sensors' noise: degrees, degrees per second, newton-metres.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointNoiseFile {
+    pub angle: Option<f64>,
+    pub velocity: Option<f64>,
+    pub torque: Option<f64>,
 }
 
 /// One joint and its link.

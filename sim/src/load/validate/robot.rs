@@ -4,7 +4,9 @@ use super::{field_name, out_of_limits, Cx, Solids, MAX_GRID_CELLS, MAX_SCAN_RAYS
 use crate::geometry::Pose;
 use crate::load::file::{ArmFile, CameraFile, GridFile, LinkFile, RobotFile, ScanFile, Start, SweepFile};
 use crate::load::locate::FieldPath;
-use crate::scenario::{ArmMotion, ArmSpec, ArmSweep, CameraSpec, GridSpec, LinkSpec, Place, RobotSpec, ScanSpec};
+use crate::scenario::{
+    ArmMotion, ArmSpec, ArmSweep, CameraSpec, GridSpec, JointNoise, LinkSpec, Place, RobotSpec, ScanSpec,
+};
 
 impl Cx {
     pub(super) fn start(&mut self, path: &FieldPath, start: Start, places: &[Place]) -> Option<Pose> {
@@ -159,7 +161,15 @@ impl Cx {
             (None, Some(true)) => Some(ArmMotion::Babble),
             (None, Some(false) | None) => None,
         };
-        ArmSpec { mount, links, motion, noise: d.noise }
+        let noise = arm.noise.map_or(d.noise, |n| {
+            let p = path.key("noise");
+            JointNoise {
+                angle: self.non_negative(&p.key("angle"), n.angle, d.noise.angle.to_degrees()).to_radians(),
+                velocity: self.non_negative(&p.key("velocity"), n.velocity, d.noise.velocity.to_degrees()).to_radians(),
+                torque: self.non_negative(&p.key("torque"), n.torque, d.noise.torque),
+            }
+        });
+        ArmSpec { mount, links, motion, noise }
     }
 
     /// One joint and its link (degrees in, radians out), with its stops in degrees.
