@@ -22,9 +22,10 @@ use sim::rng::{hash_name, SimRng, Stream};
 use sim::scenario::{ArmMotion, ArmSweep, Behaviour, Facing, PersonSpec, Touch, TouchKind};
 use sim::state::BodyPart;
 use sim::{Scenario, World};
-use skills::contact::anticipation::Sequence;
+use skills::contact::anticipation::{grid_cells, Sequence};
 use skills::contact::dynamics::DynamicsError;
 use skills::contact::labels::{Labeller, Step};
+use skills::contact::move_arm;
 use skills::robot::{ArmCommand, Robot};
 
 use crate::robot::WorldRobot;
@@ -282,10 +283,9 @@ fn moves_from(scenario: &mut Scenario, rng: &mut SimRng) -> Moves {
     Moves { poses: [pose(amplitude), pose(-amplitude)], pace: rng.range(0.4, 1.0) }
 }
 
-/// Joints within this of their pose, and slower than [`STILL`], have arrived (as `move_arm`
-/// sees it): radians, rad/s.
+/// Joints within this of their pose (and still) have arrived, as `move_arm` sees it at its
+/// default tolerance of 2°: radians.
 const ARRIVED: f64 = 0.035;
-const STILL: f64 = 0.05;
 
 /// Steps the world for `seconds`, recording the arm at every step and a depth frame at
 /// [`FRAME_HZ`]; with `moves`, the arm goes from one pose to the other as a tree would
@@ -304,21 +304,14 @@ fn record(robot: &mut WorldRobot, seconds: f64, moves: Option<&Moves>) -> (Vec<A
         let Some(arm) = robot.arm() else { break };
         if let Some(moves) = moves {
             let pose = &moves.poses[towards];
-            let there = arm
-                .angles
-                .iter()
-                .zip(pose)
-                .zip(&arm.velocities)
-                .all(|((a, p), v)| (a - p).abs() < ARRIVED && v.abs() < STILL);
-            if there {
+            if move_arm::arrived(&arm, pose, ARRIVED) {
                 towards = 1 - towards;
                 robot.command_arm(ArmCommand::Angles { angles: moves.poses[towards].clone(), pace: moves.pace });
             }
         }
         if step % every == 0 {
             if let Some(grid) = robot.depth_grid() {
-                let grid = grid.heights.iter().map(|h| (h * 100.0).round().clamp(0.0, 255.0) as u8).collect();
-                frames.push(Frame { grid, step });
+                frames.push(Frame { grid: grid_cells(&grid.heights), step });
             }
         }
         let mut sensed = [0.0f32; STATE];
@@ -393,8 +386,12 @@ pub fn sequence(approach: &Approach, labels: &[bool]) -> Sequence {
 
 /// Each frame's truth: whether a hand was on the arm at any step from it to the next.
 pub fn frame_truth(approach: &Approach) -> Vec<bool> {
-    let truth: Vec<bool> = approach.steps.iter().map(|s| s.touched).collect();
-    sequence(approach, &truth).labels
+    sequence(approach, &step_truth(approach)).labels
+}
+
+/// When a hand was on the arm, step by step: the simulator's truth, to score only.
+pub fn step_truth(approach: &Approach) -> Vec<bool> {
+    approach.steps.iter().map(|s| s.touched).collect()
 }
 
 #[cfg(test)]
@@ -441,7 +438,7 @@ mod tests {
         assert_eq!(approaches, again, "seeded");
         // as the network reads it: a frame per 5 steps, labelled from its steps
         let first = &approaches[0];
-        let truth: Vec<bool> = first.steps.iter().map(|s| s.touched).collect();
+        let truth = step_truth(first);
         let seq = sequence(first, &truth);
         assert_eq!((seq.len(), seq.state_action.len(), seq.grids.len()), (100, 1200, 100 * 64 * 64));
         assert_eq!(seq.labels.iter().any(|l| *l), !first.feint);

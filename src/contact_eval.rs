@@ -100,7 +100,7 @@ pub fn evaluate(
     let mut participants: Vec<Participant> = Vec::new();
     let mut example = None;
     for ((approach, sequence), step_labels) in held.approaches.iter().zip(&held.sequences).zip(&held.step_labels) {
-        labels.add(step_labels, &train_contact::truth(approach), GRACE);
+        labels.add(step_labels, &contact_data::step_truth(approach), GRACE);
         let p = model.probabilities(sequence)?;
         for (t, row) in p.iter().enumerate() {
             for (k, count) in horizons.iter_mut().enumerate() {

@@ -17,8 +17,7 @@ use sim::rng::{SimRng, Stream};
 use skills::intention::Intention;
 
 use crate::intention_data::{Walker, DISTANCE};
-use crate::mission::{self, Mission, MissionError, MissionOptions, Setup, Trace};
-use crate::report::Style;
+use crate::mission::generated::{EpisodeError, Generated};
 
 const TREE: &str = include_str!("../examples/corridor_greeter/mission.tree");
 const WORLD: &str = include_str!("../examples/corridor_greeter/world.yaml");
@@ -56,17 +55,8 @@ pub fn intended(intention: Intention) -> Action {
     }
 }
 
-#[derive(Debug, thiserror::Error)]
-pub enum GreeterEvalError {
-    #[error("at least one episode is needed")]
-    NoEpisodes,
-    #[error("cannot write the episode's files: {0}")]
-    Scratch(std::io::Error),
-    #[error(transparent)]
-    Mission(#[from] MissionError),
-    #[error("the mission's own world has no `people:` section to replace")]
-    NoPeople,
-}
+/// Why the greeter's episodes did not run.
+pub type GreeterEvalError = EpisodeError;
 
 /// Every visitor: what they acted out, and what the robot did.
 #[derive(Debug, Clone, PartialEq)]
@@ -76,23 +66,18 @@ pub struct GreeterReport {
 
 /// Runs `episodes` episodes of seed `seed`.
 pub fn evaluate(episodes: usize, seed: u64) -> Result<GreeterReport, GreeterEvalError> {
-    if episodes == 0 {
-        return Err(GreeterEvalError::NoEpisodes);
-    }
-    let hall = WORLD.split("\npeople:").next().filter(|h| h.len() < WORLD.len()).ok_or(GreeterEvalError::NoPeople)?;
-    let scratch = tempfile::tempdir().map_err(GreeterEvalError::Scratch)?;
-    std::fs::write(scratch.path().join("mission.tree"), TREE).map_err(GreeterEvalError::Scratch)?;
+    let mission = Generated::new(TREE, WORLD, episodes)?;
     let mut visits = Vec::with_capacity(episodes * VISITORS);
     for episode in 0..episodes {
         let mut rng = SimRng::new(seed, Stream::Setup, (2 << 32) + episode as u64);
-        let mut world = format!("{hall}\npeople:\n");
+        let mut people = String::new();
         let mut acted = Vec::with_capacity(VISITORS);
         for visitor in 0..VISITORS {
             let intention = Intention::ALL[(rng.range(0.0, 9.0) as usize).min(8)];
             let walker = Walker::draw(seed, episode * VISITORS + visitor, false);
             let appear = visitor as f64 * SPACING;
             let _ = writeln!(
-                world,
+                people,
                 "  - {{name: visitor_{visitor}, appear: {appear}, leave: {}, height: {:.3}, radius: {:.3}, speed: {:.3}, behaviour: {{kind: {}, distance: {:.2}}}}}",
                 appear + SPACING - 1.0,
                 walker.height,
@@ -103,15 +88,7 @@ pub fn evaluate(episodes: usize, seed: u64) -> Result<GreeterReport, GreeterEval
             );
             acted.push(intention);
         }
-        let path = scratch.path().join("world.yaml");
-        std::fs::write(&path, &world).map_err(GreeterEvalError::Scratch)?;
-        let found = Mission::find(scratch.path(), Some(&path))?;
-        let Some(mission) = found else { return Err(GreeterEvalError::NoPeople) };
-        let setup = Setup { seed: Some(seed.wrapping_add(episode as u64)), faces: None, intents: None, mocks: None };
-        let prepared = mission::prepare(&mission, &setup, Style::PLAIN)?;
-        let options = MissionOptions { run: RunOptions::default(), seed: setup.seed, trace: Trace::Text };
-        let mut trace = String::new();
-        prepared.run(&options, |lines| trace.push_str(lines));
+        let trace = mission.run(&people, seed.wrapping_add(episode as u64), RunOptions::default())?;
         for (visitor, intention) in acted.into_iter().enumerate() {
             visits.push((intention, action_for(&trace, visitor)));
         }

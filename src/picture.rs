@@ -78,6 +78,12 @@ pub fn check_destination(path: &Path) -> Result<(), PictureError> {
     Ok(())
 }
 
+/// A `--plot FILE` checked before the work it draws: its format by name and its
+/// destination, or why it cannot be written; `None` when no picture was asked for.
+pub fn plot_destination(path: Option<&Path>) -> Result<Option<(&Path, Format)>, PictureError> {
+    path.map(|path| Format::of(path).and_then(|format| check_destination(path).map(|()| (path, format)))).transpose()
+}
+
 /// Draws the run in `format` and writes it over `path`.
 pub fn write(
     path: &Path,

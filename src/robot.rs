@@ -220,8 +220,8 @@ impl Robot for WorldRobot {
     fn arm_since(&self, since: f64) -> Vec<ArmSensing> {
         self.world
             .arm_log()
-            .filter(|entry| entry.time > since + 1e-9)
-            .map(|entry| self.arm_sensing(entry.time, entry.reading.clone(), entry.commands.clone()))
+            .filter(|(time, _, _)| *time > since + 1e-9)
+            .map(|(time, reading, commands)| self.arm_sensing(time, reading, commands.to_vec()))
             .collect()
     }
 

@@ -13,10 +13,10 @@ use std::fmt::Write as _;
 use runtime::run::RunOptions;
 use runtime::Time;
 use sim::rng::{SimRng, Stream};
+use skills::confusion::share;
 
 use crate::contact_data::{Participant, PARTICIPANTS};
-use crate::mission::{self, Mission, MissionError, MissionOptions, Setup, Trace};
-use crate::report::Style;
+use crate::mission::generated::{EpisodeError, Generated};
 
 const TREE: &str = include_str!("../examples/safe_arm/mission.tree");
 const WORLD: &str = include_str!("../examples/safe_arm/world.yaml");
@@ -28,17 +28,8 @@ const EPISODE: f64 = 10.0;
 /// Where the robot stands in the mission's lab, and where it faces (radians).
 const ROBOT: (f64, f64, f64) = (4.0, 2.5, std::f64::consts::FRAC_PI_2);
 
-#[derive(Debug, thiserror::Error)]
-pub enum SafeArmEvalError {
-    #[error("at least one episode is needed")]
-    NoEpisodes,
-    #[error("cannot write the episode's files: {0}")]
-    Scratch(std::io::Error),
-    #[error(transparent)]
-    Mission(#[from] MissionError),
-    #[error("the mission's own world has no `people:` section to replace")]
-    NoPeople,
-}
+/// Why the safe arm's episodes did not run.
+pub type SafeArmEvalError = EpisodeError;
 
 /// One episode: whether it was a feint, when the hand first touched, when the arm began
 /// to fold.
@@ -51,12 +42,7 @@ pub struct Episode {
 
 /// Runs `episodes` episodes of seed `seed`.
 pub fn evaluate(episodes: usize, seed: u64) -> Result<Vec<Episode>, SafeArmEvalError> {
-    if episodes == 0 {
-        return Err(SafeArmEvalError::NoEpisodes);
-    }
-    let lab = WORLD.split("\npeople:").next().filter(|h| h.len() < WORLD.len()).ok_or(SafeArmEvalError::NoPeople)?;
-    let scratch = tempfile::tempdir().map_err(SafeArmEvalError::Scratch)?;
-    std::fs::write(scratch.path().join("mission.tree"), TREE).map_err(SafeArmEvalError::Scratch)?;
+    let mission = Generated::new(TREE, WORLD, episodes)?;
     let mut out = Vec::with_capacity(episodes);
     for episode in 0..episodes {
         let who = Participant::draw(seed, episode % PARTICIPANTS);
@@ -66,9 +52,9 @@ pub fn evaluate(episodes: usize, seed: u64) -> Result<Vec<Episode>, SafeArmEvalE
         let bearing = ROBOT.2 + who.side + rng.range(-12f64.to_radians(), 12f64.to_radians());
         let distance = rng.range(2.0, 2.8);
         let (x, y) = (ROBOT.0 + distance * bearing.cos(), ROBOT.1 + distance * bearing.sin());
-        let mut world = format!("{lab}\npeople:\n");
+        let mut people = String::new();
         let _ = writeln!(
-            world,
+            people,
             "  - {{name: participant, height: {:.3}, radius: {:.3}, speed: {:.3}, start: {{at: [{x:.3}, {y:.3}], heading: {:.1}}}, touch: {{at: {:.2}, kind: {}, link: {link}}}}}",
             who.height,
             who.radius,
@@ -77,15 +63,8 @@ pub fn evaluate(episodes: usize, seed: u64) -> Result<Vec<Episode>, SafeArmEvalE
             rng.range(who.wait.0, who.wait.1),
             if feint { "feint" } else { "touch" },
         );
-        let path = scratch.path().join("world.yaml");
-        std::fs::write(&path, &world).map_err(SafeArmEvalError::Scratch)?;
-        let Some(mission) = Mission::find(scratch.path(), Some(&path))? else { return Err(SafeArmEvalError::NoPeople) };
-        let setup = Setup { seed: Some(seed.wrapping_add(episode as u64)), faces: None, intents: None, mocks: None };
-        let prepared = mission::prepare(&mission, &setup, Style::PLAIN)?;
         let run = RunOptions { until: Some(Time::from_secs_f64(EPISODE)), ..RunOptions::default() };
-        let options = MissionOptions { run, seed: setup.seed, trace: Trace::Text };
-        let mut trace = String::new();
-        prepared.run(&options, |lines| trace.push_str(lines));
+        let trace = mission.run(&people, seed.wrapping_add(episode as u64), run)?;
         out.push(Episode {
             feint,
             touched: first_time(&trace, "world participant touches the robot's arm"),
@@ -114,7 +93,6 @@ pub fn render(episodes: &[Episode], seed: u64) -> String {
         sorted.sort_by(f64::total_cmp);
         sorted.get(sorted.len() / 2).copied()
     };
-    let share = |a: usize, b: usize| if b == 0 { 0.0 } else { a as f64 / b as f64 };
     let mut out =
         format!("safe_arm on {} approaches of participants none of whom trained (seed {seed})\n", episodes.len());
     let _ = writeln!(
@@ -128,8 +106,8 @@ pub fn render(episodes: &[Episode], seed: u64) -> String {
     let _ = writeln!(
         out,
         "anticipated: {:.3} needless: {:.3} ({} episodes)",
-        share(ahead, touches.len()),
-        share(needless, feints.len()),
+        share((ahead, touches.len())),
+        share((needless, feints.len())),
         episodes.len()
     );
     out

@@ -18,7 +18,7 @@ fn the_shipped_labeller_finds_the_true_contacts_and_little_else() {
     let mut score = LabelScore::default();
     for approach in &approaches {
         let (_, labels) = train_contact::labelled(&labeller, approach, SEED).expect("labels");
-        score.add(&labels, &train_contact::truth(approach), GRACE);
+        score.add(&labels, &contact_data::step_truth(approach), GRACE);
     }
     assert!(score.contacts > 0, "no touches among {} approaches", approaches.len());
     assert!(score.recall() >= 0.9, "{}", train_contact::render_label_score(&score));

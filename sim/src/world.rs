@@ -18,7 +18,7 @@ use crate::rng::{SimRng, Stream};
 use crate::robot::{Arm, ArmMode, Drive};
 use crate::scenario::{Behaviour, Command, Scenario};
 use crate::sensors::microphone::Utterance;
-use crate::state::{Activity, BodyPart, Event, PersonState, RobotState, TimedEvent};
+use crate::state::{Activity, BodyPart, Event, JointState, PersonState, RobotState, TimedEvent};
 use std::cell::RefCell;
 use std::collections::VecDeque;
 use stdx::angle::wrap;
@@ -69,13 +69,15 @@ pub struct World {
 /// Physics steps of joint states the world keeps: 5 s at 50 Hz.
 const ARM_LOG: usize = 250;
 
-/// One physics step of the arm as its sensors read it after the step, and the velocities
-/// commanded during it.
+/// One physics step of the arm: its joints after the step and the velocities commanded
+/// during it. The sensors' reading is made when asked for (its noise is a function of the
+/// seed and the step), so stepping a world whose arm nobody reads costs no noise draws.
 #[derive(Clone, Debug, PartialEq)]
-pub struct ArmLogEntry {
-    pub time: f64,
-    pub reading: crate::sensors::joints::JointReading,
-    pub commands: Vec<f64>,
+struct ArmLogEntry {
+    time: f64,
+    step: u64,
+    joints: Vec<JointState>,
+    commands: Vec<f64>,
 }
 
 impl World {
@@ -137,6 +139,13 @@ impl World {
             .collect::<Vec<_>>();
         let arm = Arm::new(&scenario.robot.arm, scenario.seed);
         let robot = robot_state(&scenario, scenario.robot.start, 0.0, 0.0, &arm);
+        // the arm at the start, before any step: what a driver reports on connecting
+        let arm_log = VecDeque::from([ArmLogEntry {
+            time: 0.0,
+            step: 0,
+            joints: robot.arm.clone(),
+            commands: arm.commands().to_vec(),
+        }]);
         let touching = vec![(false, false); people.len()];
         let last_contact = vec![(0, 0); people.len()];
         World {
@@ -158,7 +167,7 @@ impl World {
             robot_lines: Vec::new(),
             next_command: 0,
             routers: RefCell::new(Vec::new()),
-            arm_log: VecDeque::with_capacity(ARM_LOG),
+            arm_log,
             scenario,
         }
     }
@@ -344,8 +353,12 @@ impl World {
         if self.arm_log.len() == ARM_LOG {
             self.arm_log.pop_front();
         }
-        let entry =
-            ArmLogEntry { time: self.time(), reading: self.joint_reading(), commands: self.arm.commands().to_vec() };
+        let entry = ArmLogEntry {
+            time: self.time(),
+            step: self.step,
+            joints: self.robot.arm.clone(),
+            commands: self.arm.commands().to_vec(),
+        };
         self.arm_log.push_back(entry);
     }
 
@@ -774,9 +787,15 @@ impl World {
         crate::sensors::joints::read(&self.robot.arm, &self.scenario.robot.arm.noise, self.scenario.seed, self.step)
     }
 
-    /// The arm's joint states of the last 5 s, one a physics step, oldest first.
-    pub fn arm_log(&self) -> impl Iterator<Item = &ArmLogEntry> {
-        self.arm_log.iter()
+    /// The arm's joint states of the last 5 s as its sensors read them, one a physics step
+    /// (the start first), oldest first: each one's time, reading and the velocities
+    /// commanded during its step.
+    pub fn arm_log(&self) -> impl Iterator<Item = (f64, crate::sensors::joints::JointReading, &[f64])> {
+        let noise = &self.scenario.robot.arm.noise;
+        self.arm_log.iter().map(move |entry| {
+            let reading = crate::sensors::joints::read(&entry.joints, noise, self.scenario.seed, entry.step);
+            (entry.time, reading, entry.commands.as_slice())
+        })
     }
 
     /// The velocities the arm's servos were last told, rad/s, one per joint: what the

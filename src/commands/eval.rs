@@ -339,10 +339,7 @@ fn print_report(report: Result<String, impl std::fmt::Display>) -> ExitCode {
 
 fn run_intention(args: &IntentionArgs) -> ExitCode {
     // a picture that cannot be written is said before minutes of walks, not after
-    let plot = args.plot.as_deref().map(|path| {
-        picture::Format::of(path).and_then(|format| picture::check_destination(path).map(|()| (path, format)))
-    });
-    let plot = match plot.transpose() {
+    let plot = match picture::plot_destination(args.plot.as_deref()) {
         Ok(plot) => plot,
         Err(err) => {
             eprint_str(&err.render());

@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
 
-use skills::contact::anticipation::{self, AnticipationModel, AnticipationSettings, Counts, HORIZON};
+use skills::contact::anticipation::{self, AnticipationModel, AnticipationSettings};
 use skills::contact::labels::Labeller;
 
 use crate::commands::train_contact;
@@ -52,10 +52,7 @@ pub struct ContactArgs {
 }
 
 pub fn run(args: &ContactArgs) -> ExitCode {
-    let plot = args.plot.as_deref().map(|path| {
-        picture::Format::of(path).and_then(|format| picture::check_destination(path).map(|()| (path, format)))
-    });
-    let plot = match plot.transpose() {
+    let plot = match picture::plot_destination(args.plot.as_deref()) {
         Ok(plot) => plot,
         Err(err) => {
             eprint_str(&err.render());
@@ -141,10 +138,8 @@ fn measure(
                 anticipation::train(&train, &validation, &settings, |_, _| {}).map_err(ContactEvalError::from)?;
             let counts =
                 anticipation::horizon_counts(&variant, &held.sequences, POSITIVE).map_err(ContactEvalError::from)?;
-            let first: Counts = counts[0];
-            report.ablations.push((name.to_owned(), anticipation::all_horizons(&counts), first));
+            report.ablations.push((name.to_owned(), anticipation::all_horizons(&counts), counts[0]));
         }
     }
-    debug_assert_eq!(report.horizons.len(), HORIZON);
     Ok(report)
 }

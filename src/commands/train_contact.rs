@@ -235,7 +235,7 @@ pub fn labelled_study(
         let approaches = contact_data::approaches(options, &participants, |_| {})?;
         for approach in &approaches {
             let (sequence, step_labels) = labelled(labeller, approach, options.seed)?;
-            score.add(&step_labels, &truth(approach), GRACE);
+            score.add(&step_labels, &contact_data::step_truth(approach), GRACE);
             match split {
                 Split::Train => train.push(sequence),
                 Split::Validation | Split::Test => validation.push(sequence),
@@ -254,11 +254,6 @@ pub fn labelled_study(
 pub fn labelled(labeller: &Labeller, approach: &Approach, seed: u64) -> Result<(Sequence, Vec<bool>), DynamicsError> {
     let step_labels = contact_data::step_labels(labeller, &approach.steps, seed)?;
     Ok((contact_data::sequence(approach, &step_labels), step_labels))
-}
-
-/// When a hand was on the arm, step by step: the simulator's truth, to score only.
-pub fn truth(approach: &Approach) -> Vec<bool> {
-    approach.steps.iter().map(|s| s.touched).collect()
 }
 
 /// Precision, recall and delay in one line.

@@ -9,6 +9,7 @@
 //! This module sets a mission up (its files, its world, its program); `run` ticks it. The
 //! commands that run missions (`arbor run`, `arbor repl`) call it, never the other way.
 
+pub mod generated;
 mod run;
 mod scratch_faces;
 mod world;

@@ -24,6 +24,7 @@ use candle_nn::{AdamW, Conv2d, Conv2dConfig, Linear, Optimizer, ParamsAdamW, Var
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
 
+use crate::confusion::share;
 use crate::training;
 
 /// Frames ahead the network predicts: the original's k.
@@ -35,6 +36,12 @@ pub const GRID: usize = 64;
 pub const STATE_ACTION: usize = 12;
 /// Numbers the encoder squeezes a grid to.
 const EMBEDDING: usize = 64;
+
+/// A depth grid's heights (metres) as the network's cells: centimetres, 255 for 2.55 m or
+/// more (nothing the grid sees stands taller but a wall, 2.5 m).
+pub fn grid_cells(heights: &[f32]) -> Vec<u8> {
+    heights.iter().map(|h| (h * 100.0).round().clamp(0.0, 255.0) as u8).collect()
+}
 
 /// Why a model was not trained, run, read or written.
 #[derive(Debug, thiserror::Error)]
@@ -447,11 +454,11 @@ impl Counts {
     }
 
     pub fn precision(&self) -> f64 {
-        ratio(self.true_positive as f64, self.predicted() as f64)
+        share((self.true_positive, self.predicted()))
     }
 
     pub fn recall(&self) -> f64 {
-        ratio(self.true_positive as f64, self.labelled() as f64)
+        share((self.true_positive, self.labelled()))
     }
 
     /// Matthews correlation coefficient; 0 when a row or column is empty.
@@ -462,15 +469,12 @@ impl Counts {
             self.false_negative as f64,
             self.true_negative as f64,
         );
-        ratio(tp * tn - fp * fn_, ((tp + fp) * (tp + fn_) * (tn + fp) * (tn + fn_)).sqrt())
-    }
-}
-
-fn ratio(a: f64, b: f64) -> f64 {
-    if b > 0.0 {
-        a / b
-    } else {
-        0.0
+        let denominator = ((tp + fp) * (tp + fn_) * (tn + fp) * (tn + fn_)).sqrt();
+        if denominator > 0.0 {
+            (tp * tn - fp * fn_) / denominator
+        } else {
+            0.0
+        }
     }
 }
 

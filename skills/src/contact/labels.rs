@@ -10,6 +10,7 @@
 //! babbling ([`quantile`]): a push is what quiet motion almost never scores.
 
 use super::dynamics::{DynamicsError, DynamicsModel, Prediction};
+use crate::confusion::share;
 
 /// Monte Carlo passes per prediction: the original's T.
 pub const PASSES: usize = 20;
@@ -150,12 +151,12 @@ impl LabelScore {
 
     /// The share of labelled steps that were during a contact.
     pub fn precision(&self) -> f64 {
-        ratio(self.labelled_in_contact, self.labelled)
+        share((self.labelled_in_contact, self.labelled))
     }
 
     /// The share of contacts that got a label.
     pub fn recall(&self) -> f64 {
-        ratio(self.found, self.contacts)
+        share((self.found, self.contacts))
     }
 
     /// The median delay from a contact's start to its first label, steps.
@@ -163,14 +164,6 @@ impl LabelScore {
         let mut delays = self.delays.clone();
         delays.sort_unstable();
         delays.get(delays.len() / 2).copied()
-    }
-}
-
-fn ratio(a: usize, b: usize) -> f64 {
-    if b == 0 {
-        0.0
-    } else {
-        a as f64 / b as f64
     }
 }
 

@@ -43,7 +43,12 @@ pub const RETRACT_ARM: NodeSpec = NodeSpec {
 };
 
 /// Joints slower than this count as still, rad/s.
-const STILL: f64 = 0.05;
+pub const STILL: f64 = 0.05;
+
+/// Whether the arm is at `pose`: every joint within `tolerance` of its angle and still.
+pub fn arrived(arm: &ArmSensing, pose: &[f64], tolerance: f64) -> bool {
+    arm.angles.iter().zip(pose).zip(&arm.velocities).all(|((a, p), v)| (a - p).abs() <= tolerance && v.abs() <= STILL)
+}
 
 /// Where a move goes: the angles, or the folded pose of `retract_arm`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -117,13 +122,7 @@ impl MoveArm {
 
     fn attempt(&mut self, ctx: &mut SkillContext) -> Status {
         let Some(arm) = self.arm(ctx) else { return Status::Failure };
-        let there = arm
-            .angles
-            .iter()
-            .zip(&self.target)
-            .zip(&arm.velocities)
-            .all(|((a, t), v)| (a - t).abs() <= self.tolerance && v.abs() <= STILL);
-        if there {
+        if arrived(&arm, &self.target, self.tolerance) {
             return Status::Success;
         }
         if ctx.now() >= self.until {

@@ -10,7 +10,7 @@
 use std::collections::VecDeque;
 use std::sync::{Arc, Mutex};
 
-use super::anticipation::{AnticipationModel, Memory, GRID, HORIZON, STATE_ACTION};
+use super::anticipation::{grid_cells, AnticipationModel, Memory, GRID, HORIZON, STATE_ACTION};
 use super::labels::{Labeller, Step};
 use crate::robot::{self, ArmCommand, ArmSensing, SharedRobot};
 
@@ -106,13 +106,9 @@ impl ArmWatch {
         let (readings, grid, now) = {
             let robot = robot::lock(&self.robot);
             let since = state.last.as_ref().map_or(f64::NEG_INFINITY, |last| last.time);
-            let mut readings = robot.arm_since(since);
+            let readings = robot.arm_since(since);
             if readings.is_empty() && state.last.is_none() {
-                // nothing buffered yet (the run has just begun): the arm as it is now
-                readings.extend(robot.arm());
-                if readings.is_empty() {
-                    return Err("the robot has no arm".into());
-                }
+                return Err("the robot has no arm".into());
             }
             let now = robot.time();
             let grid = if now + 1e-9 >= state.next_frame { robot.depth_grid() } else { None };
@@ -130,7 +126,7 @@ impl ArmWatch {
                     last.angles.len()
                 ));
             }
-            let cells: Vec<u8> = grid.heights.iter().map(|h| (h * 100.0).round().clamp(0.0, 255.0) as u8).collect();
+            let cells = grid_cells(&grid.heights);
             let state_action = state_action(&last);
             if state.memory.is_none() {
                 state.memory = Some(network.memory().map_err(|e| e.to_string())?);

@@ -1,0 +1,56 @@
+//! A mission's own tree run on worlds made from its own: the world file without its
+//! `people:`, and people an evaluation writes for each episode. What `arbor eval
+//! corridor_greeter` and `arbor eval safe_arm` run their episodes with.
+
+use runtime::run::RunOptions;
+
+use super::{prepare, Mission, MissionError, MissionOptions, Setup, Trace};
+use crate::report::Style;
+
+#[derive(Debug, thiserror::Error)]
+pub enum EpisodeError {
+    #[error("at least one episode is needed")]
+    NoEpisodes,
+    #[error("cannot write the episode's files: {0}")]
+    Scratch(std::io::Error),
+    #[error(transparent)]
+    Mission(#[from] MissionError),
+    #[error("the mission's own world has no `people:` section to replace")]
+    NoPeople,
+}
+
+/// The tree in a scratch folder, and the world's text up to its people.
+pub struct Generated {
+    scratch: tempfile::TempDir,
+    without_people: String,
+}
+
+impl Generated {
+    /// The mission of `tree` and `world` (their texts), ready for `episodes` episodes.
+    pub fn new(tree: &str, world: &str, episodes: usize) -> Result<Generated, EpisodeError> {
+        if episodes == 0 {
+            return Err(EpisodeError::NoEpisodes);
+        }
+        let without_people =
+            world.split("\npeople:").next().filter(|w| w.len() < world.len()).ok_or(EpisodeError::NoPeople)?;
+        let scratch = tempfile::tempdir().map_err(EpisodeError::Scratch)?;
+        std::fs::write(scratch.path().join("mission.tree"), tree).map_err(EpisodeError::Scratch)?;
+        Ok(Generated { scratch, without_people: without_people.to_owned() })
+    }
+
+    /// One episode with `people` (the lines under `people:`), seeded by `seed`, until the
+    /// tree ends or `run` stops it: the trace as `arbor run` prints it.
+    pub fn run(&self, people: &str, seed: u64, run: RunOptions) -> Result<String, EpisodeError> {
+        let path = self.scratch.path().join("world.yaml");
+        std::fs::write(&path, format!("{}\npeople:\n{people}", self.without_people)).map_err(EpisodeError::Scratch)?;
+        let Some(mission) = Mission::find(self.scratch.path(), Some(&path))? else {
+            return Err(EpisodeError::NoPeople);
+        };
+        let setup = Setup { seed: Some(seed), faces: None, intents: None, mocks: None };
+        let prepared = prepare(&mission, &setup, Style::PLAIN)?;
+        let options = MissionOptions { run, seed: setup.seed, trace: Trace::Text };
+        let mut trace = String::new();
+        prepared.run(&options, |lines| trace.push_str(lines));
+        Ok(trace)
+    }
+}
