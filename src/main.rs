@@ -87,6 +87,13 @@ enum Command {
     /// Exits with 0 on success and 2 when anything failed.
     #[command(subcommand)]
     Models(commands::models::What),
+    /// List a face database, show one person, and edit their profile
+    ///
+    /// `arbor faces list DB`, `arbor faces show DB NAME`, `arbor faces set DB NAME age=34
+    /// has_pets=yes` (`attr=unknown` forgets one). Exits with 0 when done and 2 when
+    /// anything was refused; a refused `set` writes nothing.
+    #[command(subcommand)]
+    Faces(commands::faces::What),
 }
 
 fn main() -> ExitCode {
@@ -104,6 +111,7 @@ fn main() -> ExitCode {
         Command::Eval(args) => return commands::eval::run(args),
         Command::Train(args) => return commands::train::run(args),
         Command::Models(args) => commands::models::run(args),
+        Command::Faces(args) => commands::faces::run(args),
     };
     outcome.into()
 }

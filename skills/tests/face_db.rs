@@ -1,11 +1,12 @@
 //! The face database: round trips, corrupt files refused and left alone, enrolment's
-//! refusals, matching noisy faces, and the file surviving killed writers, concurrent
-//! writers and a lock whose holder dies (child processes: this test binary run again in a
-//! child mode).
+//! refusals, profiles stored and edited, matching noisy faces, and the file surviving
+//! killed writers, concurrent writers and a lock whose holder dies (child processes: this
+//! test binary run again in a child mode).
 
 #![allow(clippy::unwrap_used, reason = "the helpers and the child mode are test code: a panic is a failed test")]
 
 use arbor_skills::faces::db::{FaceDb, FaceDbError, FACE_DIM};
+use arbor_skills::faces::profile::{Gender, Hand, Profile};
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
@@ -377,7 +378,28 @@ fn corrupt_files_are_clear_errors_and_are_never_overwritten() {
             hand_written(1, &format!("  - name: a\n    samples: 1\n    embeding: {ok}\n")).into_bytes(),
             format!(
                 "{p}:6:5: the face database is corrupt: entries[0]: unknown field `embeding`, expected one of \
-                 `name`, `samples`, `enrolled_at`, `embedding` {tail}"
+                 `name`, `samples`, `enrolled_at`, `profile`, `embedding` {tail}"
+            ),
+        ),
+        (
+            "age out of range",
+            hand_written(1, &format!("  - name: a\n    samples: 1\n    profile: {{age: 300}}\n    embedding: {ok}\n"))
+                .into_bytes(),
+            format!(
+                "{p}:6:20: the face database is corrupt: entries[0].profile.age: `age` cannot be `300`: a whole \
+                 number of years, 0 to 120 {tail}"
+            ),
+        ),
+        (
+            "gender a number",
+            hand_written(
+                1,
+                &format!("  - name: a\n    samples: 1\n    profile:\n      gender: 7\n    embedding: {ok}\n"),
+            )
+            .into_bytes(),
+            format!(
+                "{p}:7:15: the face database is corrupt: entries[0].profile.gender: `gender` cannot be `7`: female, \
+                 male or other {tail}"
             ),
         ),
     ];
@@ -431,6 +453,130 @@ fn a_file_cut_short_anywhere_is_corrupt() {
             other => panic!("cut at {cut} of {}: {other:?}", whole.len()),
         }
     }
+}
+
+#[test]
+fn the_example_databases_still_load() {
+    let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples");
+    let mut found = 0;
+    for mission in std::fs::read_dir(&examples).unwrap() {
+        let mission = mission.unwrap().path();
+        let Ok(files) = std::fs::read_dir(&mission) else { continue };
+        for file in files {
+            let path = file.unwrap().path();
+            let text = std::fs::read_to_string(&path).unwrap_or_default();
+            if text.starts_with("# Arbor face database") {
+                let db = FaceDb::open(&path).unwrap_or_else(|e| panic!("{e}"));
+                assert!(!db.is_empty() && db.entries().iter().all(|e| e.profile().is_empty()), "{}", path.display());
+                found += 1;
+            }
+        }
+    }
+    assert!(found > 0, "no example face database under {}", examples.display());
+}
+
+// ---------------------------------------------------------------------------------------
+// Profiles.
+
+fn alice_profile() -> Profile {
+    Profile {
+        gender: Some(Gender::Female),
+        age: Some(34),
+        robot_experience: Some(2),
+        writing_hand: Some(Hand::Left),
+        has_pets: Some(true),
+    }
+}
+
+#[test]
+fn a_profile_is_stored_with_the_enrolment_and_set_later_and_both_read_back() {
+    let dir = folder("profiles");
+    let path = dir.join("faces.yaml");
+    let mut db = FaceDb::open(&path).unwrap();
+    let mut rng = Rng::new(81);
+    db.enrol_with_profile("Alice", &rng.someone(), "09:00:00", alice_profile(), 0.7).unwrap();
+    db.enrol("Bob", &rng.someone(), "09:01:00", 0.7).unwrap();
+    let again = FaceDb::open(&path).unwrap();
+    assert_eq!(*again.get("alice").unwrap().profile(), alice_profile());
+    assert!(again.get("Bob").unwrap().profile().is_empty());
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(text.contains("  profile:\n    gender: female\n    age: 34\n"), "{text}");
+    assert_eq!(text.matches("profile:").count(), 1, "Bob's unknown profile is not written: {text}");
+
+    let bob = Profile { writing_hand: Some(Hand::Right), ..Profile::default() };
+    db.set_profile(" BOB ", bob).unwrap();
+    assert_eq!(*db.get("Bob").unwrap().profile(), bob);
+    let again = FaceDb::open(&path).unwrap();
+    assert_eq!(*again.get("Bob").unwrap().profile(), bob);
+    assert_eq!(again.get("Alice").unwrap().embedding(), db.get("Alice").unwrap().embedding());
+    // Forgetting everything removes the mapping again.
+    db.set_profile("Alice", Profile::default()).unwrap();
+    assert_eq!(std::fs::read_to_string(&path).unwrap().matches("profile:").count(), 1);
+    assert_eq!(leftovers(&dir), Vec::<String>::new());
+}
+
+#[test]
+fn a_profile_for_no_one_or_out_of_range_is_refused_and_nothing_is_written() {
+    let dir = folder("profile_refusals");
+    let path = dir.join("faces.yaml");
+    let mut db = FaceDb::open(&path).unwrap();
+    let mut rng = Rng::new(82);
+    db.enrol("Alice", &rng.someone(), "", 0.7).unwrap();
+    let saved = std::fs::read(&path).unwrap();
+    match db.set_profile("Alcie", alice_profile()) {
+        Err(err @ FaceDbError::UnknownName { .. }) => {
+            assert_eq!(err.to_string(), "no one called \"Alcie\" is in the face database");
+            assert_eq!(err.hint().as_deref(), Some("did you mean \"Alice\"?"));
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(matches!(db.set_profile("Zed", alice_profile()), Err(FaceDbError::UnknownName { suggestion: None, .. })));
+    let old = Profile { age: Some(300), ..Profile::default() };
+    match db.set_profile("Alice", old) {
+        Err(err @ FaceDbError::InvalidProfile(_)) => assert_eq!(
+            err.to_string(),
+            "cannot store this profile: `age` cannot be `300`: a whole number of years, 0 to 120"
+        ),
+        other => panic!("{other:?}"),
+    }
+    let bad_level = Profile { robot_experience: Some(9), ..Profile::default() };
+    assert!(matches!(
+        db.enrol_with_profile("Bob", &rng.someone(), "", bad_level, 0.7),
+        Err(FaceDbError::InvalidProfile(_))
+    ));
+    assert_eq!(std::fs::read(&path).unwrap(), saved, "a refusal wrote the file");
+    assert!(db.get("Alice").unwrap().profile().is_empty());
+}
+
+#[test]
+fn profiles_edited_by_other_handles_are_kept_by_every_write() {
+    let dir = folder("profile_merge");
+    let path = dir.join("faces.yaml");
+    let mut rng = Rng::new(83);
+    let mut a = FaceDb::open(&path).unwrap();
+    a.enrol("Alice", &rng.someone(), "", 0.7).unwrap();
+    // b read the file before the profiles were set; its writes keep them.
+    let mut b = FaceDb::open(&path).unwrap();
+    let mut c = FaceDb::open(&path).unwrap();
+    a.update_profile("Alice", |p| p.set("age", "34")).unwrap();
+    // c changes another attribute, on the profile as the file holds it now
+    let stored = c.update_profile("alice", |p| p.set("has_pets", "no")).unwrap();
+    assert_eq!((stored.age, stored.has_pets), (Some(34), Some(false)));
+    b.enrol("Bob", &rng.someone(), "", 0.7).unwrap();
+    b.insert("Carol", &rng.someone(), "").unwrap();
+    b.save().unwrap();
+    let now = FaceDb::open(&path).unwrap();
+    assert_eq!(names(&now), ["Alice", "Bob", "Carol"]);
+    assert_eq!(*now.get("Alice").unwrap().profile(), stored);
+    assert_eq!(*b.get("Alice").unwrap().profile(), stored, "b's handle now holds the file's profile");
+    // A change that fails is refused whole: the age set before the bad value is not kept.
+    let before = std::fs::read(&path).unwrap();
+    let refused = a.update_profile("Alice", |p| {
+        p.set("age", "50")?;
+        p.set("robot_experience", "9")
+    });
+    assert!(matches!(refused, Err(FaceDbError::InvalidProfile(_))), "{refused:?}");
+    assert_eq!(std::fs::read(&path).unwrap(), before);
 }
 
 // ---------------------------------------------------------------------------------------

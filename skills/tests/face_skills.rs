@@ -1,7 +1,8 @@
 //! The face skills through real trees, on a minimal fake robot whose camera sees a fixed
 //! list of people with faces: detecting known and unknown faces, no face, enrolling and
-//! then being recognised, refusing a face already known, a corrupt database as a fault, and
-//! a person's name appearing on their track only once their face is recognised.
+//! then being recognised, refusing a face already known, the profile `enrol` records (and
+//! its bad values as faults), a corrupt database as a fault, and a person's name appearing
+//! on their track only once their face is recognised.
 
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
@@ -283,6 +284,38 @@ fn enrol_counts_down_stores_the_face_and_it_is_known_afterwards() {
     let bob = stored.get("Bob").expect("Bob is stored");
     assert_eq!((bob.samples(), bob.enrolled_at()), (4, "09:42:03"));
     assert!(stored.contains_name("Alice"));
+}
+
+#[test]
+fn enrol_records_the_profile_its_ports_give() {
+    let dir = folder("enrol_profile");
+    let db = alice_db(&dir);
+    let source =
+        r#"tree main { enrol(name: "Bob", countdown: 0, frames: 2, gender: "male", age: "41", has_pets: "no") }"#;
+    let run = run_tree(robot(vec![seen(5, 0.9, 1.0)], Some(db.clone())), source, 3.0);
+    assert_eq!(run.status, Status::Success, "{}", run.trace());
+    let stored = FaceDb::open(&db).expect("the database");
+    let values = stored.get("Bob").expect("Bob is stored").profile().values().map(|(_, v)| v);
+    assert_eq!(values, ["male", "41", "unknown", "unknown", "no"]);
+    assert!(stored.get("Alice").expect("Alice stays").profile().is_empty());
+}
+
+#[test]
+fn a_profile_value_out_of_range_is_a_fault_and_nothing_is_stored() {
+    let dir = folder("enrol_bad_profile");
+    let db = alice_db(&dir);
+    let before = std::fs::read_to_string(&db).expect("the database");
+    for (port, message) in [
+        (r#"age: "300""#, "`age` cannot be `300`: a whole number of years, 0 to 120"),
+        (r#"robot_experience: "0""#, "`robot_experience` cannot be `0`: 1 (none) to 5 (works with robots)"),
+        (r#"has_pets: "maybe""#, "`has_pets` cannot be `maybe`: yes or no"),
+    ] {
+        let source = format!(r#"tree main {{ enrol(name: "Bob", countdown: 0, {port}) }}"#);
+        let run = run_tree(robot(vec![seen(5, 0.9, 1.0)], Some(db.clone())), &source, 3.0);
+        assert_eq!(run.status, Status::Failure, "{}", run.trace());
+        assert!(run.lines.iter().any(|l| l.contains(message)), "{port}\n{}", run.trace());
+        assert_eq!(std::fs::read_to_string(&db).expect("the database"), before, "{port}");
+    }
 }
 
 #[test]

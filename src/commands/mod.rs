@@ -5,6 +5,7 @@ pub mod check;
 pub mod docs;
 pub mod eval;
 pub mod eval_contact;
+pub mod faces;
 pub mod fmt;
 pub mod models;
 pub mod run;

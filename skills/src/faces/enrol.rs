@@ -1,20 +1,28 @@
-//! `enrol(name, frames, countdown)`: remembers the face in front of the robot.
+//! `enrol(name, frames, countdown, gender, age, robot_experience, writing_hand, has_pets)`:
+//! remembers the face in front of the robot, and what the person said about themselves.
 //!
 //! - counts down aloud, one number a second (`3`, `2`, `1`), RUNNING
 //! - then captures one frame a tick of the nearest face, and of that person only, RUNNING
 //! - once `frames` frames are captured, averages them and writes the face database
-//!   through [`FaceDb::enrol`] (atomically, under its lock): SUCCESS
+//!   through [`FaceDb::enrol_with_profile`] (atomically, under its lock), with the profile
+//!   the ports give: SUCCESS
 //! - FAILURE, with the reason in the trace, when the face is already known (as the original
 //!   station master did, it is not stored twice), when the name is taken, or when no face
 //!   (or the captured person's face) has been seen for [`LOST_AFTER`] seconds
 //! - a fault (`Err`) when the robot has no face database, the database is corrupt (it is
-//!   left as it is), locked or cannot be written, or the inputs are invalid
+//!   left as it is), locked or cannot be written, or the inputs are invalid: a profile
+//!   value `Profile::set` refuses (`age: "300"`) is never clamped
+//!
+//! The profile ports are text, the words `arbor faces set` takes (`age: "34"`,
+//! `has_pets: "yes"`), so that each can default to `"unknown"`: an Int port has no value
+//! that means unknown, and `has_pets` would need three.
 
 use std::sync::Arc;
 
 use runtime::{Inputs, Skill, SkillContext, SkillError, Status};
 
 use super::db::{FaceDb, FaceDbError};
+use super::profile::{Profile, ATTRIBUTES};
 use super::UNKNOWN_BELOW;
 use crate::motion::kit::MotionKit;
 use crate::robot;
@@ -34,12 +42,22 @@ pub const ENROL: NodeSpec = NodeSpec {
             "count down aloud from this number before capturing; 0 = no countdown",
         )
         .within(Range::NonNegative),
+        PortSpec::optional("gender", PortType::String, "\"unknown\"", "female, male, other or unknown"),
+        PortSpec::optional("age", PortType::String, "\"unknown\"", "whole years, 0 to 120, or unknown: `age: \"34\"`"),
+        PortSpec::optional(
+            "robot_experience",
+            PortType::String,
+            "\"unknown\"",
+            "experience with robots, 1 (none) to 5 (works with them), or unknown",
+        ),
+        PortSpec::optional("writing_hand", PortType::String, "\"unknown\"", "left, right or unknown"),
+        PortSpec::optional("has_pets", PortType::String, "\"unknown\"", "yes, no or unknown"),
     ],
-    description: "Remembers the face in front of the robot: counts down aloud, captures `frames` frames, averages their embeddings and writes the face database atomically.\n\
+    description: "Remembers the face in front of the robot: counts down aloud, captures `frames` frames, averages their embeddings and writes the face database atomically, with the person's profile from the other ports (a value they do not take is a fault, never clamped; `arbor faces` shows and edits profiles).\n\
         - RUNNING while counting down and capturing\n\
         - SUCCESS once the face is stored under `name`\n\
         - FAILURE when the face is already known (it is not stored twice) or was lost before enough frames were captured",
-    example: r#"enrol(name: "Alice")"#,
+    example: r#"enrol(name: "Alice", age: "34", has_pets: "yes")"#,
     ..NodeSpec::skill("enrol")
 };
 
@@ -62,6 +80,7 @@ pub struct Enrol {
     kit: Arc<MotionKit>,
     name: String,
     wanted: usize,
+    profile: Profile,
     db: Option<FaceDb>,
     phase: Phase,
 }
@@ -72,6 +91,7 @@ impl Enrol {
             kit,
             name: String::new(),
             wanted: 0,
+            profile: Profile::default(),
             db: None,
             phase: Phase::Capture { person: None, frames: Vec::new(), last_seen: 0.0 },
         }
@@ -120,7 +140,7 @@ impl Enrol {
             return Ok(Status::Running);
         }
         let db = self.db.as_mut().ok_or_else(|| SkillError::new("enrol was ticked before it started"))?;
-        match db.enrol(&self.name, frames, &clock_time(time_of_day), UNKNOWN_BELOW) {
+        match db.enrol_with_profile(&self.name, frames, &clock_time(time_of_day), self.profile, UNKNOWN_BELOW) {
             Ok(enrolled) => {
                 let nearest = match &enrolled.nearest {
                     Some((name, similarity)) => format!("; nearest known face {name:?} at {similarity:.3}"),
@@ -144,6 +164,8 @@ impl Enrol {
                 err @ (FaceDbError::Corrupt { .. }
                 | FaceDbError::InvalidName { .. }
                 | FaceDbError::InvalidEmbedding { .. }
+                | FaceDbError::InvalidProfile(_)
+                | FaceDbError::UnknownName { .. }
                 | FaceDbError::Locked { .. }
                 | FaceDbError::Io { .. }),
             ) => Err(SkillError::new(err.to_string())),
@@ -171,6 +193,10 @@ impl Skill for Enrol {
         if countdown < 0 {
             return Err(SkillError::new(format!("`countdown` should be 0 or more, found {countdown}")));
         }
+        let mut profile = Profile::default();
+        for attribute in ATTRIBUTES {
+            profile.set(attribute, &inputs.string(attribute)?).map_err(|err| SkillError::new(err.to_string()))?;
+        }
         let path = robot::lock(self.kit.robot()).face_database().ok_or_else(|| {
             SkillError::new("this robot has no face database to enrol into (a world names one with `faces: FILE`)")
         })?;
@@ -179,6 +205,7 @@ impl Skill for Enrol {
         self.db = Some(db);
         self.name = name;
         self.wanted = frames as usize;
+        self.profile = profile;
         let now = ctx.now().as_secs_f64();
         self.phase = if countdown > 0 {
             ctx.say(countdown.to_string());

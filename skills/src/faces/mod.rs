@@ -9,6 +9,7 @@ pub mod db;
 pub mod detect_face;
 pub mod enrol;
 pub mod identify_face;
+pub mod profile;
 
 use std::path::Path;
 

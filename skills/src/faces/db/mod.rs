@@ -1,8 +1,10 @@
-//! The face database: the names and face embeddings of the people the robot knows, in a YAML
-//! file that `enrol` writes safely while other runs may be writing it too.
+//! The face database: the names and face embeddings of the people the robot knows, and
+//! what each said about themselves (their profile), in a YAML file that `enrol` writes
+//! safely while other runs may be writing it too.
 //!
 //! A world file names it (`faces: faces.yaml`); `detect_face` and `identify_face` compare
-//! what the camera sees with it by cosine similarity, and `enrol` adds to it.
+//! what the camera sees with it by cosine similarity, `enrol` adds to it, and `arbor faces`
+//! lists it, shows one person and edits their profile ([`FaceDb::update_profile`]).
 //!
 //! # The file
 //!
@@ -13,6 +15,12 @@
 //! - name: Alice
 //!   samples: 5
 //!   enrolled_at: 09:42:05
+//!   profile:
+//!     gender: female
+//!     age: 34
+//!     robot_experience: 2
+//!     writing_hand: left
+//!     has_pets: true
 //!   embedding:
 //!   - 0.08734260153722584
 //!   - -0.11260443916127086
@@ -34,14 +42,23 @@
 //! - `version`: the format, 1. A file of a newer version is refused rather than misread.
 //! - `entries`, each with `name` (not blank, no control characters, unique ignoring case),
 //!   `samples` (how many camera frames were averaged, at least 1), `enrolled_at` (the
-//!   simulated time of day of the enrolment as the caller wrote it; may be left out) and
-//!   `embedding` (128 finite numbers, not all zero: the average of the frames' unit
-//!   embeddings, normalised to length 1).
+//!   simulated time of day of the enrolment as the caller wrote it; may be left out),
+//!   `profile` (may be left out: see below) and `embedding` (128 finite numbers, not all
+//!   zero: the average of the frames' unit embeddings, normalised to length 1).
 //! - `count`: how many entries there are, written last: a file cut short anywhere is still
 //!   often valid YAML, but then it lacks the count or disagrees with it.
 //!
 //! Numbers are written in Rust's shortest form that reads back to the same `f64`, and read
 //! with Rust's own parser, so a save and an open give back exactly the same embeddings.
+//!
+//! A `profile` holds only the attributes known (`crate::faces::profile`): `gender`
+//! (female, male or other), `age` (whole years, 0 to 120), `robot_experience` (1 to 5),
+//! `writing_hand` (left or right) and `has_pets` (true or false). An attribute left out is
+//! unknown, and an entry with nothing known has no `profile`, so files from before profiles
+//! read unchanged and are written as they were (the format is still version 1). Reading
+//! takes the words `arbor faces set` takes (`has_pets: yes`, `gender: unknown`), and
+//! `null`; a value outside its range or of another kind (`age: 300`, `age: 34.5`,
+//! `gender: 7`) makes the file corrupt, located at the value.
 //!
 //! # Safety of the file
 //!
@@ -51,10 +68,13 @@
 //! - **Writes are atomic** (`stdx::fs::write_atomically`): a temporary file in the same
 //!   folder, `fsync`, `rename` over the database, `fsync` of the folder. Killed at any
 //!   moment, the file is the old or the new version, never a mixture.
-//! - **Two runs lose nothing.** A handle only reads when it opens; each `enrol` or `save`
-//!   takes an exclusive advisory lock on `<database>.lock` (`lock.rs`), reads the file
-//!   again under it and merges the new entries into what is there, so two `arbor` runs
-//!   enrolling into one database at once both survive, one write after the other. A run
+//! - **Two runs lose nothing.** A handle only reads when it opens; each `enrol`,
+//!   `set_profile` or `save` takes an exclusive advisory lock on `<database>.lock`
+//!   (`lock.rs`), reads the file again under it and merges the new entries into what is
+//!   there, so two `arbor` runs enrolling into one database at once both survive, one
+//!   write after the other. A profile is changed on the file's copy under the lock, and a
+//!   merge keeps the file's profile, so an edit is never undone by a handle that read the
+//!   file before it. A run
 //!   waits for another's write at most [`FaceDb::set_lock_wait`] (10 s by default), then
 //!   it is [`FaceDbError::Locked`].
 //! - **A killed run does not block.** The operating system releases a lock when its holder
@@ -91,6 +111,8 @@ use std::time::Duration;
 
 use file::{read_entries, Corruption, ReadError};
 
+use super::profile::{Profile, ProfileError};
+
 /// Length of a face embedding (the simulator's `sim::state::FACE_DIM`).
 pub const FACE_DIM: usize = 128;
 
@@ -107,6 +129,7 @@ pub struct FaceEntry {
     embedding: Vec<f64>,
     samples: u32,
     enrolled_at: String,
+    profile: Profile,
 }
 
 impl FaceEntry {
@@ -128,6 +151,20 @@ impl FaceEntry {
     /// When the person was enrolled, in the caller's words (the simulated time of day).
     pub fn enrolled_at(&self) -> &str {
         &self.enrolled_at
+    }
+
+    /// What is known about the person beyond their face; every attribute unknown when the
+    /// file holds no profile for them.
+    pub fn profile(&self) -> &Profile {
+        &self.profile
+    }
+
+    /// Whether `other` is the same enrolment: everything but the profile alike.
+    fn same_enrolment(&self, other: &FaceEntry) -> bool {
+        self.name == other.name
+            && self.embedding == other.embedding
+            && self.samples == other.samples
+            && self.enrolled_at == other.enrolled_at
     }
 
     /// Cosine similarity of this face and `embedding` (any length-`FACE_DIM` vector).
@@ -170,6 +207,11 @@ pub enum FaceDbError {
     InvalidName { name: String, why: &'static str },
     /// The frames given are unusable: none, the wrong length, not finite, or all zero.
     InvalidEmbedding { why: String },
+    /// A profile to store holds a value the file may not: an age of 300.
+    InvalidProfile(ProfileError),
+    /// No one in the file has the name (ignoring case and outer spaces); the most similar
+    /// name there, if one is close.
+    UnknownName { name: String, suggestion: Option<String> },
     /// Another process held the lock for longer than the lock wait.
     Locked { lock: PathBuf, holder: Option<u32> },
     /// Reading or writing failed.
@@ -195,6 +237,8 @@ impl fmt::Display for FaceDbError {
             FaceDbError::NameTaken { name } => write!(f, "the name {name:?} is already enrolled"),
             FaceDbError::InvalidName { name, why } => write!(f, "cannot enrol the name {name:?}: {why}"),
             FaceDbError::InvalidEmbedding { why } => write!(f, "cannot enrol these frames: {why}"),
+            FaceDbError::InvalidProfile(why) => write!(f, "cannot store this profile: {why}"),
+            FaceDbError::UnknownName { name, .. } => write!(f, "no one called {name:?} is in the face database"),
             FaceDbError::Locked { lock, holder } => {
                 write!(f, "the face database is locked by ")?;
                 match holder {
@@ -217,7 +261,28 @@ impl std::error::Error for FaceDbError {
             | FaceDbError::NameTaken { .. }
             | FaceDbError::InvalidName { .. }
             | FaceDbError::InvalidEmbedding { .. }
+            | FaceDbError::InvalidProfile(_)
+            | FaceDbError::UnknownName { .. }
             | FaceDbError::Locked { .. } => None,
+        }
+    }
+}
+
+impl FaceDbError {
+    /// What to do about it, for a `hint` under the error, when there is more to say than
+    /// the message does: the name meant, or how to write the value.
+    pub fn hint(&self) -> Option<String> {
+        match self {
+            FaceDbError::UnknownName { suggestion: Some(name), .. } => Some(format!("did you mean {name:?}?")),
+            FaceDbError::InvalidProfile(why) => Some(why.hint()),
+            FaceDbError::Corrupt { .. }
+            | FaceDbError::AlreadyKnown { .. }
+            | FaceDbError::NameTaken { .. }
+            | FaceDbError::InvalidName { .. }
+            | FaceDbError::InvalidEmbedding { .. }
+            | FaceDbError::UnknownName { suggestion: None, .. }
+            | FaceDbError::Locked { .. }
+            | FaceDbError::Io { .. } => None,
         }
     }
 }
@@ -294,7 +359,7 @@ impl FaceDb {
         frames: &[F],
         enrolled_at: &str,
     ) -> Result<Enrolled, FaceDbError> {
-        let (entry, frame_agreement) = new_entry(name, frames, enrolled_at)?;
+        let (entry, frame_agreement) = new_entry(name, frames, enrolled_at, Profile::default())?;
         if self.contains_name(&entry.name) {
             return Err(FaceDbError::NameTaken { name: entry.name });
         }
@@ -313,7 +378,8 @@ impl FaceDb {
     /// to someone in the file is `known_above` or more ([`FaceDbError::AlreadyKnown`]), a
     /// name already in the file ([`FaceDbError::NameTaken`]) and a blank name; keeps every
     /// entry other runs have written meanwhile. `enrolled_at` is stored as given (the
-    /// simulated time of day).
+    /// simulated time of day). The person's profile is unknown:
+    /// [`FaceDb::enrol_with_profile`] stores one in the same write.
     pub fn enrol<F: AsRef<[f32]>>(
         &mut self,
         name: &str,
@@ -321,7 +387,21 @@ impl FaceDb {
         enrolled_at: &str,
         known_above: f32,
     ) -> Result<Enrolled, FaceDbError> {
-        let (entry, frame_agreement) = new_entry(name, frames, enrolled_at)?;
+        self.enrol_with_profile(name, frames, enrolled_at, Profile::default(), known_above)
+    }
+
+    /// [`FaceDb::enrol`], storing `profile` with the face in the same write; a profile
+    /// with a value the file may not hold is [`FaceDbError::InvalidProfile`], and nothing
+    /// is written.
+    pub fn enrol_with_profile<F: AsRef<[f32]>>(
+        &mut self,
+        name: &str,
+        frames: &[F],
+        enrolled_at: &str,
+        profile: Profile,
+        known_above: f32,
+    ) -> Result<Enrolled, FaceDbError> {
+        let (entry, frame_agreement) = new_entry(name, frames, enrolled_at, profile)?;
         self.refuse_if_corrupt()?;
         lock::with_lock(&lock::lock_path(&self.path), self.lock_wait, || {
             let mut merged = self.merged_with_file()?;
@@ -346,6 +426,51 @@ impl FaceDb {
             self.entries = merged;
             Ok(enrolled)
         })
+    }
+
+    /// Replaces the profile of the person called `name` (ignoring case and outer spaces)
+    /// and writes the database, as one step under the lock, keeping every entry other runs
+    /// have written meanwhile. A name not in the file is [`FaceDbError::UnknownName`]
+    /// (with the closest name there), a profile the file may not hold is
+    /// [`FaceDbError::InvalidProfile`]; then nothing is written.
+    pub fn set_profile(&mut self, name: &str, profile: Profile) -> Result<(), FaceDbError> {
+        self.update_profile(name, |p| {
+            *p = profile;
+            Ok(())
+        })
+        .map(|_| ())
+    }
+
+    /// Changes the profile of the person called `name` as `change` says (`|p| p.set("age",
+    /// "34")`), on the profile as the file holds it under the lock, so that two runs
+    /// changing different attributes both keep theirs, and writes the database; the profile
+    /// stored. An error from `change` is [`FaceDbError::InvalidProfile`]; otherwise refused
+    /// as [`FaceDb::set_profile`] is. Nothing is written when it is refused.
+    pub fn update_profile(
+        &mut self,
+        name: &str,
+        change: impl FnOnce(&mut Profile) -> Result<(), ProfileError>,
+    ) -> Result<Profile, FaceDbError> {
+        self.refuse_if_corrupt()?;
+        lock::with_lock(&lock::lock_path(&self.path), self.lock_wait, || {
+            let mut merged = self.merged_with_file()?;
+            let key = name_key(name);
+            let Some(entry) = merged.iter_mut().find(|e| name_key(&e.name) == key) else {
+                return Err(unknown_name(name, &merged));
+            };
+            change(&mut entry.profile).and_then(|()| entry.profile.check()).map_err(FaceDbError::InvalidProfile)?;
+            let profile = entry.profile;
+            self.write(&merged)?;
+            self.entries = merged;
+            Ok(profile)
+        })
+    }
+
+    /// [`FaceDbError::UnknownName`] for `name` in this handle's entries, with the closest
+    /// name, as [`FaceDb::set_profile`] would refuse it; for callers that check names
+    /// before they write.
+    pub fn unknown_name(&self, name: &str) -> FaceDbError {
+        unknown_name(name, &self.entries)
     }
 
     /// Writes this handle's entries, merged under the lock with any that other runs have
@@ -373,7 +498,9 @@ impl FaceDb {
     }
 
     /// Under the lock: the file as it is now, with this handle's entries that it lacks.
-    /// A corrupt file marks the handle so that it never writes.
+    /// A corrupt file marks the handle so that it never writes. Where both hold the same
+    /// enrolment, the file's profile is kept: a profile changes only in a write under the
+    /// lock, so the file's is never older than this handle's.
     fn merged_with_file(&mut self) -> Result<Vec<FaceEntry>, FaceDbError> {
         let mut merged = match read_entries(&self.path) {
             Ok(entries) => entries,
@@ -387,7 +514,7 @@ impl FaceDb {
         for mine in &self.entries {
             let key = name_key(&mine.name);
             match merged.iter().find(|e| name_key(&e.name) == key) {
-                Some(theirs) if theirs == mine => {}
+                Some(theirs) if theirs.same_enrolment(mine) => {}
                 Some(theirs) => return Err(FaceDbError::NameTaken { name: theirs.name.clone() }),
                 None => merged.push(mine.clone()),
             }
@@ -425,6 +552,15 @@ fn remove_stale_temps(database: &Path) {
     }
 }
 
+/// No one called `name` among `entries`, and the closest name among them.
+fn unknown_name(name: &str, entries: &[FaceEntry]) -> FaceDbError {
+    let keys: Vec<String> = entries.iter().map(|e| name_key(&e.name)).collect();
+    let suggestion = stdx::suggest::did_you_mean(&name_key(name), keys.iter().map(String::as_str))
+        .and_then(|key| entries.iter().find(|e| name_key(&e.name) == key))
+        .map(|e| e.name.clone());
+    FaceDbError::UnknownName { name: name.to_string(), suggestion }
+}
+
 /// The comparison key of a name: trimmed, lower-case.
 fn name_key(name: &str) -> String {
     name.trim().to_lowercase()
@@ -442,10 +578,16 @@ fn name_problem(name: &str) -> Option<&'static str> {
 }
 
 /// A validated entry from frames, and how well the frames agree.
-fn new_entry<F: AsRef<[f32]>>(name: &str, frames: &[F], enrolled_at: &str) -> Result<(FaceEntry, f32), FaceDbError> {
+fn new_entry<F: AsRef<[f32]>>(
+    name: &str,
+    frames: &[F],
+    enrolled_at: &str,
+    profile: Profile,
+) -> Result<(FaceEntry, f32), FaceDbError> {
     if let Some(why) = name_problem(name) {
         return Err(FaceDbError::InvalidName { name: name.to_string(), why });
     }
+    profile.check().map_err(FaceDbError::InvalidProfile)?;
     if frames.is_empty() {
         return Err(FaceDbError::InvalidEmbedding { why: "no frames".to_string() });
     }
@@ -472,8 +614,13 @@ fn new_entry<F: AsRef<[f32]>>(name: &str, frames: &[F], enrolled_at: &str) -> Re
     })?;
     let agreement = units.iter().map(|u| cosine(u, &mean)).fold(1f64, f64::min);
     let samples = u32::try_from(frames.len()).unwrap_or(u32::MAX);
-    let entry =
-        FaceEntry { name: name.trim().to_string(), embedding: mean, samples, enrolled_at: enrolled_at.to_string() };
+    let entry = FaceEntry {
+        name: name.trim().to_string(),
+        embedding: mean,
+        samples,
+        enrolled_at: enrolled_at.to_string(),
+        profile,
+    };
     Ok((entry, agreement as f32))
 }
 
