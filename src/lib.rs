@@ -3,6 +3,7 @@
 
 #![warn(clippy::unwrap_used, clippy::expect_used, clippy::wildcard_enum_match_arm)]
 
+pub mod approach_eval;
 pub mod arg_values;
 pub mod commands;
 pub mod confusion_plot;
@@ -21,6 +22,8 @@ pub mod output;
 pub mod parallel;
 pub mod picture;
 pub mod program;
+pub mod proxemics_data;
+pub mod proxemics_plot;
 pub mod repl;
 pub mod report;
 pub mod robot;

@@ -31,6 +31,8 @@ pub enum Stream {
     Babble = 9,
     /// The arm's joint sensors.
     Joints = 10,
+    /// People's comfort with a robot near them (`human::comfort`) and the proxemics study.
+    Comfort = 11,
 }
 
 /// A seeded generator with the few draws the simulator needs.

@@ -16,6 +16,7 @@ pub mod faces;
 pub mod intention;
 pub mod motion;
 pub mod perception;
+pub mod proxemics;
 pub mod robot;
 pub mod training;
 

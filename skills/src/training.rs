@@ -38,6 +38,28 @@ pub fn init_uniform(
     Ok(())
 }
 
+/// Sets every variable of `varmap` from `rng` as Keras initialises by default: each 2-d
+/// weight (out × in) Glorot-uniform in ±√(6 / (in + out)), biases 0. Networks that follow a
+/// Keras original use it; the recurrent weights get Glorot too, not Keras's orthogonal.
+pub fn init_glorot(varmap: &VarMap, rng: &mut Pcg64Mcg) -> Result<(), candle_core::Error> {
+    let data = varmap.data().lock().unwrap_or_else(|p| p.into_inner());
+    let mut names: Vec<&String> = data.keys().collect();
+    names.sort();
+    for name in names {
+        let var = &data[name];
+        let shape = var.shape().clone();
+        let values: Vec<f32> = match shape.dims() {
+            [out, input] if !name.rsplit('.').next().unwrap_or("").starts_with("bias") => {
+                let bound = (6.0 / (*out + *input) as f32).sqrt();
+                (0..shape.elem_count()).map(|_| rng.random_range(-bound..bound)).collect()
+            }
+            _ => vec![0.0; shape.elem_count()],
+        };
+        var.set(&Tensor::from_vec(values, shape, &Device::Cpu)?)?;
+    }
+    Ok(())
+}
+
 /// Shuffles `order` in place, Fisher–Yates from `rng`.
 pub fn shuffle(order: &mut [usize], rng: &mut Pcg64Mcg) {
     for i in (1..order.len()).rev() {

@@ -387,6 +387,21 @@ fn approach_from_behind_comes_nearer() {
 }
 
 #[test]
+fn approach_from_the_front_comes_round_a_person_facing_away_and_the_formula_is_still_there() {
+    let robot = FakeRobot::in_two_rooms(home()).with_person("ada", Script::Stand { at: p(4.5, 4.0), heading: 0.0 });
+    let run = run_tree(robot, &bind_then(r#"approach(person: ada, comfort: "formula", from: "front")"#), 40.0);
+    assert_eq!(run.status, Status::Success, "{}", run.trace());
+    let (distance, angle, facing) = relative(&run.robot(), "ada");
+    assert!(angle < std::f64::consts::FRAC_PI_4 + 0.35, "stopped {angle:.2} rad from her front\n{}", run.trace());
+    // the formula's distance for where it stopped, within the stop's tolerance
+    let wanted = arbor_skills::motion::comfort_distance::comfortable_distance(angle);
+    assert!((distance - wanted).abs() <= 0.12, "stopped {distance:.3} m from her, wanted {wanted:.3}\n{}", run.trace());
+    assert!(facing < 0.15, "stopped {facing:.3} rad off facing her");
+    assert!(run.trace().contains("from the fixed formula"), "{}", run.trace());
+    assert_eq!(run.robot().person_contact(), None);
+}
+
+#[test]
 fn approach_to_a_given_distance() {
     let robot = FakeRobot::in_two_rooms(home()).with_person("ada", Script::Stand { at: p(5.0, 4.0), heading: PI });
     let run = run_tree(robot, &bind_then("approach(person: ada, distance: 2m)"), 30.0);

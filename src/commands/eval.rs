@@ -75,6 +75,31 @@ pub enum What {
     /// line `anticipated: 0.xxx needless: 0.xxx (N episodes)`.
     #[command(name = "safe_arm")]
     SafeArm(SafeArmArgs),
+    /// Where `approach` stops, against each simulated person's own comfort band, in the
+    /// living room and the station: the learned model with and without profiles, and the
+    /// fixed formula
+    ///
+    /// One person an episode, drawn from the proxemics study's population with the
+    /// evaluation's seed. Ends with the line `in_band: 0.xxx too_close: 0.xxx intimate: N
+    /// (N approaches)`.
+    Approach(ApproachArgs),
+}
+
+#[derive(Debug, Clone, clap::Args)]
+pub struct ApproachArgs {
+    /// How many approaches (each is run once per model)
+    #[arg(long, default_value_t = 60)]
+    pub episodes: usize,
+
+    /// The seed of the people and where they stand (8001 was the development seed, 9001
+    /// and 9002 were each read once: docs/SKILLS.md)
+    #[arg(long, default_value_t = 9002)]
+    pub seed: u64,
+
+    /// Also print one line per approach: where it stopped, the person's band, what the
+    /// model said
+    #[arg(long)]
+    pub each: bool,
 }
 
 #[derive(Debug, Clone, clap::Args)]
@@ -215,6 +240,7 @@ pub fn run(what: &What) -> ExitCode {
         What::CorridorGreeter(greeter) => run_greeter(greeter),
         What::Contact(contact) => super::eval_contact::run(contact),
         What::SafeArm(args) => run_safe_arm(args),
+        What::Approach(args) => run_approach(args),
     }
 }
 
@@ -320,6 +346,22 @@ fn run_safe_arm(args: &SafeArmArgs) -> ExitCode {
             ExitCode::from(2)
         }
         report => print_report(report.map(|episodes| crate::safe_arm_eval::render(&episodes, args.seed))),
+    }
+}
+
+fn run_approach(args: &ApproachArgs) -> ExitCode {
+    print_str(&format!("running approach on {} people, four ways (seed {}) …\n", args.episodes, args.seed));
+    match crate::approach_eval::evaluate(args.episodes, args.seed) {
+        Err(crate::approach_eval::ApproachEvalError::Episode(crate::mission::generated::EpisodeError::Mission(
+            err,
+        ))) => {
+            eprint_str(&err.render(Style::PLAIN));
+            ExitCode::from(2)
+        }
+        report => print_report(report.map(|report| {
+            let each = if args.each { crate::approach_eval::render_each(&report) } else { String::new() };
+            each + crate::approach_eval::render(&report).as_str()
+        })),
     }
 }
 

@@ -14,6 +14,7 @@ pub mod test;
 pub mod train;
 pub mod train_contact;
 pub mod train_intention;
+pub mod train_proxemics;
 pub mod tree;
 
 use std::process::ExitCode;

@@ -31,6 +31,9 @@ pub enum What {
     /// The arm's dynamics model and the touch-anticipation network behind
     /// `detect_perturbation` and `anticipate_contact`, on a simulated study
     Contact(super::train_contact::ContactArgs),
+    /// The proxemics networks behind `comfort_distance` and `approach`, on a simulated
+    /// study of 27 participants
+    Proxemics(super::train_proxemics::ProxemicsArgs),
 }
 
 #[derive(Debug, Clone, clap::Args)]
@@ -68,6 +71,7 @@ pub fn run(what: &What) -> ExitCode {
         What::Intent(intent) => run_intent(intent),
         What::Intention(intention) => super::train_intention::run(intention),
         What::Contact(contact) => super::train_contact::run(contact),
+        What::Proxemics(proxemics) => super::train_proxemics::run(proxemics),
     }
 }
 

@@ -4,7 +4,7 @@
 
 use runtime::run::RunOptions;
 
-use super::{prepare, Mission, MissionError, MissionOptions, Setup, Trace};
+use super::{prepare, Mission, MissionEnd, MissionError, MissionOptions, Setup, Trace};
 use crate::report::Style;
 
 #[derive(Debug, thiserror::Error)]
@@ -41,16 +41,29 @@ impl Generated {
     /// One episode with `people` (the lines under `people:`), seeded by `seed`, until the
     /// tree ends or `run` stops it: the trace as `arbor run` prints it.
     pub fn run(&self, people: &str, seed: u64, run: RunOptions) -> Result<String, EpisodeError> {
+        Ok(self.run_to_end(people, seed, run, None)?.0)
+    }
+
+    /// [`Generated::run`], with the face database at `faces` used in place when given,
+    /// and how the run ended (the world's recording, for where everyone was).
+    pub fn run_to_end(
+        &self,
+        people: &str,
+        seed: u64,
+        run: RunOptions,
+        faces: Option<&std::path::Path>,
+    ) -> Result<(String, MissionEnd), EpisodeError> {
         let path = self.scratch.path().join("world.yaml");
         std::fs::write(&path, format!("{}\npeople:\n{people}", self.without_people)).map_err(EpisodeError::Scratch)?;
         let Some(mission) = Mission::find(self.scratch.path(), Some(&path))? else {
             return Err(EpisodeError::NoPeople);
         };
-        let setup = Setup { seed: Some(seed), faces: None, intents: None, mocks: None };
+        let setup =
+            Setup { seed: Some(seed), faces: faces.map(std::path::Path::to_path_buf), intents: None, mocks: None };
         let prepared = prepare(&mission, &setup, Style::PLAIN)?;
         let options = MissionOptions { run, seed: setup.seed, trace: Trace::Text };
         let mut trace = String::new();
-        prepared.run(&options, |lines| trace.push_str(lines));
-        Ok(trace)
+        let end = prepared.run(&options, |lines| trace.push_str(lines));
+        Ok((trace, end))
     }
 }

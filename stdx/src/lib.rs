@@ -8,6 +8,7 @@
 
 pub mod angle;
 pub mod fs;
+pub mod normal;
 pub mod speech;
 pub mod suggest;
 pub mod text;

@@ -10,10 +10,12 @@ use std::sync::Arc;
 use nalgebra::Point2;
 use runtime::{Inputs, Skill, SkillContext, SkillError, Status, Time};
 
-use super::comfort_distance::comfortable_distance;
+use super::comfort_distance::{comfort_for, known_profile, ComfortModelChoice};
+use super::costmap::is_lethal;
 use super::kit::{step_navigator, stop_robot, MotionKit, Period};
 use super::navigator::{Goal, NavConfig, NavStatus, Navigator};
 use super::values::PersonKey;
+use crate::faces::profile::Profile;
 use crate::perception::TrackedPerson;
 use crate::robot::{self, Pose};
 use stdx::angle::wrap;
@@ -30,8 +32,20 @@ pub const APPROACH: NodeSpec = NodeSpec {
             "0m",
             "where to stop; 0m = the person's comfortable distance (see comfort_distance)",
         ),
+        PortSpec::optional(
+            "comfort",
+            PortType::String,
+            r#""learned""#,
+            "with distance 0m: \"learned\" = the proxemics model with the person's profile; \"formula\" = the fixed formula",
+        ),
+        PortSpec::optional(
+            "from",
+            PortType::String,
+            r#""here""#,
+            "\"here\" = stop on the robot's side of the person; \"front\" = within 45° of where they face, so that they see the robot come and it sees their face",
+        ),
     ],
-    description: "Drives up to a person, following them if they move, and stops at a comfortable distance facing them; by default Hall's personal-zone edge (1.2 m) adjusted by the approach angle.\n\
+    description: "Drives up to a person, following them if they move, and stops facing them at a comfortable distance: by default where the learned proxemics model (comfort_distance) puts half of their discomfort for the side it arrives from, to within 5 cm. The trace says which model answered.\n\
         - RUNNING while approaching\n\
         - SUCCESS at `distance` from the person, facing them\n\
         - FAILURE when the person is not in view or is lost, or cannot be reached\n\
@@ -60,10 +74,28 @@ pub const FOLLOW: NodeSpec = NodeSpec {
     ..NodeSpec::skill("follow")
 };
 
+/// With `from: "front"`, the stop is at most this far round from where the person faces:
+/// people prefer a robot that comes from the front, a little to one side (Dautenhahn et
+/// al. 2006), and a face is only seen from the front.
+const FRONT_HALF_ANGLE: f64 = std::f64::consts::FRAC_PI_4;
+
+/// A new track this near where a lost person was last seen (m), and this slow (m/s), is
+/// taken for them.
+const REACQUIRE_WITHIN: f64 = 0.5;
+const REACQUIRE_SPEED: f64 = 0.5;
+
 /// How long `approach` tolerates losing sight of the person, seconds.
 const APPROACH_LOST_AFTER: f64 = 2.0;
-/// How close to the stopping point counts as there, metres.
-const STOP_TOLERANCE: f64 = 0.15;
+/// ... and with `from: "front"`.
+const FRONT_LOST_AFTER: f64 = 6.0;
+/// How close to the stopping point counts as there for `approach`, metres: a person's
+/// comfort band is about ±0.13 m wide, so a stop must land well inside it.
+const APPROACH_TOLERANCE: f64 = 0.05;
+/// How many times `approach` drives again after an arrival more than its tolerance
+/// off the distance wanted.
+const MAX_CORRECTIONS: u32 = 3;
+/// ... and for `follow`, which only keeps its distance.
+const FOLLOW_TOLERANCE: f64 = 0.15;
 
 /// Whether the skill stops at the person or stays with them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -79,6 +111,18 @@ struct Pursuit {
     key: PersonKey,
     /// 0 = the comfortable distance for the angle of approach.
     distance: f64,
+    /// Which model gives the comfortable distance, and what it knows of the person (by
+    /// the name their profile was read for).
+    comfort: ComfortModelChoice,
+    /// Whether to come round to the person's front.
+    front: bool,
+    /// Where the person was last seen and the distance wanted from them.
+    target: Option<(Point2<f64>, f64)>,
+    /// How many times an arrival was found short or long and driven again.
+    corrections: u32,
+    profile: Option<(String, Profile)>,
+    /// The last distance told to the trace, to tell it again only when it moves by 5 cm.
+    told: Option<f64>,
     lost_after: f64,
     last_seen: Time,
     navigator: Option<Navigator>,
@@ -92,6 +136,12 @@ impl Pursuit {
             mode,
             key: PersonKey(String::new()),
             distance: 0.0,
+            comfort: ComfortModelChoice::Learned,
+            front: false,
+            target: None,
+            corrections: 0,
+            profile: None,
+            told: None,
             lost_after: APPROACH_LOST_AFTER,
             last_seen: Time(0),
             navigator: None,
@@ -111,6 +161,10 @@ impl Pursuit {
         }
         self.key = key;
         self.distance = distance;
+        self.profile = None;
+        self.told = None;
+        self.target = None;
+        self.corrections = 0;
         self.lost_after = lost_after;
         self.last_seen = ctx.now();
         self.navigator = None;
@@ -119,18 +173,75 @@ impl Pursuit {
     }
 
     /// The stopping point and heading for `person` seen from `pose`.
-    fn goal_for(&self, person: &TrackedPerson, pose: &Pose) -> Goal {
+    fn goal_for(&mut self, person: &TrackedPerson, pose: &Pose, ctx: &mut SkillContext) -> Result<Goal, SkillError> {
         let away = pose.position() - person.position;
-        let bearing_from_person = if away.norm() > 1e-6 { away.y.atan2(away.x) } else { person.heading };
+        let here = if away.norm() > 1e-6 { away.y.atan2(away.x) } else { person.heading };
+        let mut bearing_from_person = if self.front {
+            // the nearest bearing within the front 90°
+            person.heading + wrap(here - person.heading).clamp(-FRONT_HALF_ANGLE, FRONT_HALF_ANGLE)
+        } else {
+            here
+        };
         let distance = if self.distance > 0.0 {
             self.distance
         } else {
-            comfortable_distance(wrap(bearing_from_person - person.heading))
+            if self.profile.as_ref().is_none_or(|(name, _)| *name != person.name) {
+                self.profile = Some((person.name.clone(), known_profile(&self.kit, person)?));
+            }
+            let profile = self.profile.as_ref().map(|(_, p)| *p).unwrap_or_default();
+            let angle = wrap(bearing_from_person - person.heading);
+            let (distance, said) = comfort_for(self.comfort, &profile, angle, &self.key.label())?;
+            // the trace hears the answer when it first comes and whenever it has moved by 5 cm
+            if self.told.is_none_or(|told| (told - distance).abs() >= 0.05) {
+                ctx.log(said);
+                self.told = Some(distance);
+            }
+            distance
         };
+        if self.front {
+            bearing_from_person = self.free_bearing(person, bearing_from_person, distance);
+        }
+        self.target = Some((person.position, distance));
         let at =
             person.position + nalgebra::Vector2::new(bearing_from_person.cos(), bearing_from_person.sin()) * distance;
         let facing = wrap(bearing_from_person + std::f64::consts::PI);
-        Goal { at: Point2::new(at.x, at.y), heading: Some(facing), tolerance: STOP_TOLERANCE }
+        let tolerance = match self.mode {
+            Mode::Approach => APPROACH_TOLERANCE,
+            Mode::Follow => FOLLOW_TOLERANCE,
+        };
+        Ok(Goal { at: Point2::new(at.x, at.y), heading: Some(facing), tolerance })
+    }
+
+    /// The bearing nearest `wanted` whose stop at `distance` from `person` is free of
+    /// walls and furniture: a person facing a table is approached from beside it.
+    fn free_bearing(&self, person: &TrackedPerson, wanted: f64, distance: f64) -> f64 {
+        let Ok(costmap) = self.kit.costmap() else { return wanted };
+        let free = |bearing: f64| {
+            let at = person.position + nalgebra::Vector2::new(bearing.cos(), bearing.sin()) * distance;
+            costmap.cell_of(at).is_some_and(|(col, row)| !is_lethal(costmap.static_cost(col, row)))
+        };
+        let step = 5f64.to_radians();
+        (0..=36)
+            .flat_map(|k| [wanted + step * f64::from(k), wanted - step * f64::from(k)])
+            .find(|b| free(*b))
+            .unwrap_or(wanted)
+    }
+
+    /// A standing person whose track was lost while the robot drove round them is seen
+    /// again as a new track where they stood: take it for them, with what was known.
+    fn reacquire(&mut self, people: &[TrackedPerson], ctx: &mut SkillContext) -> Option<TrackedPerson> {
+        let (last, _) = self.target?;
+        let again = people
+            .iter()
+            .filter(|p| (p.position - last).norm() < REACQUIRE_WITHIN && p.velocity.norm() < REACQUIRE_SPEED)
+            .min_by(|a, b| (a.position - last).norm().total_cmp(&(b.position - last).norm()))?
+            .clone();
+        ctx.log(format!("took {} for {}, standing where they were", again.id, self.key.label()));
+        if let Some((name, _)) = self.profile.as_mut() {
+            name.clone_from(&again.name);
+        }
+        self.key = PersonKey(again.id.clone());
+        Some(again)
     }
 
     fn step(&mut self, ctx: &mut SkillContext) -> Result<Status, SkillError> {
@@ -140,7 +251,8 @@ impl Pursuit {
             let robot = robot::lock(self.kit.robot());
             (robot.pose(), robot.limits())
         };
-        let Some(person) = self.key.find(&people).cloned() else {
+        let found = self.key.find(&people).cloned().or_else(|| self.reacquire(&people, ctx));
+        let Some(person) = found else {
             let unseen = ctx.now().as_secs_f64() - self.last_seen.as_secs_f64();
             if self.navigator.is_none() || unseen >= self.lost_after {
                 stop_robot(&self.kit);
@@ -153,7 +265,7 @@ impl Pursuit {
             return Ok(self.drive(period, ctx));
         };
         self.last_seen = ctx.now();
-        let goal = self.goal_for(&person, &pose);
+        let goal = self.goal_for(&person, &pose, ctx)?;
         match self.navigator.as_mut() {
             Some(navigator) => navigator.set_goal(goal),
             None => {
@@ -172,6 +284,16 @@ impl Pursuit {
             NavStatus::Arrived => match self.mode {
                 Mode::Approach => {
                     self.navigator = None;
+                    // the person's estimate may have moved while the robot braked: arrive
+                    // again if the gap is not yet the distance wanted
+                    let off = self.target.map_or(0.0, |(person, distance)| {
+                        let at = robot::lock(self.kit.robot()).pose().position();
+                        ((at - person).norm() - distance).abs()
+                    });
+                    if off > APPROACH_TOLERANCE && self.corrections < MAX_CORRECTIONS {
+                        self.corrections += 1;
+                        return Status::Running;
+                    }
                     Status::Success
                 }
                 // at the right distance: stand, and go on watching them
@@ -208,7 +330,17 @@ impl Approach {
 impl Skill for Approach {
     fn on_start(&mut self, inputs: &Inputs, ctx: &mut SkillContext) -> Result<Status, SkillError> {
         let key = person_key(inputs)?;
-        self.pursuit.start(key, inputs.float("distance")?, APPROACH_LOST_AFTER, ctx)
+        self.pursuit.comfort = ComfortModelChoice::parse(&inputs.string("comfort")?)?;
+        self.pursuit.front = match inputs.string("from")?.as_str() {
+            "here" => false,
+            "front" => true,
+            other => {
+                return Err(SkillError::new(format!("`from` is \"here\" or \"front\", not \"{other}\"")));
+            }
+        };
+        // coming round to someone's front, the robot drives with them behind it for a while
+        let lost_after = if self.pursuit.front { FRONT_LOST_AFTER } else { APPROACH_LOST_AFTER };
+        self.pursuit.start(key, inputs.float("distance")?, lost_after, ctx)
     }
 
     fn on_running(&mut self, ctx: &mut SkillContext) -> Result<Status, SkillError> {
