@@ -13,6 +13,7 @@ pub mod confusion;
 pub mod contact;
 pub mod dialogue;
 pub mod faces;
+pub mod goal;
 pub mod intention;
 pub mod motion;
 pub mod perception;
