@@ -16,7 +16,6 @@
 //! binary cross-entropy: a positive counts `positive_weight` (w = 3) times a negative.
 //! Every weight and batch order comes from a seeded generator, so training repeats.
 
-use std::collections::HashMap;
 use std::path::Path;
 
 use candle_core::{DType, Device, Module, Tensor};
@@ -355,10 +354,7 @@ impl AnticipationModel {
 
     /// Writes the weights, the settings that shape them and the state's scale.
     pub fn save(&self, path: &Path) -> Result<(), AnticipationError> {
-        let mut tensors: HashMap<String, Tensor> = HashMap::new();
-        for (name, var) in self.varmap.data().lock().unwrap_or_else(|p| p.into_inner()).iter() {
-            tensors.insert(name.clone(), var.as_tensor().clone());
-        }
+        let mut tensors = training::weights(&self.varmap);
         let s = &self.settings;
         let shape = [
             match s.cell {
@@ -403,13 +399,7 @@ impl AnticipationModel {
         if model.mean.len() != STATE_ACTION || model.spread.len() != STATE_ACTION {
             return Err(AnticipationError::Format("a scale of the wrong size".into()));
         }
-        for (name, var) in model.varmap.data().lock().unwrap_or_else(|p| p.into_inner()).iter() {
-            let tensor = get(name)?;
-            if tensor.shape() != var.shape() {
-                return Err(AnticipationError::Format(format!("`{name}` has the wrong shape")));
-            }
-            var.set(tensor)?;
-        }
+        training::load_weights(&model.varmap, &tensors).map_err(AnticipationError::Format)?;
         Ok(model)
     }
 }

@@ -8,7 +8,6 @@
 //! every weight starts from a seeded generator and batches are shuffled by it, so a
 //! training is repeatable on one machine (candle's own CPU generator cannot be seeded).
 
-use std::collections::HashMap;
 use std::path::Path;
 
 use candle_core::{DType, Device, Module, Tensor, D};
@@ -230,10 +229,7 @@ impl IntentionModel {
 
     /// Writes the weights, with the architecture and width, as safetensors.
     pub fn save(&self, path: &Path) -> Result<(), ModelError> {
-        let mut tensors: HashMap<String, Tensor> = HashMap::new();
-        for (name, var) in self.varmap.data().lock().unwrap_or_else(|p| p.into_inner()).iter() {
-            tensors.insert(name.clone(), var.as_tensor().clone());
-        }
+        let mut tensors = crate::training::weights(&self.varmap);
         let shape = [self.architecture.code(), self.hidden as f32];
         tensors.insert("shape".into(), Tensor::new(&shape, &Device::Cpu)?);
         let bytes = safetensors::serialize(&tensors, None).map_err(candle_core::Error::from)?;
@@ -255,16 +251,7 @@ impl IntentionModel {
             return Err(ModelError::Format(format!("a width of {hidden}")));
         }
         let model = IntentionModel::build(VarMap::new(), architecture, hidden as usize)?;
-        {
-            let data = model.varmap.data().lock().unwrap_or_else(|p| p.into_inner());
-            for (name, var) in data.iter() {
-                let tensor = tensors.get(name).ok_or_else(|| ModelError::Format(format!("no tensor `{name}`")))?;
-                if tensor.shape() != var.shape() {
-                    return Err(ModelError::Format(format!("`{name}` has the wrong shape")));
-                }
-                var.set(tensor)?;
-            }
-        }
+        crate::training::load_weights(&model.varmap, &tensors).map_err(ModelError::Format)?;
         Ok(model)
     }
 }

@@ -9,7 +9,6 @@
 //! (index 0, age with its "known" flag 0); training hides each attribute of each approach
 //! with probability `mask` so that the network answers when they are unknown.
 
-use std::collections::HashMap;
 use std::path::Path;
 
 use candle_core::{DType, Device, IndexOp, Module, Tensor};
@@ -250,10 +249,7 @@ impl ProxemicsNet {
 
     /// Writes the weights (safetensors), atomically.
     pub fn save(&self, path: &Path) -> Result<(), ProxemicsError> {
-        let mut tensors: HashMap<String, Tensor> = HashMap::new();
-        for (name, var) in self.varmap.data().lock().unwrap_or_else(|p| p.into_inner()).iter() {
-            tensors.insert(name.clone(), var.as_tensor().clone());
-        }
+        let mut tensors = training::weights(&self.varmap);
         tensors.insert("core".into(), Tensor::new(&[self.core_kind.code()], &Device::Cpu)?);
         let bytes = safetensors::serialize(&tensors, None).map_err(candle_core::Error::from)?;
         stdx::fs::write_atomically(path, &bytes).map_err(|e| ProxemicsError::Format(e.to_string()))
@@ -268,13 +264,7 @@ impl ProxemicsNet {
             ProxemicsError::Format(format!("core {code:?} is none of feed-forward (0), GRU (1), LSTM (2)"))
         })?;
         let net = ProxemicsNet::build(core)?;
-        for (name, var) in net.varmap.data().lock().unwrap_or_else(|p| p.into_inner()).iter() {
-            let tensor = get(name)?;
-            if tensor.shape() != var.shape() {
-                return Err(ProxemicsError::Format(format!("`{name}` has the wrong shape")));
-            }
-            var.set(tensor)?;
-        }
+        training::load_weights(&net.varmap, &tensors).map_err(ProxemicsError::Format)?;
         Ok(net)
     }
 }
