@@ -173,10 +173,25 @@ struct Episode {
     face_seed: u64,
 }
 
-fn spot(text: &str, name: &'static str, rng: &mut SimRng) -> Result<Point2<f64>, ApproachEvalError> {
-    let scenario =
-        sim::load::parse_world(text, Path::new(name)).map_err(|e| ApproachEvalError::World(e.to_string()))?;
-    let map = StaticMap::new(&scenario);
+/// An example world, read once for the spots of all its episodes.
+struct Room {
+    name: &'static str,
+    text: &'static str,
+    scenario: sim::Scenario,
+    map: StaticMap,
+}
+
+impl Room {
+    fn read(name: &'static str, text: &'static str) -> Result<Room, ApproachEvalError> {
+        let scenario =
+            sim::load::parse_world(text, Path::new(name)).map_err(|e| ApproachEvalError::World(e.to_string()))?;
+        let map = StaticMap::new(&scenario);
+        Ok(Room { name, text, scenario, map })
+    }
+}
+
+fn spot(room: &Room, rng: &mut SimRng) -> Result<Point2<f64>, ApproachEvalError> {
+    let (scenario, map) = (&room.scenario, &room.map);
     let start = scenario.robot.start;
     for _ in 0..1000 {
         let d = rng.range(DISTANCE.0, DISTANCE.1);
@@ -190,21 +205,22 @@ fn spot(text: &str, name: &'static str, rng: &mut SimRng) -> Result<Point2<f64>,
             return Ok(at);
         }
     }
-    Err(ApproachEvalError::NoSpot(name))
+    Err(ApproachEvalError::NoSpot(room.name))
 }
 
 fn episodes(count: usize, seed: u64) -> Result<Vec<Episode>, ApproachEvalError> {
     // the population's seed is the evaluation's own, far from the study's (1, 2, …)
     let people = population(seed.wrapping_add(7_000_000), count, None);
+    let rooms = [Room::read("living_room", LIVING_ROOM)?, Room::read("station", STATION)?];
     people
         .into_iter()
         .enumerate()
         .map(|(i, person)| {
             let mut rng = SimRng::new(seed, Stream::Comfort, (9 << 32) + i as u64);
-            let (world, text) = if i % 2 == 0 { ("living_room", LIVING_ROOM) } else { ("station", STATION) };
-            let at = spot(text, world, &mut rng)?;
+            let room = &rooms[i % 2];
+            let at = spot(room, &mut rng)?;
             let facing_degrees = rng.range(-180.0, 180.0);
-            Ok(Episode { world, text, person, at, facing_degrees, face_seed: 50_000 + i as u64 })
+            Ok(Episode { world: room.name, text: room.text, person, at, facing_degrees, face_seed: 50_000 + i as u64 })
         })
         .collect()
 }

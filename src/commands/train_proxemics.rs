@@ -158,8 +158,7 @@ fn train(args: &ProxemicsArgs) -> Result<(), TrainProxemicsError> {
     for core in &cores {
         let scores: Vec<f64> = runs.iter().filter(|r| r.core == *core).map(|r| r.validation).collect();
         let (mean, sd) = mean_sd(&scores);
-        let best = runs.iter().filter(|r| r.core == *core).min_by(|a, b| a.validation.total_cmp(&b.validation));
-        if let Some(best) = best {
+        if let Some(best) = best_run(&runs, *core) {
             print_str(&format!(
                 "| {} | {mean:.3} ± {sd:.3} | {:.3} | {} |\n",
                 core.name(),
@@ -172,9 +171,7 @@ fn train(args: &ProxemicsArgs) -> Result<(), TrainProxemicsError> {
         }
     }
     let Some((core, _)) = chosen else { return Err(TrainProxemicsError::TooFew) };
-    let Some(best) = runs.iter().filter(|r| r.core == core).min_by(|a, b| a.validation.total_cmp(&b.validation)) else {
-        return Err(TrainProxemicsError::TooFew);
-    };
+    let Some(best) = best_run(&runs, core) else { return Err(TrainProxemicsError::TooFew) };
     best.net.save(&out)?;
     print_str(&format!(
         "chose {} (lowest mean on validation), run seed {}; wrote {} ({:.0} s in all)\n",
@@ -187,20 +184,9 @@ fn train(args: &ProxemicsArgs) -> Result<(), TrainProxemicsError> {
         held_out_table(&study, &runs, &cores, args.seed)?;
         if let Some(dir) = &args.plots {
             let participant = study.held_out[0];
-            let curves: Vec<Curve> =
-                study.curves(&[participant]).into_iter().chain(study.unseen_angle_curves(args.seed)).collect();
-            let own: Vec<Curve> =
-                curves.into_iter().filter(|c| c.profile == study.participants[participant].profile()).collect();
-            let models: Vec<(&str, &ProxemicsNet)> = cores
-                .iter()
-                .filter_map(|c| {
-                    runs.iter()
-                        .filter(|r| r.core == *c)
-                        .min_by(|a, b| a.validation.total_cmp(&b.validation))
-                        .map(|r| (c.name(), &r.net))
-                })
-                .collect();
-            let cdfs = proxemics_plot::cdfs_picture(&own, &models, participant)?;
+            let models: Vec<(&str, &ProxemicsNet)> =
+                cores.iter().filter_map(|c| best_run(&runs, *c).map(|r| (c.name(), &r.net))).collect();
+            let cdfs = proxemics_plot::cdfs_picture(&study.curves(&[participant]), &models, participant)?;
             picture::write_picture(&dir.join("proxemics_cdfs.png"), &cdfs, Format::Png)?;
             let map = proxemics_plot::comfort_map_picture(&best.net, &study.participants[participant].profile())?;
             picture::write_picture(&dir.join("proxemics_comfort_map.png"), &map, Format::Png)?;
@@ -212,6 +198,11 @@ fn train(args: &ProxemicsArgs) -> Result<(), TrainProxemicsError> {
         }
     }
     Ok(())
+}
+
+/// The run of `core` that did best on validation.
+fn best_run(runs: &[Run], core: Core) -> Option<&Run> {
+    runs.iter().filter(|r| r.core == core).min_by(|a, b| a.validation.total_cmp(&b.validation))
 }
 
 fn mean_sd(values: &[f64]) -> (f64, f64) {

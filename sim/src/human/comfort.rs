@@ -11,8 +11,6 @@
 //! on, are in `docs/SKILLS.md`; the sizes are this simulator's choices within what those
 //! studies report, not measurements.
 
-use std::f64::consts::FRAC_PI_2;
-
 use crate::rng::SimRng;
 
 /// Who a person is, as far as their comfort with robots goes.
@@ -106,20 +104,10 @@ impl Comfort {
     }
 }
 
-/// The side of a person an approach from `angle` comes from, folded onto [0, π/2]: the
-/// angle the study measured that an approach is like.
-pub fn folded(angle: f64) -> f64 {
-    let a = stdx::angle::wrap(angle).abs();
-    if a > FRAC_PI_2 {
-        std::f64::consts::PI - a
-    } else {
-        a
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::f64::consts::FRAC_PI_2;
 
     fn reference() -> Comfort {
         Comfort { front: 1.2, side_closer: 0.2, hand_side_closer: 0.06, left_handed: false, rise: 0.15 }
@@ -143,6 +131,5 @@ mod tests {
         assert!((left - 1.2 * 0.8).abs() < 1e-12, "{left}");
         assert!((right - (1.2 * 0.8 - 0.06)).abs() < 1e-12, "a right-handed person from the right: {right}");
         assert!((c.middle(2.5) - c.middle(std::f64::consts::PI - 2.5)).abs() < 1e-12);
-        assert!((folded(-2.5) - (std::f64::consts::PI - 2.5)).abs() < 1e-12);
     }
 }
