@@ -12,6 +12,8 @@ pub mod contact_eval;
 pub mod contact_plot;
 pub mod error_report;
 pub mod fs_loader;
+pub mod goal_data;
+pub mod goal_eval;
 pub mod greeter_eval;
 pub mod intention_data;
 pub mod intention_eval;

@@ -54,6 +54,8 @@ pub const SKILLS: &[Entry] = &[
     Entry::robot(&intention::predict_intention::PREDICT_INTENTION, |s| {
         Box::new(intention::predict_intention::PredictIntention::new(s.kit()))
     }),
+    // goal
+    Entry::robot(&goal::estimate_goal::ESTIMATE_GOAL, |s| Box::new(goal::estimate_goal::EstimateGoal::new(s.kit()))),
     // contact
     Entry::robot(&contact::anticipate_contact::ANTICIPATE_CONTACT, |s| {
         Box::new(contact::anticipate_contact::AnticipateContact::new(s.arm()))

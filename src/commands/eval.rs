@@ -83,6 +83,27 @@ pub enum What {
     /// evaluation's seed. Ends with the line `in_band: 0.xxx too_close: 0.xxx intimate: N
     /// (N approaches)`.
     Approach(ApproachArgs),
+    /// The goal HMM behind `estimate_goal` on trajectories tracked afresh in the living
+    /// room: accuracy against the share of the walk observed, the confusion at half way
+    ///
+    /// Ends with the line `accuracy: 0.xxx (N trajectories)`, at 50 % observed.
+    Goal(GoalArgs),
+}
+
+#[derive(Debug, Clone, clap::Args)]
+pub struct GoalArgs {
+    /// How many trajectories (a quarter to each intention)
+    #[arg(long, default_value_t = 400)]
+    pub episodes: usize,
+
+    /// The seed of the people and their walks (training walks seed 1; docs/SKILLS.md logs
+    /// each read of a held-out seed)
+    #[arg(long, default_value_t = 9101)]
+    pub seed: u64,
+
+    /// The model to measure [default: the shipped skills/models/goal.safetensors]
+    #[arg(long, value_name = "FILE")]
+    pub model: Option<PathBuf>,
 }
 
 #[derive(Debug, Clone, clap::Args)]
@@ -241,6 +262,7 @@ pub fn run(what: &What) -> ExitCode {
         What::Contact(contact) => super::eval_contact::run(contact),
         What::SafeArm(args) => run_safe_arm(args),
         What::Approach(args) => run_approach(args),
+        What::Goal(args) => run_goal(args),
     }
 }
 
@@ -363,6 +385,29 @@ fn run_approach(args: &ApproachArgs) -> ExitCode {
             each + crate::approach_eval::render(&report).as_str()
         })),
     }
+}
+
+fn run_goal(args: &GoalArgs) -> ExitCode {
+    let model = match &args.model {
+        None => skills::goal::shipped().map(|m| (*m).clone()),
+        Some(path) => std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", shown(path))).and_then(|bytes| {
+            skills::goal::model::GoalModel::from_bytes(&bytes).map_err(|e| format!("{}: {e}", shown(path)))
+        }),
+    };
+    let model = match model {
+        Ok(model) => model,
+        Err(err) => {
+            eprint_str(&format!("error: {err}\n"));
+            return ExitCode::from(2);
+        }
+    };
+    eprint_str(&format!("walking {} trajectories in the living room (seed {}) …\n", args.episodes, args.seed));
+    print_report(
+        crate::goal_data::generate(args.episodes, args.seed, |_| ())
+            .map_err(|e| e.to_string())
+            .and_then(|episodes| crate::goal_eval::evaluate(&model, &episodes).map_err(|e| e.to_string()))
+            .map(|evaluation| crate::goal_eval::render(&evaluation)),
+    )
 }
 
 /// A report printed, or the error that stopped it: exit 0 or 2.

@@ -13,6 +13,7 @@ pub mod sim;
 pub mod test;
 pub mod train;
 pub mod train_contact;
+pub mod train_goal;
 pub mod train_intention;
 pub mod train_proxemics;
 pub mod tree;

@@ -34,6 +34,8 @@ pub enum What {
     /// The proxemics networks behind `comfort_distance` and `approach`, on a simulated
     /// study of 27 participants
     Proxemics(super::train_proxemics::ProxemicsArgs),
+    /// The goal HMM behind `estimate_goal`, on trajectories tracked in the living room
+    Goal(super::train_goal::GoalArgs),
 }
 
 #[derive(Debug, Clone, clap::Args)]
@@ -72,6 +74,7 @@ pub fn run(what: &What) -> ExitCode {
         What::Intention(intention) => super::train_intention::run(intention),
         What::Contact(contact) => super::train_contact::run(contact),
         What::Proxemics(proxemics) => super::train_proxemics::run(proxemics),
+        What::Goal(goal) => super::train_goal::run(goal),
     }
 }
 

@@ -107,6 +107,16 @@ impl Hmm {
         self.emission[i * self.symbols + k]
     }
 
+    /// The transition table A, row-major (`states` × `states`).
+    pub fn transition_table(&self) -> &[f64] {
+        &self.transition
+    }
+
+    /// The emission table B, row-major (`states` × `symbols`).
+    pub fn emission_table(&self) -> &[f64] {
+        &self.emission
+    }
+
     fn check_symbol(&self, symbol: usize) -> Result<(), HmmError> {
         if symbol < self.symbols {
             Ok(())

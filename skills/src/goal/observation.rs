@@ -32,11 +32,22 @@ pub enum ObservationError {
 }
 
 impl Observation {
-    fn columns(&self) -> usize {
+    /// Whether the grid can make symbols at all.
+    pub fn check(&self) -> Result<(), ObservationError> {
+        let valid = self.cell > 0.0 && self.width > 0.0 && self.depth > 0.0 && self.sectors > 0;
+        let finite = self.cell.is_finite() && self.width.is_finite() && self.depth.is_finite();
+        if valid && finite && self.moving_above.is_finite() {
+            Ok(())
+        } else {
+            Err(ObservationError::BadGrid)
+        }
+    }
+
+    pub fn columns(&self) -> usize {
         (self.width / self.cell).ceil().max(1.0) as usize
     }
 
-    fn rows(&self) -> usize {
+    pub fn rows(&self) -> usize {
         (self.depth / self.cell).ceil().max(1.0) as usize
     }
 
@@ -47,10 +58,7 @@ impl Observation {
 
     /// The symbol for a person at `(x, y)` moving with `velocity` (m/s).
     pub fn symbol(&self, x: f64, y: f64, velocity: (f64, f64)) -> Result<usize, ObservationError> {
-        let valid = self.cell > 0.0 && self.width > 0.0 && self.depth > 0.0 && self.sectors > 0;
-        if !valid || !self.cell.is_finite() {
-            return Err(ObservationError::BadGrid);
-        }
+        self.check()?;
         if !(x.is_finite() && y.is_finite() && (0.0..=self.width).contains(&x) && (0.0..=self.depth).contains(&y)) {
             return Err(ObservationError::Outside { x, y, width: self.width, depth: self.depth });
         }

@@ -17,7 +17,7 @@ pub mod kalman;
 pub mod laser;
 pub mod tracker;
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, VecDeque};
 use std::sync::{Arc, Mutex, MutexGuard};
 
 use nalgebra::{Point2, Vector2};
@@ -82,6 +82,21 @@ pub const SPEAKER_GATE: f64 = 15.0 * std::f64::consts::PI / 180.0;
 /// How long heard lines are kept for listeners, seconds.
 const LINES_KEPT: f64 = 30.0;
 
+/// A track's trail is sampled at most this often, seconds: 5 Hz, the rate the goal model
+/// was trained at (`estimate_goal`).
+pub const TRAIL_PERIOD: f64 = 0.2;
+/// How much of a track's trail is kept, seconds.
+const TRAIL_KEPT: f64 = 120.0;
+
+/// Where a confirmed track was at one time: a point of its trail.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrailPoint {
+    pub time: f64,
+    /// World frame, metres and m/s, as estimated then.
+    pub position: Point2<f64>,
+    pub velocity: Vector2<f64>,
+}
+
 /// A face skill's verdict on a track.
 #[derive(Debug, Clone, PartialEq)]
 struct Recognition {
@@ -103,6 +118,8 @@ struct State {
     lines: Vec<AttributedLine>,
     /// The camera of the last frame: what its keypoints' pixels mean.
     intrinsics: Intrinsics,
+    /// Each confirmed track's trail, by track id, oldest first.
+    trails: BTreeMap<u64, VecDeque<TrailPoint>>,
 }
 
 /// The people tracker and the names it has learnt, shared by the skills of a run.
@@ -125,6 +142,7 @@ impl Perception {
                 names: BTreeMap::new(),
                 lines: Vec::new(),
                 intrinsics: Intrinsics::default(),
+                trails: BTreeMap::new(),
             }),
         })
     }
@@ -180,9 +198,27 @@ impl Perception {
             })
             .collect();
         state.faces = faces;
-        // a lost track loses its name
-        let State { tracker, names, .. } = &mut *state;
+        // a lost track loses its name and its trail
+        let State { tracker, names, trails, .. } = &mut *state;
         names.retain(|id, _| tracker.tracks().iter().any(|t| t.id == *id));
+        trails.retain(|id, _| tracker.tracks().iter().any(|t| t.id == *id));
+        for track in tracker.tracks().iter().filter(|t| t.confirmed) {
+            let trail = trails.entry(track.id).or_default();
+            // a little slack, so that 10 Hz updates give every other one, not every third
+            if trail.back().is_none_or(|last| time - last.time >= TRAIL_PERIOD - 1e-6) {
+                trail.push_back(TrailPoint { time, position: track.position, velocity: track.velocity });
+            }
+            while trail.front().is_some_and(|first| first.time < time - TRAIL_KEPT) {
+                trail.pop_front();
+            }
+        }
+    }
+
+    /// Where track `id` (`track_3`) has been since it was confirmed (the last
+    /// [`TRAIL_KEPT`] s), oldest first, a point at most every [`TRAIL_PERIOD`].
+    pub fn trail(&self, id: &str) -> Vec<TrailPoint> {
+        let Some(number) = parse_label(id) else { return Vec::new() };
+        self.lock().trails.get(&number).map_or_else(Vec::new, |t| t.iter().copied().collect())
     }
 
     /// The people perceived now (confirmed tracks), nearest first.
