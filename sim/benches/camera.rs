@@ -72,6 +72,7 @@ fn room() -> (StaticMap, Pose) {
         places: vec![],
         robot: RobotSpec { start: Pose::new(6.0, 6.0, 0.0), ..RobotSpec::default() },
         people: vec![],
+        other_robots: vec![],
         people_ignore_robot: false,
         commands: vec![],
     };

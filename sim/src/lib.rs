@@ -25,6 +25,6 @@ pub mod sensors;
 pub mod state;
 pub mod world;
 
-pub use record::{Recording, Sample};
+pub use record::{Recording, RobotSample, Sample};
 pub use scenario::Scenario;
 pub use world::World;

@@ -1,8 +1,8 @@
 //! The rapier2d side of the world, behind one façade: bodies, colliders and one `step`.
 //!
 //! - walls and obstacles are fixed colliders;
-//! - the robot is a dynamic body whose wheel velocities are set every step, so walls stop
-//!   it and people can shove it, as they would a real base;
+//! - each robot is a dynamic body whose wheel velocities are set every step, so walls and
+//!   other robots stop it and people can shove it, as they would a real base;
 //! - people are kinematic bodies moved by the social-force walk; each has a small hand
 //!   collider that touches but never pushes;
 //! - each of the arm's links is a sensor capsule on its own kinematic body, placed from
@@ -46,6 +46,14 @@ fn point(p: Point2<f64>) -> Vec2 {
     Vec2::new(p.x as f32, p.y as f32)
 }
 
+/// One robot's body and its arm's links.
+struct RobotBodies {
+    body: RigidBodyHandle,
+    collider: ColliderHandle,
+    /// One body and capsule per link, from the shoulder out.
+    arm: Vec<(RigidBodyHandle, ColliderHandle)>,
+}
+
 struct PersonBodies {
     body: RigidBodyHandle,
     collider: ColliderHandle,
@@ -56,10 +64,8 @@ struct PersonBodies {
 /// The physics of one world.
 pub struct Physics {
     world: PhysicsWorld,
-    robot: RigidBodyHandle,
-    robot_collider: ColliderHandle,
-    /// One body and capsule per link, from the shoulder out.
-    arm: Vec<(RigidBodyHandle, ColliderHandle)>,
+    /// The robots in the scenario's order, the first first.
+    robots: Vec<RobotBodies>,
     people: Vec<PersonBodies>,
     statics: Vec<ColliderHandle>,
 }
@@ -114,32 +120,7 @@ impl Physics {
             statics.push(world.colliders.insert_with_parent(collider, ground, &mut world.bodies));
         }
 
-        let spec = &scenario.robot;
-        let area = std::f64::consts::PI * spec.radius * spec.radius;
-        let (robot, robot_collider) = world.insert(
-            RigidBodyBuilder::dynamic()
-                .pose(Pose2::new(point(spec.start.position), spec.start.heading as f32))
-                .can_sleep(false),
-            ColliderBuilder::ball(spec.radius as f32)
-                .density(ROBOT_MASS / area as f32)
-                .friction(0.0)
-                .collision_groups(groups(ROBOT, STATIC | PERSON | HAND))
-                .solver_groups(groups(ROBOT, STATIC | PERSON)),
-        );
-        let arm = spec
-            .arm
-            .links
-            .iter()
-            .map(|link| {
-                world.insert(
-                    RigidBodyBuilder::kinematic_position_based(),
-                    ColliderBuilder::capsule_x((link.length / 2.0) as f32, ARM_RADIUS as f32)
-                        .sensor(true)
-                        .active_collision_types(ActiveCollisionTypes::all())
-                        .collision_groups(groups(ARM, PERSON | HAND)),
-                )
-            })
-            .collect();
+        let first_robot = insert_robot(&mut world, &scenario.robot);
 
         let mut people = Vec::new();
         for person in &scenario.people {
@@ -160,22 +141,34 @@ impl Physics {
             );
             people.push(PersonBodies { body, collider, hand_body, hand });
         }
+        // The other robots come after everything a world of one robot holds, so that such a
+        // world's bodies, and so its simulation, are exactly what they were.
+        let mut robots = vec![first_robot];
+        for spec in &scenario.other_robots {
+            robots.push(insert_robot(&mut world, spec));
+        }
 
-        Physics { world, robot, robot_collider, arm, people, statics }
+        Physics { world, robots, people, statics }
     }
 
-    /// Sets the robot's wheel velocities for the coming step.
-    pub fn drive(&mut self, pose: &Pose, speed: f64, turn_rate: f64) {
-        if let Some(body) = self.world.bodies.get_mut(self.robot) {
+    fn robot(&self, robot: usize) -> Option<&RobotBodies> {
+        self.robots.get(robot)
+    }
+
+    /// Sets robot `robot`'s wheel velocities for the coming step.
+    pub fn drive(&mut self, robot: usize, pose: &Pose, speed: f64, turn_rate: f64) {
+        let Some(handle) = self.robot(robot).map(|r| r.body) else { return };
+        if let Some(body) = self.world.bodies.get_mut(handle) {
             body.set_linvel(vec2(pose.forward() * speed), true);
             body.set_angvel(turn_rate as f32, true);
         }
     }
 
-    /// Places the arm's links between `points` (the shoulder, each joint, the tip) for the
-    /// coming step.
-    pub fn place_arm(&mut self, points: &[Point2<f64>]) {
-        for (&(handle, _), ends) in self.arm.iter().zip(points.windows(2)) {
+    /// Places robot `robot`'s arm's links between `points` (the shoulder, each joint, the
+    /// tip) for the coming step.
+    pub fn place_arm(&mut self, robot: usize, points: &[Point2<f64>]) {
+        let Some(links) = self.robots.get(robot).map(|r| r.arm.clone()) else { return };
+        for (&(handle, _), ends) in links.iter().zip(points.windows(2)) {
             let mid = nalgebra::center(&ends[0], &ends[1]);
             let d = ends[1] - ends[0];
             if let Some(body) = self.world.bodies.get_mut(handle) {
@@ -224,50 +217,77 @@ impl Physics {
         self.world.step();
     }
 
-    /// The robot's pose after the last step.
-    pub fn robot_pose(&self) -> Option<Pose> {
-        let body = self.world.bodies.get(self.robot)?;
+    /// Robot `robot`'s pose after the last step.
+    pub fn robot_pose(&self, robot: usize) -> Option<Pose> {
+        let body = self.world.bodies.get(self.robot(robot)?.body)?;
         let t = body.translation();
         Some(Pose::new(f64::from(t.x), f64::from(t.y), f64::from(body.rotation().angle())))
     }
 
-    /// Whether the robot's body touches a wall or obstacle now.
-    pub fn robot_touches_static(&self) -> bool {
-        self.statics.iter().any(|&s| {
-            self.world
-                .narrow_phase
-                .contact_pair(self.robot_collider, s)
-                .is_some_and(|pair| pair.has_any_active_contact())
+    /// Whether robot `robot`'s body touches a wall, an obstacle or another robot now.
+    pub fn robot_touches_static(&self, robot: usize) -> bool {
+        let Some(me) = self.robot(robot) else { return false };
+        let others = self.robots.iter().enumerate().filter(|&(i, _)| i != robot).map(|(_, r)| r.collider);
+        self.statics.iter().copied().chain(others).any(|s| {
+            self.world.narrow_phase.contact_pair(me.collider, s).is_some_and(|pair| pair.has_any_active_contact())
         })
     }
 
-    /// Whether a person's body touches the robot's body now.
-    pub fn person_touches_robot(&self, person: usize) -> bool {
-        let Some(p) = self.people.get(person) else { return false };
-        self.world
-            .narrow_phase
-            .contact_pair(self.robot_collider, p.collider)
-            .is_some_and(|pair| pair.has_any_active_contact())
-            || self.world.narrow_phase.intersection_pair(self.robot_collider, p.hand) == Some(true)
+    /// Whether a person's body touches robot `robot`'s body now.
+    pub fn person_touches_robot(&self, robot: usize, person: usize) -> bool {
+        let (Some(p), Some(me)) = (self.people.get(person), self.robot(robot)) else { return false };
+        self.world.narrow_phase.contact_pair(me.collider, p.collider).is_some_and(|pair| pair.has_any_active_contact())
+            || self.world.narrow_phase.intersection_pair(me.collider, p.hand) == Some(true)
     }
 
-    /// Whether a person's hand or body touches the arm now.
-    pub fn person_touches_arm(&self, person: usize) -> bool {
-        let Some(p) = self.people.get(person) else { return false };
-        self.arm.iter().any(|&(_, link)| {
+    /// Whether a person's hand or body touches robot `robot`'s arm now.
+    pub fn person_touches_arm(&self, robot: usize, person: usize) -> bool {
+        let (Some(p), Some(me)) = (self.people.get(person), self.robot(robot)) else { return false };
+        me.arm.iter().any(|&(_, link)| {
             self.world.narrow_phase.intersection_pair(link, p.hand) == Some(true)
                 || self.world.narrow_phase.intersection_pair(link, p.collider) == Some(true)
         })
     }
 
-    /// The distance to the first wall, obstacle or person along a ray from the robot, up to
-    /// `max`; the robot, its arm and hands are not seen.
-    pub fn cast_ray(&self, origin: Point2<f64>, direction: Vector2<f64>, max: f64) -> Option<f64> {
+    /// The distance to the first wall, obstacle, person or other robot along a ray from
+    /// robot `robot`, up to `max`; the robot itself, arms and hands are not seen.
+    pub fn cast_ray(&self, robot: usize, origin: Point2<f64>, direction: Vector2<f64>, max: f64) -> Option<f64> {
         let ray = Ray::new(point(origin), vec2(direction));
-        let filter = QueryFilter::default()
-            .exclude_rigid_body(self.robot)
-            .exclude_sensors()
-            .groups(groups(ROBOT, STATIC | PERSON));
+        let mut filter = QueryFilter::default().exclude_sensors().groups(groups(ROBOT, STATIC | PERSON | ROBOT));
+        if let Some(me) = self.robot(robot) {
+            filter = filter.exclude_rigid_body(me.body);
+        }
         self.world.cast_ray(&ray, max as f32, true, filter).map(|(_, toi)| f64::from(toi))
     }
+}
+
+/// Inserts a robot's body and its arm's links. Robots collide with each other as with
+/// walls; with one robot no such pair exists, so the groups change nothing for it.
+fn insert_robot(world: &mut PhysicsWorld, spec: &crate::scenario::RobotSpec) -> RobotBodies {
+    let area = std::f64::consts::PI * spec.radius * spec.radius;
+    let (body, collider) = world.insert(
+        RigidBodyBuilder::dynamic()
+            .pose(Pose2::new(point(spec.start.position), spec.start.heading as f32))
+            .can_sleep(false),
+        ColliderBuilder::ball(spec.radius as f32)
+            .density(ROBOT_MASS / area as f32)
+            .friction(0.0)
+            .collision_groups(groups(ROBOT, STATIC | PERSON | HAND | ROBOT))
+            .solver_groups(groups(ROBOT, STATIC | PERSON | ROBOT)),
+    );
+    let arm = spec
+        .arm
+        .links
+        .iter()
+        .map(|link| {
+            world.insert(
+                RigidBodyBuilder::kinematic_position_based(),
+                ColliderBuilder::capsule_x((link.length / 2.0) as f32, ARM_RADIUS as f32)
+                    .sensor(true)
+                    .active_collision_types(ActiveCollisionTypes::all())
+                    .collision_groups(groups(ARM, PERSON | HAND)),
+            )
+        })
+        .collect();
+    RobotBodies { body, collider, arm }
 }

@@ -21,4 +21,14 @@ pub struct Sample {
     pub arm: Vec<Point2<f64>>,
     /// One entry per person in the world file; `None` while absent.
     pub people: Vec<Option<Pose>>,
+    /// The robots after the first, in the world's order (empty in a world of one robot).
+    pub other_robots: Vec<RobotSample>,
+}
+
+/// A robot other than the first at one sample time.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RobotSample {
+    pub pose: Pose,
+    /// The arm's shoulder, joints and tip, world frame.
+    pub arm: Vec<Point2<f64>>,
 }

@@ -77,6 +77,16 @@ impl SimRng {
     }
 }
 
+/// The seed of robot `index`'s own noise (sensors, microphone, babbling): the world's seed
+/// for the first robot, so that it draws what it drew before worlds held several, and a
+/// seed of its own for each other robot, so that adding a robot never changes another's.
+pub fn robot_seed(seed: u64, index: usize) -> u64 {
+    match index {
+        0 => seed,
+        _ => mix(seed ^ mix(0x0B07_0000_0000_0000 ^ index as u64)),
+    }
+}
+
 /// A 64-bit finaliser (splitmix64): spreads nearby seeds far apart.
 pub fn mix(mut z: u64) -> u64 {
     z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);

@@ -26,7 +26,13 @@ pub struct Scenario {
     pub walls: Vec<Wall>,
     pub obstacles: Vec<Obstacle>,
     pub places: Vec<Place>,
+    /// The first robot (`robot:`, or the first of `robots:`): the one `World::robot`,
+    /// scripted `commands`, people's facing, following and touching mean.
     pub robot: RobotSpec,
+    /// The robots after the first, when the file lists several under `robots:` (empty
+    /// for a world of one robot). Kept apart from `robot` so that a world of one robot is
+    /// built exactly as it was before worlds could hold several.
+    pub other_robots: Vec<RobotSpec>,
     pub people: Vec<PersonSpec>,
     /// People walk as if the robot were not there, as CrowdNav evaluates an "invisible
     /// robot" (default false): it does not push them in the social-force model, so they
@@ -41,6 +47,29 @@ impl Scenario {
     /// The place called `name`.
     pub fn place(&self, name: &str) -> Option<&Place> {
         self.places.iter().find(|p| p.name == name)
+    }
+
+    /// Every robot, the first first: robot `i` of the world is the `i`-th of these.
+    pub fn robots(&self) -> impl Iterator<Item = &RobotSpec> + '_ {
+        std::iter::once(&self.robot).chain(&self.other_robots)
+    }
+
+    /// Robot `i` (0 the first), if there is one.
+    pub fn robot_at(&self, index: usize) -> Option<&RobotSpec> {
+        match index {
+            0 => Some(&self.robot),
+            _ => self.other_robots.get(index - 1),
+        }
+    }
+
+    /// How many robots the world holds (at least one).
+    pub fn robot_count(&self) -> usize {
+        1 + self.other_robots.len()
+    }
+
+    /// The index of the robot called `name`.
+    pub fn robot_index(&self, name: &str) -> Option<usize> {
+        self.robots().position(|r| r.name == name)
     }
 }
 
@@ -103,6 +132,9 @@ pub struct Place {
 /// The robot: a differential drive with a camera, a range scanner, a depth grid and an arm.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RobotSpec {
+    /// Its name: `robot` for the one robot of `robot:`, given for each of `robots:`. Traces
+    /// and pictures name a robot only in worlds of several.
+    pub name: String,
     /// Where it starts (default: the place `home` if there is one, else the map centre).
     pub start: Pose,
     /// Body radius, metres (default 0.3).
@@ -462,9 +494,13 @@ pub enum Command {
     Say(String),
 }
 
+/// The name of the one robot of a world that gives `robot:`.
+pub const DEFAULT_ROBOT_NAME: &str = "robot";
+
 impl Default for RobotSpec {
     fn default() -> RobotSpec {
         RobotSpec {
+            name: DEFAULT_ROBOT_NAME.to_string(),
             start: Pose::new(0.0, 0.0, 0.0),
             radius: 0.3,
             max_speed: 1.0,

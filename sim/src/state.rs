@@ -143,4 +143,7 @@ pub struct TimedEvent {
     /// Seconds since the start.
     pub time: f64,
     pub event: Event,
+    /// The robot a robot's event is about (it spoke, bumped, was touched or let go of),
+    /// as an index into the world's robots; 0, the first, for the events of people alone.
+    pub robot: usize,
 }

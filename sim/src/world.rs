@@ -1,8 +1,13 @@
 //! The world: physics, the robot and the people, stepped together at a fixed rate.
 //!
 //! One `step` is one physics step (1/50 s by default). In each: people appear or leave,
-//! decide, speak and walk; the robot's drive and arm move towards their commands; rapier
-//! resolves contacts; and what happened becomes events. Nothing here reads the wall
+//! decide, speak and walk; each robot's drive and arm move towards their commands; rapier
+//! resolves contacts; and what happened becomes events.
+//!
+//! A world holds one robot or several. The first is "the robot" of everything written
+//! before worlds held several: `robot()`, the scripted commands, whom people face, follow
+//! and touch. Every robot pushes people and is seen by the others' sensors; people hear
+//! whichever robot speaks within its earshot. Nothing here reads the wall
 //! clock or an unseeded generator, so a run is a function of the scenario and the seed.
 
 use crate::chain::Push;
@@ -13,7 +18,7 @@ use crate::human::route::Router;
 use crate::human::walk::{desired_velocity, SocialForce, Walker};
 use crate::map::{GridError, OccupancyGrid, StaticMap};
 use crate::physics::{Physics, ARM_RADIUS, HAND_RADIUS};
-use crate::record::{Recording, Sample};
+use crate::record::{Recording, RobotSample, Sample};
 use crate::rng::{SimRng, Stream};
 use crate::robot::{Arm, ArmMode, Drive};
 use crate::scenario::{Behaviour, Command, Scenario};
@@ -44,24 +49,35 @@ pub struct World {
     map: StaticMap,
     physics: Physics,
     model: SocialForce,
-    robot: RobotState,
-    drive: Drive,
-    arm: Arm,
+    /// The robots in the scenario's order, the first first; never empty.
+    robots: Vec<RobotBody>,
     people: Vec<PersonState>,
     minds: Vec<Mind>,
+    events: Vec<TimedEvent>,
+    /// What the robots said since the people last listened, with when.
+    robot_lines: Vec<(f64, String)>,
+    /// Which robot said each of `robot_lines`.
+    robot_line_speakers: Vec<usize>,
+    /// The next scripted command `record` applies.
+    next_command: usize,
+    /// Route planners for people, one per body radius, built when first needed.
+    routers: RefCell<Vec<(f64, Router)>>,
+}
+
+/// One robot of the world: its body's state, drive and arm, its contacts and what it heard.
+struct RobotBody {
+    state: RobotState,
+    drive: Drive,
+    arm: Arm,
+    /// The seed of this robot's own noise (`rng::robot_seed`).
+    seed: u64,
     /// Contacts as of the last step: (body, arm) per person, debounced.
     touching: Vec<(bool, bool)>,
     /// The last step each person's (body, arm) contact was sensed.
     last_contact: Vec<(u64, u64)>,
     bumped: bool,
-    events: Vec<TimedEvent>,
+    /// What its microphone picked up: everything people said, with where this robot was.
     utterances: Vec<Utterance>,
-    /// What the robot said since the people last listened.
-    robot_lines: Vec<(f64, String)>,
-    /// The next scripted command `record` applies.
-    next_command: usize,
-    /// Route planners for people, one per body radius, built when first needed.
-    routers: RefCell<Vec<(f64, Router)>>,
     /// The arm's joint states of the last [`ARM_LOG`] steps, as a driver buffers them.
     arm_log: VecDeque<ArmLogEntry>,
 }
@@ -137,37 +153,47 @@ impl World {
                 identity: face_identity(spec.face_seed),
             })
             .collect::<Vec<_>>();
-        let arm = Arm::new(&scenario.robot.arm, scenario.seed);
-        let robot = robot_state(&scenario, scenario.robot.start, 0.0, 0.0, &arm);
-        // the arm at the start, before any step: what a driver reports on connecting
-        let arm_log = VecDeque::from([ArmLogEntry {
-            time: 0.0,
-            step: 0,
-            joints: robot.arm.clone(),
-            commands: arm.commands().to_vec(),
-        }]);
-        let touching = vec![(false, false); people.len()];
-        let last_contact = vec![(0, 0); people.len()];
+        let robots = scenario
+            .robots()
+            .enumerate()
+            .map(|(index, spec)| {
+                let seed = crate::rng::robot_seed(scenario.seed, index);
+                let arm = Arm::new(&spec.arm, seed);
+                let state = robot_state(spec, spec.start, 0.0, 0.0, &arm);
+                // the arm at the start, before any step: what a driver reports on connecting
+                let arm_log = VecDeque::from([ArmLogEntry {
+                    time: 0.0,
+                    step: 0,
+                    joints: state.arm.clone(),
+                    commands: arm.commands().to_vec(),
+                }]);
+                RobotBody {
+                    state,
+                    drive: Drive::new(),
+                    arm,
+                    seed,
+                    touching: vec![(false, false); people.len()],
+                    last_contact: vec![(0, 0); people.len()],
+                    bumped: false,
+                    utterances: Vec::new(),
+                    arm_log,
+                }
+            })
+            .collect();
         World {
             dt,
             step: 0,
             map,
             physics,
             model: SocialForce::default(),
-            robot,
-            drive: Drive::new(),
-            arm,
+            robots,
             people,
             minds,
-            touching,
-            last_contact,
-            bumped: false,
             events: Vec::new(),
-            utterances: Vec::new(),
             robot_lines: Vec::new(),
+            robot_line_speakers: Vec::new(),
             next_command: 0,
             routers: RefCell::new(Vec::new()),
-            arm_log,
             scenario,
         }
     }
@@ -196,8 +222,40 @@ impl World {
         (self.scenario.clock_start + self.time()).rem_euclid(86_400.0)
     }
 
+    /// The first robot (the only one of a world with `robot:`).
     pub fn robot(&self) -> &RobotState {
-        &self.robot
+        &self.robots[0].state
+    }
+
+    /// How many robots the world holds (at least one).
+    pub fn robot_count(&self) -> usize {
+        self.robots.len()
+    }
+
+    /// Robot `index` (0 the first), if there is one.
+    pub fn robot_at(&self, index: usize) -> Option<&RobotState> {
+        self.robots.get(index).map(|r| &r.state)
+    }
+
+    /// Every robot, the first first.
+    pub fn robots(&self) -> impl Iterator<Item = &RobotState> + '_ {
+        self.robots.iter().map(|r| &r.state)
+    }
+
+    /// Robot `index`'s name, as its world file gives it (`robot` for a world of one).
+    pub fn robot_name(&self, index: usize) -> &str {
+        self.scenario.robot_at(index).map_or("robot", |r| r.name.as_str())
+    }
+
+    /// Robot `index`, or the first for an index that names no robot: the readers below
+    /// take an index from code that got it from `robot_count`, and a wrong one must not
+    /// bring a run down.
+    fn body(&self, index: usize) -> &RobotBody {
+        self.robots.get(index).unwrap_or(&self.robots[0])
+    }
+
+    fn spec(&self, index: usize) -> &crate::scenario::RobotSpec {
+        self.scenario.robot_at(index).unwrap_or(&self.scenario.robot)
     }
 
     pub fn people(&self) -> &[PersonState] {
@@ -219,15 +277,15 @@ impl World {
         OccupancyGrid::new(&self.map, resolution)
     }
 
-    /// Everything people said, in order, with where the robot was (the microphone filters
-    /// it by earshot).
+    /// Everything people said, in order, with where the first robot was (the microphone
+    /// filters it by earshot).
     pub fn utterances(&self) -> &[Utterance] {
-        &self.utterances
+        &self.robots[0].utterances
     }
 
-    /// The present person nearest the robot, if anyone is there.
+    /// The present person nearest the first robot, if anyone is there.
     pub fn nearest_person(&self) -> Option<usize> {
-        let robot = self.robot.pose.position;
+        let robot = self.robot().pose.position;
         (0..self.people.len()).filter(|&id| self.people[id].present()).min_by(|&a, &b| {
             let d = |id: usize| (self.people[id].position - robot).norm();
             d(a).total_cmp(&d(b))
@@ -241,30 +299,47 @@ impl World {
         if !self.people.get(person).is_some_and(|p| p.present()) {
             return false;
         }
-        let offset = self.people[person].position - self.robot.pose.position;
-        let bearing = wrap(offset.y.atan2(offset.x) - self.robot.pose.heading);
-        let (heard_bearing, loudness) =
-            crate::sensors::microphone::measure(self.scenario.seed, self.step, person, offset.norm(), bearing);
-        self.utterances.push(Utterance {
-            step: self.step,
-            time: self.time(),
-            person,
-            speaker: self.people[person].name.clone(),
-            text: text.to_string(),
-            distance: offset.norm(),
-            bearing,
-            heard_bearing,
-            loudness,
-        });
+        self.record_utterance(person, text.to_string());
         self.push(Event::Said { person, text: text.to_string() });
         true
     }
 
-    /// What the robot's microphone picked up after step `since` (exclusive): utterances of
-    /// people within earshot when they spoke.
+    /// Puts what `person` says now into every robot's microphone, each with its own
+    /// distance, direction and noise.
+    fn record_utterance(&mut self, person: usize, text: String) {
+        let (step, time) = (self.step, self.time());
+        let at = self.people[person].position;
+        let speaker = self.people[person].name.clone();
+        for robot in &mut self.robots {
+            let offset = at - robot.state.pose.position;
+            let distance = offset.norm();
+            let bearing = wrap(offset.y.atan2(offset.x) - robot.state.pose.heading);
+            let (heard_bearing, loudness) =
+                crate::sensors::microphone::measure(robot.seed, step, person, distance, bearing);
+            robot.utterances.push(Utterance {
+                step,
+                time,
+                person,
+                speaker: speaker.clone(),
+                text: text.clone(),
+                distance,
+                bearing,
+                heard_bearing,
+                loudness,
+            });
+        }
+    }
+
+    /// What the first robot's microphone picked up after step `since` (exclusive):
+    /// utterances of people within earshot when they spoke.
     pub fn heard_since(&self, since: u64) -> impl Iterator<Item = &Utterance> {
-        let earshot = self.scenario.robot.earshot;
-        self.utterances.iter().filter(move |u| u.step > since && u.distance <= earshot)
+        self.heard_since_by(0, since)
+    }
+
+    /// [`World::heard_since`] for robot `robot`, by its own earshot.
+    pub fn heard_since_by(&self, robot: usize, since: u64) -> impl Iterator<Item = &Utterance> {
+        let earshot = self.spec(robot).earshot;
+        self.body(robot).utterances.iter().filter(move |u| u.step > since && u.distance <= earshot)
     }
 
     /// Whether `person` is walking after the robot now (asked to by `follows`); false for
@@ -273,10 +348,15 @@ impl World {
         self.minds.get(person).is_some_and(|m| m.following()) && self.people.get(person).is_some_and(|p| p.present())
     }
 
-    /// Who touches which part of the robot now.
+    /// Who touches which part of the first robot now.
     pub fn contacts(&self) -> Vec<(usize, BodyPart)> {
+        self.contacts_of(0)
+    }
+
+    /// Who touches which part of robot `robot` now.
+    pub fn contacts_of(&self, robot: usize) -> Vec<(usize, BodyPart)> {
         let mut out = Vec::new();
-        for (person, &(body, arm)) in self.touching.iter().enumerate() {
+        for (person, &(body, arm)) in self.body(robot).touching.iter().enumerate() {
             if body {
                 out.push((person, BodyPart::Body));
             }
@@ -287,30 +367,38 @@ impl World {
         out
     }
 
-    /// Carries out a robot command.
+    /// Carries out a command of the first robot.
     pub fn apply(&mut self, command: &Command) {
+        self.apply_to(0, command);
+    }
+
+    /// Carries out a command of robot `robot`; nothing for an index that names no robot.
+    pub fn apply_to(&mut self, robot: usize, command: &Command) {
         let now = self.time();
+        let (Some(spec), Some(body)) = (self.scenario.robot_at(robot), self.robots.get_mut(robot)) else { return };
+        let arm = &mut body.arm;
         match command {
-            Command::Drive { v, w } => self.drive.command(&self.scenario.robot, *v, *w),
-            Command::Stop => self.drive.command(&self.scenario.robot, 0.0, 0.0),
+            Command::Drive { v, w } => body.drive.command(spec, *v, *w),
+            Command::Stop => body.drive.command(spec, 0.0, 0.0),
             // A command that is not a number (or a sweep of no duration) holds the arm
             // where it is rather than poisoning the joint.
             Command::ArmTo { angles, pace }
                 if angles.iter().all(|a| a.is_finite()) && pace.is_finite() && *pace > 0.0 =>
             {
-                self.arm.go_to(angles, pace.min(1.0))
+                arm.go_to(angles, pace.min(1.0))
             }
-            Command::ArmVelocity(rates) if rates.iter().all(|r| r.is_finite()) => self.arm.turn_at(rates),
+            Command::ArmVelocity(rates) if rates.iter().all(|r| r.is_finite()) => arm.turn_at(rates),
             Command::ArmSweep(sweep)
                 if sweep.from.is_finite() && sweep.to.is_finite() && sweep.period.is_finite() && sweep.period > 0.0 =>
             {
-                self.arm.mode = ArmMode::Sweep { sweep: *sweep, since: now, hold: self.arm.angles().to_vec() }
+                arm.mode = ArmMode::Sweep { sweep: *sweep, since: now, hold: arm.angles().to_vec() }
             }
-            Command::ArmBabble => self.arm.mode = ArmMode::Babble,
-            Command::ArmTo { .. } | Command::ArmVelocity(_) | Command::ArmSweep(_) => self.arm.hold(),
+            Command::ArmBabble => arm.mode = ArmMode::Babble,
+            Command::ArmTo { .. } | Command::ArmVelocity(_) | Command::ArmSweep(_) => arm.hold(),
             Command::Say(text) => {
                 self.robot_lines.push((now, text.clone()));
-                self.push(Event::RobotSaid { text: text.clone() });
+                self.robot_line_speakers.push(robot);
+                self.push_about(robot, Event::RobotSaid { text: text.clone() });
             }
         }
     }
@@ -329,7 +417,12 @@ impl World {
     }
 
     fn push(&mut self, event: Event) {
-        self.events.push(TimedEvent { step: self.step, time: self.time(), event });
+        self.push_about(0, event);
+    }
+
+    /// Records an event about robot `robot` (see `TimedEvent::robot`).
+    fn push_about(&mut self, robot: usize, event: Event) {
+        self.events.push(TimedEvent { step: self.step, time: self.time(), event, robot });
     }
 
     /// Advances the world by one physics step.
@@ -338,28 +431,34 @@ impl World {
         self.update_presence(now);
         let intents = self.decide(now);
         self.walk(&intents);
-        self.drive.update(&self.scenario.robot, self.dt);
-        self.physics.drive(&self.robot.pose, self.drive.speed, self.drive.turn_rate);
-        let pushes = self.arm_pushes();
-        self.arm.update(now + self.dt, self.dt, &pushes);
+        // the hands' pushes as the arms were after the last step, before any arm moves
+        let pushes: Vec<Vec<Push>> = (0..self.robots.len()).map(|index| self.arm_pushes(index)).collect();
+        for ((index, spec), pushes) in self.scenario.robots().enumerate().zip(pushes) {
+            let robot = &mut self.robots[index];
+            robot.drive.update(spec, self.dt);
+            self.physics.drive(index, &robot.state.pose, robot.drive.speed, robot.drive.turn_rate);
+            robot.arm.update(now + self.dt, self.dt, &pushes);
+        }
         self.physics.step();
         self.step += 1;
-        let pose = self.physics.robot_pose().unwrap_or(self.robot.pose);
-        let pose = Pose { heading: wrap(pose.heading), ..pose };
-        self.robot = robot_state(&self.scenario, pose, self.drive.speed, self.drive.turn_rate, &self.arm);
-        self.physics.place_arm(&self.robot.arm_points);
+        let (time, step) = (self.time(), self.step);
+        for (index, spec) in self.scenario.robots().enumerate() {
+            let robot = &mut self.robots[index];
+            let pose = self.physics.robot_pose(index).unwrap_or(robot.state.pose);
+            let pose = Pose { heading: wrap(pose.heading), ..pose };
+            robot.state = robot_state(spec, pose, robot.drive.speed, robot.drive.turn_rate, &robot.arm);
+            self.physics.place_arm(index, &robot.state.arm_points);
+        }
         self.detect_contacts();
         self.speak();
-        if self.arm_log.len() == ARM_LOG {
-            self.arm_log.pop_front();
+        for robot in &mut self.robots {
+            if robot.arm_log.len() == ARM_LOG {
+                robot.arm_log.pop_front();
+            }
+            let entry =
+                ArmLogEntry { time, step, joints: robot.state.arm.clone(), commands: robot.arm.commands().to_vec() };
+            robot.arm_log.push_back(entry);
         }
-        let entry = ArmLogEntry {
-            time: self.time(),
-            step: self.step,
-            joints: self.robot.arm.clone(),
-            commands: self.arm.commands().to_vec(),
-        };
-        self.arm_log.push_back(entry);
     }
 
     /// Steps until `seconds` have passed.
@@ -391,8 +490,12 @@ impl World {
     pub fn sample(&self) -> Sample {
         Sample {
             time: self.time(),
-            robot: self.robot.pose,
-            arm: self.robot.arm_points.clone(),
+            robot: self.robot().pose,
+            arm: self.robot().arm_points.clone(),
+            other_robots: self.robots[1..]
+                .iter()
+                .map(|r| RobotSample { pose: r.state.pose, arm: r.state.arm_points.clone() })
+                .collect(),
             people: self
                 .people
                 .iter()
@@ -429,12 +532,14 @@ impl World {
             } else if !should && is {
                 self.people[id].activity = Activity::Absent;
                 self.physics.set_present(id, false);
-                let (body, arm) = std::mem::take(&mut self.touching[id]);
-                if body {
-                    self.push(Event::Released { person: id, part: BodyPart::Body });
-                }
-                if arm {
-                    self.push(Event::Released { person: id, part: BodyPart::Arm });
+                for robot in 0..self.robots.len() {
+                    let (body, arm) = std::mem::take(&mut self.robots[robot].touching[id]);
+                    if body {
+                        self.push_about(robot, Event::Released { person: id, part: BodyPart::Body });
+                    }
+                    if arm {
+                        self.push_about(robot, Event::Released { person: id, part: BodyPart::Arm });
+                    }
                 }
                 self.push(Event::Left { person: id });
             }
@@ -469,9 +574,9 @@ impl World {
                 time: now,
                 me: Pose { position: person.position, heading: person.body_heading },
                 velocity: person.velocity,
-                robot: self.robot.pose,
-                arm: &self.robot.arm_points,
-                touching_arm: self.touching[id].1,
+                robot: self.robots[0].state.pose,
+                arm: &self.robots[0].state.arm_points,
+                touching_arm: self.robots[0].touching[id].1,
                 robot_lines: &self.robot_lines,
                 map: &self.map,
                 radius: person.radius,
@@ -485,12 +590,17 @@ impl World {
 
     /// Moves every present person one step by the social-force model.
     fn walk(&mut self, intents: &[Option<Intent>]) {
-        let robot = Walker {
-            position: self.robot.pose.position,
-            velocity: self.robot.pose.forward() * self.drive.speed,
-            radius: self.robot.radius,
-            weight: 1.0,
-        };
+        // every robot pushes people as the first does
+        let robots: Vec<Walker> = self
+            .robots
+            .iter()
+            .map(|r| Walker {
+                position: r.state.pose.position,
+                velocity: r.state.pose.forward() * r.drive.speed,
+                radius: r.state.radius,
+                weight: 1.0,
+            })
+            .collect();
         let walkers: Vec<Walker> = self
             .people
             .iter()
@@ -501,13 +611,13 @@ impl World {
                 weight: if p.present() { 1.0 } else { 0.0 },
             })
             .collect();
-        let mut others: Vec<Walker> = Vec::with_capacity(walkers.len() + 1);
+        let mut others: Vec<Walker> = Vec::with_capacity(walkers.len() + robots.len());
         for (id, intent) in intents.iter().enumerate() {
             let Some(intent) = intent else { continue };
             let spec = &self.scenario.people[id];
             others.clear();
             others.extend(walkers.iter().enumerate().filter(|&(j, w)| j != id && w.weight > 0.0).map(|(_, w)| *w));
-            others.push(Walker { weight: intent.robot_weight, ..robot });
+            others.extend(robots.iter().map(|robot| Walker { weight: intent.robot_weight, ..*robot }));
             let me = walkers[id];
             let desired = match intent.goal {
                 // A route's corner: keep walking speed through it.
@@ -563,14 +673,15 @@ impl World {
         }
     }
 
-    /// The pushes of the hands on the arm now: each touching hand presses on the nearest
-    /// point of the nearest link with `TOUCH_FORCE`, across the link and away from the
-    /// person's side of it, in the arm's mount frame.
-    fn arm_pushes(&self) -> Vec<Push> {
-        let points = &self.robot.arm_points;
-        let heading = self.robot.pose.heading;
+    /// The pushes of the hands on robot `robot`'s arm now: each touching hand presses on
+    /// the nearest point of the nearest link with `TOUCH_FORCE`, across the link and away
+    /// from the person's side of it, in the arm's mount frame.
+    fn arm_pushes(&self, robot: usize) -> Vec<Push> {
+        let robot = &self.robots[robot];
+        let points = &robot.state.arm_points;
+        let heading = robot.state.pose.heading;
         let mut out = Vec::new();
-        for (id, &(_, arm)) in self.touching.iter().enumerate() {
+        for (id, &(_, arm)) in robot.touching.iter().enumerate() {
             if !arm {
                 continue;
             }
@@ -601,17 +712,36 @@ impl World {
     }
 
     fn detect_contacts(&mut self) {
-        let bumped = self.physics.robot_touches_static();
-        if bumped && !self.bumped {
-            self.push(Event::Bumped);
+        for robot in 0..self.robots.len() {
+            self.detect_contacts_of(robot);
         }
-        self.bumped = bumped;
+        // a person touches as long as they touch any robot's arm
         for id in 0..self.people.len() {
             if !self.people[id].present() {
                 continue;
             }
-            let sensed = (self.physics.person_touches_robot(id), self.physics.person_touches_arm(id));
-            let last = &mut self.last_contact[id];
+            if self.robots.iter().any(|r| r.touching[id].1) {
+                self.people[id].activity = Activity::Touching;
+            } else if self.people[id].activity == Activity::Touching {
+                self.people[id].activity = Activity::Standing;
+            }
+        }
+    }
+
+    fn detect_contacts_of(&mut self, robot: usize) {
+        let bumped = self.physics.robot_touches_static(robot);
+        if bumped && !self.robots[robot].bumped {
+            self.push_about(robot, Event::Bumped);
+        }
+        self.robots[robot].bumped = bumped;
+        let step = self.step;
+        for id in 0..self.people.len() {
+            if !self.people[id].present() {
+                continue;
+            }
+            let sensed = (self.physics.person_touches_robot(robot, id), self.physics.person_touches_arm(robot, id));
+            let body = &mut self.robots[robot];
+            let last = &mut body.last_contact[id];
             if sensed.0 {
                 last.0 = self.step;
             }
@@ -620,21 +750,17 @@ impl World {
             }
             // A contact ends only after it has been gone for a moment, as a contact sensor
             // debounces: a hand on a moving arm loses and regains touch for a step or two.
-            let held = |sensed: bool, was: bool, last: u64| sensed || (was && self.step - last < RELEASE_STEPS);
-            let before = self.touching[id];
+            let held = |sensed: bool, was: bool, last: u64| sensed || (was && step - last < RELEASE_STEPS);
+            let last = *last;
+            let before = body.touching[id];
             let now = (held(sensed.0, before.0, last.0), held(sensed.1, before.1, last.1));
+            body.touching[id] = now;
             for (was, is, part) in [(before.0, now.0, BodyPart::Body), (before.1, now.1, BodyPart::Arm)] {
                 if is && !was {
-                    self.push(Event::Touched { person: id, part });
+                    self.push_about(robot, Event::Touched { person: id, part });
                 } else if was && !is {
-                    self.push(Event::Released { person: id, part });
+                    self.push_about(robot, Event::Released { person: id, part });
                 }
-            }
-            self.touching[id] = now;
-            if now.1 {
-                self.people[id].activity = Activity::Touching;
-            } else if self.people[id].activity == Activity::Touching {
-                self.people[id].activity = Activity::Standing;
             }
         }
     }
@@ -642,42 +768,46 @@ impl World {
     fn speak(&mut self) {
         let now = self.time();
         let lines = std::mem::take(&mut self.robot_lines);
+        let speakers = std::mem::take(&mut self.robot_line_speakers);
+        let mut heard = Vec::new();
         for id in 0..self.people.len() {
             if !self.people[id].present() {
                 continue;
             }
-            let offset = self.people[id].position - self.robot.pose.position;
-            let distance = offset.norm();
-            // People hear the robot as far as the robot hears them.
-            let hears = distance <= self.scenario.robot.earshot;
-            let said = self.minds[id].speak(&self.scenario.people[id], now, distance, hears, &lines);
-            self.minds[id].listen(&self.scenario.people[id], hears, &lines);
+            let at = self.people[id].position;
+            // People hear a robot as far as it hears them; `when_robot_within` is about the
+            // nearest robot.
+            let within: Vec<bool> = self
+                .robots
+                .iter()
+                .zip(self.scenario.robots())
+                .map(|(robot, spec)| (at - robot.state.pose.position).norm() <= spec.earshot)
+                .collect();
+            let distance =
+                self.robots.iter().map(|r| (at - r.state.pose.position).norm()).fold(f64::INFINITY, f64::min);
+            let hears = within.iter().any(|&w| w);
+            heard.clear();
+            heard.extend(lines.iter().zip(&speakers).filter(|(_, &robot)| within[robot]).map(|(line, _)| line.clone()));
+            let said = self.minds[id].speak(&self.scenario.people[id], now, distance, hears, &heard);
+            self.minds[id].listen(&self.scenario.people[id], hears, &heard);
             if self.minds[id].take_feint() {
                 self.push(Event::Feinted { person: id });
             }
             for text in said {
-                let bearing = wrap(offset.y.atan2(offset.x) - self.robot.pose.heading);
-                let (heard_bearing, loudness) =
-                    crate::sensors::microphone::measure(self.scenario.seed, self.step, id, distance, bearing);
-                self.utterances.push(Utterance {
-                    step: self.step,
-                    time: now,
-                    person: id,
-                    speaker: self.people[id].name.clone(),
-                    text: text.clone(),
-                    distance,
-                    bearing,
-                    heard_bearing,
-                    loudness,
-                });
+                self.record_utterance(id, text.clone());
                 self.push(Event::Said { person: id, text });
             }
         }
     }
 
-    /// One stable line for an event, e.g. `t=3.20s  alice says "Hello"`.
+    /// One stable line for an event, e.g. `t=3.20s  alice says "Hello"`. In a world of
+    /// several robots, a robot's event names it: `robot stool says "Hello"`.
     pub fn event_line(&self, event: &TimedEvent) -> String {
         let name = |id: usize| self.people.get(id).map_or("someone", |p| p.name.as_str());
+        let several = self.robots.len() > 1;
+        let robot = if several { format!("robot {}", self.robot_name(event.robot)) } else { "robot".to_string() };
+        let robots =
+            if several { format!("robot {}'s", self.robot_name(event.robot)) } else { "the robot's".to_string() };
         let what = match &event.event {
             Event::Appeared { person } => {
                 let p = self.scenario.people.get(*person).map(|s| s.start.position).unwrap_or_else(Point2::origin);
@@ -685,30 +815,34 @@ impl World {
             }
             Event::Left { person } => format!("{} leaves", name(*person)),
             Event::Said { person, text } => format!("{} says {:?}", name(*person), text),
-            Event::RobotSaid { text } => format!("robot says {text:?}"),
-            Event::Touched { person, part } => format!("{} touches the robot's {}", name(*person), part_name(*part)),
+            Event::RobotSaid { text } => format!("{robot} says {text:?}"),
+            Event::Touched { person, part } => format!("{} touches {robots} {}", name(*person), part_name(*part)),
             Event::Released { person, part } => {
-                format!("{} lets go of the robot's {}", name(*person), part_name(*part))
+                format!("{} lets go of {robots} {}", name(*person), part_name(*part))
             }
             Event::Feinted { person } => format!("{} reaches for the arm and turns back", name(*person)),
+            Event::Bumped if several => format!("{robot} bumps into a wall, an obstacle or a robot"),
             Event::Bumped => "robot bumps into a wall or obstacle".to_string(),
         };
         format!("t={:.2}s  {what}", event.time)
     }
 
-    /// A line with the robot's and every present person's pose, for traces that must
-    /// replay byte for byte.
+    /// A line with each robot's and every present person's pose, for traces that must
+    /// replay byte for byte. With several robots, each is named.
     pub fn state_line(&self) -> String {
-        let r = &self.robot;
-        let mut line = format!(
-            "t={:.2}s  robot ({:.4}, {:.4}, {:.2}°) v={:.3} arm={}",
-            self.time(),
-            r.pose.position.x,
-            r.pose.position.y,
-            r.pose.heading.to_degrees(),
-            r.speed,
-            r.arm.iter().map(|j| format!("{:.2}°", j.angle.to_degrees())).collect::<Vec<_>>().join(",")
-        );
+        let mut line = format!("t={:.2}s", self.time());
+        for (index, body) in self.robots.iter().enumerate() {
+            let r = &body.state;
+            let name = if self.robots.len() > 1 { self.robot_name(index) } else { "robot" };
+            line.push_str(&format!(
+                "  {name} ({:.4}, {:.4}, {:.2}°) v={:.3} arm={}",
+                r.pose.position.x,
+                r.pose.position.y,
+                r.pose.heading.to_degrees(),
+                r.speed,
+                r.arm.iter().map(|j| format!("{:.2}°", j.angle.to_degrees())).collect::<Vec<_>>().join(",")
+            ));
+        }
         for p in self.people.iter().filter(|p| p.present()) {
             line.push_str(&format!(
                 "  {} ({:.4}, {:.4}, {:.1}°)",
@@ -742,8 +876,7 @@ fn turn_towards(current: f64, target: f64, max_step: f64) -> f64 {
     wrap(current + wrap(target - current).clamp(-max_step, max_step))
 }
 
-fn robot_state(scenario: &Scenario, pose: Pose, speed: f64, turn_rate: f64, arm: &Arm) -> RobotState {
-    let spec = &scenario.robot;
+fn robot_state(spec: &crate::scenario::RobotSpec, pose: Pose, speed: f64, turn_rate: f64, arm: &Arm) -> RobotState {
     RobotState {
         pose,
         speed,
@@ -754,68 +887,135 @@ fn robot_state(scenario: &Scenario, pose: Pose, speed: f64, turn_rate: f64, arm:
     }
 }
 
-/// The robot's sensors, read from the world as it is now. Each reading's noise depends
-/// only on the seed and the step, so reading a sensor never changes the world.
+/// The robots' sensors, read from the world as it is now. Each reading's noise depends
+/// only on the seed, the robot and the step, so reading a sensor never changes the world.
+/// The plain readers are the first robot's; the `_of` readers take a robot's index (one
+/// that names no robot reads the first). Each robot's sensors meet the other robots as
+/// obstacles.
 impl World {
-    /// The range scan.
+    /// The first robot's range scan.
     pub fn scan(&self) -> crate::sensors::scan::Scan {
-        crate::sensors::scan::scan(
-            &self.physics,
-            &self.scenario.robot.scan,
-            &self.robot.pose,
-            self.scenario.seed,
-            self.step,
-        )
+        self.scan_of(0)
     }
 
-    /// What the camera sees now: faces, identity embeddings and body keypoints of the
-    /// people in view (walls and obstacles hide people; so do other people).
+    /// Robot `robot`'s range scan: walls, obstacles, people and the other robots.
+    pub fn scan_of(&self, robot: usize) -> crate::sensors::scan::Scan {
+        let robot = robot.min(self.robots.len() - 1);
+        let body = self.body(robot);
+        crate::sensors::scan::scan(&self.physics, robot, &self.spec(robot).scan, &body.state.pose, body.seed, self.step)
+    }
+
+    /// What the first robot's camera sees now: faces, identity embeddings and body
+    /// keypoints of the people in view (walls and obstacles hide people; so do other
+    /// people and other robots).
     pub fn camera(&self) -> crate::sensors::camera::CameraFrame {
+        self.camera_of(0)
+    }
+
+    /// [`World::camera`] for robot `robot`. Another robot hides what is behind it below
+    /// its own camera's height: a robot stands as tall as its camera.
+    pub fn camera_of(&self, robot: usize) -> crate::sensors::camera::CameraFrame {
         let map = &self.map;
+        let blocks = self.other_robots_than(robot);
+        let body = self.body(robot);
         crate::sensors::camera::observe(
-            &self.scenario.robot.camera,
-            &self.robot.pose,
+            &self.spec(robot).camera,
+            &body.state.pose,
             &self.people,
-            &|a, b| map.sight_clear(a, b),
-            self.scenario.seed,
+            &|a, b| map.sight_clear(a, b) && blocks.iter().all(|block| !blocks_sight(block, a, b)),
+            body.seed,
             self.step,
         )
     }
 
-    /// The arm's joints as their sensors read them now.
-    pub fn joint_reading(&self) -> crate::sensors::joints::JointReading {
-        crate::sensors::joints::read(&self.robot.arm, &self.scenario.robot.arm.noise, self.scenario.seed, self.step)
+    /// The robots other than `robot`, as its sensors meet them.
+    fn other_robots_than(&self, robot: usize) -> Vec<crate::sensors::grid::RobotBlock> {
+        self.robots
+            .iter()
+            .zip(self.scenario.robots())
+            .enumerate()
+            .filter(|&(i, _)| i != robot)
+            .map(|(_, (body, spec))| crate::sensors::grid::RobotBlock {
+                centre: body.state.pose.position,
+                radius: body.state.radius,
+                height: spec.camera.height,
+            })
+            .collect()
     }
 
-    /// The arm's joint states of the last 5 s as its sensors read them, one a physics step
-    /// (the start first), oldest first: each one's time, reading and the velocities
-    /// commanded during its step.
+    /// The first robot's arm's joints as their sensors read them now.
+    pub fn joint_reading(&self) -> crate::sensors::joints::JointReading {
+        self.joint_reading_of(0)
+    }
+
+    /// [`World::joint_reading`] for robot `robot`.
+    pub fn joint_reading_of(&self, robot: usize) -> crate::sensors::joints::JointReading {
+        let body = self.body(robot);
+        crate::sensors::joints::read(&body.state.arm, &self.spec(robot).arm.noise, body.seed, self.step)
+    }
+
+    /// The first robot's arm's joint states of the last 5 s as its sensors read them, one
+    /// a physics step (the start first), oldest first: each one's time, reading and the
+    /// velocities commanded during its step.
     pub fn arm_log(&self) -> impl Iterator<Item = (f64, crate::sensors::joints::JointReading, &[f64])> {
-        let noise = &self.scenario.robot.arm.noise;
-        self.arm_log.iter().map(move |entry| {
-            let reading = crate::sensors::joints::read(&entry.joints, noise, self.scenario.seed, entry.step);
+        self.arm_log_of(0)
+    }
+
+    /// [`World::arm_log`] for robot `robot`.
+    pub fn arm_log_of(
+        &self,
+        robot: usize,
+    ) -> impl Iterator<Item = (f64, crate::sensors::joints::JointReading, &[f64])> {
+        let noise = &self.spec(robot).arm.noise;
+        let body = self.body(robot);
+        body.arm_log.iter().map(move |entry| {
+            let reading = crate::sensors::joints::read(&entry.joints, noise, body.seed, entry.step);
             (entry.time, reading, entry.commands.as_slice())
         })
     }
 
-    /// The velocities the arm's servos were last told, rad/s, one per joint: what the
-    /// robot itself commanded, known without a sensor.
+    /// The velocities the first robot's arm's servos were last told, rad/s, one per joint:
+    /// what the robot itself commanded, known without a sensor.
     pub fn arm_commands(&self) -> &[f64] {
-        self.arm.commands()
+        self.arm_commands_of(0)
     }
 
-    /// The depth grid ahead of the robot.
+    /// [`World::arm_commands`] for robot `robot`.
+    pub fn arm_commands_of(&self, robot: usize) -> &[f64] {
+        self.body(robot).arm.commands()
+    }
+
+    /// The depth grid ahead of the first robot.
     pub fn local_grid(&self) -> crate::sensors::grid::LocalGrid {
+        self.local_grid_of(0)
+    }
+
+    /// The depth grid ahead of robot `robot`, the other robots in it.
+    pub fn local_grid_of(&self, robot: usize) -> crate::sensors::grid::LocalGrid {
         let hands: Vec<Point2<f64>> = self.people.iter().map(hand_position).collect();
+        let blocks = self.other_robots_than(robot);
+        let body = self.body(robot);
         crate::sensors::grid::local_grid(
             &self.map,
             &self.people,
             &hands,
-            &self.robot.arm_points,
-            &self.scenario.robot.grid,
-            &self.robot.pose,
-            self.scenario.seed,
+            &body.state.arm_points,
+            &blocks,
+            &self.spec(robot).grid,
+            &body.state.pose,
+            body.seed,
             self.step,
         )
     }
+}
+
+/// Whether a robot standing at `block` hides `b` from `a` (points in space, z up): the sight
+/// line passes within its radius at a height below its top.
+fn blocks_sight(block: &crate::sensors::grid::RobotBlock, a: nalgebra::Point3<f64>, b: nalgebra::Point3<f64>) -> bool {
+    let (a2, b2) = (Point2::new(a.x, a.y), Point2::new(b.x, b.y));
+    let ab = b2 - a2;
+    let length = ab.norm_squared();
+    let t = if length > 1e-12 { ((block.centre - a2).dot(&ab) / length).clamp(0.0, 1.0) } else { 0.0 };
+    let nearest = a2 + ab * t;
+    (nearest - block.centre).norm() < block.radius && a.z + t * (b.z - a.z) < block.height
 }

@@ -156,6 +156,7 @@ fn room(obstacles: Vec<Obstacle>, walls: Vec<Wall>) -> StaticMap {
         places: vec![],
         robot: RobotSpec { start: in_the_room(), ..RobotSpec::default() },
         people: vec![],
+        other_robots: vec![],
         people_ignore_robot: false,
         commands: vec![],
     })

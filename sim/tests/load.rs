@@ -179,6 +179,7 @@ fn a_minimal_world_takes_every_default() {
         // No place `home`: the map's centre, facing +x.
         robot: RobotSpec { start: Pose::new(5.0, 5.0, 0.0), ..RobotSpec::default() },
         people: vec![],
+        other_robots: vec![],
         people_ignore_robot: false,
         commands: vec![],
     };

@@ -73,6 +73,7 @@ fn hall() -> Scenario {
         ],
         robot: RobotSpec { start: Pose::new(2.0, 2.0, 0.0), ..RobotSpec::default() },
         people: vec![person("alice", (3.0, 1.0)), bob],
+        other_robots: vec![],
         people_ignore_robot: false,
         commands: Vec::new(),
     }
@@ -86,9 +87,9 @@ fn hall_run() -> Recording {
         let arm = vec![robot.to_world(Vector2::new(0.1, -0.2)), robot.to_world(Vector2::new(0.7, -0.2))];
         let alice = Some(Pose::new(3.0 + t, 1.0, 0.0));
         let bob = (4.0..8.0).contains(&t).then(|| Pose::new(15.0 - (t - 4.0), 8.0 - (t - 4.0), -2.4));
-        samples.push(Sample { time: t, robot, arm, people: vec![alice, bob] });
+        samples.push(Sample { time: t, robot, arm, people: vec![alice, bob], other_robots: vec![] });
     }
-    let event = |step: u64, event: Event| TimedEvent { step, time: step as f64 / 50.0, event };
+    let event = |step: u64, event: Event| TimedEvent { step, time: step as f64 / 50.0, event, robot: 0 };
     Recording {
         interval: 0.1,
         samples,

@@ -780,6 +780,7 @@ mod tests {
             places: vec![],
             robot: RobotSpec { start: Pose::new(1.0, 1.0, 0.0), ..RobotSpec::default() },
             people: vec![],
+            other_robots: vec![],
             people_ignore_robot: false,
             commands: vec![],
         }

@@ -171,6 +171,7 @@ mod tests {
             places: vec![],
             robot: RobotSpec::default(),
             people: vec![],
+            other_robots: vec![],
             people_ignore_robot: false,
             commands: vec![],
         })

@@ -25,6 +25,8 @@ pub struct WorldFile {
     pub obstacles: Option<Vec<ObstacleFile>>,
     pub places: Option<Vec<PlaceFile>>,
     pub robot: Option<RobotFile>,
+    /// Several robots, each named; not with `robot`.
+    pub robots: Option<Vec<NamedRobotFile>>,
     pub people: Option<Vec<PersonFile>>,
     pub people_ignore_robot: Option<bool>,
     pub commands: Option<Vec<CommandFile>>,
@@ -90,6 +92,60 @@ pub struct RobotFile {
     pub scan: Option<ScanFile>,
     pub grid: Option<GridFile>,
     pub arm: Option<ArmFile>,
+}
+
+/// One robot of `robots:`: a name and every field of `robot:`. The fields are written out
+/// rather than `#[serde(flatten)]`ed, because serde refuses unknown fields only without
+/// flattening, and a misspelt field must be an error with its place.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NamedRobotFile {
+    pub name: String,
+    pub start: Option<Start>,
+    pub radius: Option<f64>,
+    pub max_speed: Option<f64>,
+    pub max_turn_rate: Option<f64>,
+    pub max_accel: Option<f64>,
+    pub max_turn_accel: Option<f64>,
+    pub earshot: Option<f64>,
+    pub camera: Option<CameraFile>,
+    pub scan: Option<ScanFile>,
+    pub grid: Option<GridFile>,
+    pub arm: Option<ArmFile>,
+}
+
+impl NamedRobotFile {
+    /// Its name, and the rest as `robot:` would give it.
+    pub fn split(self) -> (String, RobotFile) {
+        let NamedRobotFile {
+            name,
+            start,
+            radius,
+            max_speed,
+            max_turn_rate,
+            max_accel,
+            max_turn_accel,
+            earshot,
+            camera,
+            scan,
+            grid,
+            arm,
+        } = self;
+        let robot = RobotFile {
+            start,
+            radius,
+            max_speed,
+            max_turn_rate,
+            max_accel,
+            max_turn_accel,
+            earshot,
+            camera,
+            scan,
+            grid,
+            arm,
+        };
+        (name, robot)
+    }
 }
 
 #[derive(Debug, Default, Deserialize)]

@@ -13,6 +13,18 @@ use crate::state::{Activity, PersonState, RobotState};
 /// The map framed in `+-|`, fitting in `cols` × `rows` characters, then legend lines no
 /// wider than `cols` (at least 40).
 pub fn ascii(scenario: &Scenario, robot: &RobotState, people: &[PersonState], cols: usize, rows: usize) -> String {
+    ascii_robots(scenario, &[robot], people, cols, rows)
+}
+
+/// [`ascii`] with every robot of the world (the first first), each drawn alike; with
+/// several, the legend names each.
+pub fn ascii_robots(
+    scenario: &Scenario,
+    robots: &[&RobotState],
+    people: &[PersonState],
+    cols: usize,
+    rows: usize,
+) -> String {
     let size_x = if scenario.size.x.is_finite() && scenario.size.x > 0.0 { scenario.size.x } else { 1.0 };
     let size_y = if scenario.size.y.is_finite() && scenario.size.y > 0.0 { scenario.size.y } else { 1.0 };
     let inner_cols = cols.saturating_sub(2).max(1);
@@ -67,10 +79,12 @@ pub fn ascii(scenario: &Scenario, robot: &RobotState, people: &[PersonState], co
     for person in people.iter().filter(|p| p.present()) {
         grid.mark(&mut cells, person.position, person_char(person.id));
     }
-    if grid.cell(robot.arm_tip()) != grid.cell(robot.pose.position) {
-        grid.mark(&mut cells, robot.arm_tip(), '*');
+    for robot in robots {
+        if grid.cell(robot.arm_tip()) != grid.cell(robot.pose.position) {
+            grid.mark(&mut cells, robot.arm_tip(), '*');
+        }
+        grid.mark(&mut cells, robot.pose.position, heading_char(robot.pose));
     }
-    grid.mark(&mut cells, robot.pose.position, heading_char(robot.pose));
 
     let mut out = String::with_capacity((grid.cols + 3) * (grid.rows + 6));
     let rule = format!("+{}+\n", "-".repeat(grid.cols));
@@ -83,17 +97,24 @@ pub fn ascii(scenario: &Scenario, robot: &RobotState, people: &[PersonState], co
     out.push_str(&rule);
 
     let width = cols.max(40);
-    let deg = stdx::angle::wrap(robot.pose.heading).to_degrees().round() as i64;
-    let mut first = vec![
-        format!(
-            "{} robot at ({:.1}, {:.1}) heading {deg} deg",
-            heading_char(robot.pose),
-            robot.pose.position.x,
-            robot.pose.position.y
-        ),
-        "* arm tip".to_owned(),
-        format!("1 col = {:.2} m", cell_w),
-    ];
+    let mut first: Vec<String> = robots
+        .iter()
+        .enumerate()
+        .map(|(index, robot)| {
+            let deg = stdx::angle::wrap(robot.pose.heading).to_degrees().round() as i64;
+            let name = match scenario.robot_at(index) {
+                Some(spec) if robots.len() > 1 => spec.name.as_str(),
+                Some(_) | None => "robot",
+            };
+            format!(
+                "{} {name} at ({:.1}, {:.1}) heading {deg} deg",
+                heading_char(robot.pose),
+                robot.pose.position.x,
+                robot.pose.position.y
+            )
+        })
+        .collect();
+    first.extend(["* arm tip".to_owned(), format!("1 col = {:.2} m", cell_w)]);
     if !scenario.walls.is_empty() {
         first.push("# wall".to_owned());
     }

@@ -16,7 +16,7 @@ mod png;
 mod scene;
 mod svg;
 
-pub use ascii::ascii;
+pub use ascii::{ascii, ascii_robots};
 pub use png::{picture_png, png, PngError};
 pub use scene::{pixel_of, Anchor, Cap, Item, Pen, Picture, Rgba};
 pub use svg::{picture_svg, svg};

@@ -634,54 +634,60 @@ fn paths(
     }
     out.push(Item::EndGroup);
 
-    out.push(Item::Group("robot"));
-    let radius = (scenario.robot.radius * frame.k).max(4.0 * u);
-    let (start, end) = match (samples.first(), samples.last()) {
-        (Some(first), Some(last)) => ((first.robot, first.arm.clone()), (last.robot, last.arm.clone())),
-        (Some(_), None) | (None, Some(_)) | (None, None) => {
-            let pose = scenario.robot.start;
-            let arm = &scenario.robot.arm;
-            let points = arm.points(&pose, &arm.start_angles());
-            ((pose, points.clone()), (pose, points))
+    // every robot alike, each its own group; named when there are several
+    let several = scenario.robot_count() > 1;
+    for (index, spec) in scenario.robots().enumerate() {
+        out.push(Item::Group("robot"));
+        let radius = (spec.radius * frame.k).max(4.0 * u);
+        let track: Vec<(Pose, &[Point2<f64>])> = samples.iter().filter_map(|s| robot_in(s, index)).collect();
+        let (start, end) = match (track.first(), track.last()) {
+            (Some(first), Some(last)) => ((first.0, first.1.to_vec()), (last.0, last.1.to_vec())),
+            (Some(_), None) | (None, Some(_)) | (None, None) => {
+                let pose = spec.start;
+                let arm = &spec.arm;
+                let points = arm.points(&pose, &arm.start_angles());
+                ((pose, points.clone()), (pose, points))
+            }
+        };
+        let mut path: Vec<(f64, f64)> = Vec::new();
+        for (pose, _) in &track {
+            push_thinned(&mut path, frame.px(pose.position));
         }
-    };
-    let mut path: Vec<(f64, f64)> = Vec::new();
-    for sample in samples {
-        push_thinned(&mut path, frame.px(sample.robot.position));
-    }
-    // Where the arm's tip went: a faint trail, an arc for a sweeping arm.
-    let mut trail: Vec<(f64, f64)> = Vec::new();
-    for sample in samples {
-        if let Some(tip) = sample.arm.last() {
-            push_thinned(&mut trail, frame.px(*tip));
+        // Where the arm's tip went: a faint trail, an arc for a sweeping arm.
+        let mut trail: Vec<(f64, f64)> = Vec::new();
+        for (_, arm) in &track {
+            if let Some(tip) = arm.last() {
+                push_thinned(&mut trail, frame.px(*tip));
+            }
         }
+        if trail.len() > 2 {
+            out.push(Item::Path {
+                points: trail,
+                closed: false,
+                fill: None,
+                pen: Some(Pen::new(ARM.alpha(120), 2.0 * u).dashed(3.0 * u, 3.0 * u)),
+            });
+        }
+        let moved = (end.0.position - start.0.position).norm() > 0.05 || path.len() > 2;
+        if path.len() > 1 && moved {
+            out.push(Item::Path {
+                points: path.clone(),
+                closed: false,
+                fill: None,
+                pen: Some(Pen::new(ROBOT.alpha(200), 2.5 * u).dashed(7.0 * u, 4.0 * u)),
+            });
+            arrows_along(out, &path, arrow_every, arrow_size, ROBOT);
+            robot_body(out, frame, start.0, &start.1, radius, 90, u);
+        }
+        robot_body(out, frame, end.0, &end.1, radius, 255, u);
+        let (sx, sy) = frame.px(start.0.position);
+        let (ex, ey) = frame.px(end.0.position);
+        placer.taken.push(Bounds::around(ex, ey, radius * 1.2));
+        placer.taken.push(Bounds::around(sx, sy, radius * 1.2));
+        let text = if several { spec.name.clone() } else { "robot".to_owned() };
+        labels.push(Label { text, color: ROBOT, border: Some(ROBOT), anchor: (sx, sy), gap: radius });
+        out.push(Item::EndGroup);
     }
-    if trail.len() > 2 {
-        out.push(Item::Path {
-            points: trail,
-            closed: false,
-            fill: None,
-            pen: Some(Pen::new(ARM.alpha(120), 2.0 * u).dashed(3.0 * u, 3.0 * u)),
-        });
-    }
-    let moved = (end.0.position - start.0.position).norm() > 0.05 || path.len() > 2;
-    if path.len() > 1 && moved {
-        out.push(Item::Path {
-            points: path.clone(),
-            closed: false,
-            fill: None,
-            pen: Some(Pen::new(ROBOT.alpha(200), 2.5 * u).dashed(7.0 * u, 4.0 * u)),
-        });
-        arrows_along(out, &path, arrow_every, arrow_size, ROBOT);
-        robot_body(out, frame, start.0, &start.1, radius, 90, u);
-    }
-    robot_body(out, frame, end.0, &end.1, radius, 255, u);
-    let (sx, sy) = frame.px(start.0.position);
-    let (ex, ey) = frame.px(end.0.position);
-    placer.taken.push(Bounds::around(ex, ey, radius * 1.2));
-    placer.taken.push(Bounds::around(sx, sy, radius * 1.2));
-    labels.push(Label { text: "robot".to_owned(), color: ROBOT, border: Some(ROBOT), anchor: (sx, sy), gap: radius });
-    out.push(Item::EndGroup);
 }
 
 /// Adds `p` unless it is within half a pixel of the last point: long runs sampled at 10 Hz
@@ -814,7 +820,8 @@ struct Tally {
 
 /// One marker with its label: consecutive repeats near one spot are folded into one.
 struct Mark {
-    key: (Option<usize>, MarkKind, String),
+    /// Who (a person, or `None` for a robot), what, its text, and which robot.
+    key: (Option<usize>, MarkKind, String, usize),
     at: Point2<f64>,
     count: usize,
 }
@@ -840,8 +847,9 @@ fn markers(
     sizes: &Sizes,
 ) -> Tally {
     let mut tally = Tally::default();
+    let several = scenario.robot_count() > 1;
     let mut marks: Vec<Mark> = Vec::new();
-    let mut add = |key: (Option<usize>, MarkKind, String), at: Point2<f64>, fold: f64| {
+    let mut add = |key: (Option<usize>, MarkKind, String, usize), at: Point2<f64>, fold: f64| {
         if let Some(mark) = marks.iter_mut().rev().find(|m| m.key == key && (m.at - at).norm() < fold) {
             mark.count += 1;
         } else {
@@ -853,19 +861,19 @@ fn markers(
             Event::Said { person, text } => {
                 tally.said += 1;
                 if let Some(pose) = person_at(samples, event.time, *person) {
-                    add((Some(*person), MarkKind::Speech, text.clone()), pose.position, 1.5);
+                    add((Some(*person), MarkKind::Speech, text.clone(), 0), pose.position, 1.5);
                 }
             }
             Event::RobotSaid { text } => {
                 tally.robot_said += 1;
-                if let Some((pose, _)) = robot_at(samples, event.time) {
-                    add((None, MarkKind::Speech, text.clone()), pose.position, 1.5);
+                if let Some((pose, _)) = robot_at(samples, event.time, event.robot) {
+                    add((None, MarkKind::Speech, text.clone(), event.robot), pose.position, 1.5);
                 }
             }
             Event::Touched { person, part } => {
                 tally.touches += 1;
                 let (Some(who), Some((robot, tip))) =
-                    (person_at(samples, event.time, *person), robot_at(samples, event.time))
+                    (person_at(samples, event.time, *person), robot_at(samples, event.time, event.robot))
                 else {
                     continue;
                 };
@@ -879,7 +887,8 @@ fn markers(
                         let d = who.position - robot.position;
                         let n = d.norm();
                         if n > 1e-9 {
-                            robot.position + d * (scenario.robot.radius / n)
+                            let radius = scenario.robot_at(event.robot).map_or(0.0, |r| r.radius);
+                            robot.position + d * (radius / n)
                         } else {
                             robot.position
                         }
@@ -889,17 +898,21 @@ fn markers(
                     BodyPart::Arm => "arm",
                     BodyPart::Body => "body",
                 };
-                add((Some(*person), MarkKind::Touch, part.to_owned()), at, 1.0);
+                let part = match scenario.robot_at(event.robot) {
+                    Some(robot) if several => format!("{}'s {part}", robot.name),
+                    Some(_) | None => part.to_owned(),
+                };
+                add((Some(*person), MarkKind::Touch, part, event.robot), at, 1.0);
             }
             Event::Feinted { person } => {
                 if let Some(who) = person_at(samples, event.time, *person) {
-                    add((Some(*person), MarkKind::Feint, String::new()), who.position, 1.0);
+                    add((Some(*person), MarkKind::Feint, String::new(), 0), who.position, 1.0);
                 }
             }
             Event::Bumped => {
                 tally.bumps += 1;
-                if let Some((pose, _)) = robot_at(samples, event.time) {
-                    add((None, MarkKind::Bump, String::new()), pose.position, 0.5);
+                if let Some((pose, _)) = robot_at(samples, event.time, event.robot) {
+                    add((None, MarkKind::Bump, String::new(), event.robot), pose.position, 0.5);
                 }
             }
             Event::Appeared { .. } | Event::Left { .. } | Event::Released { .. } => {}
@@ -911,9 +924,10 @@ fn markers(
     let u = sizes.u;
     for mark in &marks {
         let (x, y) = frame.px(mark.at);
-        let (who, kind, what) = &mark.key;
+        let (who, kind, what, robot) = &mark.key;
         let name = match who {
             Some(i) => scenario.people.get(*i).map_or("someone", |p| p.name.as_str()),
+            None if several => scenario.robot_at(*robot).map_or("robot", |r| r.name.as_str()),
             None => "robot",
         };
         let color = who.map_or(ROBOT, person_color);
@@ -945,7 +959,11 @@ fn markers(
             }
             MarkKind::Bump => {
                 bump_marker(out, (x, y), m);
-                format!("bump{times}")
+                if several {
+                    format!("{name} bumps{times}")
+                } else {
+                    format!("bump{times}")
+                }
             }
         };
         let (text_color, border) = match kind {
@@ -1027,17 +1045,25 @@ fn person_at(samples: &[&Sample], t: f64, i: usize) -> Option<Pose> {
     }
 }
 
-/// Where the robot and its arm (shoulder, joints, tip) were at time `t`, between samples.
-fn robot_at(samples: &[&Sample], t: f64) -> Option<(Pose, Vec<Point2<f64>>)> {
+/// Robot `index`'s pose and arm in one sample (0 the first robot).
+fn robot_in(sample: &Sample, index: usize) -> Option<(Pose, &[Point2<f64>])> {
+    match index {
+        0 => Some((sample.robot, sample.arm.as_slice())),
+        _ => sample.other_robots.get(index - 1).map(|r| (r.pose, r.arm.as_slice())),
+    }
+}
+
+/// Where robot `index` and its arm (shoulder, joints, tip) were at time `t`, between
+/// samples.
+fn robot_at(samples: &[&Sample], t: f64, index: usize) -> Option<(Pose, Vec<Point2<f64>>)> {
     let (a, b) = around(samples, t)?;
-    let sa = samples[a];
-    match b {
-        Some(b) => {
-            let sb = samples[b];
-            let f = fraction(sa, sb, t);
-            let arm = sa.arm.iter().zip(&sb.arm).map(|(pa, pb)| pa + (pb - pa) * f).collect();
-            Some((lerp_pose(sa.robot, sb.robot, f), arm))
+    let (pa, arm_a) = robot_in(samples[a], index)?;
+    match b.and_then(|b| Some((b, robot_in(samples[b], index)?))) {
+        Some((b, (pb, arm_b))) => {
+            let f = fraction(samples[a], samples[b], t);
+            let arm = arm_a.iter().zip(arm_b).map(|(pa, pb)| pa + (pb - pa) * f).collect();
+            Some((lerp_pose(pa, pb, f), arm))
         }
-        None => Some((sa.robot, sa.arm.clone())),
+        None => Some((pa, arm_a.to_vec())),
     }
 }

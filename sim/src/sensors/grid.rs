@@ -45,16 +45,26 @@ pub const ARM_HEIGHT: f64 = 0.9;
 /// Half the width a reaching arm or the robot's arm shows, metres.
 const LIMB_HALF_WIDTH: f64 = 0.04;
 
+/// Another robot as the sensors of one robot meet it: a disc standing `height` tall.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RobotBlock {
+    pub centre: Point2<f64>,
+    pub radius: f64,
+    pub height: f64,
+}
+
 /// Samples the grid ahead of `pose`. People count as tall as they are, and an arm they
 /// reach out with shows from their body to their hand at shoulder height; the robot's own
 /// arm (`arm`: its shoulder, joints and tip) shows at `ARM_HEIGHT`, as a depth camera on
-/// the robot sees it. Anything outside the map reads as wall.
+/// the robot sees it; other robots (`robots`) stand as tall as they are. Anything outside
+/// the map reads as wall.
 #[allow(clippy::too_many_arguments, reason = "the world's parts a grid sees, each once")]
 pub fn local_grid(
     map: &StaticMap,
     people: &[PersonState],
     hands: &[Point2<f64>],
     arm: &[Point2<f64>],
+    robots: &[RobotBlock],
     spec: &GridSpec,
     pose: &Pose,
     seed: u64,
@@ -84,6 +94,11 @@ pub fn local_grid(
                     height = height.max(person.height);
                 } else if person.reach > 0.05 && distance_to_segment(world, person.position, *hand) <= LIMB_HALF_WIDTH {
                     height = height.max(person.height * REACH_HEIGHT);
+                }
+            }
+            for robot in robots {
+                if (robot.centre - world).norm() <= robot.radius {
+                    height = height.max(robot.height);
                 }
             }
             if arm.windows(2).any(|ends| distance_to_segment(world, ends[0], ends[1]) <= LIMB_HALF_WIDTH) {

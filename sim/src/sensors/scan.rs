@@ -1,7 +1,7 @@
 //! The planar range scanner: rays from the robot's centre over its field of view.
 //!
-//! Rays are cast through rapier against walls, obstacles and people (the robot's own body,
-//! arm and hands are not seen). A ray with no return within range reads `+inf`, as ROS's
+//! Rays are cast through rapier against walls, obstacles, people and other robots (the
+//! robot's own body, arms and hands are not seen). A ray with no return within range reads `+inf`, as ROS's
 //! REP 117 asks, so "nothing there" is never confused with "something at max range".
 
 use crate::geometry::{Pose, Vector2};
@@ -37,8 +37,8 @@ impl Scan {
     }
 }
 
-/// Sweeps the scanner from `pose` with noise drawn for `(seed, step)`.
-pub fn scan(physics: &Physics, spec: &ScanSpec, pose: &Pose, seed: u64, step: u64) -> Scan {
+/// Sweeps robot `robot`'s scanner from `pose` with noise drawn for `(seed, step)`.
+pub fn scan(physics: &Physics, robot: usize, spec: &ScanSpec, pose: &Pose, seed: u64, step: u64) -> Scan {
     let rays = spec.rays.max(1) as usize;
     // A full circle would cast its first and last ray the same way: space those by fov/rays.
     let full_circle = spec.fov >= std::f64::consts::TAU - 1e-9;
@@ -52,7 +52,7 @@ pub fn scan(physics: &Physics, spec: &ScanSpec, pose: &Pose, seed: u64, step: u6
             let heading = pose.heading + bearing;
             let direction = Vector2::new(heading.cos(), heading.sin());
             let noise = rng.gaussian() * spec.noise;
-            match physics.cast_ray(pose.position, direction, spec.range) {
+            match physics.cast_ray(robot, pose.position, direction, spec.range) {
                 Some(d) => ((d + noise).clamp(0.0, spec.range)) as f32,
                 None => f32::INFINITY,
             }

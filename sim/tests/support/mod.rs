@@ -27,6 +27,7 @@ pub fn room() -> Scenario {
         places: vec![Place { name: "cafe".into(), at: Point2::new(15.0, 5.0), heading: None, radius: 0.5 }],
         robot: RobotSpec { start: Pose::new(5.0, 5.0, 0.0), ..RobotSpec::default() },
         people: vec![],
+        other_robots: vec![],
         people_ignore_robot: false,
         commands: vec![],
     }

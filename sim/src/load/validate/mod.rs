@@ -12,7 +12,7 @@ mod robot;
 use super::file::{WorldFile, Xy};
 use super::locate::{Aim, FieldPath};
 use crate::geometry::{Point2, Vector2};
-use crate::scenario::{Obstacle, Place, Scenario, TimedCommand, Wall};
+use crate::scenario::{Obstacle, Place, RobotSpec, Scenario, TimedCommand, Wall};
 use std::collections::HashMap;
 use std::path::Path;
 
@@ -274,7 +274,44 @@ impl Cx {
             places.iter().enumerate().map(|(i, p)| (p.name.as_str(), root.key("places").index(i).key("name"))),
         );
 
-        let robot = self.robot(&root.key("robot"), file.robot.unwrap_or_default(), &places, &solids);
+        let mut robots = match (file.robot, file.robots) {
+            (robot, None) => {
+                vec![self.robot(&root.key("robot"), robot.unwrap_or_default(), &places, &solids)]
+            }
+            (one, Some(many)) => {
+                if one.is_some() {
+                    self.problem(
+                        &root.key("robots"),
+                        "a world gives either `robot` or `robots`, not both",
+                        Some("move the `robot:` fields into an entry of `robots:` with a `name`".into()),
+                    );
+                }
+                if many.is_empty() {
+                    self.problem(
+                        &root.key("robots"),
+                        "`robots` lists no robot",
+                        Some("give at least one, each with a `name`; or leave `robots` out for one robot".into()),
+                    );
+                }
+                let named: Vec<RobotSpec> = many
+                    .into_iter()
+                    .enumerate()
+                    .map(|(i, named)| {
+                        let path = root.key("robots").index(i);
+                        let (name, robot) = named.split();
+                        self.name(&path.key("name"), &name);
+                        RobotSpec { name, ..self.robot(&path, robot, &places, &solids) }
+                    })
+                    .collect();
+                self.unique(
+                    "robots",
+                    named.iter().enumerate().map(|(i, r)| (r.name.as_str(), root.key("robots").index(i).key("name"))),
+                );
+                named
+            }
+        };
+        let other_robots = if robots.len() > 1 { robots.split_off(1) } else { Vec::new() };
+        let robot = robots.pop().unwrap_or_default();
 
         let mut people = Vec::new();
         for (i, person) in file.people.unwrap_or_default().into_iter().enumerate() {
@@ -298,7 +335,7 @@ impl Cx {
         // Overlaps between bodies are checked once everything else is right: a world with
         // other mistakes would only repeat them (everyone at a defaulted spot, say).
         if self.problems.is_empty() {
-            self.no_overlaps(root, &robot, &people);
+            self.no_overlaps(root, &robot, &other_robots, &people);
         }
 
         Scenario {
@@ -312,6 +349,7 @@ impl Cx {
             obstacles,
             places,
             robot,
+            other_robots,
             people,
             people_ignore_robot: file.people_ignore_robot.unwrap_or(false),
             commands,

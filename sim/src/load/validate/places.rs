@@ -147,7 +147,27 @@ impl Cx {
 
     /// Nobody starts on top of the robot, or of someone who is there at the same time.
     /// People are bucketed by metre cells, so 40,000 people cost a few neighbours each.
-    pub(super) fn no_overlaps(&mut self, root: &FieldPath, robot: &RobotSpec, people: &[PersonSpec]) {
+    pub(super) fn no_overlaps(
+        &mut self,
+        root: &FieldPath,
+        robot: &RobotSpec,
+        other_robots: &[RobotSpec],
+        people: &[PersonSpec],
+    ) {
+        // robots among themselves: each of `robots:` against those before it
+        let robots: Vec<&RobotSpec> = std::iter::once(robot).chain(other_robots).collect();
+        for (i, later) in robots.iter().enumerate().skip(1) {
+            if let Some(earlier) = robots[..i]
+                .iter()
+                .find(|earlier| (earlier.start.position - later.start.position).norm() < earlier.radius + later.radius)
+            {
+                self.problem(
+                    &root.key("robots").index(i).key("start"),
+                    format!("the robot `{}` starts on top of the robot `{}`", later.name, earlier.name),
+                    Some("give each robot of `robots:` its own `start`".into()),
+                );
+            }
+        }
         let placed = |p: &PersonSpec| !matches!(p.behaviour, Behaviour::Interaction { .. });
         // Two people clash at their starts when they appear within a second of each other,
         // or when the first stands where the second appears while still there; someone who
@@ -167,11 +187,16 @@ impl Cx {
                 continue;
             }
             let path = root.key("people").index(i).key("start");
-            let gap = (person.start.position - robot.start.position).norm();
-            if gap < person.radius + robot.radius {
+            let under =
+                robots.iter().find(|r| (person.start.position - r.start.position).norm() < person.radius + r.radius);
+            if let Some(robot) = under {
+                let gap = (person.start.position - robot.start.position).norm();
+                // a world of one robot says "the robot", as it always has
+                let which =
+                    if robots.len() == 1 { "the robot".to_string() } else { format!("the robot `{}`", robot.name) };
                 self.problem(
                     &path,
-                    format!("`{}` starts on top of the robot", person.name),
+                    format!("`{}` starts on top of {which}", person.name),
                     Some(format!("their centres are {gap:.2} m apart; they need {} m", person.radius + robot.radius)),
                 );
                 continue;

@@ -47,6 +47,7 @@ impl Cx {
             }
         };
         RobotSpec {
+            name: d.name,
             start,
             radius,
             max_speed: self.positive(&path.key("max_speed"), robot.max_speed, d.max_speed),
