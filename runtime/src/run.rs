@@ -92,6 +92,86 @@ pub fn run_with(
     RunSummary { status, ticks, time, faults: tree.faults() }
 }
 
+/// Several trees ticked together, one after another at each tick, as several robots in
+/// one world run their own trees: like [`run_with`] for each, with `between(next)` called
+/// once per tick for all of them. A tree that has finished is ticked no more; the run ends
+/// when every tree has finished, or at a limit (which halts what still runs). `on_events`
+/// gets each tree's index with its events. One summary per tree, in their order.
+pub fn run_many(
+    trees: &mut [Tree],
+    options: &RunOptions,
+    mut on_events: impl FnMut(usize, &Tree, Vec<Event>),
+    mut between: impl FnMut(Time),
+) -> Vec<RunSummary> {
+    let mut clock = SimClock::at_rate(options.hz);
+    let max_ticks = match (options.max_ticks, options.until) {
+        (Some(n), _) => n,
+        (None, Some(_)) => u64::MAX,
+        (None, None) => DEFAULT_MAX_TICKS,
+    };
+    let mut summaries: Vec<RunSummary> = trees
+        .iter()
+        .map(|tree| RunSummary { status: Status::Idle, ticks: 0, time: clock.now(), faults: tree.faults() })
+        .collect();
+    if max_ticks == 0 {
+        return summaries;
+    }
+    let mut ticks = 0;
+    loop {
+        let time = clock.now();
+        for (index, (tree, summary)) in trees.iter_mut().zip(&mut summaries).enumerate() {
+            if summary.status.is_finished() {
+                continue;
+            }
+            summary.status = tree.tick(&clock);
+            summary.ticks += 1;
+            summary.time = time;
+            let events = tree.take_events();
+            on_events(index, tree, events);
+        }
+        ticks += 1;
+        if summaries.iter().all(|s| s.status.is_finished()) || ticks >= max_ticks {
+            break;
+        }
+        clock.advance();
+        if options.until.is_some_and(|until| clock.now() > until) {
+            break;
+        }
+        between(clock.now());
+    }
+    for (index, (tree, summary)) in trees.iter_mut().zip(&mut summaries).enumerate() {
+        if summary.status == Status::Running {
+            tree.halt(&FixedClock(summary.time));
+            let events = tree.take_events();
+            on_events(index, tree, events);
+        }
+        summary.faults = tree.faults();
+    }
+    summaries
+}
+
+/// Several trees' summaries as one: FAILURE if any failed, else RUNNING if any still
+/// runs, else SUCCESS (IDLE when none ticked); the most ticks, the latest time, every
+/// fault.
+pub fn combined(summaries: &[RunSummary]) -> RunSummary {
+    let any = |status: Status| summaries.iter().any(|s| s.status == status);
+    let status = if any(Status::Failure) {
+        Status::Failure
+    } else if any(Status::Running) {
+        Status::Running
+    } else if any(Status::Idle) || summaries.is_empty() {
+        Status::Idle
+    } else {
+        Status::Success
+    };
+    RunSummary {
+        status,
+        ticks: summaries.iter().map(|s| s.ticks).max().unwrap_or(0),
+        time: summaries.iter().map(|s| s.time).max().unwrap_or_default(),
+        faults: summaries.iter().map(|s| s.faults).sum(),
+    }
+}
+
 /// A clock stopped at one time.
 pub struct FixedClock(pub Time);
 
