@@ -217,7 +217,8 @@ fn simulate_world(args: &Args) -> Result<Printed, SimError> {
         notes.push_str(&format!("wrote {frame_count} {frames} to {}\n", shown(dir)));
     }
     if args.ascii {
-        out.push_str(&render::ascii(world.scenario(), world.robot(), world.people(), 80, 32));
+        let robots: Vec<&sim::state::RobotState> = world.robots().collect();
+        out.push_str(&render::ascii_robots(world.scenario(), &robots, world.people(), 80, 32));
     }
     out.push_str(&summary(world.scenario(), &world, &recording));
     out.push('\n');

@@ -6,9 +6,15 @@
 //! own rate). The trace interleaves the tree's events with the world's (a person appears,
 //! speaks, touches), and each skill's completion carries the robot's pose.
 //!
+//! A world of several robots runs one tree per robot: `mission.yaml` names each robot's
+//! tree (and the world), or, without it, each robot's tree is `<its name>.tree` beside
+//! `world.yaml`. Each robot has its own skills, people tracker and blackboard; all trees
+//! tick at the same times, and the world is stepped once between ticks for all of them.
+//!
 //! This module sets a mission up (its files, its world, its program); `run` ticks it. The
 //! commands that run missions (`arbor run`, `arbor repl`) call it, never the other way.
 
+mod crew;
 pub mod generated;
 mod run;
 mod scratch_faces;
@@ -20,10 +26,11 @@ use std::sync::{Arc, Mutex};
 use runtime::{NodeId, Tree};
 use skills::perception::Perception;
 
-pub(crate) use self::run::{tree_line, world_lines};
+pub use self::crew::RobotTree;
+pub(crate) use self::run::{robot_tree_line, world_lines};
 pub use self::run::{MissionEnd, MissionOptions, Trace};
 pub(crate) use self::scratch_faces::ScratchFaces;
-pub(crate) use self::world::{lock, open_world, OpenWorld};
+pub(crate) use self::world::{lock, open_world, skills_over, OpenWorld};
 use crate::error_report::error_report;
 use crate::output::shown;
 use crate::program::{self, EntryFile, ProgramError};
@@ -31,14 +38,17 @@ use crate::report::Style;
 use crate::robot::WorldRobot;
 use crate::world_file::WorldFileError;
 
-/// The two files of a mission.
+/// The files of a mission.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Mission {
     /// The folder imports are resolved in.
     pub root: PathBuf,
-    /// The tree's file name within `root`.
+    /// The tree's file name within `root` (with several robots, the first robot's).
     pub tree: String,
     pub world: PathBuf,
+    /// With several robots, each robot's tree, as `mission.yaml` or the files name them;
+    /// empty for a mission of one robot, which runs `tree`.
+    pub robot_trees: Vec<RobotTree>,
 }
 
 impl Mission {
@@ -47,9 +57,16 @@ impl Mission {
     /// without a world: a run without the simulator.
     pub fn find(path: &Path, world: Option<&Path>) -> Result<Option<Mission>, MissionError> {
         if path.is_dir() {
+            if path.join(crew::MISSION_FILE).is_file() {
+                return crew::from_mission_file(path, world).map(Some);
+            }
             let tree = path.join("mission.tree");
             if !tree.is_file() {
-                return Err(MissionError::NoMissionTree(path.to_owned()));
+                // a world of several robots may give each its `<name>.tree` instead
+                return match crew::from_robot_files(path, world)? {
+                    Some(mission) => Ok(Some(mission)),
+                    None => Err(MissionError::NoMissionTree(path.to_owned())),
+                };
             }
             let world = match world {
                 Some(world) => world.to_owned(),
@@ -61,11 +78,16 @@ impl Mission {
                     world
                 }
             };
-            return Ok(Some(Mission { root: path.to_owned(), tree: "mission.tree".to_owned(), world }));
+            return Ok(Some(Mission {
+                root: path.to_owned(),
+                tree: "mission.tree".to_owned(),
+                world,
+                robot_trees: Vec::new(),
+            }));
         }
         let Some(world) = world else { return Ok(None) };
         let EntryFile { root, rel: tree, .. } = EntryFile::at(path);
-        Ok(Some(Mission { root, tree, world: world.to_owned() }))
+        Ok(Some(Mission { root, tree, world: world.to_owned(), robot_trees: Vec::new() }))
     }
 }
 
@@ -87,6 +109,18 @@ pub enum MissionError {
     MapTooLarge(sim::map::GridError),
     #[error(transparent)]
     Program(#[from] ProgramError),
+    /// `mission.yaml` cannot be read, or is not a mission.
+    #[error("`{}`: {message}", shown(.path))]
+    MissionFile { path: PathBuf, message: String },
+    /// `mission.yaml` names a robot the world does not hold.
+    #[error("`{}` names the robot `{robot}`, but the world has no robot of that name", shown(.path))]
+    UnknownRobot { path: PathBuf, robot: String, suggestion: Option<String>, known: Vec<String> },
+    /// A robot of the world has no tree to run.
+    #[error("the robot `{robot}` has no tree to run")]
+    NoRobotTree { robot: String, mission_file: bool },
+    /// One `mission.tree` for a world of several robots.
+    #[error("the world has {count} robots ({}), but `mission.tree` drives one", .names.join(", "))]
+    OneTreeForSeveral { count: usize, names: Vec<String> },
 }
 
 impl MissionError {
@@ -98,16 +132,39 @@ impl MissionError {
             MissionError::NoMissionTree(_)
             | MissionError::NoWorld(_)
             | MissionError::ScratchFaces(_)
-            | MissionError::MapTooLarge(_) => error_report(self, self.hint()),
+            | MissionError::MapTooLarge(_)
+            | MissionError::MissionFile { .. }
+            | MissionError::UnknownRobot { .. }
+            | MissionError::NoRobotTree { .. }
+            | MissionError::OneTreeForSeveral { .. } => error_report(self, self.hint().as_deref()),
         }
     }
 
-    fn hint(&self) -> Option<&'static str> {
+    fn hint(&self) -> Option<String> {
         match self {
             MissionError::NoMissionTree(_) => {
-                Some("a mission folder holds `mission.tree` and `world.yaml`; or run a `.tree` file")
+                Some("a mission folder holds `mission.tree` and `world.yaml`; or run a `.tree` file".to_owned())
             }
-            MissionError::NoWorld(_) => Some("add one, or name a world with `--world WORLD.yaml`"),
+            MissionError::NoWorld(_) => Some("add one, or name a world with `--world WORLD.yaml`".to_owned()),
+            MissionError::MissionFile { .. } => Some(format!(
+                "write `world: world.yaml` and `robots:` with one `name: file.tree` line per robot ({})",
+                "docs/WORLD.md, Missions of several robots"
+            )),
+            MissionError::UnknownRobot { suggestion: Some(name), .. } => Some(format!("did you mean `{name}`?")),
+            MissionError::UnknownRobot { suggestion: None, known, .. } => Some(format!(
+                "the world's robots are {}",
+                known.iter().map(|n| format!("`{n}`")).collect::<Vec<_>>().join(", ")
+            )),
+            MissionError::NoRobotTree { robot, mission_file: true } => {
+                Some(format!("add `{robot}: {robot}.tree` under `robots:` in `mission.yaml`"))
+            }
+            MissionError::NoRobotTree { robot, mission_file: false } => {
+                Some(format!("add `{robot}.tree` beside `world.yaml`, or a `mission.yaml` naming each robot's tree"))
+            }
+            MissionError::OneTreeForSeveral { .. } => Some(
+                "give each robot its tree: a `mission.yaml` with `robots:`, or one `<robot name>.tree` per robot"
+                    .to_owned(),
+            ),
             MissionError::World(_)
             | MissionError::ScratchFaces(_)
             | MissionError::MapTooLarge(_)
@@ -129,12 +186,10 @@ pub struct Setup {
     pub mocks: Option<Arc<runtime::mock::Mocks>>,
 }
 
-/// A mission ready to run: the compiled tree and the world behind it.
+/// A mission ready to run: the compiled tree (or each robot's) and the world behind it.
 pub struct Prepared {
-    tree: Tree,
+    robots: Robots,
     world: Arc<Mutex<WorldRobot>>,
-    /// The skills' people tracker, fed every tick.
-    perception: Arc<Perception>,
     /// The world file's scripted robot commands, which a mission does not carry out.
     pub ignored_commands: usize,
     /// Which intent model `classify_intent` uses, when the tree calls it.
@@ -155,6 +210,16 @@ impl Prepared {
     }
 }
 
+/// Who runs a prepared mission.
+enum Robots {
+    /// One robot, its tree and its skills' people tracker, fed every tick. (The tree is
+    /// boxed so that the enum is not the size of a tree.)
+    One { tree: Box<Tree>, perception: Arc<Perception> },
+    /// Several robots, each with its own tree and skills; the trees in the world's order
+    /// of robots, apart from the rest so that they can be ticked together.
+    Several { trees: Vec<Tree>, crew: Vec<crew::Member> },
+}
+
 /// Loads the world and the tree, registering the skills over the world. Warnings about the
 /// tree are printed on stderr in `style`, and the mission goes on.
 ///
@@ -162,11 +227,36 @@ impl Prepared {
 /// scratch copy of the world's, so that a run's enrolments do not change the next run
 /// (`Prepared::faces_note` says so).
 pub fn prepare(mission: &Mission, setup: &Setup, style: Style) -> Result<Prepared, MissionError> {
+    if !mission.robot_trees.is_empty() {
+        return crew::prepare(mission, setup, style);
+    }
     let OpenWorld { world, registry, intents, perception, scratch, ignored_commands } =
         open_world(&mission.world, setup)?;
+    let robots = lock(&world).world().scenario().robots().map(|r| r.name.clone()).collect::<Vec<_>>();
+    if robots.len() > 1 {
+        return Err(MissionError::OneTreeForSeveral { count: robots.len(), names: robots });
+    }
     let mut tree = program::prepare(&EntryFile::in_folder(&mission.root, &mission.tree), &registry, style)?;
     // `clock.hh_mm` reads the world's clock
     tree.set_start_of_day(lock(&world).world().time_of_day());
+    let intent_backend = intent_note(&tree, &registry, &intents, setup);
+    Ok(Prepared {
+        robots: Robots::One { tree: Box::new(tree), perception },
+        world,
+        ignored_commands,
+        intent_backend,
+        scratch,
+    })
+}
+
+/// When `tree` calls `classify_intent` (and no mock rule replaces it): loads the model its
+/// nodes will use, and says which.
+fn intent_note(
+    tree: &Tree,
+    registry: &runtime::Registry,
+    intents: &skills::dialogue::classify_intent::SharedModel,
+    setup: &Setup,
+) -> Option<String> {
     // a `classify_intent` that a mock rule replaces needs no model
     let mocked = |id: NodeId| {
         registry.mocks().is_some_and(|mocks| mocks.rules().any(|r| r.matches("classify_intent", &tree.path(id))))
@@ -174,11 +264,9 @@ pub fn prepare(mission: &Mission, setup: &Setup, style: Style) -> Result<Prepare
     let uses_intents = (0..tree.node_count())
         .map(|i| NodeId(i as u32))
         .any(|id| tree.skill_name(id) == Some("classify_intent") && !mocked(id));
-    // loads the model the tree's `classify_intent` nodes will use, and says which
-    let intent_backend = match (uses_intents, setup.intents) {
+    match (uses_intents, setup.intents) {
         (true, None) => Some(intents.note()),
         (true, Some(backend)) => Some(format!("intents: the {} model (--intents)", backend.name())),
         (false, _) => None,
-    };
-    Ok(Prepared { tree, world, perception, ignored_commands, intent_backend, scratch })
+    }
 }

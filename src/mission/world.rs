@@ -30,6 +30,37 @@ pub(crate) struct OpenWorld {
 /// the skills over it. Without `setup.faces`, enrolments go to a scratch copy of the
 /// world's face database.
 pub(crate) fn open_world(path: &Path, setup: &Setup) -> Result<OpenWorld, MissionError> {
+    let LoadedWorld { robot, scratch, ignored_commands } = load_world(path, setup)?;
+    let (world, shared) = robot.shared();
+    let (registry, intents, perception) = skills_over(shared, setup);
+    Ok(OpenWorld { world, registry, intents, perception, scratch, ignored_commands })
+}
+
+/// A world loaded for a run, behind the seam, before any skill is registered over it.
+pub(crate) struct LoadedWorld {
+    pub robot: WorldRobot,
+    pub scratch: Option<ScratchFaces>,
+    pub ignored_commands: usize,
+}
+
+/// Every skill in a registry of its own, the robot's over `robot`: what each robot of a
+/// run drives with. The intent model and the people tracker it made.
+pub(crate) fn skills_over(
+    robot: skills::robot::SharedRobot,
+    setup: &Setup,
+) -> (Registry, Arc<skills::dialogue::classify_intent::SharedModel>, Arc<Perception>) {
+    let mut registry = Registry::new();
+    skills::register_all(&mut registry);
+    let intents = skills::register_intents(&mut registry, setup.intents);
+    let perception = skills::register_robot(&mut registry, robot);
+    if let Some(mocks) = &setup.mocks {
+        registry.set_mocks(Arc::clone(mocks));
+    }
+    (registry, intents, perception)
+}
+
+/// Loads the world file `path` with `setup`'s seed and face database, behind the seam.
+pub(crate) fn load_world(path: &Path, setup: &Setup) -> Result<LoadedWorld, MissionError> {
     let mut scenario = crate::world_file::load(path)?;
     if let Some(seed) = setup.seed {
         scenario.seed = seed;
@@ -49,15 +80,7 @@ pub(crate) fn open_world(path: &Path, setup: &Setup) -> Result<OpenWorld, Missio
     // people who are there from the start are there for the first tick
     world.admit_people();
     let robot = WorldRobot::new(world).map_err(MissionError::MapTooLarge)?;
-    let (world, shared) = robot.shared();
-    let mut registry = Registry::new();
-    skills::register_all(&mut registry);
-    let intents = skills::register_intents(&mut registry, setup.intents);
-    let perception = skills::register_robot(&mut registry, shared);
-    if let Some(mocks) = &setup.mocks {
-        registry.set_mocks(Arc::clone(mocks));
-    }
-    Ok(OpenWorld { world, registry, intents, perception, scratch, ignored_commands })
+    Ok(LoadedWorld { robot, scratch, ignored_commands })
 }
 
 pub(crate) fn lock(world: &Mutex<WorldRobot>) -> MutexGuard<'_, WorldRobot> {

@@ -51,13 +51,21 @@ pub const COMMANDS: &[CommandHelp] = &[
     CommandHelp { name: "quit", usage: ":quit", summary: "leave (Ctrl-D too)" },
 ];
 
-/// `:help` and `:help TOPIC`.
-pub fn help(topic: &str, registry: &Registry) -> String {
+/// `:robot`, which `:help` lists only in a world of several robots (a world of one has
+/// nothing to choose).
+pub const ROBOT_COMMAND: CommandHelp = CommandHelp {
+    name: "robot",
+    usage: ":robot [NAME]",
+    summary: "the world's robots; with a name, typed nodes drive that one (the others stand idle)",
+};
+
+/// `:help` and `:help TOPIC`; `several_robots` lists `:robot` too.
+pub fn help(topic: &str, registry: &Registry, several_robots: bool) -> String {
     let topic = topic.trim().trim_start_matches(':');
     if topic.is_empty() {
-        return overview(registry);
+        return overview(registry, several_robots);
     }
-    if let Some(command) = COMMANDS.iter().find(|c| c.name == topic) {
+    if let Some(command) = COMMANDS.iter().chain([&ROBOT_COMMAND]).find(|c| c.name == topic) {
         return format!("{}\n  {}\n", command.usage, command.summary);
     }
     if let Some(spec) = registry.lookup(topic) {
@@ -81,13 +89,13 @@ pub fn help(topic: &str, registry: &Registry) -> String {
     format!("error: no help on `{topic}`\n  = hint: {hint}\n")
 }
 
-fn overview(registry: &Registry) -> String {
+fn overview(registry: &Registry, several_robots: bool) -> String {
     let mut text = String::from(
         "Type a node to check it, make it the active tree and tick it once:\n  sequence { say(text: \"Hello!\")  navigate(to: \"cafe\") }\n\
          Type an expression to see its value: `1 + 2`, `face.name`. Type `tree name { … }` to define a tree.\n\
          A line with an open `{` goes on to the next. Ctrl-C halts what runs, Ctrl-D leaves.\n\ncommands:\n",
     );
-    for command in COMMANDS {
+    for command in COMMANDS.iter().chain(several_robots.then_some(&ROBOT_COMMAND)) {
         text.push_str(&format!("  {:<18} {}\n", command.usage, command.summary));
     }
     for (category_name, kind) in [

@@ -23,8 +23,8 @@ use crate::output::{eprint_str, print_str};
 use crate::report::Style;
 use session::{OpenError, Opening, Session};
 
-/// The prompt, and the prompt of a continued line.
-const PROMPT: &str = "arbor> ";
+/// The prompt of a continued line (the prompt itself is `Session::prompt`, which names
+/// the robot typed nodes drive in a world of several).
 const MORE: &str = "  ...> ";
 
 /// Write, tick and inspect trees against a live world.
@@ -112,7 +112,7 @@ fn scripted_loop(session: &mut Session) -> ExitCode {
             }
             None => break,
         };
-        let prompt = if pending.is_empty() { PROMPT } else { MORE };
+        let prompt = if pending.is_empty() { session.prompt() } else { MORE.to_owned() };
         print_str(&format!("{prompt}{line}\n"));
         if !pending.is_empty() {
             pending.push('\n');
@@ -161,7 +161,7 @@ fn interactive_loop(session: &mut Session, interrupt: &AtomicBool, color: bool) 
         }
     }
     loop {
-        match editor.readline(PROMPT) {
+        match editor.readline(&session.prompt()) {
             Ok(line) => {
                 interrupt.store(false, Ordering::SeqCst);
                 let reply = session.handle(&line, &mut |t| {

@@ -12,7 +12,8 @@ impl Session {
     pub(super) fn command(&mut self, name: &str, rest: &str, out: &mut dyn FnMut(&str)) -> Reply {
         let text = match name {
             "quit" | "q" | "exit" => return Reply { text: String::new(), quit: true },
-            "help" | "h" | "?" => help::help(rest, &self.registry),
+            "help" | "h" | "?" => help::help(rest, &self.registry, self.several_robots()),
+            "robot" => self.choose_robot(rest, out),
             "load" | "l" => match rest {
                 "" => "error: `:load` needs a file: `:load trees/greet.tree`\n".to_owned(),
                 file => self.load(Path::new(file)),
@@ -66,7 +67,10 @@ impl Session {
             "check" => self.check(),
             "fmt" => self.fmt(),
             other => {
-                let hint = match lang::diag::did_you_mean(other, help::COMMANDS.iter().map(|c| c.name)) {
+                let hint = match lang::diag::did_you_mean(
+                    other,
+                    help::COMMANDS.iter().chain([&help::ROBOT_COMMAND]).map(|c| c.name),
+                ) {
                     Some(near) => format!("did you mean `:{near}`?"),
                     None => "`:help` lists the commands".to_owned(),
                 };

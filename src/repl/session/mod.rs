@@ -78,6 +78,11 @@ impl Active {
 struct WorldState {
     file: PathBuf,
     world: Arc<Mutex<WorldRobot>>,
+    /// Which robot typed nodes drive (0, the first, until `:robot` chooses another).
+    robot: usize,
+    /// The chosen robot's view of the world once `:robot` chose one; `None`: the skills
+    /// drive `world` itself, the first robot.
+    view: Option<Arc<Mutex<crate::robot::RobotView>>>,
     /// The skills' people tracker, fed every tick.
     perception: Arc<skills::perception::Perception>,
     /// World events already shown.
@@ -249,6 +254,15 @@ impl Session {
 
     fn is_node_name(&self, name: &str) -> bool {
         self.registry.lookup(name).is_some() || self.tree_names().iter().any(|t| t == name)
+    }
+
+    /// The prompt: `arbor> `, or in a world of several robots the one typed nodes drive,
+    /// `arbor [stool]> `.
+    pub fn prompt(&self) -> String {
+        match self.robot_label() {
+            Some(name) => format!("arbor [{name}]> "),
+            None => "arbor> ".to_owned(),
+        }
     }
 }
 

@@ -164,9 +164,12 @@ impl Session {
                 Some(world) => {
                     let mut robot = mission::lock(&world.world);
                     if let EventKind::Say(said) = &event.kind {
-                        robot.world_mut().apply(&Command::Say(said.clone()));
+                        robot.world_mut().apply_to(world.robot, &Command::Say(said.clone()));
                     }
-                    mission::tree_line(tree, event, &robot, Trace::Text)
+                    // with several robots, the line names the one driven
+                    let several = robot.world().robot_count() > 1;
+                    let name = several.then(|| robot.world().robot_name(world.robot).to_owned());
+                    mission::robot_tree_line(tree, event, robot.world(), world.robot, name.as_deref(), Trace::Text)
                 }
                 None => Some(tree.format_event(event)),
             };

@@ -27,9 +27,90 @@ impl Session {
             )
         };
         self.registry = registry;
-        self.world = Some(WorldState { file: file.to_owned(), world, perception, shown_events: 0, _scratch: scratch });
+        self.world = Some(WorldState {
+            file: file.to_owned(),
+            world,
+            robot: 0,
+            view: None,
+            perception,
+            shown_events: 0,
+            _scratch: scratch,
+        });
         self.now = Time::ZERO;
         Ok(line)
+    }
+
+    /// In a world of several robots, the name of the one typed nodes drive; `None` in a
+    /// world of one, or without a world.
+    pub(super) fn robot_label(&self) -> Option<String> {
+        let world = self.world.as_ref()?;
+        let robot = mission::lock(&world.world);
+        (robot.world().robot_count() > 1).then(|| robot.world().robot_name(world.robot).to_owned())
+    }
+
+    /// Whether the world holds several robots.
+    pub(super) fn several_robots(&self) -> bool {
+        self.world.as_ref().is_some_and(|w| mission::lock(&w.world).world().robot_count() > 1)
+    }
+
+    /// `:robot` (the robots, and which one typed nodes drive) and `:robot NAME` (drive
+    /// that one: its own skills and tracker; the active tree is halted and put away, as it
+    /// drove the robot before; the others stand idle).
+    pub(super) fn choose_robot(&mut self, name: &str, out: &mut dyn FnMut(&str)) -> String {
+        let Some(world) = &self.world else { return no_world() };
+        let names: Vec<String> =
+            mission::lock(&world.world).world().scenario().robots().map(|r| r.name.clone()).collect();
+        let chosen = world.robot;
+        if name.is_empty() {
+            let listed: Vec<String> = names
+                .iter()
+                .enumerate()
+                .map(|(i, n)| if i == chosen { format!("{n} (typed nodes drive it)") } else { n.clone() })
+                .collect();
+            return format!(
+                "robots: {}
+",
+                listed.join(", ")
+            );
+        }
+        let Some(index) = names.iter().position(|n| n == name) else {
+            let hint = match stdx::suggest::did_you_mean(name, names.iter().map(String::as_str)) {
+                Some(near) => format!("did you mean `{near}`?"),
+                None => format!("the world's robots are {}", names.join(", ")),
+            };
+            return format!(
+                "error: the world has no robot `{name}`
+  = hint: {hint}
+"
+            );
+        };
+        if index == chosen {
+            return format!(
+                "typed nodes already drive `{name}`
+"
+            );
+        }
+        let mut text = String::new();
+        if self.active.as_ref().is_some_and(|a| a.tree.status() == runtime::Status::Running) {
+            text.push_str(&self.halt(out));
+        }
+        self.active = None;
+        let Some(world) = &mut self.world else { return no_world() };
+        let Some(view) = crate::robot::WorldRobot::views(&world.world).into_iter().nth(index) else {
+            return format!(
+                "error: the world has no robot `{name}`
+"
+            );
+        };
+        let (view, shared) = view.shared();
+        let setup = Setup { seed: self.seed, faces: None, intents: self.intents, mocks: None };
+        let (registry, _, perception) = mission::skills_over(shared, &setup);
+        self.registry = registry;
+        world.perception = perception;
+        world.view = Some(view);
+        world.robot = index;
+        text.push_str(&format!("typed nodes now drive `{name}`; the other robots stand idle\n"));
+        text
     }
 
     /// Moves the session's clock one tick on, and the world with it; shows what happened
@@ -44,9 +125,13 @@ impl Session {
         while inner.time() < until {
             inner.step();
         }
-        // the tracker sees every tick's frame, whether or not a skill looks
-        world.perception.update(&*robot);
         drop(robot);
+        // the tracker sees every tick's frame, whether or not a skill looks; a robot's view
+        // locks the world itself
+        match &world.view {
+            Some(view) => world.perception.update(&*view.lock().unwrap_or_else(|poisoned| poisoned.into_inner())),
+            None => world.perception.update(&*mission::lock(&world.world)),
+        }
         self.show_world_events(out);
     }
 
@@ -97,7 +182,8 @@ impl Session {
         let robot = mission::lock(&world.world);
         let inner = robot.world();
         let mut text = format!("t={}\n", self.now);
-        text.push_str(&sim::render::ascii(inner.scenario(), inner.robot(), inner.people(), 72, 24));
+        let robots: Vec<&sim::state::RobotState> = inner.robots().collect();
+        text.push_str(&sim::render::ascii_robots(inner.scenario(), &robots, inner.people(), 72, 24));
         if !text.ends_with('\n') {
             text.push('\n');
         }
