@@ -169,7 +169,8 @@ fn arbor_run_runs_a_folder_of_two_robots_and_draws_both() {
 #[test]
 fn the_repl_drives_the_robot_chosen_and_says_which() {
     let dir = folder("repl", &[("world.yaml", WORLD)]);
-    let script = ":robot\n:robot chiar\n:robot chair\nsay(text: \"Hello from the chair\")\n:robot\n:quit\n";
+    let script =
+        ":robot\n:robot chiar\n:robot chair\nsay(text: \"Hello from the chair\")\n:robot\n:help robot\n:quit\n";
     let mut child = Command::new(env!("CARGO_BIN_EXE_arbor"))
         .args(["repl", "world.yaml"])
         .current_dir(&*dir)
@@ -189,4 +190,20 @@ fn the_repl_drives_the_robot_chosen_and_says_which() {
     assert!(stdout.contains("arbor [chair]> say(text: \"Hello from the chair\")\n"), "{stdout}");
     assert!(stdout.contains("t=0.00s [chair] #1 say \"Hello from the chair\""), "{stdout}");
     assert!(stdout.contains("robots: stool, chair (typed nodes drive it)\n"), "{stdout}");
+    assert!(
+        stdout.contains(":robot [NAME]\n  the world's robots; with a name, typed nodes drive that one"),
+        "{stdout}"
+    );
+}
+
+#[test]
+fn arbor_sim_names_the_robots_of_a_world_of_several() {
+    let world =
+        format!("{WORLD}commands:\n  - {{at: 0, drive: {{speed: 0.5}}}}\n  - {{at: 1, say: \"Coming through\"}}\n");
+    let dir = folder("sim", &[("world.yaml", &world)]);
+    let (code, stdout, stderr) = arbor_in(&dir, &["sim", "world.yaml", "--seconds", "2", "--ascii"]);
+    assert_eq!(code, Some(0), "{stderr}");
+    // the scripted commands drive the first robot
+    assert!(stdout.contains("t=1.00s  robot stool says \"Coming through\"\n"), "{stdout}");
+    assert!(stdout.contains("> stool at (") && stdout.contains("< chair at (9.0, 3.0) heading -180 deg"), "{stdout}");
 }

@@ -254,3 +254,55 @@ fn a_robots_words_name_it_in_a_world_of_several() {
     alone.apply(&Command::Say("Hi".into()));
     assert_eq!(alone.event_line(&alone.events()[0]), "t=0.00s  robot says \"Hi\"");
 }
+
+#[test]
+fn robots_collide_and_the_bump_names_the_robot() {
+    // the chair drives at the first robot, 2 m ahead of it, and is stopped by it
+    let mut world = World::new(with_chair(room(), Point2::new(7.0, 5.0)));
+    world.apply_to(1, &Command::Drive { v: 1.0, w: 0.0 });
+    world.run_for(4.0);
+    let chair = world.robot_at(1).expect("the chair").pose.position;
+    let first = world.robot().pose.position;
+    assert!((chair - first).norm() > 0.55, "the chair drove into the first robot: {chair:?}, {first:?}");
+    let bumps: Vec<String> =
+        world.events().iter().filter(|e| e.event == Event::Bumped).map(|e| world.event_line(e)).collect();
+    assert!(bumps.iter().any(|l| l.ends_with("robot chair bumps into a wall, an obstacle or a robot")), "{bumps:?}");
+}
+
+/// A person standing 4 m ahead of the first robot, facing it.
+fn ahead_of_the_first(scenario: Scenario) -> Scenario {
+    let mut scenario = scenario;
+    scenario.people.push(PersonSpec {
+        name: "eve".into(),
+        height: 1.7,
+        radius: 0.3,
+        face_seed: hash_name("eve"),
+        start: Pose::new(9.0, 5.0, std::f64::consts::PI),
+        appear: 0.0,
+        leave: None,
+        speed: 1.2,
+        behaviour: Behaviour::Stand { facing: arbor_sim::scenario::Facing::Robot },
+        speech: vec![],
+        touch: None,
+        follows: None,
+    });
+    scenario
+}
+
+/// How many of the person's keypoints the first robot's camera finds.
+fn keypoints_seen(scenario: Scenario) -> usize {
+    let mut world = World::new(scenario);
+    world.step();
+    let frame = world.camera_of(0);
+    frame.people.iter().map(|p| p.keypoints.iter().filter(|k| k[2] > 0.0).count()).sum()
+}
+
+#[test]
+fn another_robot_hides_what_is_behind_it_below_its_height() {
+    let open = keypoints_seen(ahead_of_the_first(room()));
+    let behind_the_chair = keypoints_seen(ahead_of_the_first(with_chair(room(), Point2::new(6.5, 5.0))));
+    assert!(open >= 12, "only {open} keypoints in the open");
+    // the chair, 1.2 m tall like its camera, hides her legs and hips but not her head
+    assert!(behind_the_chair < open, "{behind_the_chair} of {open} keypoints behind the chair");
+    assert!(behind_the_chair > 0, "the chair hides all of her");
+}
