@@ -9,13 +9,12 @@ use std::path::Path;
 
 fuzz_target!(|data: &[u8]| {
     let Ok(scenario) = sim::load::parse_world_bytes(data, Path::new("fuzz/world.yaml")) else { return };
-    let robot = &scenario.robot;
     let small = scenario.people.len() <= 40
         && scenario.size.x <= 200.0
         && scenario.size.y <= 200.0
         && scenario.physics_hz <= 200.0
-        && robot.scan.rays <= 1_000
-        && robot.grid.cells <= 128;
+        && scenario.robot_count() <= 8
+        && scenario.robots().all(|robot| robot.scan.rays <= 1_000 && robot.grid.cells <= 128);
     if !small {
         return;
     }
@@ -27,14 +26,17 @@ fuzz_target!(|data: &[u8]| {
     for p in world.people() {
         assert!(p.position.x.is_finite() && p.position.y.is_finite() && p.face_heading.is_finite(), "{p:?}");
     }
-    let frame = world.camera();
-    for view in &frame.people {
-        assert!(view.keypoints.iter().flatten().all(|x| x.is_finite()), "{view:?}");
+    // every robot's sensors, each meeting the others
+    for robot in 0..world.robot_count() {
+        let frame = world.camera_of(robot);
+        for view in &frame.people {
+            assert!(view.keypoints.iter().flatten().all(|x| x.is_finite()), "{view:?}");
+        }
+        let scan = world.scan_of(robot);
+        assert!(scan.ranges.iter().all(|r| !r.is_nan()));
+        let grid = world.local_grid_of(robot);
+        assert!(grid.heights.iter().all(|h| h.is_finite()));
     }
-    let scan = world.scan();
-    assert!(scan.ranges.iter().all(|r| !r.is_nan()));
-    let grid = world.local_grid();
-    assert!(grid.heights.iter().all(|h| h.is_finite()));
     let _ = world.occupancy(0.5);
     for event in world.events() {
         let _ = world.event_line(event);

@@ -285,7 +285,12 @@ impl World {
 
     /// The present person nearest the first robot, if anyone is there.
     pub fn nearest_person(&self) -> Option<usize> {
-        let robot = self.robot().pose.position;
+        self.nearest_person_to(0)
+    }
+
+    /// The present person nearest robot `robot`, if anyone is there.
+    pub fn nearest_person_to(&self, robot: usize) -> Option<usize> {
+        let robot = self.body(robot).state.pose.position;
         (0..self.people.len()).filter(|&id| self.people[id].present()).min_by(|&a, &b| {
             let d = |id: usize| (self.people[id].position - robot).norm();
             d(a).total_cmp(&d(b))

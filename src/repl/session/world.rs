@@ -152,16 +152,16 @@ impl Session {
             return "error: `:say` needs words: `:say Hello robot`\n".to_owned();
         }
         let Some(world) = &self.world else { return no_world() };
+        let chosen = world.robot;
         let mut robot = mission::lock(&world.world);
         let inner = robot.world_mut();
-        match inner.nearest_person() {
+        // the robot typed nodes drive is the one that listens
+        let me = inner.robot_at(chosen).unwrap_or(inner.robot()).pose.position;
+        match inner.nearest_person_to(chosen) {
             Some(person) => {
-                let (name, distance) = inner
-                    .people()
-                    .get(person)
-                    .map(|p| (p.name.clone(), (p.position - inner.robot().pose.position).norm()))
-                    .unwrap_or_default();
-                let earshot = inner.scenario().robot.earshot;
+                let (name, distance) =
+                    inner.people().get(person).map(|p| (p.name.clone(), (p.position - me).norm())).unwrap_or_default();
+                let earshot = inner.scenario().robot_at(chosen).unwrap_or(&inner.scenario().robot).earshot;
                 if !inner.say_as(person, text) {
                     return format!("error: {name} cannot speak now\n");
                 }
@@ -198,7 +198,10 @@ impl Session {
         if people.is_empty() {
             return "the robot tracks nobody now\n".to_owned();
         }
-        let me = mission::lock(&world.world).world().robot().pose.position;
+        let me = {
+            let robot = mission::lock(&world.world);
+            robot.world().robot_at(world.robot).unwrap_or(robot.world().robot()).pose.position
+        };
         people
             .iter()
             .map(|p| {
@@ -225,7 +228,7 @@ impl Session {
         let Some(world) = &self.world else { return no_world() };
         let robot = mission::lock(&world.world);
         let inner = robot.world();
-        let me = inner.robot().pose;
+        let me = inner.robot_at(world.robot).unwrap_or(inner.robot()).pose;
         let mut text = String::new();
         for person in inner.people() {
             if !person.present() {
