@@ -56,6 +56,10 @@ pub const SKILLS: &[Entry] = &[
     }),
     // goal
     Entry::robot(&goal::estimate_goal::ESTIMATE_GOAL, |s| Box::new(goal::estimate_goal::EstimateGoal::new(s.kit()))),
+    Entry::robot(&goal::detect_mood::DETECT_MOOD, |s| Box::new(goal::detect_mood::DetectMood::new(s.kit()))),
+    Entry::robot(&goal::reshape_intention::RESHAPE_INTENTION, |s| {
+        Box::new(goal::reshape_intention::ReshapeIntention::new(s.kit()))
+    }),
     // contact
     Entry::robot(&contact::anticipate_contact::ANTICIPATE_CONTACT, |s| {
         Box::new(contact::anticipate_contact::AnticipateContact::new(s.arm()))

@@ -309,6 +309,28 @@ impl GoalModel {
         &self.hmm
     }
 
+    /// Where people with intention `intention` walk, as the model learned it: its states'
+    /// emissions summed over headings, cell by cell, the states weighted equally.
+    pub fn density(&self, intention: usize) -> super::elastic::Density {
+        let o = &self.observation;
+        let (cells, sectors) = (o.columns() * o.rows(), o.sectors + 1);
+        let first: usize = self.phases[..intention.min(self.phases.len())].iter().sum();
+        let count = self.phases.get(intention).copied().unwrap_or(0);
+        let mut values = vec![0.0; cells];
+        for state in first..first + count {
+            for (symbol, &p) in
+                self.hmm.emission_table()[state * o.symbols()..(state + 1) * o.symbols()].iter().enumerate()
+            {
+                values[symbol / sectors] += p;
+            }
+        }
+        let total: f64 = values.iter().sum();
+        if total > 0.0 {
+            values.iter_mut().for_each(|v| *v /= total);
+        }
+        super::elastic::Density { columns: o.columns(), rows: o.rows(), cell: o.cell, values }
+    }
+
     /// Sums a belief over the hidden states into one probability per intention.
     pub fn per_intention(&self, belief: &[f64]) -> Vec<f64> {
         let mut first = 0;

@@ -1,0 +1,192 @@
+//! `reshape_intention(person, desired, goal, mood) -> move`: one move of a contextual
+//! robot that would change where a person is going, chosen by the elastic network
+//! (`elastic.rs`) and driven slowly.
+//!
+//! The person's current intention (`goal`, as `estimate_goal` read it) and the desired
+//! one each get a route from the person over the goal model's learned trajectories; the
+//! waypoint minimising the network's energy with the weights of the person's mood (`mood`,
+//! as `detect_mood` read it: suspicious roams by the current intention, confident leads
+//! along the desired one) is where the robot drives, at `speed`, keeping `standoff` from
+//! the person. It reads only the person's track, the robot's map, places and pose.
+
+use std::sync::Arc;
+
+use rhai::Map;
+use runtime::{Inputs, Skill, SkillContext, SkillError, Status};
+
+use super::elastic::{self, Weights, LEAD, ROAM};
+use crate::motion::kit::{drive_to_goal, stop_robot, MotionKit, Period};
+use crate::motion::navigator::{Goal, NavConfig, Navigator};
+use crate::motion::values::{rounded, PersonKey};
+use crate::robot;
+
+use lang::catalog::{Field, NodeSpec, PortSpec, PortType};
+
+/// Moves a contextual robot to reshape where a person is going.
+pub const RESHAPE_INTENTION: NodeSpec = NodeSpec {
+    inputs: &[
+        PortSpec::required("person", PortType::Person, "a person record, or a name or track id as text"),
+        PortSpec::required("desired", PortType::String, "the goal place the person should come to want (a place of the goal model)"),
+        PortSpec::optional("goal", PortType::String, r#""discovering""#, "where they are going now: `goal.label` from estimate_goal"),
+        PortSpec::optional("mood", PortType::String, r#""suspicious""#, "their mood: `mood.label` from detect_mood; suspicious roams by their current intention, confident leads"),
+        PortSpec::optional("speed", PortType::Float, "0.3", "the drive's top speed, m/s: slow, as an approach that raises curiosity must be"),
+        PortSpec::optional("standoff", PortType::Distance, "0.9m", "the least distance from the person's centre to the waypoint"),
+    ],
+    output: Some(PortType::Record("move")),
+    output_fields: MOVE_FIELDS,
+    description: "Moves a contextual robot so as to reshape where a person is going: an elastic network over the goal model's learned trajectories chooses a waypoint — near the person's current intention while they are suspicious (roam), ahead of them along the desired intention's route once confident (lead) — and the robot drives there slowly.\n\
+        - RUNNING while driving\n\
+        - SUCCESS on arriving at the waypoint, binding the move\n\
+        - FAILURE when the person is not tracked or the waypoint cannot be reached\n\
+        - halted: the robot stops",
+    example: "wait_for_person() -> visitor\nestimate_goal(person: visitor) -> goal\ndetect_mood(person: visitor) -> mood\nreshape_intention(person: visitor, desired: \"work table\", goal: goal.label, mood: mood.label) -> move\nsay(text: \"{move.mode} to {move.waypoint}\")",
+    ..NodeSpec::skill("reshape_intention")
+};
+
+/// The fields of a move record, bound by `reshape_intention(…) -> move`.
+pub const MOVE_FIELDS: &[Field] = &[
+    ("mode", PortType::String, "roam (the person suspicious) or lead (confident)"),
+    ("waypoint", PortType::Map, "where the robot drove: {x, y}, metres, world frame"),
+    ("energy", PortType::Float, "the elastic network's energy at the waypoint, m²"),
+    ("weights", PortType::Map, "the energy's weights: desired, next, current, and lead (metres)"),
+];
+
+/// How close to the waypoint counts as there, metres.
+const TOLERANCE: f64 = 0.2;
+
+pub struct ReshapeIntention {
+    kit: Arc<MotionKit>,
+    navigator: Option<Navigator>,
+    period: Period,
+    record: Map,
+}
+
+impl ReshapeIntention {
+    pub fn new(kit: Arc<MotionKit>) -> ReshapeIntention {
+        ReshapeIntention { kit, navigator: None, period: Period::new(), record: Map::new() }
+    }
+
+    /// The place's position, or why it is not one.
+    fn place(&self, name: &str) -> Result<nalgebra::Point2<f64>, String> {
+        let robot = robot::lock(self.kit.robot());
+        robot
+            .places()
+            .iter()
+            .find(|p| p.name == name)
+            .map(|p| nalgebra::Point2::new(p.at.x, p.at.y))
+            .ok_or_else(|| format!("\"{name}\" is not a place of this world"))
+    }
+
+    fn finish(&mut self, status: Status, ctx: &mut SkillContext) -> Status {
+        if status == Status::Success {
+            ctx.set_output(std::mem::take(&mut self.record).into());
+        }
+        status
+    }
+}
+
+impl Skill for ReshapeIntention {
+    fn on_start(&mut self, inputs: &Inputs, ctx: &mut SkillContext) -> Result<Status, SkillError> {
+        let value = inputs.get("person").ok_or_else(|| SkillError::new("`reshape_intention` has no input `person`"))?;
+        let key = PersonKey::from_value(value).map_err(SkillError::new)?;
+        let desired = inputs.string("desired")?;
+        let goal = inputs.string("goal")?;
+        let (weights, mode): (Weights, &str) = match inputs.string("mood")?.as_str() {
+            "suspicious" => (ROAM, "roam"),
+            "confident" => (LEAD, "lead"),
+            other => {
+                return Err(SkillError::new(format!("`mood` is \"confident\" or \"suspicious\", not \"{other}\"")))
+            }
+        };
+        let speed = inputs.float("speed")?;
+        let standoff = inputs.float("standoff")?;
+        if !(speed.is_finite() && speed > 0.0) {
+            return Err(SkillError::new(format!("`speed` should be above 0 m/s, found {speed}")));
+        }
+        if !(standoff.is_finite() && standoff >= 0.0) {
+            return Err(SkillError::new(format!("`standoff` should be a distance of 0 or more, found {standoff}")));
+        }
+        let model = super::shipped().map_err(SkillError::new)?;
+        let index = |label: &str| model.intentions().iter().position(|i| i.label == label);
+        let Some(desired_index) = index(&desired).filter(|&i| !model.intentions()[i].wanders) else {
+            let places: Vec<String> =
+                model.intentions().iter().filter(|i| !i.wanders).map(|i| format!("\"{}\"", i.label)).collect();
+            return Err(SkillError::new(format!(
+                "the desired intention \"{desired}\" is not a goal place of the goal model ({})",
+                places.join(", ")
+            )));
+        };
+        let Some(current_index) = index(&goal) else {
+            return Err(SkillError::new(format!("\"{goal}\" is not an intention of the goal model")));
+        };
+        let Some(person) = key.find(&self.kit.people()).cloned() else {
+            ctx.explain_failure(format!("{} is not tracked", key.label()));
+            return Ok(Status::Failure);
+        };
+        let desired_at = self.place(&desired).map_err(SkillError::new)?;
+        let desired_route = elastic::route(&model.density(desired_index), person.position, desired_at);
+        let current_route = if model.intentions()[current_index].wanders {
+            // wandering has no place: their next node is a second along their way
+            vec![person.position, person.position + person.velocity]
+        } else {
+            let at = self.place(&goal).map_err(SkillError::new)?;
+            elastic::route(&model.density(current_index), person.position, at)
+        };
+        let chosen = elastic::waypoint(&desired_route, &current_route, &weights);
+        let mut at = chosen.at;
+        let (pose, limits) = {
+            let robot = robot::lock(self.kit.robot());
+            (robot.pose(), robot.limits())
+        };
+        // not onto the person: back along the line from them towards the robot
+        let off = at - person.position;
+        if off.norm() < standoff {
+            let away =
+                if off.norm() > 1e-6 { off / off.norm() } else { (pose.position() - person.position).normalize() };
+            at = person.position + away * standoff;
+        }
+        ctx.log(format!(
+            "{mode}: to ({:.2}, {:.2}) for {} going to {goal}, towards {desired}; energy {:.3} m² (weights desired {}, next {}, current {}, lead {} m)",
+            at.x,
+            at.y,
+            key.label(),
+            chosen.energy,
+            weights.desired,
+            weights.next,
+            weights.current,
+            weights.lead
+        ));
+        let mut waypoint = Map::new();
+        waypoint.insert("x".into(), rounded(at.x));
+        waypoint.insert("y".into(), rounded(at.y));
+        let mut weight_map = Map::new();
+        weight_map.insert("desired".into(), rounded(weights.desired));
+        weight_map.insert("next".into(), rounded(weights.next));
+        weight_map.insert("current".into(), rounded(weights.current));
+        weight_map.insert("lead".into(), rounded(weights.lead));
+        self.record = Map::new();
+        self.record.insert("mode".into(), mode.into());
+        self.record.insert("waypoint".into(), waypoint.into());
+        self.record.insert("energy".into(), rounded(chosen.energy));
+        self.record.insert("weights".into(), weight_map.into());
+        let slow = crate::robot::DriveLimits { max_speed: limits.max_speed.min(speed), ..limits };
+        let costmap = self.kit.costmap()?;
+        let goal = Goal { at, heading: None, tolerance: TOLERANCE };
+        self.navigator = Some(Navigator::new(costmap, slow, NavConfig::default(), goal));
+        self.period.reset();
+        let period = self.period.next(ctx.now());
+        let status = drive_to_goal(&self.kit, &mut self.navigator, period, "the waypoint", ctx)?;
+        Ok(self.finish(status, ctx))
+    }
+
+    fn on_running(&mut self, ctx: &mut SkillContext) -> Result<Status, SkillError> {
+        let period = self.period.next(ctx.now());
+        let status = drive_to_goal(&self.kit, &mut self.navigator, period, "the waypoint", ctx)?;
+        Ok(self.finish(status, ctx))
+    }
+
+    fn on_halted(&mut self, _ctx: &mut SkillContext) {
+        self.navigator = None;
+        stop_robot(&self.kit);
+    }
+}
