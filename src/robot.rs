@@ -398,6 +398,22 @@ impl Robot for RobotView {
         lock_world(&self.world).world.apply_to(self.index, &Command::Stop);
     }
 
+    fn teammates(&self) -> Vec<skills::robot::Teammate> {
+        // each robot's own localisation, shared over the team's network: exact here, as
+        // the simulated robots know their poses
+        self.read(|s| {
+            s.world
+                .robots()
+                .enumerate()
+                .filter(|(i, _)| *i != s.index)
+                .map(|(_, r)| skills::robot::Teammate {
+                    position: nalgebra::Point2::new(r.pose.position.x, r.pose.position.y),
+                    radius: r.radius,
+                })
+                .collect()
+        })
+    }
+
     fn places(&self) -> &[Place] {
         &self.places
     }

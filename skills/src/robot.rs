@@ -241,6 +241,14 @@ pub struct Heard {
     pub loudness: f64,
 }
 
+/// Another robot of the same team, as it reports itself over the team's network: where it
+/// is by its own localisation, and how big it is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Teammate {
+    pub position: Point2<f64>,
+    pub radius: f64,
+}
+
 /// All a skill may sense and do.
 pub trait Robot {
     /// Seconds since the run started, on the robot's own clock.
@@ -266,6 +274,12 @@ pub trait Robot {
 
     /// The map's named places.
     fn places(&self) -> &[Place];
+
+    /// The other robots of the team, as they report themselves (none for a robot alone),
+    /// so that the people tracker does not take a teammate for a person.
+    fn teammates(&self) -> Vec<Teammate> {
+        Vec::new()
+    }
 
     /// The static map: walls and furniture, as an occupancy grid. It does not change during
     /// a run, so implementations build it once.

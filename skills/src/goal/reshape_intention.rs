@@ -31,6 +31,7 @@ pub const RESHAPE_INTENTION: NodeSpec = NodeSpec {
         PortSpec::optional("mood", PortType::String, r#""suspicious""#, "their mood: `mood.label` from detect_mood; suspicious roams by their current intention, confident leads"),
         PortSpec::optional("speed", PortType::Float, "0.3", "the drive's top speed, m/s: slow, as an approach that raises curiosity must be"),
         PortSpec::optional("standoff", PortType::Distance, "0.9m", "the least distance from the person's centre to the waypoint"),
+        PortSpec::optional("side", PortType::String, r#""middle""#, "\"left\" or \"right\" of the way from the person to the waypoint (0.45 m off it), or \"middle\": so that two robots moving together keep apart"),
     ],
     output: Some(PortType::Record("move")),
     output_fields: MOVE_FIELDS,
@@ -50,6 +51,10 @@ pub const MOVE_FIELDS: &[Field] = &[
     ("energy", PortType::Float, "the elastic network's energy at the waypoint, m²"),
     ("weights", PortType::Map, "the energy's weights: desired, next, current, and lead (metres)"),
 ];
+
+/// How far to the side of the way a robot on one side goes, metres: two robots of 0.25 m
+/// on either side keep 0.4 m apart.
+const SIDE_OFFSET: f64 = 0.45;
 
 /// How close to the waypoint counts as there, metres.
 const TOLERANCE: f64 = 0.2;
@@ -100,6 +105,14 @@ impl Skill for ReshapeIntention {
         };
         let speed = inputs.float("speed")?;
         let standoff = inputs.float("standoff")?;
+        let flank = match inputs.string("side")?.as_str() {
+            "left" => SIDE_OFFSET,
+            "right" => -SIDE_OFFSET,
+            "middle" => 0.0,
+            other => {
+                return Err(SkillError::new(format!("`side` is \"left\", \"right\" or \"middle\", not \"{other}\"")))
+            }
+        };
         if !(speed.is_finite() && speed > 0.0) {
             return Err(SkillError::new(format!("`speed` should be above 0 m/s, found {speed}")));
         }
@@ -138,6 +151,11 @@ impl Skill for ReshapeIntention {
             let robot = robot::lock(self.kit.robot());
             (robot.pose(), robot.limits())
         };
+        // beside the way, for a second robot not to take the same spot
+        let way = at - person.position;
+        if flank != 0.0 && way.norm() > 1e-6 {
+            at += nalgebra::Vector2::new(-way.y, way.x) / way.norm() * flank;
+        }
         // not onto the person: back along the line from them towards the robot
         let off = at - person.position;
         if off.norm() < standoff {

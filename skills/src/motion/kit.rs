@@ -104,9 +104,22 @@ impl Default for Period {
 
 /// Steps `navigator` once and writes its log lines to the trace.
 pub fn step_navigator(kit: &MotionKit, navigator: &mut Navigator, period: f64, ctx: &mut SkillContext) -> NavStatus {
-    let people = kit.people();
+    let mut people = kit.people();
     let status = {
         let mut robot = robot::lock(kit.robot());
+        // the team's other robots are kept clear of as people are: the perception does not
+        // report them as people, and the static map does not hold them
+        people.extend(robot.teammates().into_iter().enumerate().map(|(i, mate)| TrackedPerson {
+            id: format!("teammate_{i}"),
+            name: String::new(),
+            similarity: 0.0,
+            identified_at: None,
+            position: mate.position,
+            velocity: nalgebra::Vector2::zeros(),
+            heading: 0.0,
+            radius: mate.radius,
+            last_seen: robot.time(),
+        }));
         navigator.step(&mut *robot, &people, period)
     };
     for line in navigator.take_log() {

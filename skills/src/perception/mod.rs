@@ -22,7 +22,7 @@ use std::sync::{Arc, Mutex, MutexGuard};
 
 use nalgebra::{Point2, Vector2};
 
-use crate::robot::{Heard, Intrinsics, Pose, Robot};
+use crate::robot::{Heard, Intrinsics, Pose, Robot, Teammate};
 use tracker::{Track, Tracker, TrackerConfig};
 
 /// A person as the robot perceives them now: one confirmed track.
@@ -120,7 +120,13 @@ struct State {
     intrinsics: Intrinsics,
     /// Each confirmed track's trail, by track id, oldest first.
     trails: BTreeMap<u64, VecDeque<TrailPoint>>,
+    /// The team's other robots at the last frame: tracks on them are not people.
+    teammates: Vec<Teammate>,
 }
+
+/// A track whose centre is within a teammate's radius and this of its centre is the
+/// teammate, metres: a robot's body seen by the laser, not a person.
+const TEAMMATE_MARGIN: f64 = 0.35;
 
 /// The people tracker and the names it has learnt, shared by the skills of a run.
 pub struct Perception {
@@ -143,6 +149,7 @@ impl Perception {
                 lines: Vec::new(),
                 intrinsics: Intrinsics::default(),
                 trails: BTreeMap::new(),
+                teammates: Vec::new(),
             }),
         })
     }
@@ -169,6 +176,7 @@ impl Perception {
         let earshot = robot.earshot();
         state.tracker.update(time, &pose, &camera, &scan, &map);
         state.last_frame = Some(time);
+        state.teammates = robot.teammates();
         // lines are put down to a speaker as they arrive, while the tracks are where the
         // speakers stood
         for line in heard {
@@ -229,18 +237,19 @@ impl Perception {
             .tracker
             .tracks()
             .iter()
-            .filter(|t| t.confirmed)
+            .filter(|t| t.confirmed && !on_teammate(t, &state.teammates))
             .map(|t| ((t.position - me).norm(), person(t, state.names.get(&t.id))))
             .collect();
         people.sort_by(|a, b| a.0.total_cmp(&b.0));
         people.into_iter().map(|(_, p)| p).collect()
     }
 
-    /// The person of track `id` (`track_3`), tentative or confirmed, if it lives.
+    /// The person of track `id` (`track_3`), tentative or confirmed, if it lives (and is
+    /// not a teammate).
     pub fn person(&self, id: &str) -> Option<TrackedPerson> {
         let number = parse_label(id)?;
         let state = self.lock();
-        let track = state.tracker.tracks().iter().find(|t| t.id == number)?;
+        let track = state.tracker.tracks().iter().find(|t| t.id == number && !on_teammate(t, &state.teammates))?;
         Some(person(track, state.names.get(&number)))
     }
 
@@ -287,6 +296,11 @@ impl Perception {
     pub fn tracks(&self) -> Vec<Track> {
         self.lock().tracker.tracks().to_vec()
     }
+}
+
+/// Whether `track` is where a teammate is.
+fn on_teammate(track: &Track, teammates: &[Teammate]) -> bool {
+    teammates.iter().any(|m| (track.position - m.position).norm() <= m.radius + TEAMMATE_MARGIN)
 }
 
 /// The confirmed track a voice came from: the one whose bearing is nearest the line's

@@ -1,0 +1,4 @@
+world: world.yaml
+robots:
+  stool: stool.tree
+  chair: chair.tree

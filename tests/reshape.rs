@@ -1,0 +1,97 @@
+//! The reshaping skills as trees meet them: `detect_mood` by the original's rule, robots of
+//! one team not taken for people, and `reshape_intention` moving two robots in the
+//! example's living room without their meeting.
+
+mod support;
+
+use std::fs;
+use std::path::Path;
+
+use support::temp_dir;
+
+fn run_mission(files: &[(&str, &str)], until: &str) -> (Option<i32>, String, String) {
+    let dir = temp_dir("reshape");
+    for (name, text) in files {
+        fs::write(dir.join(name), text).expect("write a mission file");
+    }
+    support::arbor_in(
+        Path::new(env!("CARGO_MANIFEST_DIR")),
+        &["run", dir.to_str().expect("a UTF-8 path"), "--no-render", "--until", until],
+    )
+}
+
+/// A robot at (2, 3) facing +x, and one person walking to `to` from (5, 3) — right up to
+/// it if they like: the social force would hold them half a metre off.
+fn world_with_walk(to: &str) -> String {
+    format!(
+        "size: [8, 6]\npeople_ignore_robot: true\nplaces:\n  - {{name: home, at: [2, 3], heading: 0}}\n  - {{name: there, at: {to}, radius: 0.05}}\n\
+         robot: {{start: home}}\npeople:\n  - {{name: ada, start: {{at: [5, 3], heading: 180}}, speed: 1.0, behaviour: {{kind: go_to, place: there}}}}\n"
+    )
+}
+
+const MOOD_TREE: &str = r#"tree main {
+  wait_for_person(timeout: 5s, within: 4m) -> visitor
+  wait(4s)
+  detect_mood(person: visitor, over: 3s) -> mood
+  say(text: "mood {mood.label} gap {mood.gap} curiosity {mood.curiosity}")
+}
+"#;
+
+fn said_mood(stdout: &str) -> &str {
+    let line = stdout.lines().find(|l| l.contains("say \"mood ")).expect(stdout);
+    line.split("say \"mood ").nth(1).and_then(|rest| rest.split(' ').next()).unwrap_or("")
+}
+
+#[test]
+fn walking_up_to_the_robot_is_confident_and_passing_it_by_is_suspicious() {
+    // to 0.62 m from the robot's centre: under 0.1 m between the bodies, straight at it
+    let (code, stdout, stderr) =
+        run_mission(&[("mission.tree", MOOD_TREE), ("world.yaml", &world_with_walk("[2.62, 3]"))], "10s");
+    assert_eq!(code, Some(0), "{stdout}{stderr}");
+    assert_eq!(said_mood(&stdout), "confident", "{stdout}");
+    assert!(stdout.contains("is now confident"), "the change is in the trace: {stdout}");
+    // to a point 1.5 m off the robot's side: moving, but neither close nor towards it
+    let (code, stdout, stderr) =
+        run_mission(&[("mission.tree", MOOD_TREE), ("world.yaml", &world_with_walk("[3.5, 5]"))], "10s");
+    assert_eq!(code, Some(0), "{stdout}{stderr}");
+    assert_eq!(said_mood(&stdout), "suspicious", "{stdout}");
+}
+
+#[test]
+fn a_robot_does_not_take_its_teammate_for_a_person() {
+    let world = "size: [8, 6]\nrobots:\n  - {name: stool, start: {at: [2, 2], heading: 0}, scan: {fov: 360}}\n  - {name: chair, start: {at: [3, 2], heading: 180}, scan: {fov: 360}}\npeople:\n  - {name: ada, start: {at: [2.5, 4.5], heading: -90}, behaviour: {kind: stand}}\n";
+    let tree = r#"tree main {
+  wait_for_person(timeout: 5s, within: 5m) -> visitor
+  say(text: "found at {visitor.position}")
+}
+"#;
+    let (code, stdout, stderr) =
+        run_mission(&[("world.yaml", world), ("stool.tree", tree), ("chair.tree", tree)], "6s");
+    assert_eq!(code, Some(0), "{stdout}{stderr}");
+    let found: Vec<&str> = stdout.lines().filter(|l| l.contains("say \"found at ")).collect();
+    assert_eq!(found.len(), 2, "{stdout}");
+    for line in found {
+        // the person stands at y = 4.5; the robots are at y = 2
+        let y: f64 = line
+            .split(", ")
+            .nth(1)
+            .and_then(|rest| rest.trim_end_matches(|c: char| !c.is_ascii_digit()).parse().ok())
+            .expect(line);
+        assert!((y - 4.5).abs() < 0.4, "a robot found its teammate, not the person: {line}");
+    }
+}
+
+#[test]
+fn the_example_robots_roam_by_the_visitor_and_never_meet() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let (code, stdout, stderr) = support::arbor_in(root, &["run", "examples/reshape", "--no-render", "--until", "30s"]);
+    // 3: stopped by --until while running, as the robots keep at it
+    assert_eq!(code, Some(3), "{stdout}{stderr}");
+    for robot in ["stool", "chair"] {
+        let moves =
+            stdout.lines().filter(|l| l.contains(&format!("[{robot}]")) && l.contains("log \"roam: to (")).count();
+        assert!(moves >= 1, "{robot} made no move: {stdout}");
+    }
+    let summary = stdout.lines().find(|l| l.starts_with("world: reshape")).expect(&stdout);
+    assert!(summary.ends_with(" 0 bumps"), "{summary}");
+}
