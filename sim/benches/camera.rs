@@ -74,6 +74,7 @@ fn room() -> (StaticMap, Pose) {
         people: vec![],
         other_robots: vec![],
         people_ignore_robot: false,
+        reshaping: Default::default(),
         commands: vec![],
     };
     (StaticMap::new(&scenario), Pose::new(6.0, 6.0, 0.0))

@@ -33,6 +33,9 @@ pub enum Stream {
     Joints = 10,
     /// People's comfort with a robot near them (`human::comfort`) and the proxemics study.
     Comfort = 11,
+    /// Each `reshapable` person's sensitivity to robots (`human::reshape`): a stream of its
+    /// own, so that adding such a person shifts no other draw.
+    Reshaping = 12,
 }
 
 /// A seeded generator with the few draws the simulator needs.

@@ -41,6 +41,9 @@ pub struct Scenario {
     pub people_ignore_robot: bool,
     /// Scripted robot commands for `arbor sim` (empty: the robot stays idle).
     pub commands: Vec<TimedCommand>,
+    /// How robots reshape what `reshapable` people mean to do (`reshaping:`, every field
+    /// defaulted); read only by the minds of people whose behaviour is `Reshapable`.
+    pub reshaping: Reshaping,
 }
 
 impl Scenario {
@@ -353,6 +356,83 @@ pub enum Behaviour {
     Wander { area: Option<(Point2<f64>, Point2<f64>)>, pause: f64 },
     /// One of the nine interaction scenarios, laid out relative to the robot's start pose.
     Interaction { scenario: Interaction, distance: f64 },
+    /// Heads for the place `goal` (resolved to `at`) and stands there, unless robots make
+    /// them curious and then lead them elsewhere (`human::reshape`, by the world's
+    /// `Reshaping`).
+    Reshapable { goal: String, at: Point2<f64> },
+}
+
+/// The parameters of the reshaping model (`human::reshape`): how robots make a
+/// `reshapable` person curious, then confident, then lead them to another place. SI units
+/// and radians; the defaults are the world file's, documented with their sources in
+/// docs/WORLD.md ("Reshaping").
+#[derive(Clone, Debug, PartialEq)]
+pub struct Reshaping {
+    /// A robot at most this fast (and moving), heading for the person, raises their
+    /// curiosity, m/s (default 0.35).
+    pub approach_speed: f64,
+    /// How far the robot's direction of travel may be from the direction to the person for
+    /// it to count as coming towards them, radians (default 30°).
+    pub approach_angle: f64,
+    /// Robots further than this are not noticed at all, metres between centres (default 3).
+    pub notice_distance: f64,
+    /// A robot is noticed only this far either side of where the person faces, radians
+    /// (default 100°: the human field of view).
+    pub view_angle: f64,
+    /// Curiosity gained per second of slow approach, before the person's own sensitivity
+    /// (default 0.4: a 2.5 s approach makes the median person curious).
+    pub curiosity_rate: f64,
+    /// Curiosity lost per second without a slow approach (default 0.1).
+    pub curiosity_decay: f64,
+    /// A robot faster than this within `notice_distance` startles: m/s (default 0.8).
+    pub startle_speed: f64,
+    /// Curiosity lost per second while startled (default 0.5).
+    pub startle_rate: f64,
+    /// Curious people are drawn to a robot within this distance, metres between centres
+    /// (default 2).
+    pub curious_distance: f64,
+    /// The share of their own speed curious people walk at (default 0.5).
+    pub curious_speed_share: f64,
+    /// Curious people who come this close to a robot become confident, metres between the
+    /// bodies' edges (default 0.45: the edge of Hall's intimate zone).
+    pub intimate_distance: f64,
+    /// Curious people become confident after this long curious, seconds (default 4).
+    pub trust_time: f64,
+    /// How far people drawn to a robot stop from it, metres between centres (default 0.9).
+    pub follow_distance: f64,
+    /// How long the robots must stand still near a place for a confident person to adopt
+    /// it as their goal, seconds (default 3); also how long a robot that has stopped still
+    /// draws curious and confident people.
+    pub settle_time: f64,
+    /// A confident person with no robot moving within `notice_distance` for this long is
+    /// suspicious again, seconds (default 10).
+    pub forget_time: f64,
+    /// The standard deviation of the log of each person's sensitivity, a factor on
+    /// `curiosity_rate` drawn once per person (default 0.3; 0: everyone alike).
+    pub individual_spread: f64,
+}
+
+impl Default for Reshaping {
+    fn default() -> Reshaping {
+        Reshaping {
+            approach_speed: 0.35,
+            approach_angle: 30f64.to_radians(),
+            notice_distance: 3.0,
+            view_angle: 100f64.to_radians(),
+            curiosity_rate: 0.4,
+            curiosity_decay: 0.1,
+            startle_speed: 0.8,
+            startle_rate: 0.5,
+            curious_distance: 2.0,
+            curious_speed_share: 0.5,
+            intimate_distance: 0.45,
+            trust_time: 4.0,
+            follow_distance: 0.9,
+            settle_time: 3.0,
+            forget_time: 10.0,
+            individual_spread: 0.3,
+        }
+    }
 }
 
 /// Where a standing person looks.

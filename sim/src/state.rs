@@ -134,6 +134,60 @@ pub enum Event {
     },
     /// The robot ran into a wall or obstacle.
     Bumped,
+    /// A `reshapable` person's mood or intention changed, or they reached their goal.
+    Reshaped {
+        person: usize,
+        change: ReshapeChange,
+    },
+}
+
+/// What changed for a `reshapable` person (`Event::Reshaped`).
+#[derive(Clone, Debug, PartialEq)]
+pub enum ReshapeChange {
+    /// `ada becomes curious`.
+    Mood(Mood),
+    /// `ada now heads for work table`: the robots led them to a place they now mean to go to.
+    HeadsFor(String),
+    /// `ada arrives at work table`: they reached the place they mean to go to.
+    Arrives(String),
+}
+
+/// How a `reshapable` person stands towards the robots (`human::reshape`).
+///
+/// This is the simulator's truth, for evaluators scoring a skill that reads people only
+/// through sensors; no skill may see it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mood {
+    /// Keeps their goal; robots are only obstacles.
+    Suspicious,
+    /// Slows down and turns towards a robot moving near them.
+    Curious,
+    /// Goes where the robots lead.
+    Confident,
+}
+
+impl Mood {
+    /// The word events and traces use.
+    pub fn name(self) -> &'static str {
+        match self {
+            Mood::Suspicious => "suspicious",
+            Mood::Curious => "curious",
+            Mood::Confident => "confident",
+        }
+    }
+}
+
+/// A `reshapable` person's state as the simulator knows it: the truth an evaluator
+/// scores against (`World::reshaping`). Skills never see it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReshapeTruth {
+    pub mood: Mood,
+    /// From 0; 1 or more makes a suspicious person curious.
+    pub curiosity: f64,
+    /// The place they mean to go to now (their `goal`, or where the robots led them).
+    pub goal: String,
+    /// When they arrived at `goal` (seconds since the start), if they are there.
+    pub arrived_at: Option<f64>,
 }
 
 /// An event and the physics step it happened on.

@@ -14,6 +14,7 @@ use crate::chain::Push;
 use crate::geometry::{Point2, Pose, Vector2};
 use crate::human::face::face_identity;
 use crate::human::mind::{interaction_route, Intent, Mind, RouteJitter, Senses};
+use crate::human::reshape::RobotSeen;
 use crate::human::route::Router;
 use crate::human::walk::{desired_velocity, SocialForce, Walker};
 use crate::map::{GridError, OccupancyGrid, StaticMap};
@@ -23,7 +24,9 @@ use crate::rng::{SimRng, Stream};
 use crate::robot::{Arm, ArmMode, Drive};
 use crate::scenario::{Behaviour, Command, Scenario};
 use crate::sensors::microphone::Utterance;
-use crate::state::{Activity, BodyPart, Event, JointState, PersonState, RobotState, TimedEvent};
+use crate::state::{
+    Activity, BodyPart, Event, JointState, PersonState, ReshapeChange, ReshapeTruth, RobotState, TimedEvent,
+};
 use std::cell::RefCell;
 use std::collections::VecDeque;
 use stdx::angle::wrap;
@@ -148,7 +151,8 @@ impl World {
                     Behaviour::Stand { .. }
                     | Behaviour::Waypoints { .. }
                     | Behaviour::GoTo { .. }
-                    | Behaviour::Wander { .. } => None,
+                    | Behaviour::Wander { .. }
+                    | Behaviour::Reshapable { .. } => None,
                 },
                 identity: face_identity(spec.face_seed),
             })
@@ -351,6 +355,14 @@ impl World {
     /// anyone else, and for a number that is nobody.
     pub fn following(&self, person: usize) -> bool {
         self.minds.get(person).is_some_and(|m| m.following()) && self.people.get(person).is_some_and(|p| p.present())
+    }
+
+    /// A `reshapable` person's mood, curiosity, goal and arrival: the simulator's truth,
+    /// for evaluators and tests scoring what the robots did. Skills never see it (they read
+    /// people through `trait Robot`'s sensors). `None` for anyone else, and for a number
+    /// that is nobody.
+    pub fn reshaping(&self, person: usize) -> Option<ReshapeTruth> {
+        self.minds.get(person).and_then(Mind::reshaping)
     }
 
     /// Who touches which part of the first robot now.
@@ -569,6 +581,16 @@ impl World {
             };
             routers[index].1.route(map, from, to)
         };
+        let robots: Vec<RobotSeen> = self
+            .robots
+            .iter()
+            .map(|r| RobotSeen {
+                position: r.state.pose.position,
+                velocity: r.state.pose.forward() * r.state.speed,
+                radius: r.state.radius,
+            })
+            .collect();
+        let mut news = Vec::new();
         for id in 0..self.people.len() {
             if !self.people[id].present() {
                 intents.push(None);
@@ -587,8 +609,15 @@ impl World {
                 radius: person.radius,
                 route: &route,
                 ignores_robot: self.scenario.people_ignore_robot,
+                robots: &robots,
+                places: &self.scenario.places,
+                reshaping: &self.scenario.reshaping,
             };
             intents.push(Some(self.minds[id].decide(&self.scenario.people[id], &senses)));
+            news.extend(self.minds[id].take_reshape_news().into_iter().map(|change| (id, change)));
+        }
+        for (person, change) in news {
+            self.push(Event::Reshaped { person, change });
         }
         intents
     }
@@ -624,14 +653,16 @@ impl World {
             others.extend(walkers.iter().enumerate().filter(|&(j, w)| j != id && w.weight > 0.0).map(|(_, w)| *w));
             others.extend(robots.iter().map(|robot| Walker { weight: intent.robot_weight, ..*robot }));
             let me = walkers[id];
+            // (a share of 1 leaves the speed exactly as it was)
+            let speed = spec.speed * intent.speed_share;
             let desired = match intent.goal {
                 // A route's corner: keep walking speed through it.
-                Some(g) if intent.through => (g - me.position).try_normalize(1e-9).unwrap_or_default() * spec.speed,
-                Some(g) => desired_velocity(me.position, g, spec.speed),
+                Some(g) if intent.through => (g - me.position).try_normalize(1e-9).unwrap_or_default() * speed,
+                Some(g) => desired_velocity(me.position, g, speed),
                 None => Vector2::zeros(),
             };
             let acceleration = self.model.acceleration(&me, desired, &others, &self.map);
-            let (mut position, mut velocity) = self.model.integrate(&me, acceleration, spec.speed, self.dt);
+            let (mut position, mut velocity) = self.model.integrate(&me, acceleration, speed, self.dt);
             if intent.goal.is_none() {
                 // Standing still: strong pushes (a crowd, a wall) move a person; the faint
                 // pull of far potentials does not make them creep.
@@ -828,6 +859,11 @@ impl World {
             Event::Feinted { person } => format!("{} reaches for the arm and turns back", name(*person)),
             Event::Bumped if several => format!("{robot} bumps into a wall, an obstacle or a robot"),
             Event::Bumped => "robot bumps into a wall or obstacle".to_string(),
+            Event::Reshaped { person, change } => match change {
+                ReshapeChange::Mood(mood) => format!("{} becomes {}", name(*person), mood.name()),
+                ReshapeChange::HeadsFor(place) => format!("{} now heads for {place}", name(*person)),
+                ReshapeChange::Arrives(place) => format!("{} arrives at {place}", name(*person)),
+            },
         };
         format!("t={:.2}s  {what}", event.time)
     }

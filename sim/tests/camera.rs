@@ -158,6 +158,7 @@ fn room(obstacles: Vec<Obstacle>, walls: Vec<Wall>) -> StaticMap {
         people: vec![],
         other_robots: vec![],
         people_ignore_robot: false,
+        reshaping: Default::default(),
         commands: vec![],
     })
 }

@@ -181,6 +181,7 @@ fn a_minimal_world_takes_every_default() {
         people: vec![],
         other_robots: vec![],
         people_ignore_robot: false,
+        reshaping: Default::default(),
         commands: vec![],
     };
     assert_eq!(world, expected);

@@ -75,6 +75,7 @@ fn hall() -> Scenario {
         people: vec![person("alice", (3.0, 1.0)), bob],
         other_robots: vec![],
         people_ignore_robot: false,
+        reshaping: Default::default(),
         commands: Vec::new(),
     }
 }

@@ -320,7 +320,7 @@ fn summary(scenario: &Scenario, world: &World, recording: &Recording) -> String 
             Event::Touched { .. } => touches += 1,
             Event::Bumped => bumps += 1,
             Event::Appeared { .. } => appeared += 1,
-            Event::Left { .. } | Event::Released { .. } | Event::Feinted { .. } => {}
+            Event::Left { .. } | Event::Released { .. } | Event::Feinted { .. } | Event::Reshaped { .. } => {}
         }
     }
     let plural = |n: usize, one: &str, many: &str| format!("{n} {}", if n == 1 { one } else { many });

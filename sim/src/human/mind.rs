@@ -6,9 +6,11 @@
 //! person's lines follow their own schedule and the robot's words.
 
 use crate::geometry::{Point2, Pose, Vector2};
+use crate::human::reshape::{Aim, Reshape, RobotSeen};
 use crate::map::StaticMap;
 use crate::rng::{SimRng, Stream};
-use crate::scenario::{Behaviour, Facing, Follow, Interaction, PersonSpec, SpeechTrigger, TouchKind};
+use crate::scenario::{Behaviour, Facing, Follow, Interaction, PersonSpec, Place, Reshaping, SpeechTrigger, TouchKind};
+use crate::state::{ReshapeChange, ReshapeTruth};
 use stdx::angle::wrap;
 
 /// How close counts as arrived at a walking goal, metres.
@@ -63,6 +65,8 @@ pub struct Intent {
     /// How strongly the robot pushes this person away (0 when they mean to touch it, or
     /// walk as if it were not there).
     pub robot_weight: f64,
+    /// The share of their own speed they walk at (1 but for curious people, who slow).
+    pub speed_share: f64,
 }
 
 /// Plans a way from a point to a point for a body of a radius: the corners, goal last.
@@ -89,6 +93,12 @@ pub struct Senses<'a> {
     /// counts for nothing on the person's own walks. Touching and following, which are
     /// about the robot, still keep the distances they need.
     pub ignores_robot: bool,
+    /// Every robot, the first first, as a `reshapable` person sees them.
+    pub robots: &'a [RobotSeen],
+    /// The world's places, where robots may lead a `reshapable` person.
+    pub places: &'a [Place],
+    /// The reshaping model's parameters.
+    pub reshaping: &'a Reshaping,
 }
 
 impl Senses<'_> {
@@ -159,6 +169,8 @@ pub struct Mind {
     line_then: Option<usize>,
     /// Set at the end of a `leave_at_end` walk; the world takes them out of it.
     departing: bool,
+    /// For a `reshapable` person: their mood and intention.
+    reshape: Option<Reshape>,
 }
 
 impl Mind {
@@ -189,7 +201,26 @@ impl Mind {
             follow: spec.follows.as_ref().map(|_| FollowPhase::Waiting),
             line_then: None,
             departing: false,
+            reshape: match &spec.behaviour {
+                Behaviour::Reshapable { goal, at } => Some(Reshape::new(goal, *at, seed, person)),
+                Behaviour::Stand { .. }
+                | Behaviour::Waypoints { .. }
+                | Behaviour::GoTo { .. }
+                | Behaviour::Wander { .. }
+                | Behaviour::Interaction { .. } => None,
+            },
         }
+    }
+
+    /// A `reshapable` person's mood, curiosity and goal: the simulator's truth, for
+    /// evaluators. `None` for anyone else.
+    pub fn reshaping(&self) -> Option<ReshapeTruth> {
+        self.reshape.as_ref().map(Reshape::truth)
+    }
+
+    /// What changed in a `reshapable` person's mood or intention since the last call.
+    pub fn take_reshape_news(&mut self) -> Vec<ReshapeChange> {
+        self.reshape.as_mut().map(Reshape::take_news).unwrap_or_default()
     }
 
     /// Whether this person is walking after the robot now.
@@ -221,6 +252,7 @@ impl Mind {
             look_at: None,
             reach: 0.0,
             robot_weight: if senses.ignores_robot { 0.0 } else { 1.0 },
+            speed_share: 1.0,
         };
         if !self.touch_intent(spec, senses, &mut intent) {
             // The latest change of plan holds: following, a line's `then`, or the `then`
@@ -326,7 +358,8 @@ impl Mind {
             Behaviour::Stand { .. }
             | Behaviour::Waypoints { .. }
             | Behaviour::GoTo { .. }
-            | Behaviour::Wander { .. } => {
+            | Behaviour::Wander { .. }
+            | Behaviour::Reshapable { .. } => {
                 self.behaviour_intent(behaviour, senses, intent);
             }
         }
@@ -343,6 +376,16 @@ impl Mind {
                     intent.face_towards = Some(senses.robot.position);
                 }
             }
+            Behaviour::Reshapable { at, .. } => match self.reshape.take() {
+                Some(mut reshape) => {
+                    self.reshapable_intent(&mut reshape, senses, intent);
+                    self.reshape = Some(reshape);
+                }
+                // Taken up later than the start (only in code: the loader refuses it), it
+                // has no mood to start from: they go to the goal and stand.
+                None if !senses.arrived(*at) => self.walk_to(*at, senses, intent),
+                None => {}
+            },
             Behaviour::Waypoints { points, repeat, pause, leave_at_end } => {
                 if now < self.pause_until {
                     return;
@@ -404,6 +447,53 @@ impl Mind {
                 }
             }
         }
+    }
+
+    /// A `reshapable` person's step: the rules move their mood (`human::reshape`), and the
+    /// mood says where they walk: to their goal (slowly when curious), or towards a robot,
+    /// stopping `follow_distance` from it.
+    fn reshapable_intent(&mut self, reshape: &mut Reshape, senses: &Senses<'_>, intent: &mut Intent) {
+        let p = senses.reshaping;
+        let aim = reshape.update(p, senses.time, &senses.me, senses.radius, senses.robots, senses.places);
+        let me = senses.me.position;
+        match aim {
+            Aim::Goal { speed_share } => {
+                intent.speed_share = speed_share;
+                let goal = reshape.goal_at();
+                if senses.arrived(goal) {
+                    intent.face_heading = reshape.goal_heading();
+                } else {
+                    self.walk_to(goal, senses, intent);
+                }
+            }
+            Aim::Robot { index, speed_share } => {
+                let Some(robot) = senses.robots.get(index).map(|r| r.position) else { return };
+                intent.speed_share = speed_share;
+                intent.look_at = Some(robot);
+                intent.face_towards = Some(robot);
+                // They mean to come near it: its push is faint, as for a follower.
+                if !senses.ignores_robot {
+                    intent.robot_weight = FOLLOW_ROBOT_WEIGHT;
+                }
+                let offset = me - robot;
+                let apart = offset.norm();
+                let near = apart <= p.follow_distance
+                    || (apart <= p.follow_distance + FOLLOW_SETTLE && senses.velocity.norm() < FOLLOW_SLOW);
+                let Some(away) = offset.try_normalize(1e-6) else { return };
+                if near {
+                    self.route_goal = None;
+                    return;
+                }
+                let goal = robot + away * p.follow_distance;
+                if senses.map.segment_clear(me, goal, senses.radius) {
+                    self.route_goal = None;
+                    intent.goal = Some(goal);
+                } else {
+                    self.walk_after(goal, senses, intent);
+                }
+            }
+        }
+        reshape.note_position(senses.time, me, senses.arrived(reshape.goal_at()));
     }
 
     /// Walks after the robot: towards the point `distance` from it on the person's side,

@@ -4,5 +4,6 @@ pub mod body;
 pub mod comfort;
 pub mod face;
 pub mod mind;
+pub mod reshape;
 pub mod route;
 pub mod walk;

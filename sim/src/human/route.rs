@@ -782,6 +782,7 @@ mod tests {
             people: vec![],
             other_robots: vec![],
             people_ignore_robot: false,
+            reshaping: Default::default(),
             commands: vec![],
         }
     }

@@ -30,6 +30,31 @@ pub struct WorldFile {
     pub people: Option<Vec<PersonFile>>,
     pub people_ignore_robot: Option<bool>,
     pub commands: Option<Vec<CommandFile>>,
+    pub reshaping: Option<ReshapingFile>,
+}
+
+/// `reshaping:`: the parameters of the model of `reshapable` people, each optional.
+/// Speeds in m/s, distances in metres, times in seconds, angles in degrees, rates per
+/// second.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReshapingFile {
+    pub approach_speed: Option<f64>,
+    pub approach_angle: Option<f64>,
+    pub notice_distance: Option<f64>,
+    pub view_angle: Option<f64>,
+    pub curiosity_rate: Option<f64>,
+    pub curiosity_decay: Option<f64>,
+    pub startle_speed: Option<f64>,
+    pub startle_rate: Option<f64>,
+    pub curious_distance: Option<f64>,
+    pub curious_speed_share: Option<f64>,
+    pub intimate_distance: Option<f64>,
+    pub trust_time: Option<f64>,
+    pub follow_distance: Option<f64>,
+    pub settle_time: Option<f64>,
+    pub forget_time: Option<f64>,
+    pub individual_spread: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -296,6 +321,8 @@ pub struct BehaviourFile {
     pub facing: Option<FacingFile>,
     pub area: Option<(Xy, Xy)>,
     pub distance: Option<f64>,
+    /// The place a `reshapable` person means to go to.
+    pub goal: Option<String>,
 }
 
 /// One line of speech; exactly one of the four triggers, and what to do next (`then`).

@@ -915,7 +915,7 @@ fn markers(
                     add((None, MarkKind::Bump, String::new(), event.robot), pose.position, 0.5);
                 }
             }
-            Event::Appeared { .. } | Event::Left { .. } | Event::Released { .. } => {}
+            Event::Appeared { .. } | Event::Left { .. } | Event::Released { .. } | Event::Reshaped { .. } => {}
         }
     }
 

@@ -29,6 +29,7 @@ pub fn room() -> Scenario {
         people: vec![],
         other_robots: vec![],
         people_ignore_robot: false,
+        reshaping: Default::default(),
         commands: vec![],
     }
 }

@@ -7,6 +7,7 @@
 mod commands;
 mod people;
 mod places;
+mod reshaping;
 mod robot;
 
 use super::file::{WorldFile, Xy};
@@ -44,7 +45,7 @@ pub struct Problem {
 pub const FOLLOW_DISTANCE: f64 = 1.2;
 
 /// The behaviour kinds other than the interaction scenarios.
-const PLAIN_KINDS: [&str; 4] = ["waypoints", "go_to", "stand", "wander"];
+const PLAIN_KINDS: [&str; 5] = ["waypoints", "go_to", "stand", "wander", "reshapable"];
 
 /// Checks `file` and builds the scenario, or returns every problem found.
 pub fn validate(file: WorldFile, path: &Path) -> Result<Scenario, Vec<Problem>> {
@@ -330,6 +331,7 @@ impl Cx {
             .enumerate()
             .filter_map(|(i, c)| self.command(&root.key("commands").index(i), c))
             .collect();
+        let reshaping = self.reshaping(&root.key("reshaping"), file.reshaping.unwrap_or_default());
         // The file may list commands in any order; they run in time order, ties as written.
         commands.sort_by(|a, b| a.at.total_cmp(&b.at));
         // Overlaps between bodies are checked once everything else is right: a world with
@@ -353,6 +355,7 @@ impl Cx {
             people,
             people_ignore_robot: file.people_ignore_robot.unwrap_or(false),
             commands,
+            reshaping,
         }
     }
 

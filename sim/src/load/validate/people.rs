@@ -165,6 +165,18 @@ impl Cx {
         solids: &Solids,
     ) -> Behaviour {
         let behaviour = self.behaviour(path, b, places, solids);
+        if let Behaviour::Reshapable { .. } = behaviour {
+            self.problem(
+                &path.key("kind"),
+                format!("`reshapable` cannot come after {after}"),
+                Some(
+                    "a reshapable person's mood starts with their walk in; give it as their `behaviour`, \
+                     or use `go_to` here"
+                        .into(),
+                ),
+            );
+            return Behaviour::Stand { facing: Facing::Robot };
+        }
         if let Behaviour::Interaction { scenario, .. } = behaviour {
             self.problem(
                 &path.key("kind"),
@@ -193,6 +205,7 @@ impl Cx {
             ("go_to", _) => &["place"],
             ("stand", _) => &["facing"],
             ("wander", _) => &["area", "pause"],
+            ("reshapable", _) => &["goal"],
             (_, Some(_)) => &["distance"],
             (_, None) => {
                 let mut kinds: Vec<&str> = PLAIN_KINDS.to_vec();
@@ -210,6 +223,7 @@ impl Cx {
             ("facing", b.facing.is_some()),
             ("area", b.area.is_some()),
             ("distance", b.distance.is_some()),
+            ("goal", b.goal.is_some()),
         ];
         for (field, present) in given {
             if present && !allowed.contains(&field) {
@@ -266,6 +280,20 @@ impl Cx {
                 }
                 Behaviour::Waypoints { points, repeat, pause, leave_at_end }
             }
+            "reshapable" => match b.goal {
+                Some(name) => {
+                    let at = self.place_ref(&path.key("goal"), &name, places).unwrap_or(Point2::origin());
+                    Behaviour::Reshapable { goal: name, at }
+                }
+                None => {
+                    self.problem(
+                        path,
+                        "a `reshapable` behaviour needs `goal`",
+                        Some("the place they mean to go to, like `goal: coffee_table`".into()),
+                    );
+                    Behaviour::Stand { facing: Facing::Robot }
+                }
+            },
             "go_to" => match b.place {
                 Some(name) => {
                     let at = self.place_ref(&path.key("place"), &name, places).unwrap_or(Point2::origin());

@@ -67,7 +67,8 @@ pub(super) fn legend(
             Behaviour::Stand { .. }
             | Behaviour::Waypoints { .. }
             | Behaviour::GoTo { .. }
-            | Behaviour::Wander { .. } => {}
+            | Behaviour::Wander { .. }
+            | Behaviour::Reshapable { .. } => {}
         }
         if let Some(touch) = person.touch {
             text.push_str(match touch.kind {
