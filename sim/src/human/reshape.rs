@@ -41,6 +41,9 @@ pub const CURIOSITY_CEILING: f64 = 2.0;
 pub const PLACE_REACH: f64 = 1.0;
 /// Someone further than their goal's radius and this from it has left it, metres.
 pub const LEFT_PLACE: f64 = 1.0;
+/// The longest gap between two updates taken as time spent watching the robots, seconds
+/// (a physics step is 0.02 s at 50 Hz; even 1 Hz is within it).
+const MAX_STEP: f64 = 1.0;
 
 /// A robot as a person sees it: where it is, how it moves, how big it is.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -169,7 +172,12 @@ impl Reshape {
                 (self.goal_radius, self.goal_heading) = (place.radius, place.heading);
             }
         }
-        let dt = self.last_time.map_or(0.0, |last| (now - last).max(0.0));
+        // A gap (they were touching the arm, or following a robot that asked them) was
+        // not spent watching the robots: it counts for nothing, rather than as one long step.
+        let dt = match self.last_time {
+            Some(last) if now - last <= MAX_STEP => (now - last).max(0.0),
+            Some(_) | None => 0.0,
+        };
         self.last_time = Some(now);
         self.last_moved.resize(robots.len(), f64::NEG_INFINITY);
         let mut seen = Seen::default();

@@ -6,8 +6,8 @@ use crate::load::file::ReshapingFile;
 use crate::load::locate::FieldPath;
 use crate::scenario::Reshaping;
 
-/// The widest individual spread taken: at 1, one person in twenty is more than five times
-/// as sensitive as another; beyond it the model's numbers mean little.
+/// The widest individual spread taken: at 1, one person in forty is more than seven times
+/// as sensitive as the median; beyond it the model's rates mean little.
 const MAX_INDIVIDUAL_SPREAD: f64 = 1.0;
 
 impl Cx {
