@@ -456,6 +456,7 @@ impl Mind {
         let p = senses.reshaping;
         let aim = reshape.update(p, senses.time, &senses.me, senses.radius, senses.robots, senses.places);
         let me = senses.me.position;
+        reshape.note_position(senses.time, me, senses.arrived(reshape.goal_at()));
         match aim {
             Aim::Goal { speed_share } => {
                 intent.speed_share = speed_share;
@@ -493,7 +494,6 @@ impl Mind {
                 }
             }
         }
-        reshape.note_position(senses.time, me, senses.arrived(reshape.goal_at()));
     }
 
     /// Walks after the robot: towards the point `distance` from it on the person's side,
