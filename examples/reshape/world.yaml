@@ -43,4 +43,9 @@ people:
     start: door
     appear: 1
     speed: 0.9
-    behaviour: {kind: go_to, place: coffee table}
+    behaviour: {kind: reshapable, goal: coffee table}
+
+reshaping:
+  # a stool or a chair is furniture: a curious visitor steps right up to it, into the
+  # 30 cm the robots' mood rule reads as confidence
+  follow_distance: 0.7
