@@ -101,8 +101,7 @@ impl DetectMood {
 
 impl Skill for DetectMood {
     fn on_start(&mut self, inputs: &Inputs, ctx: &mut SkillContext) -> Result<Status, SkillError> {
-        let value = inputs.get("person").ok_or_else(|| SkillError::new("`detect_mood` has no input `person`"))?;
-        let key = PersonKey::from_value(value).map_err(SkillError::new)?;
+        let key = PersonKey::from_input(inputs, "detect_mood")?;
         let over = inputs.float("over")?;
         if !(over.is_finite() && over > 0.0) {
             return Err(SkillError::new(format!("`over` should be a duration above 0, found {over} s")));

@@ -189,8 +189,7 @@ fn record(model: &GoalModel, following: &Following) -> Result<Map, SkillError> {
 
 impl Skill for EstimateGoal {
     fn on_start(&mut self, inputs: &Inputs, ctx: &mut SkillContext) -> Result<Status, SkillError> {
-        let value = inputs.get("person").ok_or_else(|| SkillError::new("`estimate_goal` has no input `person`"))?;
-        self.who = Some(PersonKey::from_value(value).map_err(SkillError::new)?);
+        self.who = Some(PersonKey::from_input(inputs, "estimate_goal")?);
         self.attempt(ctx)
     }
 

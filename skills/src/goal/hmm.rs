@@ -278,7 +278,7 @@ impl Hmm {
 
 /// Each row of `values` (`width` wide) floored at `floor` and divided by its sum; a row
 /// of zeros (with no floor) becomes NaN, for the caller to replace.
-fn normalise_rows(values: &mut [f64], width: usize, floor: f64) {
+pub(super) fn normalise_rows(values: &mut [f64], width: usize, floor: f64) {
     for row in values.chunks_mut(width) {
         for v in row.iter_mut() {
             *v = v.max(floor);

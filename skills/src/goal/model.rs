@@ -166,17 +166,9 @@ fn spread_emissions(emission: &mut [f64], observation: &Observation, spread: f64
     }
 }
 
-/// Each row floored and made to sum to 1.
+/// Each row floored and made to sum to 1 (`hmm`'s normaliser, by value).
 fn normalised(mut values: Vec<f64>, width: usize, floor: f64) -> Vec<f64> {
-    for row in values.chunks_mut(width) {
-        for v in row.iter_mut() {
-            *v = v.max(floor);
-        }
-        let sum: f64 = row.iter().sum();
-        for v in row.iter_mut() {
-            *v /= sum;
-        }
-    }
+    super::hmm::normalise_rows(&mut values, width, floor);
     values
 }
 

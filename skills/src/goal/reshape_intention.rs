@@ -92,8 +92,7 @@ impl ReshapeIntention {
 
 impl Skill for ReshapeIntention {
     fn on_start(&mut self, inputs: &Inputs, ctx: &mut SkillContext) -> Result<Status, SkillError> {
-        let value = inputs.get("person").ok_or_else(|| SkillError::new("`reshape_intention` has no input `person`"))?;
-        let key = PersonKey::from_value(value).map_err(SkillError::new)?;
+        let key = PersonKey::from_input(inputs, "reshape_intention")?;
         let desired = inputs.string("desired")?;
         let goal = inputs.string("goal")?;
         let (weights, mode): (Weights, &str) = match inputs.string("mood")?.as_str() {

@@ -122,8 +122,7 @@ impl PredictIntention {
 
 impl Skill for PredictIntention {
     fn on_start(&mut self, inputs: &Inputs, ctx: &mut SkillContext) -> Result<Status, SkillError> {
-        let value = inputs.get("person").ok_or_else(|| SkillError::new("`predict_intention` has no input `person`"))?;
-        self.who = Some(PersonKey::from_value(value).map_err(SkillError::new)?);
+        self.who = Some(PersonKey::from_input(inputs, "predict_intention")?);
         self.attempt(ctx)
     }
 

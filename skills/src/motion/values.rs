@@ -94,6 +94,13 @@ fn unknown_place(name: &str, places: &[Place]) -> String {
 pub struct PersonKey(pub String);
 
 impl PersonKey {
+    /// The person that `skill`'s required `person` input names.
+    pub fn from_input(inputs: &runtime::Inputs, skill: &str) -> Result<PersonKey, runtime::SkillError> {
+        let value =
+            inputs.get("person").ok_or_else(|| runtime::SkillError::new(format!("`{skill}` has no input `person`")))?;
+        PersonKey::from_value(value).map_err(runtime::SkillError::new)
+    }
+
     pub fn from_value(value: &Dynamic) -> Result<PersonKey, String> {
         if value.is_string() {
             return Ok(PersonKey(value.to_string()));
