@@ -26,9 +26,6 @@ places:
   - {name: coffee table, at: [2.5, 3.8], heading: -90}
   - {name: work table, at: [6.5, 3.3], heading: 90}
   - {name: bookshelf, at: [1.15, 4.4], heading: 180}
-  # where the two robots wait once the visitor is on their way to the work table
-  - {name: stool post, at: [5.4, 3.0], heading: 0}
-  - {name: chair post, at: [7.5, 2.9], heading: 180}
 
 robots:
   - name: stool
@@ -38,14 +35,14 @@ robots:
     start: {at: [6.6, 1.5], heading: 150}
     scan: {fov: 360}
 
+reshaping:
+  # a stool or a chair is furniture: a curious visitor steps right up to it, into the
+  # 30 cm the robots' mood rule reads as confidence
+  follow_distance: 0.55
+
 people:
   - name: ada
     start: door
     appear: 1
     speed: 0.9
     behaviour: {kind: reshapable, goal: coffee table}
-
-reshaping:
-  # a stool or a chair is furniture: a curious visitor steps right up to it, into the
-  # 30 cm the robots' mood rule reads as confidence
-  follow_distance: 0.7

@@ -88,6 +88,24 @@ pub enum What {
     ///
     /// Ends with the line `accuracy: 0.xxx (N trajectories)`, at 50 % observed.
     Goal(GoalArgs),
+    /// The reshaping mission (examples/reshape) on generated visitors, beside a baseline
+    /// that drives straight to the desired place and beside robots that stand still
+    ///
+    /// Each visitor comes in meaning to go to the coffee table or the bookshelf and meets
+    /// each crew in turn; success is their reaching the work table within 120 s. Ends with
+    /// the line `success: 0.xx baseline: 0.xx none: 0.xx (N episodes)`.
+    Reshape(ReshapeArgs),
+}
+
+#[derive(Debug, Clone, clap::Args)]
+pub struct ReshapeArgs {
+    /// How many visitors (each meets all three crews)
+    #[arg(long, default_value_t = 50, value_parser = clap::value_parser!(u64).range(1..=10_000))]
+    pub episodes: u64,
+
+    /// The seed of the visitors and their worlds
+    #[arg(long, default_value_t = 2101)]
+    pub seed: u64,
 }
 
 #[derive(Debug, Clone, clap::Args)]
@@ -263,6 +281,7 @@ pub fn run(what: &What) -> ExitCode {
         What::SafeArm(args) => run_safe_arm(args),
         What::Approach(args) => run_approach(args),
         What::Goal(args) => run_goal(args),
+        What::Reshape(args) => run_reshape(args),
     }
 }
 
@@ -408,6 +427,20 @@ fn run_goal(args: &GoalArgs) -> ExitCode {
             .and_then(|episodes| crate::goal_eval::evaluate(&model, &episodes).map_err(|e| e.to_string()))
             .map(|evaluation| crate::goal_eval::render(&evaluation)),
     )
+}
+
+fn run_reshape(args: &ReshapeArgs) -> ExitCode {
+    eprint_str(&format!(
+        "running {} visitors in the living room, each with the reshaping robots, the baseline and still robots (seed {}) …\n",
+        args.episodes, args.seed
+    ));
+    match crate::reshape_eval::evaluate(args.episodes as usize, args.seed) {
+        Err(crate::reshape_eval::ReshapeEvalError::Mission(err)) => {
+            eprint_str(&err.render(Style::PLAIN));
+            ExitCode::from(2)
+        }
+        report => print_report(report.map(|report| report.render())),
+    }
 }
 
 /// A report printed, or the error that stopped it: exit 0 or 2.

@@ -28,13 +28,21 @@ pub struct Generated {
 impl Generated {
     /// The mission of `tree` and `world` (their texts), ready for `episodes` episodes.
     pub fn new(tree: &str, world: &str, episodes: usize) -> Result<Generated, EpisodeError> {
+        Generated::with_files(&[("mission.tree", tree)], world, episodes)
+    }
+
+    /// The mission of several files (`mission.yaml` and the trees it names, or
+    /// `mission.tree` and what it imports: names and texts) on `world`.
+    pub fn with_files(files: &[(&str, &str)], world: &str, episodes: usize) -> Result<Generated, EpisodeError> {
         if episodes == 0 {
             return Err(EpisodeError::NoEpisodes);
         }
         let without_people =
             world.split("\npeople:").next().filter(|w| w.len() < world.len()).ok_or(EpisodeError::NoPeople)?;
         let scratch = tempfile::tempdir().map_err(EpisodeError::Scratch)?;
-        std::fs::write(scratch.path().join("mission.tree"), tree).map_err(EpisodeError::Scratch)?;
+        for (name, text) in files {
+            std::fs::write(scratch.path().join(name), text).map_err(EpisodeError::Scratch)?;
+        }
         Ok(Generated { scratch, without_people: without_people.to_owned() })
     }
 
@@ -53,7 +61,34 @@ impl Generated {
         run: RunOptions,
         faces: Option<&std::path::Path>,
     ) -> Result<(String, MissionEnd), EpisodeError> {
-        let path = self.scratch.path().join("world.yaml");
+        self.run_world(self.scratch.path().join("world.yaml"), people, seed, run, faces)
+    }
+
+    /// [`Generated::run_to_end`] with a world file of its own (`slot`), so that episodes
+    /// may run at once on several threads.
+    pub fn run_in_slot(
+        &self,
+        slot: usize,
+        people: &str,
+        seed: u64,
+        run: RunOptions,
+    ) -> Result<(String, MissionEnd), EpisodeError> {
+        let folder = self.scratch.path().join(format!("episode_{slot}"));
+        std::fs::create_dir_all(&folder).map_err(EpisodeError::Scratch)?;
+        let ended = self.run_world(folder.join("world.yaml"), people, seed, run, None);
+        // a failed removal only leaves a file in the scratch folder, which goes with it
+        let _ = std::fs::remove_dir_all(&folder);
+        ended
+    }
+
+    fn run_world(
+        &self,
+        path: std::path::PathBuf,
+        people: &str,
+        seed: u64,
+        run: RunOptions,
+        faces: Option<&std::path::Path>,
+    ) -> Result<(String, MissionEnd), EpisodeError> {
         std::fs::write(&path, format!("{}\npeople:\n{people}", self.without_people)).map_err(EpisodeError::Scratch)?;
         let Some(mission) = Mission::find(self.scratch.path(), Some(&path))? else {
             return Err(EpisodeError::NoPeople);

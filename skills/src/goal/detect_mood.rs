@@ -8,11 +8,14 @@
 //! - their "angle of curiosity" — between the way they actually went and the way straight
 //!   at the robot — is below [`CURIOSITY_ANGLE`] (45°).
 //!
-//! Everyone starts suspicious. A person once confident stays so for this robot until they
-//! walk away from it (more than the small displacement, at more than 90° from the robot):
-//! the original re-reads the mood after each move, and a person who has just come up to a
-//! robot and stands beside it has not stopped trusting it. It reads only the trail of the
-//! person's track and the robot's own pose and size.
+//! The mood is towards the team: the rule is read against this robot and each teammate
+//! (their poses and sizes, as a team shares them), and holds when it holds for any one of
+//! them — the original reads it from one ceiling camera for both its robots, after a move
+//! of either. Everyone starts suspicious. A person once confident stays so until they walk
+//! away from every robot of the team (more than the small displacement, at more than 90°
+//! from each, and beyond [`PERSONAL_GAP`] of all): a person who has just come up to a
+//! robot, or stands beside it, or walks among the robots as they lead, has not stopped
+//! trusting them. It reads only the trail of the person's track and the team's poses.
 
 use std::collections::BTreeMap;
 use std::sync::Arc;
@@ -32,6 +35,10 @@ pub const INTIMATE_GAP: f64 = 0.30;
 /// Moving less than this is standing still, metres (the original's 10 px at 75 px per
 /// 30 cm).
 pub const SMALL_DISPLACEMENT: f64 = 0.04;
+/// A confident person further than this from every robot of the team (between the
+/// bodies, metres: the outer edge of Hall's personal zone), and walking away from all of
+/// them, has left the robots; nearer, they are moving among them.
+pub const PERSONAL_GAP: f64 = 1.2;
 /// The angle of curiosity below which a person is going at the robot, radians.
 pub const CURIOSITY_ANGLE: f64 = std::f64::consts::FRAC_PI_4;
 
@@ -43,7 +50,7 @@ pub const DETECT_MOOD: NodeSpec = NodeSpec {
     ],
     output: Some(PortType::Record("mood")),
     output_fields: MOOD_FIELDS,
-    description: "Reads a person's body mood towards this robot after it moved: confident when the robot is within their intimate region (30 cm between the bodies), they moved more than 4 cm over `over` and their angle of curiosity (between where they went and straight at the robot) is below 45°; else suspicious. Everyone starts suspicious; once confident, a person stays so until they walk away from the robot.\n\
+    description: "Reads a person's body mood towards the robots after a move: confident when a robot of the team (this one or a teammate) is within their intimate region (30 cm between the bodies), they moved more than 4 cm over `over` and their angle of curiosity (between where they went and straight at that robot) is below 45°; else suspicious. Everyone starts suspicious; once confident, a person stays so until they walk away from every robot.\n\
         - SUCCESS in the same tick, binding the mood\n\
         - FAILURE when the person is not tracked",
     example: "wait_for_person() -> visitor\ndetect_mood(person: visitor) -> mood\nif mood.label == \"confident\" { say(text: \"Come with me\") }",
@@ -53,9 +60,9 @@ pub const DETECT_MOOD: NodeSpec = NodeSpec {
 /// The fields of a mood record, bound by `detect_mood(…) -> mood`.
 pub const MOOD_FIELDS: &[Field] = &[
     ("label", PortType::String, "confident or suspicious"),
-    ("curiosity", PortType::Angle, "the angle of curiosity: between where the person went over the move and straight at the robot (180° when they stood still)"),
+    ("curiosity", PortType::Angle, "the angle of curiosity: between where the person went over the move and straight at the robot read (the one that made them confident, else the nearest; 180° when they stood still)"),
     ("displacement", PortType::Distance, "how far the person moved over the move"),
-    ("gap", PortType::Distance, "between the edges of the person's body and the robot's, now"),
+    ("gap", PortType::Distance, "between the edges of the person's body and the robot read, now"),
     ("changed", PortType::Bool, "whether the mood differs from the one this skill last read for the person"),
 ];
 
@@ -68,9 +75,9 @@ pub struct Reading {
     pub gap: f64,
 }
 
-/// The rule, from where the person was when the move began (`then`) and is now, and the
-/// robot's position now; `was_confident` is the mood last read.
-pub fn read(then: (f64, f64), now: (f64, f64), robot: (f64, f64), radii: f64, was_confident: bool) -> Reading {
+/// The rule for one robot, from where the person was when the move began (`then`) and is
+/// now, and the robot's position now; `radii` are the two bodies' radii summed.
+pub fn read_one(then: (f64, f64), now: (f64, f64), robot: (f64, f64), radii: f64) -> Reading {
     let (dx, dy) = (now.0 - then.0, now.1 - then.1);
     let displacement = dx.hypot(dy);
     let gap = (robot.0 - now.0).hypot(robot.1 - now.1) - radii;
@@ -81,10 +88,26 @@ pub fn read(then: (f64, f64), now: (f64, f64), robot: (f64, f64), radii: f64, wa
     } else {
         std::f64::consts::PI
     };
-    let moving = displacement > SMALL_DISPLACEMENT;
-    let rule = gap <= INTIMATE_GAP && moving && curiosity < CURIOSITY_ANGLE;
-    let walked_away = moving && curiosity > std::f64::consts::FRAC_PI_2;
-    Reading { confident: rule || (was_confident && !walked_away), curiosity, displacement, gap }
+    let confident = gap <= INTIMATE_GAP && displacement > SMALL_DISPLACEMENT && curiosity < CURIOSITY_ANGLE;
+    Reading { confident, curiosity, displacement, gap }
+}
+
+/// The rule against a team of robots (`(position, radii)` each, this robot first);
+/// `was_confident` is the mood last read. The reading reported is of the robot that made
+/// the person confident, else of the nearest one.
+pub fn read(then: (f64, f64), now: (f64, f64), team: &[((f64, f64), f64)], was_confident: bool) -> Reading {
+    let readings: Vec<Reading> = team.iter().map(|(robot, radii)| read_one(then, now, *robot, *radii)).collect();
+    let nearest = readings.iter().copied().min_by(|a, b| a.gap.total_cmp(&b.gap));
+    let Some(nearest) = nearest else {
+        return Reading { confident: false, curiosity: std::f64::consts::PI, displacement: 0.0, gap: f64::INFINITY };
+    };
+    if let Some(made) = readings.iter().find(|r| r.confident) {
+        return *made;
+    }
+    let moving = nearest.displacement > SMALL_DISPLACEMENT;
+    let walked_away =
+        moving && nearest.gap > PERSONAL_GAP && readings.iter().all(|r| r.curiosity > std::f64::consts::FRAC_PI_2);
+    Reading { confident: was_confident && !walked_away, ..nearest }
 }
 
 pub struct DetectMood {
@@ -115,12 +138,15 @@ impl Skill for DetectMood {
         let since = trail.last().map_or(f64::NEG_INFINITY, |p| p.time) - over;
         // the trail's point nearest the move's start (the oldest, for a younger track)
         let then = trail.iter().find(|p| p.time >= since).map_or(now, |p| p.position);
-        let (pose, radius) = {
+        let team: Vec<((f64, f64), f64)> = {
             let robot = robot::lock(self.kit.robot());
-            (robot.pose(), robot.limits().radius)
+            let pose = robot.pose();
+            std::iter::once(((pose.x, pose.y), robot.limits().radius + person.radius))
+                .chain(robot.teammates().iter().map(|m| ((m.position.x, m.position.y), m.radius + person.radius)))
+                .collect()
         };
         let was = self.moods.get(&person.id).copied().unwrap_or(false);
-        let reading = read((then.x, then.y), (now.x, now.y), (pose.x, pose.y), person.radius + radius, was);
+        let reading = read((then.x, then.y), (now.x, now.y), &team, was);
         self.moods.retain(|id, _| self.kit.perception().person(id).is_some());
         self.moods.insert(person.id.clone(), reading.confident);
         let label = if reading.confident { "confident" } else { "suspicious" };
@@ -160,22 +186,39 @@ mod tests {
     fn coming_up_to_the_robot_is_confident_and_anything_less_is_suspicious() {
         // the robot at (1, 0); the person walks from (0, 0) to 0.2 m short of its body
         let close = (1.0 - RADII - 0.2, 0.0);
-        assert!(read((0.0, 0.0), close, (1.0, 0.0), RADII, false).confident);
+        assert!(read((0.0, 0.0), close, &[((1.0, 0.0), RADII)], false).confident);
         // too far: the same walk with the robot a metre further
-        assert!(!read((0.0, 0.0), close, (2.0, 0.0), RADII, false).confident);
+        assert!(!read((0.0, 0.0), close, &[((2.0, 0.0), RADII)], false).confident);
         // close, but standing still (3 cm)
-        let still = read((close.0 - 0.03, 0.0), close, (1.0, 0.0), RADII, false);
+        let still = read((close.0 - 0.03, 0.0), close, &[((1.0, 0.0), RADII)], false);
         assert!(!still.confident && still.curiosity == std::f64::consts::PI);
         // close, but passing by: coming up from the side, about 68° off the robot
         let by = (close.0, -0.3);
-        let passing = read(by, close, (1.0, 0.0), RADII, false);
+        let passing = read(by, close, &[((1.0, 0.0), RADII)], false);
         assert!(!passing.confident && passing.curiosity > CURIOSITY_ANGLE, "{passing:?}");
     }
 
     #[test]
     fn a_confident_person_stays_so_until_they_walk_away() {
         let beside = (0.3, 0.0);
-        assert!(read(beside, beside, (1.0, 0.0), RADII, true).confident, "standing beside it");
-        assert!(!read(beside, (-0.2, 0.0), (1.0, 0.0), RADII, true).confident, "walking off");
+        let alone = [((1.0, 0.0), RADII)];
+        assert!(read(beside, beside, &alone, true).confident, "standing beside it");
+        assert!(read(beside, (-0.2, 0.0), &alone, true).confident, "stepping back, still beside it");
+        assert!(!read(beside, (-1.4, 0.0), &alone, true).confident, "walking off");
+    }
+
+    #[test]
+    fn the_mood_is_towards_the_team() {
+        // this robot far off at (5, 5); its teammate at (1, 0), walked up to
+        let close = (1.0 - RADII - 0.2, 0.0);
+        let team = [((5.0, 5.0), RADII), ((1.0, 0.0), RADII)];
+        let reading = read((0.0, 0.0), close, &team, false);
+        assert!(reading.confident && reading.gap < 0.3, "{reading:?}");
+        // once confident, walking from the teammate towards this robot is not walking away
+        let towards_me = read(close, (close.0 + 0.3, close.1 + 0.5), &team, true);
+        assert!(towards_me.confident, "{towards_me:?}");
+        // walking away from both is
+        let off = read(close, (close.0 - 1.5, close.1 - 0.3), &team, true);
+        assert!(!off.confident, "{off:?}");
     }
 }

@@ -69,10 +69,11 @@ const PULL: f64 = 0.2;
 const TENSION: f64 = 0.45;
 
 /// The route for an intention of `density` from `from` to `to`: [`NODES`] nodes, the first
-/// and last fixed.
+/// and last fixed, the density pulling the others across the straight way.
 pub fn route(density: &Density, from: Point2<f64>, to: Point2<f64>) -> Vec<Point2<f64>> {
     let mut nodes: Vec<Point2<f64>> =
         (0..NODES).map(|j| from + (to - from) * (j as f64 / (NODES - 1) as f64)).collect();
+    let along = (to - from).try_normalize(1e-9).unwrap_or_else(nalgebra::Vector2::zeros);
     let cells: Vec<(Point2<f64>, f64)> =
         density.values.iter().enumerate().filter(|(_, v)| **v > 1e-4).map(|(i, v)| (density.centre(i), *v)).collect();
     for round in 0..ROUNDS {
@@ -87,6 +88,10 @@ pub fn route(density: &Density, from: Point2<f64>, to: Point2<f64>) -> Vec<Point
                 weight += g;
             }
             let pull = if weight > 0.0 { sum / weight } else { nalgebra::Vector2::zeros() };
+            // only across the way: a node keeps its progress from the person to the place,
+            // so that a route from where the person stands does not run back to where the
+            // learned walks began (the door) before it goes on
+            let pull = pull - along * pull.dot(&along);
             let tension = (before[j - 1] - y) + (before[j + 1] - y);
             nodes[j] = y + pull * PULL + tension * TENSION;
         }

@@ -11,6 +11,8 @@
 
 use std::sync::Arc;
 
+use nalgebra::{Point2, Vector2};
+
 use rhai::Map;
 use runtime::{Inputs, Skill, SkillContext, SkillError, Status};
 
@@ -31,13 +33,14 @@ pub const RESHAPE_INTENTION: NodeSpec = NodeSpec {
         PortSpec::optional("mood", PortType::String, r#""suspicious""#, "their mood: `mood.label` from detect_mood; suspicious roams by their current intention, confident leads"),
         PortSpec::optional("speed", PortType::Float, "0.3", "the drive's top speed, m/s: slow, as an approach that raises curiosity must be"),
         PortSpec::optional("standoff", PortType::Distance, "0.9m", "the least distance from the person's centre to the waypoint"),
+        PortSpec::optional("within", PortType::Duration, "8s", "the longest a move lasts: a waypoint not reached by then (the person stepped into the way) is left for the next move"),
         PortSpec::optional("side", PortType::String, r#""middle""#, "\"left\" or \"right\" of the way from the person to the waypoint (0.45 m off it), or \"middle\": so that two robots moving together keep apart"),
     ],
     output: Some(PortType::Record("move")),
     output_fields: MOVE_FIELDS,
     description: "Moves a contextual robot so as to reshape where a person is going: an elastic network over the goal model's learned trajectories chooses a waypoint — near the person's current intention while they are suspicious (roam), ahead of them along the desired intention's route once confident (lead) — and the robot drives there slowly.\n\
         - RUNNING while driving\n\
-        - SUCCESS on arriving at the waypoint, binding the move\n\
+        - SUCCESS on arriving at the waypoint, or when `within` has passed, binding the move\n\
         - FAILURE when the person is not tracked or the waypoint cannot be reached\n\
         - halted: the robot stops",
     example: "wait_for_person() -> visitor\nestimate_goal(person: visitor) -> goal\ndetect_mood(person: visitor) -> mood\nreshape_intention(person: visitor, desired: \"work table\", goal: goal.label, mood: mood.label) -> move\nsay(text: \"{move.mode} to {move.waypoint}\")",
@@ -48,6 +51,7 @@ pub const RESHAPE_INTENTION: NodeSpec = NodeSpec {
 pub const MOVE_FIELDS: &[Field] = &[
     ("mode", PortType::String, "roam (the person suspicious) or lead (confident)"),
     ("waypoint", PortType::Map, "where the robot drove: {x, y}, metres, world frame"),
+    ("reached", PortType::Bool, "whether the robot arrived at the waypoint (false: `within` passed first)"),
     ("energy", PortType::Float, "the elastic network's energy at the waypoint, m²"),
     ("weights", PortType::Map, "the energy's weights: desired, next, current, and lead (metres)"),
 ];
@@ -59,31 +63,84 @@ const SIDE_OFFSET: f64 = 0.45;
 /// How close to the waypoint counts as there, metres.
 const TOLERANCE: f64 = 0.2;
 
+/// Where the robot drives for a waypoint `chosen` by the network: there, moved `flank` to
+/// the side of the way from the person, and at least `standoff` from the person.
+///
+/// Roaming (`approach`), it is also where the robot comes up to them directly: when the
+/// point or the straight drive there is within `standoff` of the person, it becomes the
+/// point `standoff` from them on the robot's side, turned by the flank, so that the robot
+/// stops in front of them, as a slow direct approach must, instead of circling round them.
+/// Leading, the robot goes ahead of them whichever side it starts from.
+fn drive_point(
+    chosen: Point2<f64>,
+    person: Point2<f64>,
+    robot: Point2<f64>,
+    standoff: f64,
+    flank: f64,
+    approach: bool,
+) -> Point2<f64> {
+    let way = chosen - person;
+    let mut at = chosen;
+    if flank != 0.0 && way.norm() > 1e-6 {
+        at += Vector2::new(-way.y, way.x) / way.norm() * flank;
+    }
+    let off = at - person;
+    let towards_robot = (robot - person).try_normalize(1e-6).unwrap_or_else(|| Vector2::new(1.0, 0.0));
+    if !approach {
+        return if off.norm() >= standoff {
+            at
+        } else {
+            person + off.try_normalize(1e-6).unwrap_or(towards_robot) * standoff
+        };
+    }
+    if off.norm() >= standoff && segment_distance(person, robot, at) >= standoff {
+        return at;
+    }
+    person + nalgebra::Rotation2::new(flank.atan2(standoff)) * towards_robot * standoff
+}
+
+/// The distance from `point` to the segment from `a` to `b`.
+fn segment_distance(point: Point2<f64>, a: Point2<f64>, b: Point2<f64>) -> f64 {
+    let ab = b - a;
+    let t = if ab.norm_squared() > 1e-12 { ((point - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0) } else { 0.0 };
+    (a + ab * t - point).norm()
+}
+
 pub struct ReshapeIntention {
     kit: Arc<MotionKit>,
     navigator: Option<Navigator>,
     period: Period,
     record: Map,
+    /// When the move must end, seconds on the run's clock.
+    ends_at: f64,
 }
 
 impl ReshapeIntention {
     pub fn new(kit: Arc<MotionKit>) -> ReshapeIntention {
-        ReshapeIntention { kit, navigator: None, period: Period::new(), record: Map::new() }
+        ReshapeIntention { kit, navigator: None, period: Period::new(), record: Map::new(), ends_at: 0.0 }
     }
 
     /// The place's position, or why it is not one.
-    fn place(&self, name: &str) -> Result<nalgebra::Point2<f64>, String> {
+    fn place(&self, name: &str) -> Result<Point2<f64>, String> {
         let robot = robot::lock(self.kit.robot());
         robot
             .places()
             .iter()
             .find(|p| p.name == name)
-            .map(|p| nalgebra::Point2::new(p.at.x, p.at.y))
+            .map(|p| Point2::new(p.at.x, p.at.y))
             .ok_or_else(|| format!("\"{name}\" is not a place of this world"))
     }
 
     fn finish(&mut self, status: Status, ctx: &mut SkillContext) -> Status {
+        if status == Status::Running && ctx.now().as_secs_f64() >= self.ends_at {
+            self.navigator = None;
+            stop_robot(&self.kit);
+            self.record.insert("reached".into(), false.into());
+            ctx.set_output(std::mem::take(&mut self.record).into());
+            return Status::Success;
+        }
         if status == Status::Success {
+            self.record.insert("reached".into(), true.into());
             ctx.set_output(std::mem::take(&mut self.record).into());
         }
         status
@@ -104,6 +161,10 @@ impl Skill for ReshapeIntention {
         };
         let speed = inputs.float("speed")?;
         let standoff = inputs.float("standoff")?;
+        let within = inputs.float("within")?;
+        if !(within.is_finite() && within > 0.0) {
+            return Err(SkillError::new(format!("`within` should be a duration above 0, found {within} s")));
+        }
         let flank = match inputs.string("side")?.as_str() {
             "left" => SIDE_OFFSET,
             "right" => -SIDE_OFFSET,
@@ -145,28 +206,19 @@ impl Skill for ReshapeIntention {
             elastic::route(&model.density(current_index), person.position, at)
         };
         let chosen = elastic::waypoint(&desired_route, &current_route, &weights);
-        let mut at = chosen.at;
         let (pose, limits) = {
             let robot = robot::lock(self.kit.robot());
             (robot.pose(), robot.limits())
         };
-        // beside the way, for a second robot not to take the same spot
-        let way = at - person.position;
-        if flank != 0.0 && way.norm() > 1e-6 {
-            at += nalgebra::Vector2::new(-way.y, way.x) / way.norm() * flank;
-        }
-        // not onto the person: back along the line from them towards the robot
-        let off = at - person.position;
-        if off.norm() < standoff {
-            let away =
-                if off.norm() > 1e-6 { off / off.norm() } else { (pose.position() - person.position).normalize() };
-            at = person.position + away * standoff;
-        }
+        let roaming = mode == "roam";
+        let at = drive_point(chosen.at, person.position, pose.position(), standoff, flank, roaming);
         ctx.log(format!(
-            "{mode}: to ({:.2}, {:.2}) for {} going to {goal}, towards {desired}; energy {:.3} m² (weights desired {}, next {}, current {}, lead {} m)",
+            "{mode}: to ({:.2}, {:.2}) for {} at ({:.2}, {:.2}) going to {goal}, towards {desired}; energy {:.3} m² (weights desired {}, next {}, current {}, lead {} m)",
             at.x,
             at.y,
             key.label(),
+            person.position.x,
+            person.position.y,
             chosen.energy,
             weights.desired,
             weights.next,
@@ -189,8 +241,14 @@ impl Skill for ReshapeIntention {
         let slow = crate::robot::DriveLimits { max_speed: limits.max_speed.min(speed), ..limits };
         let costmap = self.kit.costmap()?;
         let goal = Goal { at, heading: None, tolerance: TOLERANCE };
-        self.navigator = Some(Navigator::new(costmap, slow, NavConfig::default(), goal));
+        let mut navigator = Navigator::new(costmap, slow, NavConfig::default(), goal);
+        if roaming {
+            // the person is whom the robot comes to: standing near the way is no obstacle
+            navigator.set_target(Some(person.id.clone()));
+        }
+        self.navigator = Some(navigator);
         self.period.reset();
+        self.ends_at = ctx.now().as_secs_f64() + within;
         let period = self.period.next(ctx.now());
         let status = drive_to_goal(&self.kit, &mut self.navigator, period, "the waypoint", ctx)?;
         Ok(self.finish(status, ctx))
