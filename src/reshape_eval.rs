@@ -178,7 +178,14 @@ fn outcome(trace: &str, events: &[sim::state::TimedEvent]) -> Outcome {
                 out.confident.get_or_insert(event.time);
             }
             Event::Bumped => out.bumps += 1,
-            _ => {}
+            Event::Appeared { .. }
+            | Event::Left { .. }
+            | Event::Said { .. }
+            | Event::RobotSaid { .. }
+            | Event::Touched { .. }
+            | Event::Released { .. }
+            | Event::Feinted { .. }
+            | Event::Reshaped { .. } => {}
         }
     }
     out.read_confident = trace

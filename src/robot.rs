@@ -75,6 +75,7 @@ impl WorldRobot {
     /// robot's skills drive when several share the world.
     pub fn views(shared: &Arc<Mutex<WorldRobot>>) -> Vec<RobotView> {
         let this = lock_world(shared);
+        let team = Arc::new(skills::robot::TeamChannel::default());
         (0..this.world.robot_count())
             .map(|index| RobotView {
                 world: Arc::clone(shared),
@@ -82,6 +83,7 @@ impl WorldRobot {
                 places: this.places.clone(),
                 map: Arc::clone(&this.map),
                 commanded: (0.0, 0.0),
+                team: Arc::clone(&team),
             })
             .collect()
     }
@@ -100,6 +102,8 @@ pub struct RobotView {
     places: Vec<Place>,
     map: Arc<StaticGrid>,
     commanded: (f64, f64),
+    /// Shared by every view of the world: the team's network.
+    team: Arc<skills::robot::TeamChannel>,
 }
 
 impl RobotView {
@@ -396,6 +400,10 @@ impl Robot for RobotView {
     fn stop(&mut self) {
         self.commanded = (0.0, 0.0);
         lock_world(&self.world).world.apply_to(self.index, &Command::Stop);
+    }
+
+    fn team(&self) -> Option<Arc<skills::robot::TeamChannel>> {
+        Some(Arc::clone(&self.team))
     }
 
     fn teammates(&self) -> Vec<skills::robot::Teammate> {

@@ -249,6 +249,42 @@ pub struct Teammate {
     pub radius: f64,
 }
 
+/// A body mood one robot of a team read, as it tells the others over the team's network:
+/// where the person stood (the robots' trackers number people each their own way, so a
+/// person is known by where they are), when, and whether they were confident.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MoodNote {
+    pub time: f64,
+    pub position: Point2<f64>,
+    pub confident: bool,
+}
+
+/// What the robots of one team tell each other: the moods they read (`detect_mood`), so
+/// that the robots moving for one person act on one mood, as the original system's single
+/// ceiling camera gave both its robots.
+#[derive(Debug, Default)]
+pub struct TeamChannel {
+    moods: Mutex<Vec<MoodNote>>,
+}
+
+impl TeamChannel {
+    /// How long a note is kept, seconds.
+    pub const KEPT: f64 = 60.0;
+
+    pub fn tell_mood(&self, note: MoodNote) {
+        let mut moods = self.moods.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+        moods.retain(|n| note.time - n.time <= Self::KEPT);
+        moods.push(note);
+    }
+
+    /// The latest note about someone within `within` metres of `at`, told at `since` or
+    /// later.
+    pub fn latest_mood_near(&self, at: Point2<f64>, within: f64, since: f64) -> Option<MoodNote> {
+        let moods = self.moods.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+        moods.iter().rev().find(|n| n.time >= since && (n.position - at).norm() <= within).copied()
+    }
+}
+
 /// All a skill may sense and do.
 pub trait Robot {
     /// Seconds since the run started, on the robot's own clock.
@@ -279,6 +315,11 @@ pub trait Robot {
     /// so that the people tracker does not take a teammate for a person.
     fn teammates(&self) -> Vec<Teammate> {
         Vec::new()
+    }
+
+    /// The team's channel, when the robot has teammates.
+    fn team(&self) -> Option<Arc<TeamChannel>> {
+        None
     }
 
     /// The static map: walls and furniture, as an occupancy grid. It does not change during

@@ -25,7 +25,7 @@ use runtime::{Inputs, Skill, SkillContext, SkillError, Status};
 
 use crate::motion::kit::MotionKit;
 use crate::motion::values::{rounded, PersonKey};
-use crate::robot;
+use crate::robot::{self, MoodNote, TeamChannel};
 use stdx::angle::wrap;
 
 use lang::catalog::{Field, NodeSpec, PortSpec, PortType};
@@ -39,6 +39,9 @@ pub const SMALL_DISPLACEMENT: f64 = 0.04;
 /// bodies, metres: the outer edge of Hall's personal zone), and walking away from all of
 /// them, has left the robots; nearer, they are moving among them.
 pub const PERSONAL_GAP: f64 = 1.2;
+/// A teammate's note of a mood is about this person when it was read this near where they
+/// are now, metres.
+pub const TOLD_WITHIN: f64 = 0.8;
 /// The angle of curiosity below which a person is going at the robot, radians.
 pub const CURIOSITY_ANGLE: f64 = std::f64::consts::FRAC_PI_4;
 
@@ -138,15 +141,25 @@ impl Skill for DetectMood {
         let since = trail.last().map_or(f64::NEG_INFINITY, |p| p.time) - over;
         // the trail's point nearest the move's start (the oldest, for a younger track)
         let then = trail.iter().find(|p| p.time >= since).map_or(now, |p| p.position);
-        let team: Vec<((f64, f64), f64)> = {
+        let (team, channel, time) = {
             let robot = robot::lock(self.kit.robot());
             let pose = robot.pose();
-            std::iter::once(((pose.x, pose.y), robot.limits().radius + person.radius))
-                .chain(robot.teammates().iter().map(|m| ((m.position.x, m.position.y), m.radius + person.radius)))
-                .collect()
+            let team: Vec<((f64, f64), f64)> =
+                std::iter::once(((pose.x, pose.y), robot.limits().radius + person.radius))
+                    .chain(robot.teammates().iter().map(|m| ((m.position.x, m.position.y), m.radius + person.radius)))
+                    .collect();
+            (team, robot.team(), robot.time())
         };
-        let was = self.moods.get(&person.id).copied().unwrap_or(false);
+        // the mood last read of them, by this robot or, more lately, by a teammate
+        let told = channel.as_ref().and_then(|c| c.latest_mood_near(now, TOLD_WITHIN, time - TeamChannel::KEPT));
+        let was = match told {
+            Some(note) => note.confident,
+            None => self.moods.get(&person.id).copied().unwrap_or(false),
+        };
         let reading = read((then.x, then.y), (now.x, now.y), &team, was);
+        if let Some(channel) = &channel {
+            channel.tell_mood(MoodNote { time, position: now, confident: reading.confident });
+        }
         self.moods.retain(|id, _| self.kit.perception().person(id).is_some());
         self.moods.insert(person.id.clone(), reading.confident);
         let label = if reading.confident { "confident" } else { "suspicious" };

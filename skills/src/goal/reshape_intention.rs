@@ -17,9 +17,11 @@ use rhai::Map;
 use runtime::{Inputs, Skill, SkillContext, SkillError, Status};
 
 use super::elastic::{self, Weights, LEAD, ROAM};
+use crate::motion::costmap::is_lethal;
 use crate::motion::kit::{drive_to_goal, stop_robot, MotionKit, Period};
 use crate::motion::navigator::{Goal, NavConfig, Navigator};
 use crate::motion::values::{rounded, PersonKey};
+use crate::perception::TrackedPerson;
 use crate::robot;
 
 use lang::catalog::{Field, NodeSpec, PortSpec, PortType};
@@ -60,32 +62,53 @@ pub const MOVE_FIELDS: &[Field] = &[
 /// on either side keep 0.4 m apart.
 const SIDE_OFFSET: f64 = 0.45;
 
+/// How far round from where a person faces a roaming robot comes up to them, radians: in
+/// their view, and beside them rather than between them and what they stand at.
+const IN_VIEW: f64 = 75.0 * std::f64::consts::PI / 180.0;
+
+/// How far from the person a roaming robot starts its approach, metres: inside the
+/// distance at which people notice a robot (3 m), and far enough that a slow approach to
+/// `standoff` lasts a few seconds.
+const ROAM_RADIUS: f64 = 2.0;
+/// The steps round the person in which a roaming robot looks for a free spot, radians.
+const VIEW_STEP: f64 = 10.0 * std::f64::consts::PI / 180.0;
+
+/// Leading a person this near the desired place, the robots settle beside it, metres, and
+/// this far to their side of the way.
+const SETTLE_NEAR: f64 = 2.5;
+const SETTLE_ASIDE: f64 = 1.2;
+
 /// How close to the waypoint counts as there, metres.
 const TOLERANCE: f64 = 0.2;
 
-/// Where the robot drives for a waypoint `chosen` by the network: there, moved `flank` to
-/// the side of the way from the person, and at least `standoff` from the person.
+/// Where the robot drives for a waypoint `chosen` by the network, the person as `seen`
+/// (where they are and face), the robot at `robot`, moved `flank` to the side of the way from the
+/// person.
 ///
-/// Roaming (`approach`), it is also where the robot comes up to them directly: when the
-/// point or the straight drive there is within `standoff` of the person, it becomes the
-/// point `standoff` from them on the robot's side, turned by the flank, so that the robot
-/// stops in front of them, as a slow direct approach must, instead of circling round them.
-/// Leading, the robot goes ahead of them whichever side it starts from.
+/// Leading, it is the chosen point, at least `standoff` from the person: the robot goes
+/// ahead of them whichever side it starts from. Roaming (`approach`), the robot alternates
+/// two moves, so that what the person sees is a slow approach straight at them:
+/// - from afar, behind them, or right beside them: to the chosen point's side of them, at
+///   [`ROAM_RADIUS`] and within [`IN_VIEW`] of where they face;
+/// - from there, in their view: straight at them, stopping `standoff` from them.
 fn drive_point(
     chosen: Point2<f64>,
-    person: Point2<f64>,
+    seen: &TrackedPerson,
     robot: Point2<f64>,
     standoff: f64,
     flank: f64,
     approach: bool,
+    free: impl Fn(Point2<f64>) -> bool,
 ) -> Point2<f64> {
+    let (person, facing) = (seen.position, seen.heading);
     let way = chosen - person;
     let mut at = chosen;
     if flank != 0.0 && way.norm() > 1e-6 {
         at += Vector2::new(-way.y, way.x) / way.norm() * flank;
     }
     let off = at - person;
-    let towards_robot = (robot - person).try_normalize(1e-6).unwrap_or_else(|| Vector2::new(1.0, 0.0));
+    let to_robot = robot - person;
+    let towards_robot = to_robot.try_normalize(1e-6).unwrap_or_else(|| Vector2::new(1.0, 0.0));
     if !approach {
         return if off.norm() >= standoff {
             at
@@ -93,17 +116,34 @@ fn drive_point(
             person + off.try_normalize(1e-6).unwrap_or(towards_robot) * standoff
         };
     }
-    if off.norm() >= standoff && segment_distance(person, robot, at) >= standoff {
-        return at;
+    let bearing_of = |v: Vector2<f64>| stdx::angle::wrap(v.y.atan2(v.x) - facing);
+    let in_view = bearing_of(to_robot).abs() <= IN_VIEW + 0.1;
+    let distance = to_robot.norm();
+    if in_view && distance <= ROAM_RADIUS + 0.3 && distance > standoff + TOLERANCE {
+        return person + towards_robot * standoff;
     }
-    person + nalgebra::Rotation2::new(flank.atan2(standoff)) * towards_robot * standoff
-}
-
-/// The distance from `point` to the segment from `a` to `b`.
-fn segment_distance(point: Point2<f64>, a: Point2<f64>, b: Point2<f64>) -> f64 {
-    let ab = b - a;
-    let t = if ab.norm_squared() > 1e-12 { ((point - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0) } else { 0.0 };
-    (a + ab * t - point).norm()
+    // the chosen side (turned by the flank, so that two robots take two sides) if the
+    // robot can stand there, else the nearest free one, in view before out of it
+    let side = (bearing_of(off.try_normalize(1e-6).unwrap_or(towards_robot)) + flank.atan2(standoff) * 1.5)
+        .clamp(-IN_VIEW, IN_VIEW);
+    let steps = (std::f64::consts::PI / VIEW_STEP).round() as i32;
+    let mut candidates: Vec<(f64, f64)> = (-steps..steps)
+        .map(|k| {
+            let bearing = f64::from(k) * VIEW_STEP;
+            let out_of_view = if bearing.abs() > IN_VIEW { std::f64::consts::PI } else { 0.0 };
+            (bearing, stdx::angle::wrap(bearing - side).abs() + out_of_view)
+        })
+        .collect();
+    candidates.sort_by(|a, b| a.1.total_cmp(&b.1));
+    let point = |radius: f64, bearing: f64| {
+        let at = facing + bearing;
+        person + Vector2::new(at.cos(), at.sin()) * radius
+    };
+    [ROAM_RADIUS, 0.5 * (ROAM_RADIUS + standoff)]
+        .iter()
+        .flat_map(|&radius| candidates.iter().map(move |&(bearing, _)| point(radius, bearing)))
+        .find(|p| free(*p))
+        .unwrap_or_else(|| person + towards_robot * standoff)
 }
 
 pub struct ReshapeIntention {
@@ -211,14 +251,28 @@ impl Skill for ReshapeIntention {
             (robot.pose(), robot.limits())
         };
         let roaming = mode == "roam";
-        let at = drive_point(chosen.at, person.position, pose.position(), standoff, flank, roaming);
+        let costmap = self.kit.costmap()?;
+        let free = |p: Point2<f64>| costmap.cost_at(p).is_some_and(|cost| !is_lethal(cost));
+        let at = drive_point(chosen.at, &person, pose.position(), standoff, flank, roaming, free);
+        // near the desired place, leading is settling beside it, still, on the robot's side
+        // of the way: people take the place where the robots that led them come to rest
+        let at = if !roaming && (desired_at - person.position).norm() <= SETTLE_NEAR {
+            let way = (desired_at - person.position).try_normalize(1e-6).unwrap_or_else(|| Vector2::new(1.0, 0.0));
+            let aside = if flank == 0.0 { 0.0 } else { flank.signum() * SETTLE_ASIDE };
+            desired_at + Vector2::new(-way.y, way.x) * aside
+        } else {
+            at
+        };
+        // a lead point on furniture: the nearest the robot can stand
+        let at = if free(at) { at } else { costmap.nearest_free(at).unwrap_or(at) };
         ctx.log(format!(
-            "{mode}: to ({:.2}, {:.2}) for {} at ({:.2}, {:.2}) going to {goal}, towards {desired}; energy {:.3} m² (weights desired {}, next {}, current {}, lead {} m)",
+            "{mode}: to ({:.2}, {:.2}) for {} at ({:.2}, {:.2}, {:.0}°) going to {goal}, towards {desired}; energy {:.3} m² (weights desired {}, next {}, current {}, lead {} m)",
             at.x,
             at.y,
             key.label(),
             person.position.x,
             person.position.y,
+            person.heading.to_degrees(),
             chosen.energy,
             weights.desired,
             weights.next,
@@ -239,7 +293,6 @@ impl Skill for ReshapeIntention {
         self.record.insert("energy".into(), rounded(chosen.energy));
         self.record.insert("weights".into(), weight_map.into());
         let slow = crate::robot::DriveLimits { max_speed: limits.max_speed.min(speed), ..limits };
-        let costmap = self.kit.costmap()?;
         let goal = Goal { at, heading: None, tolerance: TOLERANCE };
         let mut navigator = Navigator::new(costmap, slow, NavConfig::default(), goal);
         if roaming {
