@@ -95,3 +95,52 @@ fn the_example_robots_roam_by_the_visitor_and_never_meet() {
     let summary = stdout.lines().find(|l| l.starts_with("world: reshape")).expect(&stdout);
     assert!(summary.ends_with(" 0 bumps"), "{summary}");
 }
+
+/// The lines of the example's story: what the world says of the visitor, the moods the
+/// robots read, and what they say.
+fn story(stdout: &str) -> String {
+    stdout
+        .lines()
+        .filter(|l| {
+            (l.contains(" world ada ") && !l.contains("arm") && !l.contains("body"))
+                || l.contains(" is now ")
+                || l.contains(" say \"")
+        })
+        .map(|l| format!("{l}\n"))
+        .collect()
+}
+
+#[test]
+fn the_example_brings_the_visitor_to_the_work_table() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let (code, stdout, stderr) = support::arbor_in(root, &["run", "examples/reshape", "--no-render"]);
+    assert_eq!(code, Some(0), "{stdout}{stderr}");
+    let story = story(&stdout);
+    let at = |what: &str| story.find(what).unwrap_or_else(|| panic!("no `{what}` in the story:\n{story}"));
+    // curious, then read as confident by a robot, then led, then there
+    assert!(at("ada becomes curious") < at("is now confident"), "{story}");
+    assert!(at("is now confident") < at("say \"Here is the work table\""), "{story}");
+    assert!(at("ada now heads for work table") < at("ada arrives at work table"), "{story}");
+    let summary = stdout.lines().find(|l| l.starts_with("world: reshape")).expect(&stdout);
+    assert!(summary.ends_with(" 0 bumps"), "{summary}");
+    insta::assert_snapshot!("reshape_story", story);
+}
+
+#[test]
+fn eval_reshape_scores_each_crew_and_ends_with_the_summary_line() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let (code, stdout, stderr) = support::arbor_in(root, &["eval", "reshape", "--episodes", "2", "--seed", "21"]);
+    assert_eq!(code, Some(0), "{stdout}{stderr}");
+    for crew in ["reshape ", "baseline ", "none "] {
+        assert!(stdout.lines().any(|l| l.starts_with(crew)), "no row for {crew}: {stdout}");
+    }
+    let last = stdout.lines().last().unwrap_or("");
+    let parts: Vec<&str> = last.split_whitespace().collect();
+    assert_eq!(parts.first(), Some(&"success:"), "{last}");
+    assert_eq!(&parts[2..3], ["baseline:"], "{last}");
+    assert!(last.ends_with("(2 episodes)"), "{last}");
+    // robots that stand still bring no one: the visitor goes where they meant to
+    assert_eq!(parts.get(5), Some(&"0.00"), "{last}");
+    let (code, _, stderr) = support::arbor_in(root, &["eval", "reshape", "--episodes", "0"]);
+    assert_eq!(code, Some(2), "{stderr}");
+}
