@@ -160,7 +160,9 @@ pub fn evaluate(episodes: usize, seed: u64) -> Result<ReshapeReport, ReshapeEval
 pub fn run_episode(mission: &Generated, visitor: &Visitor, slot: usize) -> Result<Outcome, EpisodeError> {
     let run = RunOptions { until: Some(Time::from_secs_f64(EPISODE_SECONDS)), ..RunOptions::default() };
     let (trace, end) = mission.run_in_slot(slot, &visitor.people(), visitor.world_seed, run)?;
-    Ok(outcome(&trace, &end.recording.events))
+    let o = outcome(&trace, &end.recording.events);
+    if std::env::var("RESHAPE_DEBUG").is_ok() { eprintln!("DBG slot {slot} {:?} {:?}", visitor, o); }
+    Ok(o)
 }
 
 /// What the world's events and the trace say of a run.

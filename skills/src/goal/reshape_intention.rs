@@ -78,6 +78,13 @@ const VIEW_STEP: f64 = 10.0 * std::f64::consts::PI / 180.0;
 const SETTLE_NEAR: f64 = 2.5;
 const SETTLE_ASIDE: f64 = 1.2;
 
+/// How far round from each other two roaming robots on the two sides take their spots:
+/// this each way from the waypoint's side, radians.
+const SIDE_TURN: f64 = 35.0 * std::f64::consts::PI / 180.0;
+
+/// Between a roaming spot and a teammate's body, at least, metres.
+const SPOT_CLEARANCE: f64 = 0.4;
+
 /// How close to the waypoint counts as there, metres.
 const TOLERANCE: f64 = 0.2;
 
@@ -90,7 +97,7 @@ const TOLERANCE: f64 = 0.2;
 /// two moves, so that what the person sees is a slow approach straight at them:
 /// - from afar, behind them, or right beside them: to the chosen point's side of them, at
 ///   [`ROAM_RADIUS`] and within [`IN_VIEW`] of where they face;
-/// - from there, in their view: straight at them, stopping `standoff` from them.
+/// - from there: straight at them, stopping `standoff` from them.
 fn drive_point(
     chosen: Point2<f64>,
     seen: &TrackedPerson,
@@ -117,15 +124,17 @@ fn drive_point(
         };
     }
     let bearing_of = |v: Vector2<f64>| stdx::angle::wrap(v.y.atan2(v.x) - facing);
-    let in_view = bearing_of(to_robot).abs() <= IN_VIEW + 0.1;
+    // at its spot (which was chosen in their view: where they face, as a tracker estimates
+    // it of someone standing, wavers too much to be asked again)
     let distance = to_robot.norm();
-    if in_view && distance <= ROAM_RADIUS + 0.3 && distance > standoff + TOLERANCE {
+    if distance <= ROAM_RADIUS + 0.3 && distance > standoff + TOLERANCE {
         return person + towards_robot * standoff;
     }
     // the chosen side (turned by the flank, so that two robots take two sides) if the
     // robot can stand there, else the nearest free one, in view before out of it
-    let side = (bearing_of(off.try_normalize(1e-6).unwrap_or(towards_robot)) + flank.atan2(standoff) * 1.5)
-        .clamp(-IN_VIEW, IN_VIEW);
+    let turn = if flank == 0.0 { 0.0 } else { flank.signum() * SIDE_TURN };
+    let side = bearing_of(off.try_normalize(1e-6).unwrap_or(towards_robot)).clamp(-IN_VIEW + SIDE_TURN, IN_VIEW - SIDE_TURN)
+        + turn;
     let steps = (std::f64::consts::PI / VIEW_STEP).round() as i32;
     let mut candidates: Vec<(f64, f64)> = (-steps..steps)
         .map(|k| {
@@ -162,12 +171,17 @@ impl ReshapeIntention {
 
     /// The place's position, or why it is not one.
     fn place(&self, name: &str) -> Result<Point2<f64>, String> {
+        self.place_and_heading(name).map(|(at, _)| at)
+    }
+
+    /// The place's position and the heading to stand there with, if it has one.
+    fn place_and_heading(&self, name: &str) -> Result<(Point2<f64>, Option<f64>), String> {
         let robot = robot::lock(self.kit.robot());
         robot
             .places()
             .iter()
             .find(|p| p.name == name)
-            .map(|p| Point2::new(p.at.x, p.at.y))
+            .map(|p| (Point2::new(p.at.x, p.at.y), p.heading))
             .ok_or_else(|| format!("\"{name}\" is not a place of this world"))
     }
 
@@ -236,7 +250,7 @@ impl Skill for ReshapeIntention {
             ctx.explain_failure(format!("{} is not tracked", key.label()));
             return Ok(Status::Failure);
         };
-        let desired_at = self.place(&desired).map_err(SkillError::new)?;
+        let (desired_at, desired_heading) = self.place_and_heading(&desired).map_err(SkillError::new)?;
         let desired_route = elastic::route(&model.density(desired_index), person.position, desired_at);
         let current_route = if model.intentions()[current_index].wanders {
             // wandering has no place: their next node is a second along their way
@@ -252,14 +266,25 @@ impl Skill for ReshapeIntention {
         };
         let roaming = mode == "roam";
         let costmap = self.kit.costmap()?;
+        let teammates = robot::lock(self.kit.robot()).teammates();
         let free = |p: Point2<f64>| costmap.cost_at(p).is_some_and(|cost| !is_lethal(cost));
-        let at = drive_point(chosen.at, &person, pose.position(), standoff, flank, roaming, free);
-        // near the desired place, leading is settling beside it, still, on the robot's side
-        // of the way: people take the place where the robots that led them come to rest
+        // a roaming spot is also clear of where the teammates stand, so that two robots do
+        // not make for one spot
+        let spot_free = |p: Point2<f64>| {
+            free(p) && teammates.iter().all(|m| (m.position - p).norm() > m.radius + limits.radius + SPOT_CLEARANCE)
+        };
+        let at = drive_point(chosen.at, &person, pose.position(), standoff, flank, roaming, spot_free);
+        // near the desired place, leading is settling beside it and staying there, on the
+        // robot's side of the one standing at it (facing the place's heading; else the way
+        // from the person): people take the place where the robots that led them came to
+        // rest, and a robot that moves with them never has
         let at = if !roaming && (desired_at - person.position).norm() <= SETTLE_NEAR {
-            let way = (desired_at - person.position).try_normalize(1e-6).unwrap_or_else(|| Vector2::new(1.0, 0.0));
+            let facing = match desired_heading {
+                Some(heading) => Vector2::new(heading.cos(), heading.sin()),
+                None => (desired_at - person.position).try_normalize(1e-6).unwrap_or_else(|| Vector2::new(1.0, 0.0)),
+            };
             let aside = if flank == 0.0 { 0.0 } else { flank.signum() * SETTLE_ASIDE };
-            desired_at + Vector2::new(-way.y, way.x) * aside
+            desired_at + Vector2::new(-facing.y, facing.x) * aside
         } else {
             at
         };
