@@ -29,6 +29,7 @@ pub mod proxemics_plot;
 pub mod repl;
 pub mod report;
 pub mod reshape_eval;
+pub mod reshape_plot;
 pub mod robot;
 pub mod safe_arm_eval;
 pub mod tracking_eval;

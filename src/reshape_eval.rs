@@ -159,10 +159,16 @@ pub fn evaluate(episodes: usize, seed: u64) -> Result<ReshapeReport, ReshapeEval
 /// One visitor with one crew.
 pub fn run_episode(mission: &Generated, visitor: &Visitor, slot: usize) -> Result<Outcome, EpisodeError> {
     let run = RunOptions { until: Some(Time::from_secs_f64(EPISODE_SECONDS)), ..RunOptions::default() };
-    let (trace, end) = mission.run_in_slot(slot, &visitor.people(), visitor.world_seed, run)?;
-    let o = outcome(&trace, &end.recording.events);
-    if std::env::var("RESHAPE_DEBUG").is_ok() { eprintln!("DBG slot {slot} {:?} {:?}", visitor, o); }
-    Ok(o)
+    let (trace, end) = mission.run_in_slot(slot, &visitor.people(), Some(visitor.world_seed), run)?;
+    Ok(outcome(&trace, &end.recording.events))
+}
+
+/// The example as it ships — its own visitor and seed — run to its end: its trace and how
+/// it ended, for the pictures of `arbor eval reshape --plot`.
+pub fn example_run() -> Result<(String, crate::mission::MissionEnd), EpisodeError> {
+    let mission = Generated::with_files(&Crew::Reshape.files(), WORLD, 1)?;
+    let people = WORLD.split("\npeople:\n").nth(1).ok_or(EpisodeError::NoPeople)?;
+    mission.run_in_slot(0, people, None, RunOptions::default())
 }
 
 /// What the world's events and the trace say of a run.

@@ -103,9 +103,16 @@ pub struct ReshapeArgs {
     #[arg(long, default_value_t = 50, value_parser = clap::value_parser!(u64).range(1..=10_000))]
     pub episodes: u64,
 
-    /// The seed of the visitors and their worlds
+    /// The seed of the visitors and their worlds (the mission was tuned on 2101;
+    /// docs/SKILLS.md logs each read of another)
     #[arg(long, default_value_t = 2101)]
     pub seed: u64,
+
+    /// Also run the example as it ships and draw it into this folder: `reshape_run.png`
+    /// (the room and everyone's ways) and `reshape_timeline.png` (each robot's estimate
+    /// of the visitor's intention over time, her mood, the robots' reads)
+    #[arg(long, value_name = "DIR")]
+    pub plot: Option<PathBuf>,
 }
 
 #[derive(Debug, Clone, clap::Args)]
@@ -430,6 +437,12 @@ fn run_goal(args: &GoalArgs) -> ExitCode {
 }
 
 fn run_reshape(args: &ReshapeArgs) -> ExitCode {
+    if let Some(dir) = &args.plot {
+        if let Err(err) = plot_reshape(dir) {
+            eprint_str(&format!("error: {err}\n"));
+            return ExitCode::from(2);
+        }
+    }
     eprint_str(&format!(
         "running {} visitors in the living room, each with the reshaping robots, the baseline and still robots (seed {}) …\n",
         args.episodes, args.seed
@@ -441,6 +454,23 @@ fn run_reshape(args: &ReshapeArgs) -> ExitCode {
         }
         report => print_report(report.map(|report| report.render())),
     }
+}
+
+/// The example's own run drawn into `dir`: the room, and the timeline.
+fn plot_reshape(dir: &Path) -> Result<(), String> {
+    if !dir.is_dir() {
+        return Err(format!("`--plot {}` should be a folder that exists", shown(dir)));
+    }
+    let (trace, end) = crate::reshape_eval::example_run().map_err(|e| e.to_string())?;
+    let run = dir.join("reshape_run.png");
+    let options = sim::render::RenderOptions::default();
+    picture::write(&run, &end.scenario, &end.recording, &options, picture::Format::Png).map_err(|e| e.render())?;
+    let timeline = crate::reshape_plot::Timeline::read(&trace);
+    let title = format!("examples/reshape: {}", end.world_line.split(';').next().unwrap_or("a run"));
+    let path = dir.join("reshape_timeline.png");
+    picture::write_picture(&path, &timeline.picture(&title), picture::Format::Png).map_err(|e| e.render())?;
+    eprint_str(&format!("wrote {} and {}\n", shown(&run), shown(&path)));
+    Ok(())
 }
 
 /// A report printed, or the error that stopped it: exit 0 or 2.

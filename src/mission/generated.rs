@@ -61,16 +61,17 @@ impl Generated {
         run: RunOptions,
         faces: Option<&std::path::Path>,
     ) -> Result<(String, MissionEnd), EpisodeError> {
-        self.run_world(self.scratch.path().join("world.yaml"), people, seed, run, faces)
+        self.run_world(self.scratch.path().join("world.yaml"), people, Some(seed), run, faces)
     }
 
     /// [`Generated::run_to_end`] with a world file of its own (`slot`), so that episodes
     /// may run at once on several threads.
+    /// `seed: None` runs with the world's own seed.
     pub fn run_in_slot(
         &self,
         slot: usize,
         people: &str,
-        seed: u64,
+        seed: Option<u64>,
         run: RunOptions,
     ) -> Result<(String, MissionEnd), EpisodeError> {
         let folder = self.scratch.path().join(format!("episode_{slot}"));
@@ -85,7 +86,7 @@ impl Generated {
         &self,
         path: std::path::PathBuf,
         people: &str,
-        seed: u64,
+        seed: Option<u64>,
         run: RunOptions,
         faces: Option<&std::path::Path>,
     ) -> Result<(String, MissionEnd), EpisodeError> {
@@ -93,8 +94,7 @@ impl Generated {
         let Some(mission) = Mission::find(self.scratch.path(), Some(&path))? else {
             return Err(EpisodeError::NoPeople);
         };
-        let setup =
-            Setup { seed: Some(seed), faces: faces.map(std::path::Path::to_path_buf), intents: None, mocks: None };
+        let setup = Setup { seed, faces: faces.map(std::path::Path::to_path_buf), intents: None, mocks: None };
         let prepared = prepare(&mission, &setup, Style::PLAIN)?;
         let options = MissionOptions { run, seed: setup.seed, trace: Trace::Text };
         let mut trace = String::new();

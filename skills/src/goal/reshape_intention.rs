@@ -133,7 +133,8 @@ fn drive_point(
     // the chosen side (turned by the flank, so that two robots take two sides) if the
     // robot can stand there, else the nearest free one, in view before out of it
     let turn = if flank == 0.0 { 0.0 } else { flank.signum() * SIDE_TURN };
-    let side = bearing_of(off.try_normalize(1e-6).unwrap_or(towards_robot)).clamp(-IN_VIEW + SIDE_TURN, IN_VIEW - SIDE_TURN)
+    let side = bearing_of(off.try_normalize(1e-6).unwrap_or(towards_robot))
+        .clamp(-IN_VIEW + SIDE_TURN, IN_VIEW - SIDE_TURN)
         + turn;
     let steps = (std::f64::consts::PI / VIEW_STEP).round() as i32;
     let mut candidates: Vec<(f64, f64)> = (-steps..steps)
