@@ -144,3 +144,45 @@ fn eval_reshape_scores_each_crew_and_ends_with_the_summary_line() {
     let (code, _, stderr) = support::arbor_in(root, &["eval", "reshape", "--episodes", "0"]);
     assert_eq!(code, Some(2), "{stderr}");
 }
+
+#[test]
+fn halting_reshape_intention_stops_the_robot() {
+    let tree = r#"tree main {
+  wait_for_person(timeout: 10s) -> visitor
+  fallback {
+    timeout(3s) {
+      reshape_intention(person: visitor, desired: "work table", goal: "coffee table")
+    }
+    say(text: "stopped")
+  }
+  wait(2s)
+  say(text: "still")
+}
+"#;
+    let dir = temp_dir("reshape_halt");
+    fs::write(dir.join("mission.tree"), tree).expect("write the tree");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let world = root.join("examples/living_room/world.yaml");
+    let (code, stdout, stderr) = support::arbor_in(
+        root,
+        &[
+            "run",
+            dir.join("mission.tree").to_str().expect("a UTF-8 path"),
+            "--world",
+            world.to_str().expect("a UTF-8 path"),
+            "--until",
+            "30s",
+        ],
+    );
+    assert_eq!(code, Some(0), "{stdout}{stderr}");
+    assert!(stdout.contains("reshape_intention RUNNING -> IDLE (halted)"), "{stdout}");
+    let pose_after = |said: &str| {
+        let at = stdout.find(&format!("say \"{said}\"")).expect(&stdout);
+        let line = stdout[at..].lines().find(|l| l.contains("RUNNING -> SUCCESS at (")).expect(&stdout);
+        line.rsplit_once(" at (").map(|(_, pose)| pose.to_owned()).expect(line)
+    };
+    // it had moved off its home (6.6, 1.2) when halted, and stood still after
+    let (stopped, still) = (pose_after("stopped"), pose_after("still"));
+    assert!(!stopped.starts_with("6.60, 1.20"), "it never moved: {stdout}");
+    assert_eq!(stopped, still, "it moved on after the halt: {stdout}");
+}
