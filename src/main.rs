@@ -94,6 +94,12 @@ enum Command {
     /// anything was refused; a refused `set` writes nothing.
     #[command(subcommand)]
     Faces(commands::faces::What),
+    /// Check the intent data: `arbor data check` finds held-out sentences seen in training
+    ///
+    /// Exits with 0 when the held-out files are clean, 1 when some sentence leaks, and 2
+    /// when a file cannot be read.
+    #[command(subcommand)]
+    Data(commands::data::What),
 }
 
 fn main() -> ExitCode {
@@ -112,6 +118,7 @@ fn main() -> ExitCode {
         Command::Train(args) => return commands::train::run(args),
         Command::Models(args) => commands::models::run(args),
         Command::Faces(args) => commands::faces::run(args),
+        Command::Data(args) => commands::data::run(args),
     };
     outcome.into()
 }

@@ -2,6 +2,7 @@
 
 pub mod bench;
 pub mod check;
+pub mod data;
 pub mod docs;
 pub mod eval;
 pub mod eval_contact;
