@@ -391,6 +391,10 @@ fn run_tree(name: &str, text: &str, args: &[&str]) -> Run {
     fs::write(dir.join("main.tree"), text).expect("write main.tree");
     let mut all = vec!["run", "main.tree"];
     all.extend_from_slice(args);
+    // the full trace, unless the test asks for another
+    if !args.contains(&"--trace") {
+        all.extend_from_slice(&["--trace", "text"]);
+    }
     arbor_in(&dir, &all)
 }
 

@@ -45,29 +45,34 @@ fn a_leaking_sentence_is_named_with_its_training_twin_and_a_clean_file_passes() 
 }
 
 #[test]
-fn the_shipped_held_out_files_are_checked_and_their_leaks_counted() {
-    // The shipped validation and test files still hold sentences seen in training (issue
-    // 22's first point moves them next, and this becomes "leaks: 0"); the exact count, so
-    // that any change to the files or the rule is seen.
+fn the_shipped_held_out_files_hold_no_sentence_seen_in_training() {
+    // every shipped training sentence, CLINC150's training split among them (the MiniLM
+    // head learns from it), against every validation and test sentence
     let (code, stdout, stderr) = check(&[]);
-    assert_eq!(code, Some(1), "{stdout}{stderr}");
+    assert_eq!(code, Some(0), "{stdout}{stderr}");
     assert_eq!(
         stdout.lines().last().unwrap_or(""),
-        "leaks: 50 of 211 held-out sentences (0 equal, 21 contained, 29 near), against 876 training sentences",
+        "leaks: 0 of 184 held-out sentences (0 equal, 0 contained, 0 reordered, 0 near), against 1570 training sentences",
         "{stdout}"
     );
-    // with CLINC150's training split, which the MiniLM head learns from too
-    let clinc = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/datasets/clinc150-subset/train.tsv");
-    if !clinc.is_file() {
-        eprintln!("skipped: the CLINC150 part, as {} is not here", clinc.display());
+}
+
+#[test]
+fn the_record_of_moved_sentences_is_true() {
+    // each sentence the check moved out of validation and test still leaks, so the record
+    // says why it went; were the rule loosened, this would show what it lets back in
+    let (code, stdout, stderr) = check(&["skills/data/intents/moved_from_held_out.tsv"]);
+    assert_eq!(code, Some(1), "{stdout}{stderr}");
+    assert!(stdout.lines().last().unwrap_or("").starts_with("leaks: 59 of 59 held-out sentences"), "{stdout}");
+}
+
+#[test]
+fn the_shipped_clinc150_copy_is_the_shared_one() {
+    let shared = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/datasets/clinc150-subset/train.tsv");
+    if !shared.is_file() {
+        eprintln!("skipped: {} is not here to compare with", shared.display());
         return;
     }
-    let (code, stdout, stderr) = check(&["--training", clinc.to_str().expect("a UTF-8 path")]);
-    assert_eq!(code, Some(1), "{stdout}{stderr}");
-    assert!(stdout.contains("test: \"well hello\" equals "), "{stdout}");
-    assert_eq!(
-        stdout.lines().last().unwrap_or(""),
-        "leaks: 57 of 211 held-out sentences (13 equal, 17 contained, 27 near), against 1570 training sentences",
-        "{stdout}"
-    );
+    let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("skills/data/clinc150/train.tsv");
+    assert_eq!(fs::read(shipped).expect("the shipped copy"), fs::read(shared).expect("the shared file"));
 }

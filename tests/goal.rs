@@ -38,7 +38,7 @@ fn run_tree(world: &str) -> (Option<i32>, String, String) {
     fs::write(dir.join("world.yaml"), world).expect("write the world");
     support::arbor_in(
         Path::new(env!("CARGO_MANIFEST_DIR")),
-        &["run", dir.to_str().expect("a UTF-8 path"), "--no-render", "--until", "20s"],
+        &["run", dir.to_str().expect("a UTF-8 path"), "--no-render", "--until", "20s", "--trace", "text"],
     )
 }
 

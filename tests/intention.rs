@@ -39,7 +39,7 @@ fn a_walker_is_read_once_enough_frames_are_seen_and_a_stranger_fails() {
     fs::write(dir.join("world.yaml"), WORLD).expect("write the world");
     let (code, stdout, stderr) = support::arbor_in(
         Path::new(env!("CARGO_MANIFEST_DIR")),
-        &["run", dir.to_str().expect("a UTF-8 path"), "--no-render", "--until", "20s"],
+        &["run", dir.to_str().expect("a UTF-8 path"), "--no-render", "--until", "20s", "--trace", "text"],
     );
     assert_eq!(code, Some(0), "{stdout}{stderr}");
     let said = stdout.lines().find(|l| l.contains(" after ") && l.contains(" frames, ")).expect(&stdout);

@@ -24,20 +24,19 @@ fn temp_dir(name: &str) -> std::path::PathBuf {
     dir
 }
 
+/// `arbor eval intents` on the shipped validation files (the test files are read only on
+/// purpose, docs/SKILLS.md).
+const EVAL_VALIDATION: &[&str] =
+    &["eval", "intents", "skills/data/intents/validation.tsv", "skills/data/intents/out_of_scope_validation.tsv"];
+
 #[test]
 fn eval_reports_per_intent_figures_and_ends_with_the_accuracy_line() {
-    let (code, stdout, stderr) = arbor(&[
-        "eval",
-        "intents",
-        "skills/data/intents/test.tsv",
-        "skills/data/intents/out_of_scope_test.tsv",
-        "--backend",
-        "builtin",
-    ]);
+    let (code, stdout, stderr) = arbor(&[EVAL_VALIDATION, &["--backend", "builtin"]].concat());
     assert_eq!(code, Some(0), "{stderr}");
     let last = stdout.lines().last().expect("output");
-    // the figure in docs/SKILLS.md
-    assert_eq!(last, "accuracy: 0.847 (111 sentences)", "{stdout}");
+    // The shipped weights learnt from these sentences too, so this is a regression pin, not a
+    // measure of generalisation; the test files are read only on purpose (docs/SKILLS.md).
+    assert_eq!(last, "accuracy: 1.000 (100 sentences)", "{stdout}");
     // the whole report: a row of figures for each intent and `unknown`, the confusion
     // matrix, in-scope accuracy and unknown recall
     insta::assert_snapshot!("eval_intents_builtin", stdout);
@@ -72,7 +71,7 @@ fn train_writes_weights_that_eval_measures_as_train_reported() {
     // damaged weights are an error, not a panic
     std::fs::write(&out, b"not weights").expect("write");
     let (code, _, stderr) =
-        arbor(&["eval", "intents", "skills/data/intents/test.tsv", "--model", out.to_str().expect("utf-8")]);
+        arbor(&["eval", "intents", "skills/data/intents/validation.tsv", "--model", out.to_str().expect("utf-8")]);
     assert_eq!(code, Some(2), "{stderr}");
     // only the sentence encoder can be fine-tuned, and nothing is written when refused
     std::fs::remove_file(&out).expect("remove");
@@ -111,4 +110,18 @@ fn train_takes_extra_sentences_leaves_their_repeats_out_and_refuses_a_bad_file()
     assert!(stderr.contains("bad.tsv:2: unknown label `greting` (did you mean `greeting`?)"), "{stderr}");
     assert!(!Path::new(&out).exists(), "nothing is written when the data is bad");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn calibration_prints_the_reliability_table_and_accuracy_against_coverage() {
+    let (code, stdout, stderr) = arbor(&[EVAL_VALIDATION, &["--backend", "builtin", "--calibration"]].concat());
+    assert_eq!(code, Some(0), "{stderr}");
+    assert!(stdout.contains("expected calibration error: 0."), "{stdout}");
+    // one row per tenth of confidence, and one per threshold, the model's marked
+    assert_eq!(stdout.lines().filter(|l| l.trim_start().starts_with("0.") && l.contains('–')).count(), 10, "{stdout}");
+    assert_eq!(stdout.matches("(the model's)").count(), 1, "{stdout}");
+    // the same report follows, and the last line is still the accuracy
+    assert!(stdout.lines().last().is_some_and(|l| l.starts_with("accuracy: ")), "{stdout}");
+    // validation is not the test split: nothing to log
+    assert!(!stderr.contains("test split"), "{stderr}");
 }

@@ -72,7 +72,8 @@ fn run_with_mock_rules_records_every_call_and_warns_of_rules_that_match_nothing(
         "- skill: open_gripper\n  statuses: [SUCCESS]\n- skill: move_to_shelf\n  statuses: [RUNNING, SUCCESS]\n- skill: read_barcode\n  writes: {value: \"1\"}\n- path: \"main/nowhere/*\"\n",
     )
     .expect("write");
-    let (code, stdout, stderr) = arbor_in(&dir, &["run", "foreign_leaves.tree", "--mock", "rules.yaml"]);
+    let (code, stdout, stderr) =
+        arbor_in(&dir, &["run", "foreign_leaves.tree", "--mock", "rules.yaml", "--trace", "text"]);
     assert_eq!(code, Some(0), "{stderr}");
     // a note for each leaf a rule declares, a warning for the rule that matches no node
     insta::assert_snapshot!("mock_run_stderr", stderr);
@@ -94,17 +95,18 @@ fn run_with_mock_rules_records_every_call_and_warns_of_rules_that_match_nothing(
 fn a_malformed_rules_file_is_a_located_error_and_nothing_runs() {
     let dir = sample_copy("mock-bad");
     fs::write(dir.join("bad.yaml"), "- skill: open_gripper\n  statuses: [SUCCESS, MAYBE]\n- skil: x\n").expect("write");
-    let (code, stdout, stderr) = arbor_in(&dir, &["run", "foreign_leaves.tree", "--mock", "bad.yaml"]);
+    let (code, stdout, stderr) =
+        arbor_in(&dir, &["run", "foreign_leaves.tree", "--mock", "bad.yaml", "--trace", "text"]);
     assert_eq!(code, Some(2));
     assert!(stdout.is_empty(), "{stdout}");
     assert!(stderr.contains("bad.yaml:3:3: unknown field `skil`"), "{stderr}");
     fs::write(dir.join("bad.yaml"), "- skill: open_gripper\n  statuses: [SUCCESS, MAYBE]\n").expect("write");
-    let (code, _, stderr) = arbor_in(&dir, &["run", "foreign_leaves.tree", "--mock", "bad.yaml"]);
+    let (code, _, stderr) = arbor_in(&dir, &["run", "foreign_leaves.tree", "--mock", "bad.yaml", "--trace", "text"]);
     assert_eq!(code, Some(2));
     // the value at its line and column, the statuses that are allowed
     insta::assert_snapshot!("mock_rules_bad_status", stderr);
     // without rules, the foreign leaves are unknown nodes
-    let (code, _, stderr) = arbor_in(&dir, &["run", "foreign_leaves.tree"]);
+    let (code, _, stderr) = arbor_in(&dir, &["run", "foreign_leaves.tree", "--trace", "text"]);
     assert_eq!(code, Some(2));
     assert!(stderr.contains("unknown node `open_gripper`"), "{stderr}");
 }

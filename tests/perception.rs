@@ -32,7 +32,7 @@ const TREE: &str = r#"tree main {
 fn run(dir: &Path) -> String {
     let (code, stdout, stderr) = support::arbor_in(
         Path::new(env!("CARGO_MANIFEST_DIR")),
-        &["run", dir.to_str().expect("a UTF-8 path"), "--no-render", "--until", "30s"],
+        &["run", dir.to_str().expect("a UTF-8 path"), "--no-render", "--until", "30s", "--trace", "text"],
     );
     assert_eq!(code, Some(0), "{stdout}{stderr}");
     stdout

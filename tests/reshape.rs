@@ -16,7 +16,7 @@ fn run_mission(files: &[(&str, &str)], until: &str) -> (Option<i32>, String, Str
     }
     support::arbor_in(
         Path::new(env!("CARGO_MANIFEST_DIR")),
-        &["run", dir.to_str().expect("a UTF-8 path"), "--no-render", "--until", until],
+        &["run", dir.to_str().expect("a UTF-8 path"), "--no-render", "--until", until, "--trace", "text"],
     )
 }
 
@@ -84,7 +84,8 @@ fn a_robot_does_not_take_its_teammate_for_a_person() {
 #[test]
 fn the_example_robots_roam_by_the_visitor_and_never_meet() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let (code, stdout, stderr) = support::arbor_in(root, &["run", "examples/reshape", "--no-render", "--until", "30s"]);
+    let (code, stdout, stderr) =
+        support::arbor_in(root, &["run", "examples/reshape", "--no-render", "--until", "30s", "--trace", "text"]);
     // 3: stopped by --until while running, as the robots keep at it
     assert_eq!(code, Some(3), "{stdout}{stderr}");
     for robot in ["stool", "chair"] {
@@ -113,7 +114,8 @@ fn story(stdout: &str) -> String {
 #[test]
 fn the_example_brings_the_visitor_to_the_work_table() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let (code, stdout, stderr) = support::arbor_in(root, &["run", "examples/reshape", "--no-render"]);
+    let (code, stdout, stderr) =
+        support::arbor_in(root, &["run", "examples/reshape", "--no-render", "--trace", "text"]);
     assert_eq!(code, Some(0), "{stdout}{stderr}");
     let story = story(&stdout);
     let at = |what: &str| story.find(what).unwrap_or_else(|| panic!("no `{what}` in the story:\n{story}"));
@@ -172,6 +174,8 @@ fn halting_reshape_intention_stops_the_robot() {
             world.to_str().expect("a UTF-8 path"),
             "--until",
             "30s",
+            "--trace",
+            "text",
         ],
     );
     assert_eq!(code, Some(0), "{stdout}{stderr}");

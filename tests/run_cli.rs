@@ -31,7 +31,7 @@ fn path(dir: &Path) -> &str {
 #[test]
 fn a_mission_drives_to_a_place_and_its_trace_shows_where_the_robot_ended() {
     let dir = mission("drive", "tree main {\n  navigate(to: \"kitchen\")\n}\n", ROOM);
-    let (code, stdout, stderr) = arbor(&["run", path(&dir)]);
+    let (code, stdout, stderr) = arbor(&["run", path(&dir), "--trace", "text"]);
     assert_eq!(code, Some(0), "{stdout}{stderr}");
     let done = stdout.lines().find(|l| l.contains("main/navigate RUNNING -> SUCCESS")).expect("navigate succeeded");
     assert!(done.contains(" at (9.") || done.contains(" at (10."), "{done}");
@@ -42,7 +42,7 @@ fn a_mission_drives_to_a_place_and_its_trace_shows_where_the_robot_ended() {
 #[test]
 fn an_unknown_place_fails_the_skill_with_a_suggestion() {
     let dir = mission("unknown_place", "tree main {\n  navigate(to: \"kitchn\")\n}\n", ROOM);
-    let (code, stdout, _) = arbor(&["run", path(&dir)]);
+    let (code, stdout, _) = arbor(&["run", path(&dir), "--trace", "text"]);
     assert_eq!(code, Some(1), "{stdout}");
     assert!(stdout.contains("failed: this world has no place named \"kitchn\"; did you mean \"kitchen\"?"), "{stdout}");
 }
@@ -50,24 +50,25 @@ fn an_unknown_place_fails_the_skill_with_a_suggestion() {
 #[test]
 fn a_folder_without_a_mission_or_world_is_explained() {
     let empty = temp_dir("empty_mission");
-    let (code, _, stderr) = arbor(&["run", path(&empty)]);
+    let (code, _, stderr) = arbor(&["run", path(&empty), "--trace", "text"]);
     assert_eq!(code, Some(2));
     assert!(stderr.contains("no `mission.tree`"), "{stderr}");
     fs::write(empty.join("mission.tree"), "tree main { stop() }\n").expect("write");
-    let (code, _, stderr) = arbor(&["run", path(&empty)]);
+    let (code, _, stderr) = arbor(&["run", path(&empty), "--trace", "text"]);
     assert_eq!(code, Some(2));
     assert!(stderr.contains("no `world.yaml`") && stderr.contains("--world"), "{stderr}");
     // `--world` names another one
     let world = empty.join("other.yaml");
     fs::write(&world, ROOM).expect("write");
-    let (code, stdout, stderr) = arbor(&["run", path(&empty), "--world", world.to_str().expect("utf-8")]);
+    let (code, stdout, stderr) =
+        arbor(&["run", path(&empty), "--world", world.to_str().expect("utf-8"), "--trace", "text"]);
     assert_eq!(code, Some(0), "{stdout}{stderr}");
 }
 
 #[test]
 fn a_bad_world_is_shown_with_its_line_and_nothing_runs() {
     let dir = mission("bad_world", "tree main { stop() }\n", "size: [12, 8]\nrobot: {start: nowhere}\n");
-    let (code, stdout, stderr) = arbor(&["run", path(&dir)]);
+    let (code, stdout, stderr) = arbor(&["run", path(&dir), "--trace", "text"]);
     assert_eq!(code, Some(2));
     assert!(stdout.is_empty(), "{stdout}");
     assert!(stderr.contains("world.yaml:2:"), "{stderr}");
@@ -77,7 +78,7 @@ fn a_bad_world_is_shown_with_its_line_and_nothing_runs() {
 #[test]
 fn a_tree_with_mistakes_is_reported_before_the_world_runs() {
     let dir = mission("bad_tree", "tree main {\n  navigate(too: \"kitchen\")\n}\n", ROOM);
-    let (code, stdout, stderr) = arbor(&["run", path(&dir)]);
+    let (code, stdout, stderr) = arbor(&["run", path(&dir), "--trace", "text"]);
     assert_eq!(code, Some(2));
     assert!(stdout.is_empty(), "{stdout}");
     assert!(stderr.contains("mission.tree:2:"), "{stderr}");
@@ -85,16 +86,17 @@ fn a_tree_with_mistakes_is_reported_before_the_world_runs() {
 
 #[test]
 fn render_needs_a_world_and_draws_a_mission() {
-    let (code, _, stderr) = arbor(&["run", "trees/announcements.tree", "--render", "out.svg"]);
+    let (code, _, stderr) = arbor(&["run", "trees/announcements.tree", "--render", "out.svg", "--trace", "text"]);
     assert_eq!(code, Some(2));
     assert!(stderr.contains("draws a run against a world"), "{stderr}");
     let dir = mission("render", "tree main {\n  navigate(to: \"kitchen\")\n}\n", ROOM);
     let picture = dir.join("run.svg");
-    let (code, _, stderr) = arbor(&["run", path(&dir), "--render", picture.to_str().expect("utf-8")]);
+    let (code, _, stderr) =
+        arbor(&["run", path(&dir), "--render", picture.to_str().expect("utf-8"), "--trace", "text"]);
     assert_eq!(code, Some(0), "{stderr}");
     let svg = fs::read_to_string(&picture).expect("the picture was written");
     assert!(svg.starts_with("<svg") || svg.starts_with("<?xml"), "{}", &svg[..svg.len().min(80)]);
-    let (code, _, stderr) = arbor(&["run", path(&dir), "--render", "run.gif"]);
+    let (code, _, stderr) = arbor(&["run", path(&dir), "--render", "run.gif", "--trace", "text"]);
     assert_eq!(code, Some(2));
     assert!(stderr.contains("cannot tell the picture format"), "{stderr}");
 }
@@ -160,7 +162,7 @@ fn people_who_are_there_from_the_start_are_tracked_within_the_first_ticks_and_sc
     // the tracker reports a person after three detections: 0.2 s at 10 Hz
     let tree = "tree main {\n  wait_for_person(timeout: 0.3s, within: 5m) -> pat\n  approach(person: pat)\n}\n";
     let dir = mission("first_tick", tree, &world);
-    let (code, stdout, stderr) = arbor(&["run", path(&dir)]);
+    let (code, stdout, stderr) = arbor(&["run", path(&dir), "--trace", "text"]);
     assert_eq!(code, Some(0), "{stdout}{stderr}");
     assert!(stderr.contains("scripted robot command is ignored (they are for `arbor sim`)"), "{stderr}");
     let done = stdout.lines().find(|l| l.contains("main/approach RUNNING -> SUCCESS")).expect("approached pat");
@@ -175,7 +177,7 @@ fn listen_hears_a_visitor_once_and_ask_waits_for_the_answer() {
     );
     let tree = "tree main {\n  listen(timeout: 5s) -> heard\n  log(text: \"{heard.speaker.id} said {heard.text}\")\n  ask(question: \"What is your name?\", timeout: 5s) -> answer\n  say(text: \"Nice to meet you. You said: {answer.text}\")\n  fallback {\n    listen(timeout: 2s)\n    log(text: \"nothing more\")\n  }\n}\n";
     let dir = mission("listen", tree, &world);
-    let (code, stdout, stderr) = arbor(&["run", path(&dir)]);
+    let (code, stdout, stderr) = arbor(&["run", path(&dir), "--trace", "text"]);
     assert_eq!(code, Some(0), "{stdout}{stderr}");
     // the robot does not know pat's name: she is the track it heard her from
     assert!(stdout.contains(r#"log "track_1 said Hello robot""#), "{stdout}");
@@ -233,4 +235,22 @@ fn interactive_lines_are_said_by_the_nearest_person() {
     let (code, _, stderr) = arbor(&["run", "trees/announcements.tree", "--interactive"]);
     assert_eq!(code, Some(2));
     assert!(stderr.contains("`--interactive` speaks for a person in a world"), "{stderr}");
+}
+
+/// What `arbor run MISSION_DIR` prints by default: the story — what is said, the world's
+/// events, each skill's outcome in one line — a fraction of the full trace.
+#[test]
+fn by_default_a_mission_run_tells_its_story_in_a_line_per_skill() {
+    let world = format!(
+        "{ROOM}people:\n  - name: pat\n    start: {{at: [3.5, 5.5], heading: 180}}\n    behaviour: {{kind: stand, facing: robot}}\n    says:\n      - {{at: 1, text: \"What time is it?\"}}\n"
+    );
+    let tree = "tree main {\n  listen(timeout: 5s) -> heard\n  classify_intent(text: heard.text) -> intent\n  say(text: \"You asked for the {intent.label}.\")\n  navigate(to: \"kitchen\")\n  fallback {\n    listen(timeout: 1s)\n    say(text: \"Bye.\")\n  }\n}\n";
+    let dir = mission("story", tree, &world);
+    let (code, story, stderr) = arbor(&["run", path(&dir), "--intents", "builtin", "--no-render"]);
+    assert_eq!(code, Some(0), "{story}{stderr}");
+    let (_, full, _) = arbor(&["run", path(&dir), "--intents", "builtin", "--no-render", "--trace", "text"]);
+    assert!(story.lines().count() * 2 < full.lines().count(), "{story}\n---\n{full}");
+    assert!(!story.contains("RUNNING ->"), "{story}");
+    let folder = dir.file_name().map(|n| n.to_string_lossy().into_owned()).expect("a folder name");
+    insta::assert_snapshot!("run_story", story.replace(&folder, "[mission folder]"));
 }

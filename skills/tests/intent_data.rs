@@ -38,8 +38,8 @@ fn intents_are_in_the_fixed_order() {
 }
 
 #[test]
-fn each_intent_has_25_train_10_validation_10_test() {
-    for (name, per_intent) in [("train", 25), ("validation", 10), ("test", 10)] {
+fn each_intent_has_25_train_and_10_validation_sentences() {
+    for (name, per_intent) in [("train", 25), ("validation", 10)] {
         let examples = split(name);
         let counts = counts(&examples);
         for intent in INTENTS {
@@ -48,6 +48,19 @@ fn each_intent_has_25_train_10_validation_10_test() {
         assert_eq!(counts.len(), INTENTS.len(), "only the six intents in {name}");
         assert_eq!(examples.len(), per_intent * INTENTS.len());
     }
+}
+
+#[test]
+fn the_test_file_keeps_what_the_hygiene_check_left() {
+    // 10 an intent, less the 23 sentences moved to `moved_from_held_out.tsv` because a
+    // training sentence held them (the test file is spent: nothing is added to it)
+    let examples = split("test");
+    let counts = counts(&examples);
+    let expected = [("greeting", 4), ("goodbye", 7), ("bathroom", 8), ("tour", 9), ("time", 4), ("add_to_db", 5)];
+    for (intent, n) in expected {
+        assert_eq!(counts.get(intent), Some(&n), "{intent} in test");
+    }
+    assert_eq!(examples.len(), 37);
 }
 
 #[test]
@@ -61,12 +74,11 @@ fn the_extra_training_sentences_cover_every_intent_and_unknown() {
 }
 
 #[test]
-fn out_of_scope_has_at_least_80_sentences_40_in_each_file() {
+fn out_of_scope_has_40_validation_and_47_test_sentences() {
     let validation = split("out_of_scope_validation");
     let test = split("out_of_scope_test");
     assert_eq!(validation.len(), 40);
-    assert!(test.len() >= 40, "{} in out_of_scope_test", test.len());
-    assert!(validation.len() + test.len() >= 80);
+    assert_eq!(test.len(), 47, "51 less the 4 moved to moved_from_held_out.tsv");
     for e in validation.iter().chain(&test) {
         assert_eq!(e.label, UNKNOWN, "{:?}", e.text);
     }
@@ -84,7 +96,7 @@ fn no_sentence_appears_twice_across_all_files() {
             }
         }
     }
-    assert!(seen.len() >= 6 * 45 + 80);
+    assert!(seen.len() >= 6 * 40 + 80);
 }
 
 #[test]

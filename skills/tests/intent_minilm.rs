@@ -20,11 +20,11 @@ use arbor_skills::dialogue::intent::minilm::{self, head_inputs, Encoder, MinilmM
 use arbor_skills::dialogue::intent::tuning::Tuning;
 use arbor_skills::dialogue::intent::{Backend, IntentModel};
 use arbor_skills::dialogue::intent_data::{
-    builtin_split, builtin_splits, read_extra_file, Example, TRAINING_SPLITS, VALIDATION_SPLITS,
+    builtin_clinc_train, builtin_splits, read_extra_file, Example, TRAINING_SPLITS, VALIDATION_SPLITS,
 };
 use candle_core::{DType, Device, Tensor};
 use candle_nn::{VarBuilder, VarMap};
-use support::models::{skip, skip_without_model};
+use support::models::skip_without_model;
 
 /// A scratch folder, removed when dropped.
 struct Scratch(PathBuf);
@@ -225,7 +225,11 @@ fn a_head_trains_on_the_embeddings_and_its_file_loads_back() {
     let builtin = include_bytes!("../models/intent_builtin.safetensors");
     assert_eq!(
         MinilmModel::with_head(encoder, builtin).err().map(|e| e.to_string()),
-        Some(format!("the head is for 4096 inputs and 7 classes, not {} and 7 (the intents and `unknown`)", 8 + 4096))
+        Some(format!(
+            "the head is for {} inputs and 7 classes, not {} and 7 (the intents and `unknown`)",
+            64 + 4096,
+            8 + 4096
+        ))
     );
 }
 
@@ -319,30 +323,14 @@ fn figures(model: &dyn IntentModel, examples: &[Example]) -> Evaluation {
     Evaluation::new(examples, &model.classify(&texts).expect("classifies"))
 }
 
-#[test]
-fn the_shipped_head_understands_the_test_sentences() {
-    let Some(model) = installed("the_shipped_head_understands_the_test_sentences") else { return };
-    let mut test = builtin_split("test").expect("shipped");
-    test.extend(builtin_split("out_of_scope_test").expect("shipped"));
-    let evaluation = figures(&model, &test);
-    println!("{}", evaluation.render(100));
-    if let Some(clinc_test) = clinc("test.tsv") {
-        let e = figures(&model, &clinc_test);
-        println!(
-            "CLINC150 test: in-scope {:.3?}, unknown recall {:.3?}, accuracy {:.3}",
-            e.in_scope_accuracy(),
-            e.unknown_recall(),
-            e.accuracy()
-        );
-    }
-    // the figure in docs/SKILLS.md (the goal, 0.97, is not met)
-    assert!(evaluation.accuracy() >= 0.91, "test accuracy {}", evaluation.accuracy());
-}
-
-/// CLINC150's subset in the shared folder beside the repository (not in a user's clone),
-/// read as `arbor train intent --extra-train` reads it: its training split repeats six
-/// sentences (up to case and punctuation), and the repeats are left out.
+/// CLINC150's subset: its training split shipped in `skills/data/clinc150/` (read as
+/// `arbor train intent --extra-train` reads it: six repeated sentences, up to case and
+/// punctuation, are left out), its other splits in the shared folder beside the
+/// repository (not in a user's clone).
 fn clinc(file: &str) -> Option<Vec<Example>> {
+    if file == "train.tsv" {
+        return Some(builtin_clinc_train().expect("shipped"));
+    }
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/datasets/clinc150-subset").join(file);
     if !path.is_file() {
         return None;
@@ -364,10 +352,7 @@ fn the_shipped_head_is_what_training_writes() {
     if skip_without_model(TEST, "minilm", minilm::is_installed()) {
         return;
     }
-    let Some(extra) = clinc("train.tsv") else {
-        skip(TEST, "no shared/datasets/clinc150-subset beside the repository");
-        return;
-    };
+    let extra = builtin_clinc_train().expect("shipped");
     let (train, validation) = our_train_and_validation();
     let encoder = Encoder::installed().unwrap_or_else(|e| panic!("{e}"));
     let (measured, final_model) =
@@ -380,6 +365,8 @@ fn the_shipped_head_is_what_training_writes() {
         evaluation.unknown_recall(),
         measured.threshold()
     );
+    // the figure in docs/SKILLS.md, of the head trained without the validation sentences
+    assert!(evaluation.accuracy() >= 0.91, "validation accuracy {}", evaluation.accuracy());
     if let Some(clinc_validation) = clinc("val.tsv") {
         for (name, model) in [("measured", &measured), ("final", &final_model)] {
             let e = figures(model, &clinc_validation);

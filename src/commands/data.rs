@@ -17,8 +17,8 @@ pub enum What {
     /// Find held-out sentences equal to, contained in, or a few letters from a training one
     ///
     /// Checks each held-out file (by default the shipped validation and test files)
-    /// against the shipped training files and any `--training` file (such as CLINC150's
-    /// training split), after normalising both (lower case, no apostrophes, punctuation
+    /// against the shipped training files (CLINC150's training split among them, which the
+    /// MiniLM head learns from) and any `--training` file, after normalising both (lower case, no apostrophes, punctuation
     /// as spaces). Prints each leak and a summary. Exits with 0 when there is none, 1 when
     /// there are some, and 2 when a file cannot be read.
     Check(CheckArgs),
@@ -55,6 +55,7 @@ fn read_all(args: &CheckArgs) -> Result<(Vec<Sourced>, Vec<Sourced>), DataError>
     for name in TRAINING_SPLITS {
         training.extend(sourced(name, intent_data::builtin_split(name)?));
     }
+    training.extend(sourced("clinc150", intent_data::builtin_clinc_train()?));
     for path in &args.training {
         let (examples, _) = intent_data::read_extra_file(path)?;
         training.extend(sourced(&shown(path), examples));
@@ -87,11 +88,12 @@ fn check(args: &CheckArgs) -> Outcome {
     }
     let count = |f: fn(&LeakKind) -> bool| leaks.iter().filter(|l| f(&l.kind)).count();
     out.push_str(&format!(
-        "leaks: {} of {} held-out sentences ({} equal, {} contained, {} near), against {} training sentences\n",
+        "leaks: {} of {} held-out sentences ({} equal, {} contained, {} reordered, {} near), against {} training sentences\n",
         leaks.len(),
         held_out.len(),
         count(|k| matches!(k, LeakKind::Equal)),
         count(|k| matches!(k, LeakKind::Contained)),
+        count(|k| matches!(k, LeakKind::Reordered)),
         count(|k| matches!(k, LeakKind::Near { .. })),
         training.len()
     ));

@@ -15,8 +15,9 @@ use std::sync::Mutex;
 use std::sync::Arc;
 
 use skills::dialogue::intent::builtin::BuiltinModel;
+use skills::dialogue::intent::calibration::Calibration;
 use skills::dialogue::intent::evaluation::Evaluation;
-use skills::dialogue::intent::{self, Backend, IntentError, IntentModel};
+use skills::dialogue::intent::{self, Backend, Intent, IntentError, IntentModel};
 use skills::dialogue::intent_data;
 use skills::intention::model::IntentionModel;
 use skills::motion::metrics::{self, EpisodeMetrics};
@@ -241,6 +242,11 @@ pub struct IntentsArgs {
     /// How many wrongly labelled sentences to list
     #[arg(long, default_value_t = 20)]
     pub mistakes: usize,
+
+    /// Also print the reliability table (expected calibration error) and accuracy
+    /// against coverage for thresholds from 0 to 0.9, to choose a `min_confidence`
+    #[arg(long)]
+    pub calibration: bool,
 }
 
 #[derive(Debug, Clone, clap::Args)]
@@ -292,11 +298,23 @@ pub fn run(what: &What) -> ExitCode {
     }
 }
 
+/// The shipped test files are spent on purpose only: a read is said, so that it is logged.
+const TEST_SPLIT_NOTE: &str =
+    "note: this is the shipped test split; read it to report, never to tune, and log the read \
+                               in docs/SKILLS.md (\"Reads of the test files\")\n";
+
 fn run_intents(args: &IntentsArgs) -> ExitCode {
     let mut examples = Vec::new();
+    let test_splits: Vec<Vec<intent_data::Example>> =
+        ["test", "out_of_scope_test"].iter().filter_map(|name| intent_data::builtin_split(name).ok()).collect();
     for file in &args.files {
         match intent_data::read_file(file) {
-            Ok(read) => examples.extend(read),
+            Ok(read) => {
+                if test_splits.contains(&read) {
+                    eprint_str(&format!("{}: {TEST_SPLIT_NOTE}", file.display()));
+                }
+                examples.extend(read)
+            }
             Err(err) => {
                 eprint_str(&format!("error: {err}\n"));
                 return ExitCode::from(2);
@@ -311,18 +329,23 @@ fn run_intents(args: &IntentsArgs) -> ExitCode {
         }
     };
     let texts: Vec<&str> = examples.iter().map(|e| e.text.as_str()).collect();
-    let predicted = match model.classify(&texts) {
-        Ok(predicted) => predicted,
+    let probabilities = match model.probabilities(&texts) {
+        Ok(probabilities) => probabilities,
         Err(why) => {
             eprint_str(&format!("error: the model failed: {why}\n"));
             return ExitCode::from(2);
         }
     };
+    let threshold = model.threshold();
+    let predicted: Vec<Intent> = probabilities.iter().map(|row| Intent::decide(row, threshold)).collect();
     let evaluation = Evaluation::new(&examples, &predicted);
+    let calibration = match args.calibration {
+        true => format!("{}\n", Calibration::new(&examples, &probabilities, threshold).render()),
+        false => String::new(),
+    };
     print_str(&format!(
-        "backend: {} (unknown below {:.3})\n\n{}",
+        "backend: {} (unknown below {threshold:.3})\n\n{calibration}{}",
         model.backend().name(),
-        model.threshold(),
         evaluation.render(args.mistakes)
     ));
     ExitCode::SUCCESS

@@ -85,14 +85,16 @@ pub struct Args {
     #[arg(long, value_name = "RULES.yaml")]
     pub mock: Option<PathBuf>,
 
-    /// What to print while running: `text` lines, `json` lines, or `none` (only what the
-    /// robot says and faults)
-    #[arg(long, value_enum, default_value_t = TraceFormat::Text)]
+    /// What to print while running: the `story` (what is said, the world's events, each
+    /// skill's outcome in one line), the full trace as `text` or `json` lines, or `none`
+    /// (only what the robot and people say, and faults)
+    #[arg(long, value_enum, default_value_t = TraceFormat::Story)]
     pub trace: TraceFormat,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum TraceFormat {
+    Story,
     Text,
     Json,
     None,
@@ -156,11 +158,18 @@ pub fn run(args: &Args) -> ExitCode {
             return;
         }
         let mut out = String::new();
+        let bound = crate::mission::skill_bindings(tree, &events);
         for event in &events {
             match args.trace {
                 TraceFormat::Text => {
                     out.push_str(&tree.format_event(event));
                     out.push('\n');
+                }
+                TraceFormat::Story => {
+                    if let Some(line) = crate::mission::story_line(tree, event, None, &bound, None) {
+                        out.push_str(&line);
+                        out.push('\n');
+                    }
                 }
                 TraceFormat::Json => {
                     out.push_str(&tree.event_json(event).to_string());
@@ -251,8 +260,11 @@ fn run_mission(args: &Args, mission: &Mission) -> ExitCode {
     // typing with every status change scrolling past is no conversation
     let trace = match (args.trace, args.interactive) {
         (TraceFormat::Json, _) => Trace::Json,
-        (TraceFormat::Text | TraceFormat::None, true) | (TraceFormat::None, false) => Trace::Dialogue,
+        (TraceFormat::Story | TraceFormat::Text | TraceFormat::None, true) | (TraceFormat::None, false) => {
+            Trace::Dialogue
+        }
         (TraceFormat::Text, false) => Trace::Text,
+        (TraceFormat::Story, false) => Trace::Story,
     };
     let typed = args.interactive.then(|| {
         eprint_str("note: interactive: type what the visitor nearest the robot says, one line at a time\n");
@@ -308,7 +320,7 @@ fn finish(args: &Args, summary: &RunSummary) -> ExitCode {
             });
             print_str(&format!("{line}\n"));
         }
-        TraceFormat::Text | TraceFormat::None => {
+        TraceFormat::Story | TraceFormat::Text | TraceFormat::None => {
             print_str(&format!("{}\n", summary.line()));
         }
     }

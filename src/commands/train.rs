@@ -12,9 +12,11 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+use skills::dialogue::intent::calibration::Calibration;
 use skills::dialogue::intent::evaluation::Evaluation;
 use skills::dialogue::intent::tuning::Tuning;
-use skills::dialogue::intent::{self, Backend, IntentError};
+use skills::dialogue::intent::word_vectors;
+use skills::dialogue::intent::{self, Backend, Intent, IntentError};
 use skills::dialogue::intent_data::{self, DataError, Example};
 
 use crate::arg_values::BackendArg;
@@ -60,6 +62,17 @@ pub struct IntentArgs {
     #[arg(long)]
     pub tune: bool,
 
+    /// Distil the built-in model's word vectors from the installed sentence encoder first
+    /// (builtin only; `arbor models install minilm`), writing
+    /// skills/models/intent_word_vectors.safetensors. Takes about a minute
+    #[arg(long)]
+    pub distil: bool,
+
+    /// Also print the calibration of the model trained without validation, on validation
+    /// (as `arbor eval intents --calibration` prints it)
+    #[arg(long)]
+    pub calibration: bool,
+
     /// Where to write the weights [default: the shipped file under skills/models/]
     #[arg(long, value_name = "FILE.safetensors")]
     pub out: Option<PathBuf>,
@@ -87,6 +100,10 @@ pub enum TrainError {
     NoModelsFolder,
     #[error("`--tune` fine-tunes the sentence encoder: use it with `--backend minilm`")]
     TuneNeedsMinilm,
+    #[error("`--distil` makes the built-in model's word vectors: use it with `--backend builtin`")]
+    DistilNeedsBuiltin,
+    #[error("cannot distil the word vectors: {0}")]
+    Distil(IntentError),
     #[error("training failed: {0}")]
     Training(IntentError),
     #[error("the trained model failed: {0}")]
@@ -145,9 +162,31 @@ fn train_intent(args: &IntentArgs) -> Result<(), TrainError> {
             tuning.rank, tuning.layers, tuning.epochs
         ));
     }
-    let trained = intent::train(backend, &train, &extra, &validation, &tuning).map_err(TrainError::Training)?;
+    let vectors = if args.distil {
+        if backend != Backend::Builtin {
+            return Err(TrainError::DistilNeedsBuiltin);
+        }
+        let path = Path::new("skills/models").join(VECTORS_NAME);
+        if !path.parent().is_some_and(Path::is_dir) {
+            return Err(TrainError::NoModelsFolder);
+        }
+        print_str("distilling word vectors from the installed sentence encoder (about a minute)\n");
+        let encoder = intent::minilm::Encoder::installed().map_err(TrainError::Distil)?;
+        let corpus: Vec<Example> = train.iter().chain(&extra).cloned().collect();
+        let table = word_vectors::distil(&encoder, &corpus, &word_vectors::DISTILLATION).map_err(TrainError::Distil)?;
+        table.save(&path).map_err(|fault| TrainError::Write { path: path.clone(), fault })?;
+        let size = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
+        print_str(&format!("wrote {} ({} tokens, {} KB)\n", shown(&path), table.len(), size.div_ceil(1024)));
+        Some(std::sync::Arc::new(table))
+    } else {
+        None
+    };
+    let trained =
+        intent::train(backend, &train, &extra, &validation, &tuning, vectors).map_err(TrainError::Training)?;
     let texts: Vec<&str> = validation.iter().map(|e| e.text.as_str()).collect();
-    let predicted = trained.measured.classify(&texts).map_err(TrainError::Trained)?;
+    let probabilities = trained.measured.probabilities(&texts).map_err(TrainError::Trained)?;
+    let threshold = trained.measured.threshold();
+    let predicted: Vec<Intent> = probabilities.iter().map(|row| Intent::decide(row, threshold)).collect();
     let evaluation = Evaluation::new(&validation, &predicted);
     let figure = |x: Option<f64>| x.map_or_else(|| "-".to_string(), |x| format!("{x:.3}"));
     print_str(&format!(
@@ -158,6 +197,12 @@ fn train_intent(args: &IntentArgs) -> Result<(), TrainError> {
         evaluation.accuracy(),
         trained.measured.threshold()
     ));
+    if args.calibration {
+        print_str(&format!(
+            "\ncalibration on validation, trained without it:\n{}\n",
+            Calibration::new(&validation, &probabilities, threshold).render()
+        ));
+    }
     let model = trained.final_model;
     model.save(&out).map_err(|fault| TrainError::Write { path: out.clone(), fault })?;
     let size = std::fs::metadata(&out).map(|m| m.len()).unwrap_or(0);
@@ -168,6 +213,9 @@ fn train_intent(args: &IntentArgs) -> Result<(), TrainError> {
     print_str(&format!("wrote {} ({} KB){ship}\n", shown(&out), size.div_ceil(1024)));
     Ok(())
 }
+
+/// The built-in model's word vectors, beside its weights.
+const VECTORS_NAME: &str = "intent_word_vectors.safetensors";
 
 fn shipped_name(backend: Backend) -> &'static str {
     match backend {

@@ -1,6 +1,7 @@
 //! A prepared mission ticked: the tree at its rate, the world's physics stepped between
 //! ticks, and the trace lines of both.
 
+use std::collections::HashMap;
 use std::sync::mpsc::Receiver;
 use std::sync::{Arc, Mutex};
 
@@ -33,6 +34,19 @@ pub enum Trace {
     Json,
     /// Only what the robot and people say, and faults.
     Dialogue,
+    /// What a newcomer wants to follow: what the robot and people say, the world's events,
+    /// and each skill's outcome in one line (what it bound, or why it failed).
+    Story,
+}
+
+impl Trace {
+    /// Whether the tree records its statuses and bindings (the dialogue needs neither).
+    pub fn tree_mode(self) -> TraceMode {
+        match self {
+            Trace::Dialogue => TraceMode::Off,
+            Trace::Text | Trace::Json | Trace::Story => TraceMode::On,
+        }
+    }
 }
 
 /// How a mission ended.
@@ -147,7 +161,7 @@ fn run_one(
     mut out: impl FnMut(&str),
 ) -> MissionEnd {
     let typist = Typist::new(typed);
-    tree.set_trace(if options.trace == Trace::Dialogue { TraceMode::Off } else { TraceMode::On });
+    tree.set_trace(options.trace.tree_mode());
     let mut recording = Recording { interval: SAMPLE_INTERVAL, samples: Vec::new(), events: Vec::new() };
     recording.samples.push(lock(world).world().sample());
     let mut next_sample = SAMPLE_INTERVAL;
@@ -160,12 +174,13 @@ fn run_one(
             let mut robot = lock(world);
             // what happened in the world since the last tick came before this tick
             let mut text = world_lines(robot.world(), &mut shown_events, trace);
+            let bound = skill_bindings(tree, &events);
             for event in &events {
                 if let EventKind::Say(line) = &event.kind {
                     // people hear the robot and may answer
                     robot.world_mut().apply(&Command::Say(line.clone()));
                 }
-                if let Some(line) = tree_line(tree, event, &robot, trace) {
+                if let Some(line) = tree_line(tree, event, &robot, trace, &bound) {
                     text.push_str(&line);
                     text.push('\n');
                 }
@@ -197,7 +212,7 @@ fn run_several(
 ) -> MissionEnd {
     let typist = Typist::new(typed);
     for tree in trees.iter_mut() {
-        tree.set_trace(if options.trace == Trace::Dialogue { TraceMode::Off } else { TraceMode::On });
+        tree.set_trace(options.trace.tree_mode());
     }
     let mut recording = Recording { interval: SAMPLE_INTERVAL, samples: Vec::new(), events: Vec::new() };
     recording.samples.push(lock(world).world().sample());
@@ -212,12 +227,13 @@ fn run_several(
             // what happened in the world since the last tick came before this tick
             let mut text = world_lines(robot.world(), &mut shown_events, trace);
             let name = crew.get(index).map_or("robot", |m| m.name.as_str());
+            let bound = skill_bindings(tree, &events);
             for event in &events {
                 if let EventKind::Say(line) = &event.kind {
                     // people hear the robot that spoke and may answer
                     robot.world_mut().apply_to(index, &Command::Say(line.clone()));
                 }
-                if let Some(line) = robot_tree_line(tree, event, robot.world(), index, Some(name), trace) {
+                if let Some(line) = robot_tree_line(tree, event, robot.world(), index, Some(name), trace, &bound) {
                     text.push_str(&line);
                     text.push('\n');
                 }
@@ -244,13 +260,77 @@ fn run_several(
 }
 
 /// A tree event as a trace line; a skill's completion carries the robot's pose.
-fn tree_line(tree: &Tree, event: &runtime::Event, robot: &WorldRobot, trace: Trace) -> Option<String> {
-    robot_tree_line(tree, event, robot.world(), 0, None, trace)
+fn tree_line(
+    tree: &Tree,
+    event: &runtime::Event,
+    robot: &WorldRobot,
+    trace: Trace,
+    bound: &HashMap<runtime::NodeId, Outcome>,
+) -> Option<String> {
+    robot_tree_line(tree, event, robot.world(), 0, None, trace, bound)
+}
+
+/// What a skill node's tick bound (` -> intent = time (0.99)`) or why it failed (`: nobody
+/// spoke`), and whether its status changed in the same tick (else the trace has no status
+/// line for it: it ended as it did last time).
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub(crate) struct Outcome {
+    text: String,
+    has_status: bool,
+}
+
+/// The outcomes of the skill nodes of `events`, for the story's one line per skill: a
+/// binding or a reason comes just before the skill's status.
+pub(crate) fn skill_bindings(tree: &Tree, events: &[runtime::Event]) -> HashMap<runtime::NodeId, Outcome> {
+    let mut outcomes: HashMap<runtime::NodeId, Outcome> = HashMap::new();
+    for event in events.iter().filter(|event| tree.skill_name(event.node).is_some()) {
+        let outcome = outcomes.entry(event.node);
+        match &event.kind {
+            EventKind::Write { name, value } => outcome.or_default().text = format!(" -> {name} = {}", brief(value)),
+            EventKind::Failed(why) => outcome.or_default().text = format!(": {why}"),
+            EventKind::Status { .. } => outcome.or_default().has_status = true,
+            EventKind::Log(_) | EventKind::Say(_) | EventKind::Fault(_) | EventKind::Mock(_) => {}
+        }
+    }
+    outcomes
+}
+
+/// The longest value the story shows whole.
+const BRIEF: usize = 60;
+
+/// A skill's output as the story shows it: a record by what names it — an intent by its
+/// label and confidence, an utterance by its text, a person or a face by name or track —
+/// and anything else whole, or cut at [`BRIEF`] characters.
+fn brief(value: &rhai::Dynamic) -> String {
+    let field = |map: &rhai::Map, key: &str| map.get(key).filter(|v| !v.is_unit()).map(|v| v.to_string());
+    if let Some(map) = value.read_lock::<rhai::Map>() {
+        if let Some(label) = field(&map, "label") {
+            return match field(&map, "confidence") {
+                Some(confidence) => format!("{label} ({confidence})"),
+                None => label,
+            };
+        }
+        if let Some(text) = field(&map, "text") {
+            return format!("{text:?}");
+        }
+        let who = field(&map, "name").filter(|n| !n.is_empty()).or_else(|| field(&map, "id"));
+        if let Some(who) = who {
+            return match map.get("distance").and_then(|d| d.as_float().ok()) {
+                Some(distance) => format!("{who}, {distance:.1} m away"),
+                None => who,
+            };
+        }
+    }
+    let whole = runtime::trace::show_value(value);
+    match whole.char_indices().nth(BRIEF) {
+        Some((cut, _)) => format!("{}…", &whole[..cut]),
+        None => whole,
+    }
 }
 
 /// A line of robot `index`'s tree; with a `name` (a world of several robots), the line
 /// names it: `t=1.00s [stool] #2 main/navigate …`, `"robot": "stool"` in JSON, `stool:`
-/// in the dialogue.
+/// in the dialogue. `bound` is what the skills of this tick bound ([`skill_bindings`]).
 pub(crate) fn robot_tree_line(
     tree: &Tree,
     event: &runtime::Event,
@@ -258,6 +338,7 @@ pub(crate) fn robot_tree_line(
     index: usize,
     name: Option<&str>,
     trace: Trace,
+    bound: &HashMap<runtime::NodeId, Outcome>,
 ) -> Option<String> {
     let finished = matches!(event.kind, EventKind::Status { to: Status::Success | Status::Failure, .. })
         && tree.skill_name(event.node).is_some();
@@ -292,6 +373,7 @@ pub(crate) fn robot_tree_line(
             }
             Some(value.to_string())
         }
+        Trace::Story => story_line(tree, event, name, bound, finished.then_some(pose)),
         Trace::Dialogue => match &event.kind {
             EventKind::Say(text) => Some(format!("t={} {}: {text}", event.time, name.unwrap_or("robot"))),
             EventKind::Fault(_) => Some(named(tree.format_event(event))),
@@ -304,6 +386,52 @@ pub(crate) fn robot_tree_line(
     }
 }
 
+/// A tree event in the story: what the robot said; a skill's end, in one line with what it
+/// bound or why it failed (and, for a skill that only moved the robot, where it is now); a
+/// skill halted; a fault. `say`'s own end is left out: what it said is its line.
+pub(crate) fn story_line(
+    tree: &Tree,
+    event: &runtime::Event,
+    name: Option<&str>,
+    bound: &HashMap<runtime::NodeId, Outcome>,
+    pose: Option<sim::geometry::Pose>,
+) -> Option<String> {
+    let robot = name.map_or(String::new(), |name| format!("[{name}] "));
+    let time = event.time;
+    match &event.kind {
+        EventKind::Say(text) => Some(format!("t={time} {}: {text}", name.unwrap_or("robot"))),
+        EventKind::Fault(why) => Some(format!("t={time} {robot}fault in {}: {why}", tree.path(event.node))),
+        EventKind::Status { from, to } => {
+            let skill = tree.skill_name(event.node).filter(|skill| *skill != "say")?;
+            let what = match (from, to) {
+                (_, Status::Success | Status::Failure) => {
+                    // where the robot is, after a skill that only moved it
+                    let at = match (bound.get(&event.node).filter(|o| !o.text.is_empty()), pose) {
+                        (Some(outcome), _) => outcome.text.clone(),
+                        (None, Some(p)) if *to == Status::Success => {
+                            format!(" at ({:.2}, {:.2})", p.position.x, p.position.y)
+                        }
+                        (None, Some(_) | None) => String::new(),
+                    };
+                    format!("{to}{at}")
+                }
+                (Status::Running, Status::Idle) => "halted".to_owned(),
+                (_, Status::Running | Status::Idle) => return None,
+            };
+            Some(format!("t={time} {robot}{skill} {what}"))
+        }
+        // a skill that ended as it did last time has no status line: its binding or its
+        // reason is its outcome
+        EventKind::Write { .. } | EventKind::Failed(_) => {
+            let skill = tree.skill_name(event.node)?;
+            let outcome = bound.get(&event.node).filter(|o| !o.has_status)?;
+            let to = if matches!(event.kind, EventKind::Write { .. }) { Status::Success } else { Status::Failure };
+            Some(format!("t={time} {robot}{skill} {to}{}", outcome.text))
+        }
+        EventKind::Log(_) | EventKind::Mock(_) => None,
+    }
+}
+
 /// The world's events since the last call, as trace lines. What the robot said is
 /// already in the tree's trace.
 pub(crate) fn world_lines(world: &World, shown: &mut usize, trace: Trace) -> String {
@@ -313,17 +441,18 @@ pub(crate) fn world_lines(world: &World, shown: &mut usize, trace: Trace) -> Str
             continue;
         }
         let time = runtime::Time::from_secs_f64(event.time);
+        if let (Trace::Dialogue | Trace::Story, WorldEvent::Said { person, text: said }) = (trace, &event.event) {
+            let name = world.people().get(*person).map_or("someone", |p| p.name.as_str());
+            text.push_str(&format!("t={time} {name}: {said}\n"));
+            continue;
+        }
         if trace == Trace::Dialogue {
-            if let WorldEvent::Said { person, text: said } = &event.event {
-                let name = world.people().get(*person).map_or("someone", |p| p.name.as_str());
-                text.push_str(&format!("t={time} {name}: {said}\n"));
-            }
             continue;
         }
         let line = world.event_line(event);
         let what = line.split_once("  ").map_or(line.as_str(), |(_, what)| what);
         match trace {
-            Trace::Text | Trace::Dialogue => text.push_str(&format!("t={time} world {what}\n")),
+            Trace::Text | Trace::Dialogue | Trace::Story => text.push_str(&format!("t={time} world {what}\n")),
             Trace::Json => {
                 let value = serde_json::json!({"t": event.time, "event": "world", "text": what});
                 text.push_str(&format!("{value}\n"));

@@ -11,15 +11,20 @@ use runtime::{Inputs, Skill, SkillContext, SkillError, Status};
 
 use super::intent::{self, Backend, Intent, IntentModel};
 
-use lang::catalog::{Field, NodeSpec, PortSpec, PortType};
+use lang::catalog::{Field, NodeSpec, PortSpec, PortType, Range};
 
 /// Recognises the intent of a sentence.
 pub const CLASSIFY_INTENT: NodeSpec = NodeSpec {
-    inputs: &[PortSpec::required(
-        "text",
-        PortType::String,
-        "the sentence, e.g. an utterance's text",
-    )],
+    inputs: &[
+        PortSpec::required("text", PortType::String, "the sentence, e.g. an utterance's text"),
+        PortSpec::optional(
+            "min_confidence",
+            PortType::Float,
+            "0",
+            "unknown when the likeliest intent's probability is below this, or below the model's own threshold (docs/SKILLS.md: calibration)",
+        )
+        .within(Range::Fraction),
+    ],
     output: Some(PortType::Record("intent")),
     output_fields: INTENT_FIELDS,
     description: "Recognises what a sentence asks for: greeting, goodbye, bathroom, tour, time or add_to_db, and unknown below a confidence threshold; the sentence-encoder backend when installed, else the built-in one.\n\
@@ -106,10 +111,12 @@ pub fn intent_record(intent: &Intent) -> Dynamic {
 impl Skill for ClassifyIntent {
     fn on_start(&mut self, inputs: &Inputs, ctx: &mut SkillContext) -> Result<Status, SkillError> {
         let text = inputs.string("text")?;
+        let min_confidence = inputs.float("min_confidence")? as f32;
         let model = self.model.get()?;
-        let intents = model.classify(&[&text]).map_err(|e| SkillError::new(e.to_string()))?;
-        let intent = intents.first().ok_or_else(|| SkillError::new("the intent model answered nothing"))?;
-        ctx.set_output(intent_record(intent));
+        let rows = model.probabilities(&[&text]).map_err(|e| SkillError::new(e.to_string()))?;
+        let row = rows.first().ok_or_else(|| SkillError::new("the intent model answered nothing"))?;
+        let intent = Intent::decide(row, model.threshold().max(min_confidence));
+        ctx.set_output(intent_record(&intent));
         Ok(Status::Success)
     }
 

@@ -1,6 +1,6 @@
 //! Held-out sentences that a model has, in effect, already seen: a validation or test
-//! sentence equal to a training sentence, contained in one word for word, or a few
-//! letters or one word from one, once both are [`normalise`]d. Such a sentence measures memory, not
+//! sentence equal to a training sentence, contained in one word for word, its words in
+//! another order, or a few letters or one word from one, once both are [`normalise`]d. Such a sentence measures memory, not
 //! generalisation; `arbor data check` and the data's tests look for them.
 
 use super::intent_data::{normalise, Example};
@@ -27,6 +27,9 @@ pub enum LeakKind {
     Equal,
     /// The held-out sentence is a run of whole words of the training one.
     Contained,
+    /// The same words in another order, or one of them said twice ("add my face please",
+    /// "please add my face"; "bye bye robot", "bye robot").
+    Reordered,
     /// [`NEAR_LETTERS`] characters apart, or the same template with one word changed.
     Near { letters: usize, words: usize },
 }
@@ -36,6 +39,7 @@ impl LeakKind {
         match self {
             LeakKind::Equal => "equals".to_owned(),
             LeakKind::Contained => "is contained in".to_owned(),
+            LeakKind::Reordered => "has the words of".to_owned(),
             LeakKind::Near { letters, words } if *letters <= NEAR_LETTERS => {
                 format!("is {letters} letter{} from", if *letters == 1 { "" } else { "s" })
             }
@@ -84,6 +88,10 @@ pub fn leak_kind(held: &str, training: &str) -> Option<LeakKind> {
     if format!(" {training} ").contains(&format!(" {held} ")) {
         return Some(LeakKind::Contained);
     }
+    let words_of = |s| -> std::collections::BTreeSet<&str> { str::split(s, ' ').collect() };
+    if words_of(held) == words_of(training) {
+        return Some(LeakKind::Reordered);
+    }
     // the length difference alone is a lower bound on the distance
     let letters = if held.chars().count().abs_diff(training.chars().count()) <= NEAR_LETTERS {
         strsim::levenshtein(held, training)
@@ -116,7 +124,7 @@ pub fn find_leaks(held_out: &[Sourced], training: &[Sourced]) -> Vec<Leak> {
             .filter(|(kind, source)| *kind == LeakKind::Equal || source.example.label == held.example.label)
             .min_by_key(|(kind, _)| match kind {
                 LeakKind::Equal => 0,
-                LeakKind::Contained => 1,
+                LeakKind::Contained | LeakKind::Reordered => 1,
                 LeakKind::Near { letters, .. } => 1 + (*letters).min(NEAR_LETTERS + 1),
             });
         if let Some((kind, source)) = found {
@@ -138,6 +146,9 @@ mod tests {
     fn equal_contained_and_near_are_found_and_the_rest_is_not() {
         assert_eq!(leak_kind("hello robot", "hello robot"), Some(LeakKind::Equal));
         assert_eq!(leak_kind("take me on a tour", "please take me on a tour now"), Some(LeakKind::Contained));
+        assert_eq!(leak_kind("please add my face", "add my face please"), Some(LeakKind::Reordered));
+        assert_eq!(leak_kind("bye bye robot", "bye robot"), Some(LeakKind::Reordered));
+        assert_eq!(leak_kind("is it late", "it is late now"), None);
         // whole words only
         assert_eq!(leak_kind("to", "tour please"), None);
         assert!(matches!(leak_kind("good bye", "goodbye"), Some(LeakKind::Near { letters: 1, .. })));

@@ -299,6 +299,17 @@ pub fn builtin_splits(names: &[&str]) -> Result<Vec<Example>, DataError> {
     Ok(examples)
 }
 
+/// Where the shipped copy of CLINC150's training split is, from a checkout's root.
+pub const CLINC_TRAIN_PATH: &str = "skills/data/clinc150/train.tsv";
+
+/// The shipped copy of CLINC150's training split (`skills/data/clinc150/`, CC BY 3.0), read
+/// as [`read_extra_file`] reads it: the MiniLM head learns from it, so held-out sentences
+/// are checked against it. Compiled in, so this works from any folder.
+pub fn builtin_clinc_train() -> Result<Vec<Example>, DataError> {
+    let (kept, _) = without_repeats(include_str!("../../data/clinc150/train.tsv"));
+    read_tsv(&kept, CLINC_TRAIN_PATH)
+}
+
 /// Reads a TSV file from elsewhere (such as CLINC150's training split) to train on: as
 /// [`read_file`], except that a sentence repeating an earlier one (once [`normalise`]d) is
 /// left out instead of being an error. Returns the sentences and how many were left out.

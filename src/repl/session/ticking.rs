@@ -1,6 +1,7 @@
 //! Running the active tree: starting it, ticking it to a limit, halting it, and
 //! `:reset`.
 
+use std::collections::HashMap;
 use std::sync::atomic::Ordering;
 
 use runtime::run::{FixedClock, DEFAULT_MAX_TICKS};
@@ -169,7 +170,15 @@ impl Session {
                     // with several robots, the line names the one driven
                     let several = robot.world().robot_count() > 1;
                     let name = several.then(|| robot.world().robot_name(world.robot).to_owned());
-                    mission::robot_tree_line(tree, event, robot.world(), world.robot, name.as_deref(), Trace::Text)
+                    mission::robot_tree_line(
+                        tree,
+                        event,
+                        robot.world(),
+                        world.robot,
+                        name.as_deref(),
+                        Trace::Text,
+                        &HashMap::new(),
+                    )
                 }
                 None => Some(tree.format_event(event)),
             };

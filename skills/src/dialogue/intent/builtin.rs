@@ -1,12 +1,17 @@
-//! The built-in intent backend: [`features`](super::features) (hashed word and character
-//! n-grams) into a [`Classifier`] with one hidden layer, trained by `arbor train intent`
-//! from `skills/data/intents/` and shipped in the binary from
-//! `skills/models/intent_builtin.safetensors`.
+//! The built-in intent backend: a sentence's [word vector](super::word_vectors) (what it
+//! means, from vectors distilled from the sentence encoder) beside its
+//! [`features`](super::features) (hashed word and character n-grams: its words and
+//! spellings) into a [`Classifier`], trained by `arbor train intent` from
+//! `skills/data/intents/` and shipped in the binary from
+//! `skills/models/intent_builtin.safetensors` and
+//! `skills/models/intent_word_vectors.safetensors`. It needs no encoder to run.
 
 use std::path::Path;
+use std::sync::Arc;
 
 use super::classifier::{choose_threshold, Classifier, Training};
 use super::features::{features, BUCKETS};
+use super::word_vectors::WordVectors;
 use super::{Backend, IntentError, IntentModel};
 use crate::dialogue::intent_data::{Example, INTENTS, UNKNOWN};
 
@@ -23,6 +28,24 @@ pub const TRAINING: Training =
 
 pub struct BuiltinModel {
     classifier: Classifier,
+    vectors: Arc<WordVectors>,
+}
+
+/// How much the word vector weighs beside the n-grams (each is unit length), chosen on
+/// the validation files (docs/SKILLS.md).
+pub const VECTOR_WEIGHT: f32 = 0.5;
+
+/// What the classifier reads of `text`: its word vector (times [`VECTOR_WEIGHT`]), then its
+/// n-grams.
+pub fn row(vectors: &WordVectors, text: &str) -> Vec<f32> {
+    row_weighted(vectors, text, VECTOR_WEIGHT)
+}
+
+/// [`row`] with the word vector times `weight`.
+pub fn row_weighted(vectors: &WordVectors, text: &str, weight: f32) -> Vec<f32> {
+    let mut row: Vec<f32> = vectors.sentence_vector(text).into_iter().map(|x| x * weight).collect();
+    row.extend(features(text));
+    row
 }
 
 impl BuiltinModel {
@@ -33,27 +56,41 @@ impl BuiltinModel {
         })
     }
 
-    /// A model from the bytes of a weights file.
+    /// A model from the bytes of a weights file, reading the shipped word vectors.
     pub fn from_bytes(bytes: &[u8]) -> Result<BuiltinModel, IntentError> {
+        BuiltinModel::with_vectors(bytes, WordVectors::shipped()?)
+    }
+
+    /// A model from the bytes of a weights file and the word vectors it was trained with.
+    pub fn with_vectors(bytes: &[u8], vectors: Arc<WordVectors>) -> Result<BuiltinModel, IntentError> {
         let classifier = Classifier::from_bytes(bytes)?;
-        if classifier.inputs() != BUCKETS || classifier.classes() != INTENTS.len() + 1 {
+        let inputs = vectors.dimensions() + BUCKETS;
+        if classifier.inputs() != inputs || classifier.classes() != INTENTS.len() + 1 {
             return Err(IntentError::new(format!(
-                "the weights are for {} inputs and {} classes, not {BUCKETS} and {} (the intents and `unknown`)",
+                "the weights are for {} inputs and {} classes, not {inputs} and {} (the intents and `unknown`)",
                 classifier.inputs(),
                 classifier.classes(),
                 INTENTS.len() + 1
             )));
         }
-        Ok(BuiltinModel { classifier })
+        Ok(BuiltinModel { classifier, vectors })
     }
 
-    /// Trains on `train` (the six intents and `unknown` as a seventh class), then chooses
-    /// the `unknown` threshold on `validation` (intents and `unknown` sentences mixed).
-    pub fn train(train: &[Example], validation: &[Example], training: &Training) -> Result<BuiltinModel, IntentError> {
-        let (rows, labels) = labelled_rows(train)?;
+    /// Trains on `train` (the six intents and `unknown` as a seventh class) with `vectors`,
+    /// then chooses the `unknown` threshold on `validation` (intents and `unknown`
+    /// sentences mixed).
+    pub fn train(
+        train: &[Example],
+        validation: &[Example],
+        training: &Training,
+        vectors: Arc<WordVectors>,
+    ) -> Result<BuiltinModel, IntentError> {
+        let (rows, labels) = labelled_rows(&vectors, train)?;
         let mut classifier = Classifier::train(&rows, &labels, INTENTS.len() + 1, training)?;
-        classifier.threshold = threshold_on(&classifier, validation)?;
-        Ok(BuiltinModel { classifier })
+        classifier.threshold = threshold_for(validation, |texts| {
+            classifier.probabilities(&texts.iter().map(|t| row(&vectors, t)).collect::<Vec<_>>())
+        })?;
+        Ok(BuiltinModel { classifier, vectors })
     }
 
     /// The model to ship: trained as [`train`](Self::train) does to choose the threshold on
@@ -64,24 +101,25 @@ impl BuiltinModel {
         train: &[Example],
         validation: &[Example],
         training: &Training,
+        vectors: Arc<WordVectors>,
     ) -> Result<(BuiltinModel, BuiltinModel), IntentError> {
-        let chosen = BuiltinModel::train(train, validation, training)?;
+        let chosen = BuiltinModel::train(train, validation, training, Arc::clone(&vectors))?;
         let all: Vec<Example> = train.iter().chain(validation).cloned().collect();
-        let (rows, labels) = labelled_rows(&all)?;
+        let (rows, labels) = labelled_rows(&vectors, &all)?;
         let mut classifier = Classifier::train(&rows, &labels, INTENTS.len() + 1, training)?;
         classifier.threshold = chosen.classifier.threshold;
-        Ok((chosen, BuiltinModel { classifier }))
+        Ok((chosen, BuiltinModel { classifier, vectors }))
     }
 }
 
 /// The feature rows of `examples` and their classes: an intent's index, or
 /// `INTENTS.len()` for `unknown`.
-fn labelled_rows(examples: &[Example]) -> Result<(Vec<Vec<f32>>, Vec<usize>), IntentError> {
+fn labelled_rows(vectors: &WordVectors, examples: &[Example]) -> Result<(Vec<Vec<f32>>, Vec<usize>), IntentError> {
     let mut rows = Vec::with_capacity(examples.len());
     let mut labels = Vec::with_capacity(examples.len());
     for example in examples {
         let label = class_of(&example.label)?;
-        rows.push(features(&example.text));
+        rows.push(row(vectors, &example.text));
         labels.push(label);
     }
     Ok((rows, labels))
@@ -96,12 +134,8 @@ pub fn class_of(label: &str) -> Result<usize, IntentError> {
     }
 }
 
-/// The threshold [`choose_threshold`] finds on `validation`.
-pub(crate) fn threshold_on(classifier: &Classifier, validation: &[Example]) -> Result<f32, IntentError> {
-    threshold_for(validation, |texts| classifier.probabilities(&texts.iter().map(|t| features(t)).collect::<Vec<_>>()))
-}
-
-/// The threshold for the probabilities `probabilities` gives the sentences of `validation`.
+/// The threshold [`choose_threshold`] finds for the probabilities `probabilities` gives
+/// the sentences of `validation`.
 pub fn threshold_for(
     validation: &[Example],
     probabilities: impl Fn(&[&str]) -> Result<Vec<Vec<f32>>, IntentError>,
@@ -131,7 +165,7 @@ impl IntentModel for BuiltinModel {
     }
 
     fn probabilities(&self, texts: &[&str]) -> Result<Vec<Vec<f32>>, IntentError> {
-        self.classifier.probabilities(&texts.iter().map(|t| features(t)).collect::<Vec<_>>())
+        self.classifier.probabilities(&texts.iter().map(|t| row(&self.vectors, t)).collect::<Vec<_>>())
     }
 
     fn threshold(&self) -> f32 {

@@ -177,6 +177,13 @@ impl Encoder {
         Ok(embeddings)
     }
 
+    /// The embeddings of a batch tokenised elsewhere (the word vectors' one-token
+    /// sentences, `[CLS] token [SEP]`), as [`encode`](Self::encode) makes them.
+    pub fn encode_batch(&self, batch: &Batch) -> Result<Vec<Vec<f32>>, IntentError> {
+        let tokens = self.bert.forward(batch, None)?;
+        Ok(mean_pool(&tokens, &batch.mask)?.to_vec2::<f32>()?)
+    }
+
     /// The texts as one batch of tokens, padded to the longest.
     pub fn tokenise(&self, texts: &[&str]) -> Result<Batch, IntentError> {
         let encodings = self

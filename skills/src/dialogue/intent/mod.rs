@@ -9,11 +9,13 @@
 
 pub mod bert;
 pub mod builtin;
+pub mod calibration;
 pub mod classifier;
 pub mod evaluation;
 pub mod features;
 pub mod minilm;
 pub mod tuning;
+pub mod word_vectors;
 
 use std::fmt;
 use std::path::Path;
@@ -164,12 +166,14 @@ impl TrainedModel for minilm::MinilmModel {
 /// `extra_train` is for sentences from elsewhere (the shipped MiniLM head also learnt from
 /// CLINC150's training split). `tuning` fine-tunes the sentence encoder first
 /// ([`tuning::Tuning::NONE`] for none; the built-in model has no encoder to tune).
+/// `vectors` is the built-in model's word-vector table, the shipped one when `None`.
 pub fn train(
     backend: Backend,
     train: &[Example],
     extra_train: &[Example],
     validation: &[Example],
     tuning: &tuning::Tuning,
+    vectors: Option<Arc<word_vectors::WordVectors>>,
 ) -> Result<Trained, IntentError> {
     let (measured, final_model): (Box<dyn IntentModel>, Box<dyn TrainedModel>) = match backend {
         Backend::Builtin if tuning.rank > 0 => {
@@ -177,7 +181,12 @@ pub fn train(
         }
         Backend::Builtin => {
             let all: Vec<Example> = train.iter().chain(extra_train).cloned().collect();
-            let (measured, final_model) = builtin::BuiltinModel::train_final(&all, validation, &builtin::TRAINING)?;
+            let vectors = match vectors {
+                Some(vectors) => vectors,
+                None => word_vectors::WordVectors::shipped()?,
+            };
+            let (measured, final_model) =
+                builtin::BuiltinModel::train_final(&all, validation, &builtin::TRAINING, vectors)?;
             (Box::new(measured), Box::new(final_model))
         }
         Backend::Minilm => {
