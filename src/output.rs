@@ -21,3 +21,19 @@ pub fn print_str(text: &str) -> bool {
 pub fn shown(path: &Path) -> String {
     path.to_string_lossy().replace('\\', "/")
 }
+
+/// A progress bar on stderr for `len` steps of `what` (`episodes`, `frames`): drawn only when
+/// stderr is a terminal, so that piped output holds nothing of it. Finish it with
+/// `finish_and_clear`, which leaves no line behind.
+pub fn progress(len: usize, what: &str) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::with_draw_target(
+        Some(u64::try_from(len).unwrap_or(u64::MAX)),
+        indicatif::ProgressDrawTarget::stderr(),
+    );
+    // a fixed template: it parses, else the plain bar
+    let style = indicatif::ProgressStyle::with_template("{bar:32} {pos}/{len} {msg} ({elapsed}, about {eta} left)")
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar());
+    bar.set_style(style);
+    bar.set_message(what.to_owned());
+    bar
+}

@@ -122,6 +122,8 @@ fn eval_nav_ends_with_the_summary_line() {
     assert_eq!(code, Some(0), "{stderr}");
     let last = stdout.lines().last().expect("output");
     assert!(last.starts_with("success: ") && last.ends_with("(2 episodes)"), "{last}");
+    // piped, the progress bar draws nothing: no carriage returns, no escape codes
+    assert!(!stderr.contains('\r') && !stderr.contains('\u{1b}'), "{stderr:?}");
     for field in ["collisions: ", "timeouts: ", "path_ratio: ", "intimate_intrusions: "] {
         assert!(last.contains(field), "{last}");
     }

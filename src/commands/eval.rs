@@ -298,6 +298,9 @@ pub fn run(what: &What) -> ExitCode {
     }
 }
 
+/// Sentences classified between two steps of the progress bar.
+const EVAL_BATCH: usize = 128;
+
 /// The shipped test files are spent on purpose only: a read is said, so that it is logged.
 const TEST_SPLIT_NOTE: &str =
     "note: this is the shipped test split; read it to report, never to tune, and log the read \
@@ -329,13 +332,21 @@ fn run_intents(args: &IntentsArgs) -> ExitCode {
         }
     };
     let texts: Vec<&str> = examples.iter().map(|e| e.text.as_str()).collect();
-    let probabilities = match model.probabilities(&texts) {
-        Ok(probabilities) => probabilities,
-        Err(why) => {
-            eprint_str(&format!("error: the model failed: {why}\n"));
-            return ExitCode::from(2);
+    // in batches, so that a bar can count a long file's sentences
+    let bar = crate::output::progress(texts.len(), "sentences");
+    let mut probabilities = Vec::with_capacity(texts.len());
+    for batch in texts.chunks(EVAL_BATCH) {
+        match model.probabilities(batch) {
+            Ok(rows) => probabilities.extend(rows),
+            Err(why) => {
+                bar.finish_and_clear();
+                eprint_str(&format!("error: the model failed: {why}\n"));
+                return ExitCode::from(2);
+            }
         }
-    };
+        bar.inc(batch.len() as u64);
+    }
+    bar.finish_and_clear();
     let threshold = model.threshold();
     let predicted: Vec<Intent> = probabilities.iter().map(|row| Intent::decide(row, threshold)).collect();
     let evaluation = Evaluation::new(&examples, &predicted);

@@ -292,13 +292,16 @@ fn write_frames(
 ) -> Result<(), SimError> {
     let ext = args.frame_format.extension();
     let mut written = Vec::with_capacity(count);
+    let bar = crate::output::progress(count, "frames");
     for i in 0..count {
         let t = i as f64 / args.fps;
         let frame = RenderOptions { until: Some(t), ..options.clone() };
         let name = format!("frame_{i:04}.{ext}");
         picture::write(&dir.join(&name), scenario, recording, &frame, args.frame_format)?;
         written.push(name);
+        bar.inc(1);
     }
+    bar.finish_and_clear();
     if let Ok(entries) = fs::read_dir(dir) {
         for entry in entries.flatten() {
             let name = entry.file_name().to_string_lossy().into_owned();
