@@ -37,3 +37,17 @@ pub fn progress(len: usize, what: &str) -> indicatif::ProgressBar {
     bar.set_message(what.to_owned());
     bar
 }
+
+/// A spinner on stderr saying `what` with the time it has taken, for work that cannot count
+/// its steps (a training inside candle): a sign of life on a terminal, nothing when piped.
+/// Finish it with `finish_and_clear`.
+pub fn working(what: &str) -> indicatif::ProgressBar {
+    let spinner = indicatif::ProgressBar::with_draw_target(None, indicatif::ProgressDrawTarget::stderr());
+    // a fixed template: it parses, else the plain spinner
+    let style = indicatif::ProgressStyle::with_template("{spinner} {msg} ({elapsed})")
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_spinner());
+    spinner.set_style(style);
+    spinner.set_message(what.to_owned());
+    spinner.enable_steady_tick(std::time::Duration::from_millis(200));
+    spinner
+}

@@ -173,7 +173,10 @@ fn train_intent(args: &IntentArgs) -> Result<(), TrainError> {
         print_str("distilling word vectors from the installed sentence encoder (about a minute)\n");
         let encoder = intent::minilm::Encoder::installed().map_err(TrainError::Distil)?;
         let corpus: Vec<Example> = train.iter().chain(&extra).cloned().collect();
-        let table = word_vectors::distil(&encoder, &corpus, &word_vectors::DISTILLATION).map_err(TrainError::Distil)?;
+        let spinner = crate::output::working("distilling");
+        let table = word_vectors::distil(&encoder, &corpus, &word_vectors::DISTILLATION);
+        spinner.finish_and_clear();
+        let table = table.map_err(TrainError::Distil)?;
         table.save(&path).map_err(|fault| TrainError::Write { path: path.clone(), fault })?;
         let size = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
         print_str(&format!("wrote {} ({} tokens, {} KB)\n", shown(&path), table.len(), size.div_ceil(1024)));
@@ -181,8 +184,10 @@ fn train_intent(args: &IntentArgs) -> Result<(), TrainError> {
     } else {
         None
     };
-    let trained =
-        intent::train(backend, &train, &extra, &validation, &tuning, vectors).map_err(TrainError::Training)?;
+    let spinner = crate::output::working(if args.tune { "fine-tuning, then training" } else { "training" });
+    let trained = intent::train(backend, &train, &extra, &validation, &tuning, vectors);
+    spinner.finish_and_clear();
+    let trained = trained.map_err(TrainError::Training)?;
     let texts: Vec<&str> = validation.iter().map(|e| e.text.as_str()).collect();
     let probabilities = trained.measured.probabilities(&texts).map_err(TrainError::Trained)?;
     let threshold = trained.measured.threshold();
