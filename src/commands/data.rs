@@ -9,9 +9,6 @@ use skills::dialogue::intent_data::{self, DataError, Example, TRAINING_SPLITS};
 use super::Outcome;
 use crate::output::{eprint_str, print_str};
 
-/// The shipped files a model is judged on.
-pub const HELD_OUT_SPLITS: [&str; 4] = ["validation", "out_of_scope_validation", "test", "out_of_scope_test"];
-
 #[derive(Debug, clap::Subcommand)]
 pub enum What {
     /// Find held-out sentences equal to, contained in, or a few letters from a training one
@@ -62,7 +59,7 @@ fn read_all(args: &CheckArgs) -> Result<(Vec<Sourced>, Vec<Sourced>), DataError>
     }
     let mut held_out = Vec::new();
     if args.held_out.is_empty() {
-        for name in HELD_OUT_SPLITS {
+        for name in intent_data::VALIDATION_SPLITS.iter().chain(&intent_data::TEST_SPLITS) {
             held_out.extend(sourced(name, intent_data::builtin_split(name)?));
         }
     }

@@ -309,7 +309,7 @@ const TEST_SPLIT_NOTE: &str =
 fn run_intents(args: &IntentsArgs) -> ExitCode {
     let mut examples = Vec::new();
     let test_splits: Vec<Vec<intent_data::Example>> =
-        ["test", "out_of_scope_test"].iter().filter_map(|name| intent_data::builtin_split(name).ok()).collect();
+        intent_data::TEST_SPLITS.iter().filter_map(|name| intent_data::builtin_split(name).ok()).collect();
     for file in &args.files {
         match intent_data::read_file(file) {
             Ok(read) => {

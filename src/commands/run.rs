@@ -158,7 +158,11 @@ pub fn run(args: &Args) -> ExitCode {
             return;
         }
         let mut out = String::new();
-        let bound = crate::mission::skill_bindings(tree, &events);
+        let story = match args.trace {
+            TraceFormat::Story => Trace::Story,
+            TraceFormat::Text | TraceFormat::Json | TraceFormat::None => Trace::Text,
+        };
+        let bound = crate::mission::skill_outcomes(tree, &events, story);
         for event in &events {
             match args.trace {
                 TraceFormat::Text => {

@@ -200,7 +200,7 @@ fn train_intent(args: &IntentArgs) -> Result<(), TrainError> {
         figure(evaluation.in_scope_accuracy()),
         figure(evaluation.unknown_recall()),
         evaluation.accuracy(),
-        trained.measured.threshold()
+        threshold
     ));
     if args.calibration {
         print_str(&format!(

@@ -27,7 +27,7 @@ use runtime::{NodeId, Tree};
 use skills::perception::Perception;
 
 pub use self::crew::RobotTree;
-pub(crate) use self::run::{robot_tree_line, skill_bindings, story_line, world_lines};
+pub(crate) use self::run::{robot_tree_line, skill_outcomes, story_line, world_lines};
 pub use self::run::{MissionEnd, MissionOptions, Trace};
 pub(crate) use self::scratch_faces::ScratchFaces;
 pub(crate) use self::world::{lock, open_world, skills_over, OpenWorld};

@@ -174,7 +174,7 @@ fn run_one(
             let mut robot = lock(world);
             // what happened in the world since the last tick came before this tick
             let mut text = world_lines(robot.world(), &mut shown_events, trace);
-            let bound = skill_bindings(tree, &events);
+            let bound = skill_outcomes(tree, &events, trace);
             for event in &events {
                 if let EventKind::Say(line) = &event.kind {
                     // people hear the robot and may answer
@@ -227,7 +227,7 @@ fn run_several(
             // what happened in the world since the last tick came before this tick
             let mut text = world_lines(robot.world(), &mut shown_events, trace);
             let name = crew.get(index).map_or("robot", |m| m.name.as_str());
-            let bound = skill_bindings(tree, &events);
+            let bound = skill_outcomes(tree, &events, trace);
             for event in &events {
                 if let EventKind::Say(line) = &event.kind {
                     // people hear the robot that spoke and may answer
@@ -280,9 +280,18 @@ pub(crate) struct Outcome {
 }
 
 /// The outcomes of the skill nodes of `events`, for the story's one line per skill: a
-/// binding or a reason comes just before the skill's status.
-pub(crate) fn skill_bindings(tree: &Tree, events: &[runtime::Event]) -> HashMap<runtime::NodeId, Outcome> {
+/// binding or a reason comes just before the skill's status. Only the story reads them,
+/// so for any other trace there are none to make (the evaluations run missions by the
+/// thousand with the text trace).
+pub(crate) fn skill_outcomes(
+    tree: &Tree,
+    events: &[runtime::Event],
+    trace: Trace,
+) -> HashMap<runtime::NodeId, Outcome> {
     let mut outcomes: HashMap<runtime::NodeId, Outcome> = HashMap::new();
+    if trace != Trace::Story {
+        return outcomes;
+    }
     for event in events.iter().filter(|event| tree.skill_name(event.node).is_some()) {
         let outcome = outcomes.entry(event.node);
         match &event.kind {
@@ -330,7 +339,7 @@ fn brief(value: &rhai::Dynamic) -> String {
 
 /// A line of robot `index`'s tree; with a `name` (a world of several robots), the line
 /// names it: `t=1.00s [stool] #2 main/navigate …`, `"robot": "stool"` in JSON, `stool:`
-/// in the dialogue. `bound` is what the skills of this tick bound ([`skill_bindings`]).
+/// in the dialogue. `bound` is what the skills of this tick bound ([`skill_outcomes`]).
 pub(crate) fn robot_tree_line(
     tree: &Tree,
     event: &runtime::Event,

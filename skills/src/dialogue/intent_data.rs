@@ -37,6 +37,10 @@ pub const TRAINING_SPLITS: [&str; 3] = ["train", "out_of_scope_train", "extra_tr
 /// The files hyper-parameters and the `unknown` threshold are chosen on.
 pub const VALIDATION_SPLITS: [&str; 2] = ["validation", "out_of_scope_validation"];
 
+/// The shipped files kept for testing: spent, read only on purpose (docs/SKILLS.md logs
+/// each read).
+pub const TEST_SPLITS: [&str; 2] = ["test", "out_of_scope_test"];
+
 /// One labelled sentence.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Example {
