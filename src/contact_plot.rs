@@ -3,149 +3,133 @@
 //!
 //! One line per horizon, from t+1 (dark) to t+10 (light), the probability each gave at
 //! every frame; the true contact shaded behind them, the self-supervised labels as ticks
-//! under the axis, and the 0.5 line where a prediction counts. Drawn with the simulator's
-//! picture items, so the PNG and SVG are one picture in the run pictures' font.
+//! along the bottom, and the 0.5 line where a prediction counts.
 
-use sim::render::{text_height, Anchor, Item, Pen, Picture, Rgba};
+use plotters::coord::Shift;
+use plotters::prelude::*;
 use skills::contact::anticipation::HORIZON;
 
 use crate::contact_data::FRAME_HZ;
 use crate::contact_eval::{Trace, POSITIVE};
+use crate::plot::{mix, text_style, Plot, INK, LABEL, MUTED, RULE, TITLE};
 
-const INK: Rgba = Rgba::hex(0x263238);
-const MUTED: Rgba = Rgba::hex(0x78909C);
-const RULE: Rgba = Rgba::hex(0xCFD8DC);
-const WHITE: Rgba = Rgba::hex(0xFFFFFF);
-const CONTACT: Rgba = Rgba::hex(0xFFE0B2);
-const LABEL: Rgba = Rgba::hex(0xD55E00);
+const CONTACT: RGBColor = RGBColor(0xFF, 0xE0, 0xB2);
+const LABELLED: RGBColor = RGBColor(0xD5, 0x5E, 0x00);
 /// t+1's colour, and t+10's: the run pictures' blue, fading.
-const NEAR: Rgba = Rgba::hex(0x08306B);
-const FAR: Rgba = Rgba::hex(0x9ECAE1);
-
-const TEXT: u32 = 2;
-const WIDTH: f64 = 900.0;
-const HEIGHT: f64 = 420.0;
-const MARGIN: f64 = 24.0;
-const LEFT: f64 = 80.0;
-const BOTTOM: f64 = 80.0;
-
-/// The picture of `trace` under `title`.
-pub fn predictors_picture(trace: &Trace, title: &str) -> Picture {
-    let line = f64::from(text_height(TEXT));
-    let top = MARGIN + 2.0 * line;
-    let (x0, x1) = (LEFT, WIDTH - MARGIN - 150.0);
-    let (y0, y1) = (HEIGHT - BOTTOM, top);
-    let frames = trace.probabilities.len().max(2);
-    let x = |t: f64| x0 + (x1 - x0) * t / (frames - 1) as f64;
-    let y = |p: f64| y0 + (y1 - y0) * p;
-    let mut items = vec![text(MARGIN, MARGIN + line, title, INK, Anchor::Start)];
-    // the contact behind everything
-    let mut t = 0;
-    while t < trace.truth.len() {
-        if trace.truth[t] {
-            let start = t;
-            while t < trace.truth.len() && trace.truth[t] {
-                t += 1;
-            }
-            let (a, b) = (x(start as f64), x((t.min(frames) - 1) as f64));
-            items.push(Item::Rect { x: a, y: y1, w: (b - a).max(1.0), h: y0 - y1, fill: Some(CONTACT), pen: None });
-        }
-        t += 1;
-    }
-    // axes, the 0.5 line, seconds along the bottom
-    items.push(Item::Rect { x: x0, y: y1, w: x1 - x0, h: y0 - y1, fill: None, pen: Some(Pen::new(RULE, 1.0)) });
-    let half = y(f64::from(POSITIVE));
-    items.push(Item::Path {
-        points: vec![(x0, half), (x1, half)],
-        closed: false,
-        fill: None,
-        pen: Some(Pen::new(MUTED, 1.0).dashed(6.0, 4.0)),
-    });
-    for p in [0.0, 0.5, 1.0] {
-        items.push(text(x0 - 10.0, y(p) + line / 2.0, &format!("{p:.1}"), MUTED, Anchor::End));
-    }
-    let seconds = (frames - 1) as f64 / FRAME_HZ;
-    let mut s = 0.0;
-    while s <= seconds + 1e-9 {
-        let at = x(s * FRAME_HZ);
-        items.push(Item::Path {
-            points: vec![(at, y0), (at, y0 + 5.0)],
-            closed: false,
-            fill: None,
-            pen: Some(Pen::new(MUTED, 1.0)),
-        });
-        items.push(text(at, y0 + 8.0 + line, &format!("{s:.0}"), MUTED, Anchor::Middle));
-        s += 1.0;
-    }
-    items.push(text((x0 + x1) / 2.0, y0 + 16.0 + 2.0 * line, "seconds", MUTED, Anchor::Middle));
-    // the labels: ticks under the axis
-    for (t, labelled) in trace.labels.iter().enumerate() {
-        if *labelled {
-            let at = x(t as f64);
-            items.push(Item::Path {
-                points: vec![(at, y0 + 1.0), (at, y0 + 12.0)],
-                closed: false,
-                fill: None,
-                pen: Some(Pen::new(LABEL, 2.0)),
-            });
-        }
-    }
-    // the predictors, far first so the near ones lie on top
-    for k in (0..HORIZON).rev() {
-        let points: Vec<(f64, f64)> =
-            trace.probabilities.iter().enumerate().map(|(t, p)| (x(t as f64), y(f64::from(p[k])))).collect();
-        items.push(Item::Path { points, closed: false, fill: None, pen: Some(Pen::new(colour(k), 2.0)) });
-    }
-    // the legend
-    let lx = x1 + 20.0;
-    for k in 0..HORIZON {
-        let ly = top + line + k as f64 * (line + 6.0);
-        items.push(Item::Path {
-            points: vec![(lx, ly - line / 3.0), (lx + 24.0, ly - line / 3.0)],
-            closed: false,
-            fill: None,
-            pen: Some(Pen::new(colour(k), 3.0)),
-        });
-        items.push(text(lx + 32.0, ly, &format!("t+{}", k + 1), INK, Anchor::Start));
-    }
-    let ly = top + line + HORIZON as f64 * (line + 6.0) + 10.0;
-    items.push(Item::Rect { x: lx, y: ly - line, w: 24.0, h: line, fill: Some(CONTACT), pen: None });
-    items.push(text(lx + 32.0, ly, "contact", INK, Anchor::Start));
-    items.push(Item::Path {
-        points: vec![(lx + 12.0, ly + 8.0), (lx + 12.0, ly + 8.0 + line)],
-        closed: false,
-        fill: None,
-        pen: Some(Pen::new(LABEL, 2.0)),
-    });
-    items.push(text(lx + 32.0, ly + 8.0 + line, "label", INK, Anchor::Start));
-    Picture { width: WIDTH as u32, height: HEIGHT as u32, background: WHITE, items }
-}
+const NEAR: RGBColor = RGBColor(0x08, 0x30, 0x6B);
+const FAR: RGBColor = RGBColor(0x9E, 0xCA, 0xE1);
 
 /// Horizon `k`'s colour (0 = t+1).
-fn colour(k: usize) -> Rgba {
-    let f = k as f64 / (HORIZON - 1) as f64;
-    let mix = |a: u8, b: u8| (f64::from(a) + (f64::from(b) - f64::from(a)) * f).round() as u8;
-    Rgba { r: mix(NEAR.r, FAR.r), g: mix(NEAR.g, FAR.g), b: mix(NEAR.b, FAR.b), a: 255 }
+fn colour(k: usize) -> RGBColor {
+    mix(NEAR, FAR, k as f64 / (HORIZON - 1) as f64)
 }
 
-fn text(x: f64, y: f64, text: &str, color: Rgba, anchor: Anchor) -> Item {
-    Item::Text { x, y, text: text.to_string(), scale: TEXT, color, anchor }
+/// The predictors of one approach under a title.
+pub struct PredictorsPlot<'a> {
+    pub trace: &'a Trace,
+    pub title: &'a str,
+}
+
+/// The runs of `true` in `flags`, as (first, last) indices.
+fn runs(flags: &[bool]) -> Vec<(usize, usize)> {
+    let mut out = Vec::new();
+    let mut start = None;
+    for (i, &flag) in flags.iter().chain([&false]).enumerate() {
+        match (flag, start) {
+            (true, None) => start = Some(i),
+            (false, Some(first)) => {
+                out.push((first, i - 1));
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    out
+}
+
+impl Plot for PredictorsPlot<'_> {
+    fn size(&self) -> (u32, u32) {
+        (960, 460)
+    }
+
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+        let trace = self.trace;
+        let seconds_of = |frame: usize| frame as f64 / FRAME_HZ;
+        let end = seconds_of(trace.probabilities.len().max(2) - 1);
+        let mut chart = ChartBuilder::on(&root.margin(16, 16, 16, 24))
+            .caption(self.title, text_style(TITLE, INK))
+            .x_label_area_size(50)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..end, 0.0..1.0)?;
+        chart
+            .configure_mesh()
+            .light_line_style(WHITE)
+            .bold_line_style(RULE.mix(0.6))
+            .axis_style(MUTED)
+            .label_style(text_style(LABEL, MUTED))
+            .x_desc("seconds")
+            .y_desc("probability of contact")
+            .axis_desc_style(text_style(LABEL, MUTED))
+            .draw()?;
+        // the contact behind everything
+        chart.draw_series(runs(&trace.truth).into_iter().map(|(a, b)| {
+            Rectangle::new([(seconds_of(a), 0.0), (seconds_of(b).max(seconds_of(a) + 0.02), 1.0)], CONTACT.filled())
+        }))?;
+        let half = f64::from(POSITIVE);
+        chart.draw_series(DashedLineSeries::new([(0.0, half), (end, half)], 6, 4, MUTED.stroke_width(1)))?;
+        // the labels: ticks along the bottom
+        chart.draw_series(trace.labels.iter().enumerate().filter(|(_, labelled)| **labelled).map(|(t, _)| {
+            PathElement::new(vec![(seconds_of(t), 0.0), (seconds_of(t), 0.04)], LABELLED.stroke_width(2))
+        }))?;
+        // the predictors, far first so the near ones lie on top
+        for k in (0..HORIZON).rev() {
+            let points = trace.probabilities.iter().enumerate().map(|(t, p)| (seconds_of(t), f64::from(p[k])));
+            chart
+                .draw_series(LineSeries::new(points, colour(k).stroke_width(2)))?
+                .label(format!("t+{}", k + 1))
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], colour(k).stroke_width(3)));
+        }
+        chart
+            .draw_series(std::iter::once(Rectangle::new([(0.0, 0.0), (0.0, 0.0)], CONTACT.filled())))?
+            .label("contact")
+            .legend(|(x, y)| Rectangle::new([(x, y - 6), (x + 24, y + 6)], CONTACT.filled()));
+        chart
+            .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())?
+            .label("label")
+            .legend(|(x, y)| PathElement::new(vec![(x + 12, y - 7), (x + 12, y + 7)], LABELLED.stroke_width(2)));
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .background_style(WHITE.mix(0.85))
+            .border_style(RULE)
+            .label_font(text_style(LABEL, INK))
+            .draw()
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::plot::{svg, tests::texts};
 
     #[test]
-    fn each_predictor_is_a_line_and_the_contact_is_shaded() {
+    fn each_predictor_is_a_line_with_its_label_and_the_contact_is_shaded() {
         let probabilities: Vec<[f32; HORIZON]> = (0..30).map(|t| [t as f32 / 30.0; HORIZON]).collect();
         let truth: Vec<bool> = (0..30).map(|t| (20..25).contains(&t)).collect();
         let trace = Trace { participant: 10, probabilities, labels: truth.clone(), truth };
-        let picture = predictors_picture(&trace, "a touch");
-        let lines =
-            picture.items.iter().filter(|i| matches!(i, Item::Path { points, .. } if points.len() == 30)).count();
-        assert_eq!(lines, HORIZON);
-        assert!(picture.items.iter().any(|i| matches!(i, Item::Rect { fill: Some(f), .. } if *f == CONTACT)));
+        let svg = svg(&PredictorsPlot { trace: &trace, title: "a touch" }).expect("an svg");
+        let texts = texts(&svg);
+        for expected in ["a touch", "t+1", "t+10", "contact", "label", "seconds"] {
+            assert!(texts.iter().any(|t| t == expected), "{expected} missing from {texts:?}");
+        }
+        let lines = svg.matches("<polyline").filter(|_| true).count();
+        assert!(lines >= HORIZON, "{lines} lines");
+        let RGBColor(r, g, b) = CONTACT;
+        assert!(svg.contains(&format!("#{r:02X}{g:02X}{b:02X}")), "the contact is shaded");
         assert_ne!(colour(0), colour(HORIZON - 1));
+        assert_eq!(runs(&[false, true, true, false, true]), vec![(1, 2), (4, 4)]);
     }
 }

@@ -23,6 +23,7 @@ pub mod nav_eval;
 pub mod output;
 pub mod parallel;
 pub mod picture;
+pub mod plot;
 pub mod program;
 pub mod proxemics_data;
 pub mod proxemics_plot;

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use sim::render::{self, Picture, RenderOptions};
+use sim::render::{self, RenderOptions};
 use sim::{Recording, Scenario};
 
 use crate::error_report::error_report;
@@ -43,6 +43,8 @@ pub enum PictureError {
     UnknownFormat(PathBuf),
     #[error("{0}")]
     Encode(render::PngError),
+    #[error("cannot draw the plot: {0}")]
+    Draw(String),
     #[error("cannot write `{}`: {}", shown(.path), describe_io_error(.source))]
     Unwritable { path: PathBuf, source: std::io::Error },
     #[error("cannot write `{}`: it is a folder", shown(.0))]
@@ -57,6 +59,7 @@ impl PictureError {
         let hint = match self {
             PictureError::UnknownFormat(_) => Some("name it `….svg` or `….png`"),
             PictureError::Encode(_)
+            | PictureError::Draw(_)
             | PictureError::Unwritable { .. }
             | PictureError::IsAFolder(_)
             | PictureError::NoFolder { .. } => None,
@@ -99,15 +102,6 @@ pub fn write(
     save(path, &bytes)
 }
 
-/// Writes a laid-out picture (a chart, not a run) in `format` over `path`.
-pub fn write_picture(path: &Path, picture: &Picture, format: Format) -> Result<(), PictureError> {
-    let bytes = match format {
-        Format::Svg => render::picture_svg(picture).into_bytes(),
-        Format::Png => render::picture_png(picture).map_err(PictureError::Encode)?,
-    };
-    save(path, &bytes)
-}
-
-fn save(path: &Path, bytes: &[u8]) -> Result<(), PictureError> {
+pub(crate) fn save(path: &Path, bytes: &[u8]) -> Result<(), PictureError> {
     stdx::fs::write_atomically(path, bytes).map_err(|source| PictureError::Unwritable { path: path.to_owned(), source })
 }

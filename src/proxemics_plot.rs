@@ -1,152 +1,239 @@
-//! The proxemics pictures of `arbor train proxemics --held-out --plots DIR`: one held-out
+//! The proxemics plots of `arbor train proxemics --held-out --plots DIR`: one held-out
 //! participant's discomfort curves at the study's three angles with each network's
 //! prediction (`proxemics_cdfs.png`), and the comfort map around them, as the original's Fig. 7:
 //! the chosen model's discomfort all round a person, with its 0.2 and 0.8 contours, the
 //! robot's stopping band between them (`proxemics_comfort_map.png`).
 
-use sim::render::{text_height, Anchor, Item, Pen, Picture, Rgba};
+use plotters::coord::Shift;
+use plotters::prelude::*;
 use skills::faces::profile::Profile;
-use skills::proxemics::features::{grid_distance, POINTS, START, STEP};
+use skills::proxemics::features::{grid_distance, START, STEP};
 use skills::proxemics::network::{crossing, Curve, ProxemicsError, ProxemicsNet};
 
+use crate::plot::{text_style, Plot, INK, LABEL, MUTED, RULE, TITLE};
 use crate::proxemics_data::{approach_angle, ANGLES};
 
-const INK: Rgba = Rgba::hex(0x263238);
-const MUTED: Rgba = Rgba::hex(0x78909C);
-const RULE: Rgba = Rgba::hex(0xCFD8DC);
-const WHITE: Rgba = Rgba::hex(0xFFFFFF);
 /// The target, and the networks' colours (Okabe–Ito).
-const TARGET: Rgba = Rgba::hex(0x000000);
-const MODELS: [Rgba; 3] = [Rgba::hex(0xE69F00), Rgba::hex(0x0072B2), Rgba::hex(0xD55E00)];
-const TEXT: u32 = 2;
+const TARGET: RGBColor = BLACK;
+const MODELS: [RGBColor; 3] = [RGBColor(0xE6, 0x9F, 0x00), RGBColor(0x00, 0x72, 0xB2), RGBColor(0xD5, 0x5E, 0x00)];
+const PERSON: RGBColor = RGBColor(0xE6, 0x9F, 0x00);
 
-fn text(x: f64, y: f64, text: &str, color: Rgba, anchor: Anchor) -> Item {
-    Item::Text { x, y, text: text.to_string(), scale: TEXT, color, anchor }
+/// A curve on the grid as (distance, discomfort) points.
+fn points(values: &[f64]) -> Vec<(f64, f64)> {
+    values.iter().enumerate().map(|(i, v)| (grid_distance(i), *v)).collect()
 }
 
-fn line(points: Vec<(f64, f64)>, color: Rgba, width: f64) -> Item {
-    Item::Path { points, closed: false, fill: None, pen: Some(Pen::new(color, width)) }
+/// One panel: an angle, the smoothed target and each model's prediction.
+struct Panel {
+    degrees: f64,
+    target: Vec<f64>,
+    predictions: Vec<Vec<f64>>,
 }
 
 /// Three panels, one per study angle: the smoothed curve and each model's.
-pub fn cdfs_picture(
-    curves: &[Curve],
-    models: &[(&str, &ProxemicsNet)],
+pub struct CdfsPlot {
     participant: usize,
-) -> Result<Picture, ProxemicsError> {
-    let (width, height) = (1200.0, 440.0);
-    let h = f64::from(text_height(TEXT));
-    let mut items = vec![text(
-        24.0,
-        24.0 + h,
-        &format!("held-out participant {participant}: discomfort against distance"),
-        INK,
-        Anchor::Start,
-    )];
-    let panel = (width - 48.0) / 3.0;
-    for (k, degrees) in ANGLES.iter().enumerate() {
-        let angle = approach_angle(*degrees);
-        let Some(target) = curves.iter().find(|c| (c.angle - angle).abs() < 1e-9) else { continue };
-        let (x0, x1) = (24.0 + panel * k as f64 + 56.0, 24.0 + panel * (k as f64 + 1.0) - 16.0);
-        let (y0, y1) = (height - 90.0, 24.0 + 3.0 * h);
-        let x = |d: f64| x0 + (x1 - x0) * (START - d) / (STEP * (POINTS - 1) as f64);
-        let y = |p: f64| y0 + (y1 - y0) * p;
-        items.push(Item::Rect { x: x0, y: y1, w: x1 - x0, h: y0 - y1, fill: None, pen: Some(Pen::new(RULE, 1.0)) });
-        items.push(text((x0 + x1) / 2.0, y1 - 8.0, &format!("{degrees:.0} degrees"), INK, Anchor::Middle));
-        for p in [0.0, 0.5, 1.0] {
-            items.push(text(x0 - 8.0, y(p) + h / 2.0, &format!("{p:.1}"), MUTED, Anchor::End));
+    model_names: Vec<String>,
+    panels: Vec<Panel>,
+}
+
+impl CdfsPlot {
+    /// The curves of `participant`, and what each of `models` predicts for them.
+    pub fn new(curves: &[Curve], models: &[(&str, &ProxemicsNet)], participant: usize) -> Result<Self, ProxemicsError> {
+        let mut panels = Vec::new();
+        for degrees in ANGLES {
+            let angle = approach_angle(degrees);
+            let Some(target) = curves.iter().find(|c| (c.angle - angle).abs() < 1e-9) else { continue };
+            let mut predictions = Vec::new();
+            for (_, net) in models {
+                predictions.extend(net.curves(&[(target.profile, angle)])?.into_iter().next());
+            }
+            panels.push(Panel { degrees, target: target.target.clone(), predictions });
         }
-        for d in [3.0, 2.0, 1.0] {
-            items.push(text(x(d), y0 + 8.0 + h, &format!("{d:.0} m"), MUTED, Anchor::Middle));
-        }
-        let points = |values: &[f64]| -> Vec<(f64, f64)> {
-            values.iter().enumerate().map(|(i, v)| (x(grid_distance(i)), y(*v))).collect()
-        };
-        items.push(line(points(&target.target), TARGET, 3.0));
-        for ((_, net), colour) in models.iter().zip(MODELS) {
-            let predicted = net.curves(&[(target.profile, angle)])?;
-            if let Some(curve) = predicted.first() {
-                items.push(line(points(curve), colour, 2.0));
+        let model_names = models.iter().map(|(name, _)| (*name).to_owned()).collect();
+        Ok(CdfsPlot { participant, model_names, panels })
+    }
+}
+
+impl Plot for CdfsPlot {
+    fn size(&self) -> (u32, u32) {
+        (1260, 480)
+    }
+
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+        let title = format!("held-out participant {}: discomfort against distance", self.participant);
+        let root = root.margin(12, 12, 12, 12).titled(&title, text_style(TITLE, INK))?;
+        let panels = root.split_evenly((1, self.panels.len().max(1)));
+        for (k, (panel, area)) in self.panels.iter().zip(&panels).enumerate() {
+            let mut chart = ChartBuilder::on(area)
+                .caption(format!("{:.0} degrees", panel.degrees), text_style(LABEL, INK))
+                .margin(8)
+                .x_label_area_size(44)
+                .y_label_area_size(if k == 0 { 64 } else { 40 })
+                .build_cartesian_2d(0.0..START, 0.0..1.0)?;
+            let mut mesh = chart.configure_mesh();
+            mesh.light_line_style(WHITE)
+                .bold_line_style(RULE.mix(0.6))
+                .axis_style(MUTED)
+                .x_labels(4)
+                .y_labels(3)
+                .label_style(text_style(LABEL, MUTED))
+                .x_label_formatter(&|d| format!("{d:.0} m"))
+                .y_label_formatter(&|p| format!("{p:.1}"))
+                .axis_desc_style(text_style(LABEL, MUTED))
+                .x_desc("distance");
+            if k == 0 {
+                mesh.y_desc("discomfort");
+            }
+            mesh.draw()?;
+            let target = chart.draw_series(LineSeries::new(points(&panel.target), TARGET.stroke_width(3)))?;
+            if k == 0 {
+                target
+                    .label("smoothed hand raises (target)")
+                    .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], TARGET.stroke_width(3)));
+            }
+            for ((prediction, name), colour) in panel.predictions.iter().zip(&self.model_names).zip(MODELS) {
+                let line = chart.draw_series(LineSeries::new(points(prediction), colour.stroke_width(2)))?;
+                if k == 0 {
+                    line.label(name.as_str())
+                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(3)));
+                }
+            }
+            if k == 0 {
+                chart
+                    .configure_series_labels()
+                    .position(SeriesLabelPosition::UpperRight)
+                    .background_style(WHITE.mix(0.85))
+                    .border_style(RULE)
+                    .label_font(text_style(LABEL - 2.0, INK))
+                    .draw()?;
             }
         }
+        Ok(())
     }
-    // the legend along the bottom
-    let ly = height - 24.0;
-    let mut lx = 80.0;
-    for (name, colour) in
-        std::iter::once(("smoothed hand raises (target)", TARGET)).chain(models.iter().map(|(n, _)| *n).zip(MODELS))
-    {
-        items.push(line(vec![(lx, ly - h / 3.0), (lx + 28.0, ly - h / 3.0)], colour, 3.0));
-        items.push(text(lx + 36.0, ly, name, INK, Anchor::Start));
-        lx += 36.0 + 12.0 * name.len() as f64 + 40.0;
-    }
-    Ok(Picture { width: width as u32, height: height as u32, background: WHITE, items })
 }
 
 /// The comfort map: a top view 5 m across with the person at the middle facing up.
-pub fn comfort_map_picture(net: &ProxemicsNet, profile: &Profile) -> Result<Picture, ProxemicsError> {
-    let size = 800.0;
-    let h = f64::from(text_height(TEXT));
-    let top = 24.0 + 3.0 * h;
-    let metres = 5.0;
-    let scale = 592.0 / metres;
-    let (cx, cy) = (size / 2.0, top + metres * scale / 2.0);
-    // one curve every 5°, all round
-    let angles: Vec<f64> = (0..72).map(|i| f64::from(i) * 5f64.to_radians()).collect();
-    let queries: Vec<(Profile, f64)> = angles.iter().map(|a| (*profile, *a)).collect();
-    let curves = net.curves(&queries)?;
-    let mut items = vec![text(24.0, 24.0 + h, "comfort map of a held-out participant, facing up", INK, Anchor::Start)];
-    let cells = 80;
-    let cell = metres * scale / f64::from(cells);
-    for i in 0..cells {
-        for j in 0..cells {
-            // the cell's middle in metres, x right, y ahead of the person
-            let mx = (f64::from(i) + 0.5) * cell / scale - metres / 2.0;
-            let my = metres / 2.0 - (f64::from(j) + 0.5) * cell / scale;
-            let distance = mx.hypot(my);
-            // relative to where the person faces (ahead = +y), positive to their left (−x)
-            let angle = (-mx).atan2(my).rem_euclid(std::f64::consts::TAU);
-            let k = ((angle / 5f64.to_radians()).round() as usize) % angles.len();
-            let index = ((START - distance) / STEP).round();
-            let value = if index < 0.0 {
-                0.0
-            } else {
-                curves[k].get(index as usize).or(curves[k].last()).copied().unwrap_or(1.0)
-            };
-            let shade = (255.0 - 200.0 * value).round().clamp(0.0, 255.0) as u8;
-            let fill = Rgba { r: 255, g: shade, b: shade, a: 255 };
-            items.push(Item::Rect {
-                x: cx - metres * scale / 2.0 + f64::from(i) * cell,
-                y: top + f64::from(j) * cell,
-                w: cell + 0.5,
-                h: cell + 0.5,
-                fill: Some(fill),
-                pen: None,
-            });
+pub struct ComfortMapPlot {
+    /// One curve every 5°, all round, counter-clockwise from ahead.
+    curves: Vec<Vec<f64>>,
+}
+
+/// Degrees between the map's curves.
+const MAP_STEP_DEGREES: f64 = 5.0;
+/// The map's width, metres.
+const MAP_METRES: f64 = 5.0;
+
+impl ComfortMapPlot {
+    /// What `net` predicts all round a person of `profile`.
+    pub fn new(net: &ProxemicsNet, profile: &Profile) -> Result<Self, ProxemicsError> {
+        let count = (360.0 / MAP_STEP_DEGREES) as usize;
+        let queries: Vec<(Profile, f64)> =
+            (0..count).map(|i| (*profile, (i as f64 * MAP_STEP_DEGREES).to_radians())).collect();
+        Ok(ComfortMapPlot { curves: net.curves(&queries)? })
+    }
+
+    fn angle(&self, k: usize) -> f64 {
+        (k as f64 * MAP_STEP_DEGREES).to_radians()
+    }
+
+    /// Discomfort at `(x, y)` metres from the person, x right, y ahead.
+    fn discomfort(&self, x: f64, y: f64) -> f64 {
+        // relative to where the person faces (ahead = +y), positive to their left (−x)
+        let angle = (-x).atan2(y).rem_euclid(std::f64::consts::TAU);
+        let k = ((angle / MAP_STEP_DEGREES.to_radians()).round() as usize) % self.curves.len().max(1);
+        let Some(curve) = self.curves.get(k) else { return 0.0 };
+        let index = ((START - x.hypot(y)) / STEP).round();
+        if index < 0.0 {
+            0.0
+        } else {
+            curve.get(index as usize).or(curve.last()).copied().unwrap_or(1.0)
         }
     }
-    for (level, colour) in [(0.2, MODELS[1]), (0.5, INK), (0.8, MODELS[2])] {
-        let points: Vec<(f64, f64)> = angles
-            .iter()
-            .zip(&curves)
-            .filter_map(|(a, curve)| {
-                let d = crossing(curve, level)?;
-                Some((cx - d * a.sin() * scale, cy - d * a.cos() * scale))
-            })
-            .collect();
-        items.push(Item::Path { points, closed: true, fill: None, pen: Some(Pen::new(colour, 2.0)) });
+}
+
+impl Plot for ComfortMapPlot {
+    fn size(&self) -> (u32, u32) {
+        (760, 820)
     }
-    // the person, facing up
-    items.push(Item::Circle { cx, cy, r: 0.2 * scale, fill: Some(Rgba::hex(0xE69F00)), pen: Some(Pen::new(INK, 1.0)) });
-    items.push(line(vec![(cx, cy), (cx, cy - 0.35 * scale)], INK, 2.0));
-    let ly = top + metres * scale + 16.0 + h;
-    let legend = [("0.2", MODELS[1]), ("0.5: comfort_distance", INK), ("0.8", MODELS[2])];
-    let mut lx = 24.0;
-    for (name, colour) in legend {
-        items.push(line(vec![(lx, ly - h / 3.0), (lx + 24.0, ly - h / 3.0)], colour, 3.0));
-        items.push(text(lx + 30.0, ly, name, INK, Anchor::Start));
-        lx += 30.0 + 12.0 * name.len() as f64 + 24.0;
+
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+        let half = MAP_METRES / 2.0;
+        let mut chart = ChartBuilder::on(&root.margin(16, 16, 16, 16))
+            .caption("comfort map of a held-out participant, facing up", text_style(TITLE, INK))
+            .x_label_area_size(50)
+            .y_label_area_size(60)
+            .build_cartesian_2d(-half..half, -half..half)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .axis_style(MUTED)
+            .label_style(text_style(LABEL, MUTED))
+            .x_label_formatter(&|m| format!("{m:.0} m"))
+            .y_label_formatter(&|m| format!("{m:.0} m"))
+            .x_desc("to the person's right")
+            .y_desc("ahead of the person")
+            .axis_desc_style(text_style(LABEL, MUTED))
+            .draw()?;
+        let cells = 80;
+        let cell = MAP_METRES / f64::from(cells);
+        chart.draw_series((0..cells).flat_map(|i| (0..cells).map(move |j| (i, j))).map(|(i, j)| {
+            let (x, y) = (-half + f64::from(i) * cell, -half + f64::from(j) * cell);
+            let value = self.discomfort(x + cell / 2.0, y + cell / 2.0);
+            let shade = (255.0 - 200.0 * value).round().clamp(0.0, 255.0) as u8;
+            Rectangle::new([(x, y), (x + cell, y + cell)], RGBColor(255, shade, shade).filled())
+        }))?;
+        for (level, colour, name) in
+            [(0.2, MODELS[1], "0.2"), (0.5, INK, "0.5: comfort_distance"), (0.8, MODELS[2], "0.8")]
+        {
+            let mut ring: Vec<(f64, f64)> = (0..self.curves.len())
+                .filter_map(|k| {
+                    let d = crossing(&self.curves[k], level)?;
+                    let a = self.angle(k);
+                    Some((-d * a.sin(), d * a.cos()))
+                })
+                .collect();
+            ring.extend(ring.first().copied());
+            chart
+                .draw_series(LineSeries::new(ring, colour.stroke_width(2)))?
+                .label(name)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(3)));
+        }
+        // the person, facing up
+        let (across, _) = chart.plotting_area().get_pixel_range();
+        let pixels_per_metre = f64::from(across.end - across.start) / MAP_METRES;
+        chart.draw_series([Circle::new((0.0, 0.0), 0.2 * pixels_per_metre, PERSON.filled())])?;
+        chart.draw_series([PathElement::new(vec![(0.0, 0.0), (0.0, 0.35)], INK.stroke_width(2))])?;
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.85))
+            .border_style(RULE)
+            .label_font(text_style(LABEL, INK))
+            .draw()
     }
-    items.push(text(size - 24.0, ly + h + 10.0, "5 m across; red = uncomfortable", MUTED, Anchor::End));
-    Ok(Picture { width: size as u32, height: (ly + 2.0 * h + 20.0) as u32, background: WHITE, items })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_map_reads_the_curve_of_the_nearest_angle_at_the_distance() {
+        // discomfort rising with nearness ahead, none behind
+        let rising: Vec<f64> = (0..136).map(|i| i as f64 / 135.0).collect();
+        let mut curves = vec![vec![0.0; 136]; 72];
+        curves[0] = rising;
+        let map = ComfortMapPlot { curves };
+        assert_eq!(map.discomfort(0.0, 3.5), 0.0, "farther than the grid");
+        assert!((map.discomfort(0.0, 1.5) - 75.0 / 135.0).abs() < 1e-9);
+        assert_eq!(map.discomfort(0.0, -1.5), 0.0, "behind");
+        assert_eq!(map.size(), (760, 820));
+    }
 }

@@ -2,23 +2,27 @@
 //! robot's `estimate_goal` read of the visitor's intention over time, the visitor's mood as
 //! the world had it, and when each robot read it, drawn from the run's trace.
 
-use sim::render::{text_height, Anchor, Item, Pen, Picture, Rgba};
+use plotters::coord::Shift;
+use plotters::prelude::*;
 
-const INK: Rgba = Rgba::hex(0x263238);
-const MUTED: Rgba = Rgba::hex(0x78909C);
-const RULE: Rgba = Rgba::hex(0xCFD8DC);
-const WHITE: Rgba = Rgba::hex(0xFFFFFF);
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+
+use crate::plot::{text_style, text_width, Plot, INK, LABEL, MUTED, RULE, TITLE};
+
 /// The intentions' colours (Okabe–Ito), in [`INTENTIONS`]' order.
-const INTENTIONS: [(&str, Rgba); 4] = [
-    ("coffee table", Rgba::hex(0xE69F00)),
-    ("bookshelf", Rgba::hex(0x56B4E9)),
-    ("work table", Rgba::hex(0x009E73)),
-    ("discovering", Rgba::hex(0x999999)),
+const INTENTIONS: [(&str, RGBColor); 4] = [
+    ("coffee table", RGBColor(0xE6, 0x9F, 0x00)),
+    ("bookshelf", RGBColor(0x56, 0xB4, 0xE9)),
+    ("work table", RGBColor(0x00, 0x9E, 0x73)),
+    ("discovering", RGBColor(0x99, 0x99, 0x99)),
 ];
-const SUSPICIOUS: Rgba = Rgba::hex(0xECEFF1);
-const CURIOUS: Rgba = Rgba::hex(0xF0E442);
-const CONFIDENT: Rgba = Rgba::hex(0x009E73);
-const TEXT: u32 = 2;
+const SUSPICIOUS: RGBColor = RGBColor(0xEC, 0xEF, 0xF1);
+const CURIOUS: RGBColor = RGBColor(0xF0, 0xE4, 0x42);
+const CONFIDENT: RGBColor = RGBColor(0x00, 0x9E, 0x73);
+/// Heights, pixels: a robot's panel, the mood band's.
+const PANEL: u32 = 200;
+const MOODS: u32 = 170;
+const LEGEND: u32 = 40;
 
 /// One robot's readings: (time, probability per intention of [`INTENTIONS`]).
 pub type Estimates = Vec<(f64, [f64; 4])>;
@@ -93,123 +97,134 @@ impl Timeline {
         timeline
     }
 
-    /// The picture: a panel per robot of its estimate over time, and the mood band.
-    pub fn picture(&self, title: &str) -> Picture {
-        let (width, left, right) = (1200.0, 180.0, 24.0);
-        let h = f64::from(text_height(TEXT));
-        let panel = 150.0;
+    /// The mood changes from the start: suspicious until the first.
+    fn mood_spans(&self) -> Vec<(f64, f64, RGBColor)> {
+        let mut changes = vec![(0.0, "suspicious")];
+        changes.extend(self.moods.iter().map(|(t, mood)| (*t, mood.as_str())));
         let end = self.end.max(1.0);
-        let x = |t: f64| left + (width - left - right) * t / end;
-        let text = |x: f64, y: f64, s: &str, color: Rgba, anchor: Anchor| Item::Text {
-            x,
-            y,
-            text: s.to_owned(),
-            scale: TEXT,
-            color,
-            anchor,
-        };
-        let mut items = vec![text(24.0, 24.0 + h, title, INK, Anchor::Start)];
-        let mut y0 = 24.0 + 3.0 * h;
-        for (robot, points) in &self.estimates {
-            let (top, bottom) = (y0, y0 + panel);
-            let y = |p: f64| bottom - (bottom - top) * p;
-            items.push(Item::Rect {
-                x: left,
-                y: top,
-                w: width - left - right,
-                h: panel,
-                fill: None,
-                pen: Some(Pen::new(RULE, 1.0)),
-            });
-            items.push(text(left - 12.0, (top + bottom) / 2.0, robot, INK, Anchor::End));
-            items.push(text(left - 12.0, (top + bottom) / 2.0 + 1.6 * h, "estimate", MUTED, Anchor::End));
-            for p in [0.0, 1.0] {
-                items.push(text(left - 4.0, y(p) + h / 2.0, &format!("{p:.0}"), MUTED, Anchor::End));
-            }
-            for (k, (_, color)) in INTENTIONS.iter().enumerate() {
+        changes
+            .iter()
+            .enumerate()
+            .map(|(i, (t, mood))| {
+                let until = changes.get(i + 1).map_or(end, |(next, _)| *next);
+                let fill = match *mood {
+                    "curious" => CURIOUS,
+                    "confident" => CONFIDENT,
+                    _ => SUSPICIOUS,
+                };
+                (*t, until, fill)
+            })
+            .collect()
+    }
+
+    /// The plot of the timeline under `title`.
+    pub fn plot<'a>(&'a self, title: &'a str) -> TimelinePlot<'a> {
+        TimelinePlot { timeline: self, title }
+    }
+}
+
+/// A panel per robot of its estimate over time, and the band of the visitor's mood.
+pub struct TimelinePlot<'a> {
+    timeline: &'a Timeline,
+    title: &'a str,
+}
+
+impl Plot for TimelinePlot<'_> {
+    fn size(&self) -> (u32, u32) {
+        (1200, 60 + PANEL * self.timeline.estimates.len() as u32 + MOODS + LEGEND)
+    }
+
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+        let timeline = self.timeline;
+        let end = timeline.end.max(1.0);
+        let root = root.margin(8, 8, 16, 24).titled(self.title, text_style(TITLE, INK))?;
+        let robots = timeline.estimates.len() as u32;
+        let (panels, rest) = root.split_vertically(PANEL * robots);
+        let (moods, legend) = rest.split_vertically(MOODS);
+        let panels = if robots == 0 { Vec::new() } else { panels.split_evenly((robots as usize, 1)) };
+        for ((robot, points), area) in timeline.estimates.iter().zip(&panels) {
+            let mut chart = ChartBuilder::on(area)
+                .margin_top(14)
+                .margin_bottom(6)
+                .x_label_area_size(0)
+                .y_label_area_size(150)
+                .build_cartesian_2d(0.0..end, 0.0..1.0)?;
+            chart
+                .configure_mesh()
+                .light_line_style(WHITE)
+                .bold_line_style(RULE.mix(0.5))
+                .axis_style(MUTED)
+                .y_labels(3)
+                .label_style(text_style(LABEL, MUTED))
+                .y_desc(format!("{robot}: estimate"))
+                .axis_desc_style(text_style(LABEL, INK))
+                .draw()?;
+            for (k, (_, colour)) in INTENTIONS.iter().enumerate() {
                 // a step line: each reading holds until the next
-                let mut line = Vec::with_capacity(points.len() * 2);
-                for (i, (t, p)) in points.iter().enumerate() {
-                    if i > 0 {
-                        line.push((x(*t), line.last().map_or(y(p[k]), |last: &(f64, f64)| last.1)));
+                let mut line: Vec<(f64, f64)> = Vec::with_capacity(points.len() * 2);
+                for (t, p) in points {
+                    if let Some(&(_, last)) = line.last() {
+                        line.push((*t, last));
                     }
-                    line.push((x(*t), y(p[k])));
+                    line.push((*t, p[k]));
                 }
-                items.push(Item::Path { points: line, closed: false, fill: None, pen: Some(Pen::new(*color, 2.5)) });
+                chart.draw_series(LineSeries::new(line, colour.stroke_width(3)))?;
             }
-            for (t, who, mood) in &self.reads {
-                if who == robot {
-                    let color = if mood == "confident" { CONFIDENT } else { MUTED };
-                    items.push(Item::Path {
-                        points: vec![(x(*t), top), (x(*t), bottom)],
-                        closed: false,
-                        fill: None,
-                        pen: Some(Pen::new(color, 1.5).dashed(6.0, 4.0)),
-                    });
-                    items.push(text(x(*t) + 4.0, top + h + 4.0, &format!("reads {mood}"), color, Anchor::Start));
-                }
-            }
-            y0 = bottom + 24.0;
-        }
-        // the world's truth of the visitor's mood
-        let band = 28.0;
-        items.push(text(left - 12.0, y0 + band / 2.0 + h / 2.0, "mood (world)", INK, Anchor::End));
-        let mut changes = vec![(0.0, "suspicious".to_owned())];
-        changes.extend(self.moods.iter().cloned());
-        for (i, (t, mood)) in changes.iter().enumerate() {
-            let until = changes.get(i + 1).map_or(end, |(next, _)| *next);
-            let fill = match mood.as_str() {
-                "curious" => CURIOUS,
-                "confident" => CONFIDENT,
-                _ => SUSPICIOUS,
-            };
-            items.push(Item::Rect {
-                x: x(*t),
-                y: y0,
-                w: (x(until) - x(*t)).max(1.0),
-                h: band,
-                fill: Some(fill),
-                pen: None,
-            });
-        }
-        y0 += band + 12.0;
-        for (i, (t, news)) in self.news.iter().enumerate() {
-            items.push(Item::Circle { cx: x(*t), cy: y0 + 6.0, r: 4.0, fill: Some(INK), pen: None });
-            let row = y0 + 20.0 + h + (i % 2) as f64 * (h + 8.0);
-            items.push(text(x(*t), row, news, INK, Anchor::Middle));
-        }
-        y0 += 2.0 * (h + 8.0) + 28.0;
-        // the time axis
-        let step = if end > 60.0 { 10.0 } else { 5.0 };
-        let mut t = 0.0;
-        while t <= end + 1e-9 {
-            items.push(text(x(t), y0, &format!("{t:.0} s"), MUTED, Anchor::Middle));
-            t += step;
-        }
-        y0 += 2.0 * h;
-        // the legend: the intentions, then the moods below
-        for (row, entries) in
-            [INTENTIONS.to_vec(), vec![("suspicious", SUSPICIOUS), ("curious", CURIOUS), ("confident", CONFIDENT)]]
-                .iter()
-                .enumerate()
-        {
-            let mut lx = left;
-            let ly = y0 + row as f64 * (h + 12.0);
-            for (label, color) in entries {
-                items.push(Item::Rect {
-                    x: lx,
-                    y: ly - h,
-                    w: 18.0,
-                    h,
-                    fill: Some(*color),
-                    pen: Some(Pen::new(RULE, 1.0)),
-                });
-                items.push(text(lx + 24.0, ly, label, INK, Anchor::Start));
-                lx += 24.0 + 12.0 * (label.len() as f64 + 3.0);
+            for (t, _, mood) in timeline.reads.iter().filter(|(_, who, _)| who == robot) {
+                let colour = if mood == "confident" { CONFIDENT } else { MUTED };
+                chart.draw_series(DashedLineSeries::new([(*t, 0.0), (*t, 1.0)], 6, 4, colour.stroke_width(2)))?;
+                chart.draw_series([Text::new(format!("reads {mood}"), (*t, 0.97), text_style(LABEL, colour))])?;
             }
         }
-        y0 += h + 12.0;
-        Picture { width: width as u32, height: (y0 + 24.0) as u32, background: WHITE, items }
+        // the world's truth of the visitor's mood, its news under it, and the time axis
+        let mut chart = ChartBuilder::on(&moods)
+            .margin_top(12)
+            .x_label_area_size(44)
+            .y_label_area_size(150)
+            .build_cartesian_2d(0.0..end, 0.0..1.0)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .axis_style(MUTED)
+            .y_labels(0)
+            .label_style(text_style(LABEL, MUTED))
+            .x_label_formatter(&|t| format!("{t:.0} s"))
+            .y_desc("mood (world)")
+            .axis_desc_style(text_style(LABEL, INK))
+            .draw()?;
+        chart.draw_series(
+            timeline
+                .mood_spans()
+                .into_iter()
+                .map(|(from, until, fill)| Rectangle::new([(from, 0.75), (until, 1.0)], fill.filled())),
+        )?;
+        for (i, (t, news)) in timeline.news.iter().enumerate() {
+            // alternate rows, so that news close in time stay apart
+            let row = 0.55 - 0.25 * (i % 2) as f64;
+            chart.draw_series([Circle::new((*t, 0.7), 4, INK.filled())])?;
+            let anchored = text_style(LABEL, INK).pos(Pos::new(HPos::Center, VPos::Top));
+            chart.draw_series([Text::new(news.clone(), (*t, row), anchored)])?;
+        }
+        // the legend along the bottom, clear of the data: the intentions' lines, the moods' boxes
+        let style = text_style(LABEL, INK).pos(Pos::new(HPos::Left, VPos::Center));
+        let y = (LEGEND / 2) as i32;
+        let mut x = 150;
+        for (name, colour) in INTENTIONS {
+            legend.draw(&PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(3)))?;
+            legend.draw(&Text::new(name, (x + 30, y), style.clone()))?;
+            x += 30 + text_width(&style, name) + 24;
+        }
+        x += 24;
+        for (name, colour) in [("suspicious", SUSPICIOUS), ("curious", CURIOUS), ("confident", CONFIDENT)] {
+            legend.draw(&Rectangle::new([(x, y - 8), (x + 20, y + 8)], colour.filled()))?;
+            legend.draw(&Rectangle::new([(x, y - 8), (x + 20, y + 8)], RULE.stroke_width(1)))?;
+            legend.draw(&Text::new(name, (x + 26, y), style.clone()))?;
+            x += 26 + text_width(&style, name) + 24;
+        }
+        Ok(())
     }
 }
 
@@ -231,7 +246,14 @@ mod tests {
         assert_eq!(timeline.reads, vec![(27.7, "stool".to_owned(), "confident".to_owned())]);
         assert_eq!(timeline.news, vec![(49.36, "ada now heads for work table".to_owned())]);
         assert_eq!(timeline.end, 49.36);
-        let picture = timeline.picture("a run");
-        assert!(picture.items.iter().any(|i| matches!(i, Item::Text { text, .. } if text == "reads confident")));
+        let svg = crate::plot::svg(&timeline.plot("a run")).expect("an svg");
+        let texts = crate::plot::tests::texts(&svg);
+        for expected in
+            ["a run", "reads confident", "ada now heads for work table", "coffee table", "curious", "stool: estimate"]
+        {
+            assert!(texts.iter().any(|t| t == expected), "{expected} missing from {texts:?}");
+        }
+        let spans: Vec<(f64, f64)> = timeline.mood_spans().iter().map(|(a, b, _)| (*a, *b)).collect();
+        assert_eq!(spans, vec![(0.0, 10.96), (10.96, 49.36)]);
     }
 }

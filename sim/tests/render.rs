@@ -9,7 +9,7 @@ use std::sync::Arc;
 
 use arbor_sim::geometry::{Point2, Pose, Vector2};
 use arbor_sim::record::{Recording, Sample};
-use arbor_sim::render::{ascii, pixel_of, png, svg, RenderOptions};
+use arbor_sim::render::{ascii, layout, pixel_of, png, svg, Item, RenderOptions};
 use arbor_sim::scenario::{
     Behaviour, Facing, Obstacle, PersonSpec, Place, RobotSpec, Scenario, Shape, Touch, TouchKind, Wall,
 };
@@ -274,4 +274,104 @@ fn the_ascii_view_keeps_cells_twice_as_tall() {
     let view = ascii(&scenario, &robot_state(Pose::new(5.0, 5.0, 0.0)), &[], 200, 22);
     let rows = map_rows(&view);
     assert_eq!((rows.len(), rows[0].len()), (20, 40), "{view}");
+}
+
+/// A crowd: eight people within three metres of each other near two places, each saying
+/// something, so that their names and words compete for the same spots.
+fn crowd() -> (Scenario, Recording) {
+    let mut scenario = hall();
+    let names = [
+        "ana", "ben", "cleo", "dev", "eli", "fay", "gus", "hal", "ida", "jon", "kim", "lou", "max", "ned", "ola", "pia",
+    ];
+    scenario.people = names
+        .iter()
+        .enumerate()
+        .map(|(i, name)| person(name, (12.0 + (i % 4) as f64 * 0.8, 3.0 + (i / 4) as f64 * 0.9)))
+        .collect();
+    scenario.places.push(Place {
+        name: "meeting point".to_owned(),
+        at: Point2::new(13.0, 4.5),
+        heading: None,
+        radius: 0.5,
+    });
+    let mut samples = Vec::new();
+    for i in 0..=50 {
+        let t = f64::from(i) * 0.1;
+        let people = scenario
+            .people
+            .iter()
+            .map(|p| Some(Pose::new(p.start.position.x + 0.05 * t, p.start.position.y, 0.0)))
+            .collect();
+        samples.push(Sample { time: t, robot: Pose::new(11.0, 4.4, 0.0), arm: vec![], people, other_robots: vec![] });
+    }
+    let mut events = Vec::new();
+    for (i, _) in names.iter().enumerate() {
+        let step = 10 + 20 * i as u64;
+        let said = Event::Said { person: i, text: format!("Which way to platform {}, please?", i + 1) };
+        events.push(TimedEvent { step, time: step as f64 / 50.0, event: said, robot: 0 });
+    }
+    events.push(TimedEvent {
+        step: 200,
+        time: 4.0,
+        event: Event::RobotSaid { text: "This way, everyone".to_owned() },
+        robot: 0,
+    });
+    (scenario, Recording { interval: 0.1, samples, events })
+}
+
+/// The label boxes of a picture: the rectangles of its `labels` layer.
+fn label_boxes(picture: &arbor_sim::render::Picture) -> Vec<(f64, f64, f64, f64)> {
+    let mut inside = false;
+    let mut boxes = Vec::new();
+    for item in &picture.items {
+        match item {
+            Item::Group(name) => inside = *name == "labels",
+            Item::EndGroup => inside = false,
+            Item::Rect { x, y, w, h, .. } if inside => boxes.push((*x, *y, *w, *h)),
+            Item::Rect { .. } | Item::Circle { .. } | Item::Path { .. } | Item::Text { .. } => {}
+        }
+    }
+    boxes
+}
+
+#[test]
+fn labels_never_cover_each_other_even_in_a_crowd() {
+    let (scenario, recording) = crowd();
+    for width_px in [240, 700, 1400] {
+        // 16 names, 16 sentences, the robot's line and its name, four places; and the
+        // counter's name when it no longer fits inside the counter
+        let labels = if width_px == 240 { 39 } else { 38 };
+        let picture = layout(&scenario, &recording, &RenderOptions { width_px, ..RenderOptions::default() });
+        let boxes = label_boxes(&picture);
+        let counts = picture
+            .items
+            .iter()
+            .find_map(|item| match item {
+                Item::Text { text, .. } => text.starts_with("16 people").then(|| text.clone()),
+                Item::Group(_) | Item::EndGroup | Item::Rect { .. } | Item::Circle { .. } | Item::Path { .. } => None,
+            })
+            .expect("the counts line");
+        if boxes.len() < labels {
+            let missing = labels - boxes.len();
+            assert!(
+                counts.ends_with(&format!(", {missing} labels left out")),
+                "{counts:?} at width {width_px}, {} boxes",
+                boxes.len()
+            );
+        } else {
+            assert!(!counts.contains("left out"), "{counts:?}");
+        }
+        if width_px == 240 {
+            assert!(boxes.len() < labels, "a picture this small has no room for all");
+        } else {
+            assert_eq!(boxes.len(), labels, "all {labels} labels have room at width {width_px}");
+        }
+        for (i, a) in boxes.iter().enumerate() {
+            for b in &boxes[i + 1..] {
+                let dx = (a.0 + a.2).min(b.0 + b.2) - a.0.max(b.0);
+                let dy = (a.1 + a.3).min(b.1 + b.3) - a.1.max(b.1);
+                assert!(dx <= 0.0 || dy <= 0.0, "at width {width_px}, label {a:?} covers {b:?}");
+            }
+        }
+    }
 }

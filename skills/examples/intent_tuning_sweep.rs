@@ -20,7 +20,7 @@ use std::sync::Arc;
 use arbor_skills::dialogue::intent::evaluation::Evaluation;
 use arbor_skills::dialogue::intent::minilm::{self, Encoder, MinilmModel, TRAINING};
 use arbor_skills::dialogue::intent::tuning::Tuning;
-use arbor_skills::dialogue::intent::IntentModel;
+use arbor_skills::dialogue::intent::{quiet, IntentModel};
 use arbor_skills::dialogue::intent_data::{
     builtin_splits, read_extra_file, Example, TRAINING_SPLITS, VALIDATION_SPLITS,
 };
@@ -71,8 +71,9 @@ fn run(clinc: &Path, settings: &[String]) -> Result<(), String> {
     let validation = builtin_splits(&VALIDATION_SPLITS).map_err(|e| e.to_string())?;
     let encoder = Arc::new(Encoder::installed().map_err(|e| e.to_string())?);
     for (setting, tuning) in settings.iter().zip(&tunings) {
-        let model = MinilmModel::train_with_extra(Arc::clone(&encoder), &train, &extra, &validation, &TRAINING, tuning)
-            .map_err(|e| e.to_string())?;
+        let model =
+            MinilmModel::train_with_extra(Arc::clone(&encoder), &train, &extra, &validation, &TRAINING, tuning, &quiet)
+                .map_err(|e| e.to_string())?;
         let ours = figures(&model, &validation)?;
         let theirs = figures(&model, &clinc_validation)?;
         println!(

@@ -37,7 +37,8 @@ fn measure(
     let labels =
         train.iter().map(|e| class_of(&e.label)).collect::<Result<Vec<usize>, _>>().map_err(|e| e.to_string())?;
     let rows: Vec<Vec<f32>> = train.iter().map(|e| row(&e.text)).collect();
-    let mut head = Classifier::train(&rows, &labels, INTENTS.len() + 1, &TRAINING).map_err(|e| e.to_string())?;
+    let mut head =
+        Classifier::train(&rows, &labels, INTENTS.len() + 1, &TRAINING, &|_, _| {}).map_err(|e| e.to_string())?;
     let probabilities = |texts: &[&str]| head.probabilities(&texts.iter().map(|t| row(t)).collect::<Vec<_>>());
     let threshold = threshold_for(validation, probabilities).map_err(|e| e.to_string())?;
     head.threshold = threshold;

@@ -4,7 +4,7 @@
 use arbor_skills::dialogue::intent::builtin::{BuiltinModel, TRAINING};
 use arbor_skills::dialogue::intent::evaluation::Evaluation;
 use arbor_skills::dialogue::intent::word_vectors::WordVectors;
-use arbor_skills::dialogue::intent::{Intent, IntentModel};
+use arbor_skills::dialogue::intent::{quiet, Intent, IntentModel};
 use arbor_skills::dialogue::intent_data::{builtin_splits, Example, TRAINING_SPLITS, VALIDATION_SPLITS};
 
 fn validation() -> Vec<Example> {
@@ -43,7 +43,8 @@ fn training_from_the_shipped_data_is_deterministic_and_remakes_the_shipped_model
     let train = builtin_splits(&TRAINING_SPLITS).expect("shipped");
     let validation = validation();
     let vectors = WordVectors::shipped().expect("the shipped word vectors load");
-    let (measured, final_model) = BuiltinModel::train_final(&train, &validation, &TRAINING, vectors).expect("trains");
+    let (measured, final_model) =
+        BuiltinModel::train_final(&train, &validation, &TRAINING, vectors, &quiet).expect("trains");
     let figures = accuracy(&measured, &validation);
     // the figure `arbor train intent` prints for the shipped settings (docs/SKILLS.md)
     assert!(figures.accuracy() >= 0.87, "validation accuracy {}", figures.accuracy());

@@ -18,7 +18,7 @@ use arbor_skills::dialogue::intent::classifier::Training;
 use arbor_skills::dialogue::intent::evaluation::Evaluation;
 use arbor_skills::dialogue::intent::minilm::{self, head_inputs, Encoder, MinilmModel, TRAINING};
 use arbor_skills::dialogue::intent::tuning::Tuning;
-use arbor_skills::dialogue::intent::{Backend, IntentModel};
+use arbor_skills::dialogue::intent::{quiet, Backend, IntentModel};
 use arbor_skills::dialogue::intent_data::{
     builtin_clinc_train, builtin_splits, read_extra_file, Example, TRAINING_SPLITS, VALIDATION_SPLITS,
 };
@@ -191,7 +191,8 @@ fn a_head_trains_on_the_embeddings_and_its_file_loads_back() {
     let training = Training { steps: 50, ..TRAINING };
     let tuning = Tuning { rank: 2, alpha: 4.0, layers: 1, epochs: 3, batch: 4, learning_rate: 0.01, seed: 3 };
     let (measured, shipped) =
-        MinilmModel::train_final(Arc::clone(&encoder), &train, &[], &validation, &training, &tuning).expect("trains");
+        MinilmModel::train_final(Arc::clone(&encoder), &train, &[], &validation, &training, &tuning, &quiet)
+            .expect("trains");
     assert_eq!(measured.backend(), Backend::Minilm);
     // the tuned encoder reads sentences differently from the shipped one, and still in unit vectors
     assert_eq!(measured.adapter().size(), 2 * (2 * 8 + 8 * 2));
@@ -206,9 +207,16 @@ fn a_head_trains_on_the_embeddings_and_its_file_loads_back() {
     assert!(rows.iter().all(|r| r.len() == 7 && (r.iter().sum::<f32>() - 1.0).abs() < 1e-4), "{rows:?}");
     assert_eq!(shipped.classify(&texts).expect("classifies").len(), 3);
     // the same seed trains the same head; extra sentences are training sentences too
-    let again =
-        MinilmModel::train_with_extra(Arc::clone(&encoder), &train[..6], &train[6..], &validation, &training, &tuning)
-            .expect("trains");
+    let again = MinilmModel::train_with_extra(
+        Arc::clone(&encoder),
+        &train[..6],
+        &train[6..],
+        &validation,
+        &training,
+        &tuning,
+        &quiet,
+    )
+    .expect("trains");
     assert_eq!(again.probabilities(&texts).expect("runs"), measured.probabilities(&texts).expect("runs"));
     let dir = Scratch::new("head-file");
     let path = dir.0.join("head.safetensors");
@@ -356,7 +364,8 @@ fn the_shipped_head_is_what_training_writes() {
     let (train, validation) = our_train_and_validation();
     let encoder = Encoder::installed().unwrap_or_else(|e| panic!("{e}"));
     let (measured, final_model) =
-        MinilmModel::train_final(encoder, &train, &extra, &validation, &TRAINING, &Tuning::NONE).expect("trains");
+        MinilmModel::train_final(encoder, &train, &extra, &validation, &TRAINING, &Tuning::NONE, &quiet)
+            .expect("trains");
     let evaluation = figures(&measured, &validation);
     println!(
         "validation: accuracy {:.3}, in-scope {:.3?}, unknown recall {:.3?}; unknown below {:.3}",

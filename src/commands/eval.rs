@@ -30,7 +30,7 @@ use crate::nav_eval::{self, EvalOptions};
 use crate::output::{eprint_str, print_str, shown};
 use crate::report::Style;
 use crate::tracking_eval::{self, TrackingOptions};
-use crate::{confusion_plot, picture};
+use crate::{confusion_plot, picture, plot};
 
 /// The world `arbor eval nav` uses without `--world`: the station hall, built in so that
 /// the command works from any folder.
@@ -502,7 +502,7 @@ fn plot_reshape(dir: &Path) -> Result<(), String> {
     let timeline = crate::reshape_plot::Timeline::read(&trace);
     let title = format!("examples/reshape: {}", end.world_line.split(';').next().unwrap_or("a run"));
     let path = dir.join("reshape_timeline.png");
-    picture::write_picture(&path, &timeline.picture(&title), picture::Format::Png).map_err(|e| e.render())?;
+    plot::write(&path, &timeline.plot(&title), picture::Format::Png).map_err(|e| e.render())?;
     eprint_str(&format!("wrote {} and {}\n", shown(&run), shown(&path)));
     Ok(())
 }
@@ -562,8 +562,8 @@ fn run_intention(args: &IntentionArgs) -> ExitCode {
             report.walks,
             report.seed
         );
-        let picture = confusion_plot::confusion_picture(&report.confusion, &title);
-        if let Err(err) = picture::write_picture(path, &picture, format) {
+        let plot = confusion_plot::ConfusionPlot { confusion: &report.confusion, title: &title };
+        if let Err(err) = plot::write(path, &plot, format) {
             // the minutes of measuring are not lost with the picture
             print_str(&report.render());
             eprint_str(&err.render());

@@ -16,7 +16,7 @@ use crate::contact_data::StudyOptions;
 use crate::contact_eval::{self, ContactEvalError, POSITIVE};
 use crate::contact_plot;
 use crate::output::{eprint_str, print_str, shown};
-use crate::picture;
+use crate::{picture, plot};
 
 #[derive(Debug, Clone, clap::Args)]
 pub struct ContactArgs {
@@ -92,8 +92,8 @@ pub fn run(args: &ContactArgs) -> ExitCode {
             "anticipate_contact: participant {} reaches for the arm (p >= {POSITIVE} counts)",
             trace.participant
         );
-        let picture = contact_plot::predictors_picture(trace, &title);
-        if let Err(err) = picture::write_picture(path, &picture, format) {
+        let plot = contact_plot::PredictorsPlot { trace, title: &title };
+        if let Err(err) = plot::write(path, &plot, format) {
             print_str(&report.render());
             eprint_str(&err.render());
             return ExitCode::from(2);

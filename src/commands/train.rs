@@ -184,9 +184,18 @@ fn train_intent(args: &IntentArgs) -> Result<(), TrainError> {
     } else {
         None
     };
-    let spinner = crate::output::working(if args.tune { "fine-tuning, then training" } else { "training" });
-    let trained = intent::train(backend, &train, &extra, &validation, &tuning, vectors);
-    spinner.finish_and_clear();
+    // one bar, counting each stage's steps under its name
+    let bar = crate::output::progress(0, "training");
+    let follow = |step: intent::Step| {
+        if bar.message() != step.stage {
+            bar.set_message(step.stage);
+            bar.set_length(step.total as u64);
+            bar.reset();
+        }
+        bar.set_position(step.done as u64);
+    };
+    let trained = intent::train(backend, &train, &extra, &validation, &tuning, vectors, &follow);
+    bar.finish_and_clear();
     let trained = trained.map_err(TrainError::Training)?;
     let texts: Vec<&str> = validation.iter().map(|e| e.text.as_str()).collect();
     let probabilities = trained.measured.probabilities(&texts).map_err(TrainError::Trained)?;

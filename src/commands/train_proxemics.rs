@@ -26,7 +26,7 @@ use crate::error_report::error_report;
 use crate::output::{eprint_str, print_str, shown};
 use crate::picture::{self, Format, PictureError};
 use crate::proxemics_data::{self, Study};
-use crate::proxemics_plot;
+use crate::{plot, proxemics_plot};
 
 /// Where the shipped weights live, from a checkout's root.
 pub const SHIPPED: &str = "skills/models/proxemics.safetensors";
@@ -133,26 +133,30 @@ fn train(args: &ProxemicsArgs) -> Result<(), TrainProxemicsError> {
     ));
     let cores = if args.cores.is_empty() { Core::ALL.to_vec() } else { args.cores.clone() };
     let mut runs = Vec::new();
+    let bar = crate::output::progress(cores.len() * args.repeats * args.epochs, "epochs");
     for core in &cores {
         for repeat in 0..args.repeats {
             let seed = args.seed * 1000 + repeat as u64 + 1;
             let settings = Settings { core: *core, epochs: args.epochs, seed, ..Settings::default() };
             let run_started = Instant::now();
-            let (net, scores) = network::train(&train_set, &validation, &settings, |_, _| {})?;
+            let (net, scores) = network::train(&train_set, &validation, &settings, |_, _| bar.inc(1))?;
             let (validation, best_epoch) =
                 scores
                     .iter()
                     .enumerate()
                     .fold((f64::MAX, 0), |(b, e), (i, s)| if *s < b { (*s, i + 1) } else { (b, e) });
-            eprint_str(&format!(
-                "{} run {}: validation curve distance {validation:.3} at epoch {best_epoch} ({:.0} s)\n",
-                core.name(),
-                repeat + 1,
-                run_started.elapsed().as_secs_f64()
-            ));
+            bar.suspend(|| {
+                eprint_str(&format!(
+                    "{} run {}: validation curve distance {validation:.3} at epoch {best_epoch} ({:.0} s)\n",
+                    core.name(),
+                    repeat + 1,
+                    run_started.elapsed().as_secs_f64()
+                ))
+            });
             runs.push(Run { core: *core, seed, net, validation, best_epoch });
         }
     }
+    bar.finish_and_clear();
     print_str("| network | validation curve distance, mean ± sd | best run | best epoch |\n|---|---:|---:|---:|\n");
     let mut chosen: Option<(Core, f64)> = None;
     for core in &cores {
@@ -186,10 +190,10 @@ fn train(args: &ProxemicsArgs) -> Result<(), TrainProxemicsError> {
             let participant = study.held_out[0];
             let models: Vec<(&str, &ProxemicsNet)> =
                 cores.iter().filter_map(|c| best_run(&runs, *c).map(|r| (c.name(), &r.net))).collect();
-            let cdfs = proxemics_plot::cdfs_picture(&study.curves(&[participant]), &models, participant)?;
-            picture::write_picture(&dir.join("proxemics_cdfs.png"), &cdfs, Format::Png)?;
-            let map = proxemics_plot::comfort_map_picture(&best.net, &study.participants[participant].profile())?;
-            picture::write_picture(&dir.join("proxemics_comfort_map.png"), &map, Format::Png)?;
+            let cdfs = proxemics_plot::CdfsPlot::new(&study.curves(&[participant]), &models, participant)?;
+            plot::write(&dir.join("proxemics_cdfs.png"), &cdfs, Format::Png)?;
+            let map = proxemics_plot::ComfortMapPlot::new(&best.net, &study.participants[participant].profile())?;
+            plot::write(&dir.join("proxemics_comfort_map.png"), &map, Format::Png)?;
             print_str(&format!(
                 "wrote {} and {}\n",
                 shown(&dir.join("proxemics_cdfs.png")),

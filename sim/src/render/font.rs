@@ -1,206 +1,93 @@
-//! A 5×7 bitmap font for printable ASCII, so that PNG pictures carry their labels.
+//! The pictures' typeface: DejaVu Sans Mono, embedded (its licence is beside the file in
+//! `sim/fonts/`), measured and rasterised with ab_glyph.
 //!
-//! tiny-skia draws shapes but no text. Each glyph is seven rows of five bits (the high bit
-//! is the left column); a glyph occupies a cell six columns wide, so one blank column
-//! separates letters. The layout in [`super::scene`] measures text with the same cell, and
-//! the SVG writer asks for a monospace font of matching size, so labels take the same room
-//! in both formats.
+//! A text's size is given as a `scale`: its em is [`EM`] × `scale` pixels, which is the
+//! `font-size` the SVG writer asks for, naming the same family, so a label takes the same
+//! room in the PNG and the SVG. The face is monospaced, so a text's width is its characters
+//! counted times one advance; characters the face lacks are drawn as its replacement box.
 
-/// Columns a character advances, in font pixels.
-pub const ADVANCE: u32 = 6;
-/// Rows of a glyph, in font pixels (capitals and digits fill all of them).
-pub const HEIGHT: u32 = 7;
+use std::sync::OnceLock;
 
-/// The glyph drawn for a character: printable ASCII as itself, a few common typographic
-/// characters as their ASCII look-alikes, accented Latin letters as their base letter
-/// (names like Zoë and words like café stay readable), anything else as `?`.
-pub fn glyph(c: char) -> [u8; 7] {
-    let c = match c {
-        '–' | '—' | '−' => '-',
-        '‘' | '’' => '\'',
-        '“' | '”' => '"',
-        '×' => 'x',
-        '·' | '…' => '.',
-        '°' => 'o',
-        c => base_letter(c).unwrap_or(c),
-    };
-    let code = c as u32;
-    if (32..=126).contains(&code) {
-        GLYPHS[(code - 32) as usize]
-    } else {
-        GLYPHS[usize::from(b'?' - 32)]
-    }
+use ab_glyph::{Font, FontRef, PxScale, ScaleFont};
+
+/// The font file's bytes, for other drawers (the plots) to register the same face.
+pub const BYTES: &[u8] = include_bytes!("../../fonts/DejaVuSansMono.ttf");
+
+/// The family the SVG names and the plots register the face under.
+pub const FAMILY: &str = "DejaVu Sans Mono";
+
+/// Pixels of em per unit of scale.
+pub const EM: f64 = 10.0;
+
+/// The face, parsed once.
+pub fn face() -> &'static FontRef<'static> {
+    static FACE: OnceLock<FontRef<'static>> = OnceLock::new();
+    // The bytes are compiled in and parsed by a test: a failure here is a broken build.
+    FACE.get_or_init(|| FontRef::try_from_slice(BYTES).expect("the embedded font parses"))
 }
 
-/// The unaccented letter of a Latin-1 or common Latin Extended-A letter.
-fn base_letter(c: char) -> Option<char> {
-    let base = match c {
-        'À'..='Å' | 'Ā' | 'Ă' | 'Ą' => 'A',
-        'à'..='å' | 'ā' | 'ă' | 'ą' => 'a',
-        'Ç' | 'Ć' | 'Č' => 'C',
-        'ç' | 'ć' | 'č' => 'c',
-        'È'..='Ë' | 'Ē' | 'Ė' | 'Ę' | 'Ě' => 'E',
-        'è'..='ë' | 'ē' | 'ė' | 'ę' | 'ě' => 'e',
-        'Ì'..='Ï' | 'İ' => 'I',
-        'ì'..='ï' | 'ı' => 'i',
-        'Ñ' | 'Ń' | 'Ň' => 'N',
-        'ñ' | 'ń' | 'ň' => 'n',
-        'Ò'..='Ö' | 'Ø' | 'Ő' => 'O',
-        'ò'..='ö' | 'ø' | 'ő' => 'o',
-        'Ù'..='Ü' | 'Ů' | 'Ű' => 'U',
-        'ù'..='ü' | 'ů' | 'ű' => 'u',
-        'Ý' | 'Ÿ' => 'Y',
-        'ý' | 'ÿ' => 'y',
-        'Ś' | 'Š' => 'S',
-        'ś' | 'š' | 'ß' => 's',
-        'Ź' | 'Ż' | 'Ž' => 'Z',
-        'ź' | 'ż' | 'ž' => 'z',
-        'Ł' => 'L',
-        'ł' => 'l',
-        'Ř' => 'R',
-        'ř' => 'r',
-        'Ť' => 'T',
-        'ť' => 't',
-        'Ď' => 'D',
-        'ď' => 'd',
-        _ => return None,
-    };
-    Some(base)
+/// Units of the face per em.
+fn units_per_em() -> f32 {
+    face().units_per_em().unwrap_or(2048.0)
 }
 
-/// Width of `text` in font pixels, without the blank column after the last glyph.
-pub fn width(text: &str) -> u32 {
-    let n = text.chars().count() as u32;
-    (n * ADVANCE).saturating_sub(1)
+/// ab_glyph's pixel scale (the height from descent to ascent) for a text at `scale`.
+pub fn px_scale(scale: u32) -> PxScale {
+    let em = (EM * f64::from(scale.max(1))) as f32;
+    PxScale::from(em * face().height_unscaled() / units_per_em())
 }
 
-/// Glyphs for ASCII 32 (space) to 126 (`~`), in order.
-#[rustfmt::skip]
-const GLYPHS: [[u8; 7]; 95] = [
-    [0b00000, 0b00000, 0b00000, 0b00000, 0b00000, 0b00000, 0b00000], // ' '
-    [0b00100, 0b00100, 0b00100, 0b00100, 0b00100, 0b00000, 0b00100], // !
-    [0b01010, 0b01010, 0b01010, 0b00000, 0b00000, 0b00000, 0b00000], // "
-    [0b01010, 0b01010, 0b11111, 0b01010, 0b11111, 0b01010, 0b01010], // #
-    [0b00100, 0b01111, 0b10100, 0b01110, 0b00101, 0b11110, 0b00100], // $
-    [0b11000, 0b11001, 0b00010, 0b00100, 0b01000, 0b10011, 0b00011], // %
-    [0b01100, 0b10010, 0b10100, 0b01000, 0b10101, 0b10010, 0b01101], // &
-    [0b00100, 0b00100, 0b01000, 0b00000, 0b00000, 0b00000, 0b00000], // '
-    [0b00010, 0b00100, 0b01000, 0b01000, 0b01000, 0b00100, 0b00010], // (
-    [0b01000, 0b00100, 0b00010, 0b00010, 0b00010, 0b00100, 0b01000], // )
-    [0b00000, 0b00100, 0b10101, 0b01110, 0b10101, 0b00100, 0b00000], // *
-    [0b00000, 0b00100, 0b00100, 0b11111, 0b00100, 0b00100, 0b00000], // +
-    [0b00000, 0b00000, 0b00000, 0b00000, 0b01100, 0b00100, 0b01000], // ,
-    [0b00000, 0b00000, 0b00000, 0b11111, 0b00000, 0b00000, 0b00000], // -
-    [0b00000, 0b00000, 0b00000, 0b00000, 0b00000, 0b01100, 0b01100], // .
-    [0b00000, 0b00001, 0b00010, 0b00100, 0b01000, 0b10000, 0b00000], // /
-    [0b01110, 0b10001, 0b10011, 0b10101, 0b11001, 0b10001, 0b01110], // 0
-    [0b00100, 0b01100, 0b00100, 0b00100, 0b00100, 0b00100, 0b01110], // 1
-    [0b01110, 0b10001, 0b00001, 0b00010, 0b00100, 0b01000, 0b11111], // 2
-    [0b11111, 0b00010, 0b00100, 0b00010, 0b00001, 0b10001, 0b01110], // 3
-    [0b00010, 0b00110, 0b01010, 0b10010, 0b11111, 0b00010, 0b00010], // 4
-    [0b11111, 0b10000, 0b11110, 0b00001, 0b00001, 0b10001, 0b01110], // 5
-    [0b00110, 0b01000, 0b10000, 0b11110, 0b10001, 0b10001, 0b01110], // 6
-    [0b11111, 0b00001, 0b00010, 0b00100, 0b01000, 0b01000, 0b01000], // 7
-    [0b01110, 0b10001, 0b10001, 0b01110, 0b10001, 0b10001, 0b01110], // 8
-    [0b01110, 0b10001, 0b10001, 0b01111, 0b00001, 0b00010, 0b01100], // 9
-    [0b00000, 0b01100, 0b01100, 0b00000, 0b01100, 0b01100, 0b00000], // :
-    [0b00000, 0b01100, 0b01100, 0b00000, 0b01100, 0b00100, 0b01000], // ;
-    [0b00010, 0b00100, 0b01000, 0b10000, 0b01000, 0b00100, 0b00010], // <
-    [0b00000, 0b00000, 0b11111, 0b00000, 0b11111, 0b00000, 0b00000], // =
-    [0b01000, 0b00100, 0b00010, 0b00001, 0b00010, 0b00100, 0b01000], // >
-    [0b01110, 0b10001, 0b00001, 0b00010, 0b00100, 0b00000, 0b00100], // ?
-    [0b01110, 0b10001, 0b00001, 0b01101, 0b10101, 0b10101, 0b01110], // @
-    [0b01110, 0b10001, 0b10001, 0b11111, 0b10001, 0b10001, 0b10001], // A
-    [0b11110, 0b10001, 0b10001, 0b11110, 0b10001, 0b10001, 0b11110], // B
-    [0b01110, 0b10001, 0b10000, 0b10000, 0b10000, 0b10001, 0b01110], // C
-    [0b11100, 0b10010, 0b10001, 0b10001, 0b10001, 0b10010, 0b11100], // D
-    [0b11111, 0b10000, 0b10000, 0b11110, 0b10000, 0b10000, 0b11111], // E
-    [0b11111, 0b10000, 0b10000, 0b11110, 0b10000, 0b10000, 0b10000], // F
-    [0b01110, 0b10001, 0b10000, 0b10111, 0b10001, 0b10001, 0b01111], // G
-    [0b10001, 0b10001, 0b10001, 0b11111, 0b10001, 0b10001, 0b10001], // H
-    [0b01110, 0b00100, 0b00100, 0b00100, 0b00100, 0b00100, 0b01110], // I
-    [0b00111, 0b00010, 0b00010, 0b00010, 0b00010, 0b10010, 0b01100], // J
-    [0b10001, 0b10010, 0b10100, 0b11000, 0b10100, 0b10010, 0b10001], // K
-    [0b10000, 0b10000, 0b10000, 0b10000, 0b10000, 0b10000, 0b11111], // L
-    [0b10001, 0b11011, 0b10101, 0b10101, 0b10001, 0b10001, 0b10001], // M
-    [0b10001, 0b10001, 0b11001, 0b10101, 0b10011, 0b10001, 0b10001], // N
-    [0b01110, 0b10001, 0b10001, 0b10001, 0b10001, 0b10001, 0b01110], // O
-    [0b11110, 0b10001, 0b10001, 0b11110, 0b10000, 0b10000, 0b10000], // P
-    [0b01110, 0b10001, 0b10001, 0b10001, 0b10101, 0b10010, 0b01101], // Q
-    [0b11110, 0b10001, 0b10001, 0b11110, 0b10100, 0b10010, 0b10001], // R
-    [0b01111, 0b10000, 0b10000, 0b01110, 0b00001, 0b00001, 0b11110], // S
-    [0b11111, 0b00100, 0b00100, 0b00100, 0b00100, 0b00100, 0b00100], // T
-    [0b10001, 0b10001, 0b10001, 0b10001, 0b10001, 0b10001, 0b01110], // U
-    [0b10001, 0b10001, 0b10001, 0b10001, 0b10001, 0b01010, 0b00100], // V
-    [0b10001, 0b10001, 0b10001, 0b10101, 0b10101, 0b10101, 0b01010], // W
-    [0b10001, 0b10001, 0b01010, 0b00100, 0b01010, 0b10001, 0b10001], // X
-    [0b10001, 0b10001, 0b10001, 0b01010, 0b00100, 0b00100, 0b00100], // Y
-    [0b11111, 0b00001, 0b00010, 0b00100, 0b01000, 0b10000, 0b11111], // Z
-    [0b01110, 0b01000, 0b01000, 0b01000, 0b01000, 0b01000, 0b01110], // [
-    [0b00000, 0b10000, 0b01000, 0b00100, 0b00010, 0b00001, 0b00000], // \
-    [0b01110, 0b00010, 0b00010, 0b00010, 0b00010, 0b00010, 0b01110], // ]
-    [0b00100, 0b01010, 0b10001, 0b00000, 0b00000, 0b00000, 0b00000], // ^
-    [0b00000, 0b00000, 0b00000, 0b00000, 0b00000, 0b00000, 0b11111], // _
-    [0b01000, 0b00100, 0b00010, 0b00000, 0b00000, 0b00000, 0b00000], // `
-    [0b00000, 0b00000, 0b01110, 0b00001, 0b01111, 0b10001, 0b01111], // a
-    [0b10000, 0b10000, 0b10110, 0b11001, 0b10001, 0b10001, 0b11110], // b
-    [0b00000, 0b00000, 0b01110, 0b10000, 0b10000, 0b10001, 0b01110], // c
-    [0b00001, 0b00001, 0b01101, 0b10011, 0b10001, 0b10001, 0b01111], // d
-    [0b00000, 0b00000, 0b01110, 0b10001, 0b11111, 0b10000, 0b01110], // e
-    [0b00110, 0b01001, 0b01000, 0b11100, 0b01000, 0b01000, 0b01000], // f
-    [0b00000, 0b01111, 0b10001, 0b10001, 0b01111, 0b00001, 0b01110], // g
-    [0b10000, 0b10000, 0b10110, 0b11001, 0b10001, 0b10001, 0b10001], // h
-    [0b00100, 0b00000, 0b01100, 0b00100, 0b00100, 0b00100, 0b01110], // i
-    [0b00010, 0b00000, 0b00110, 0b00010, 0b00010, 0b10010, 0b01100], // j
-    [0b10000, 0b10000, 0b10010, 0b10100, 0b11000, 0b10100, 0b10010], // k
-    [0b01100, 0b00100, 0b00100, 0b00100, 0b00100, 0b00100, 0b01110], // l
-    [0b00000, 0b00000, 0b11010, 0b10101, 0b10101, 0b10001, 0b10001], // m
-    [0b00000, 0b00000, 0b10110, 0b11001, 0b10001, 0b10001, 0b10001], // n
-    [0b00000, 0b00000, 0b01110, 0b10001, 0b10001, 0b10001, 0b01110], // o
-    [0b00000, 0b00000, 0b11110, 0b10001, 0b11110, 0b10000, 0b10000], // p
-    [0b00000, 0b00000, 0b01101, 0b10011, 0b01111, 0b00001, 0b00001], // q
-    [0b00000, 0b00000, 0b10110, 0b11001, 0b10000, 0b10000, 0b10000], // r
-    [0b00000, 0b00000, 0b01110, 0b10000, 0b01110, 0b00001, 0b11110], // s
-    [0b01000, 0b01000, 0b11100, 0b01000, 0b01000, 0b01001, 0b00110], // t
-    [0b00000, 0b00000, 0b10001, 0b10001, 0b10001, 0b10011, 0b01101], // u
-    [0b00000, 0b00000, 0b10001, 0b10001, 0b10001, 0b01010, 0b00100], // v
-    [0b00000, 0b00000, 0b10001, 0b10001, 0b10101, 0b10101, 0b01010], // w
-    [0b00000, 0b00000, 0b10001, 0b01010, 0b00100, 0b01010, 0b10001], // x
-    [0b00000, 0b00000, 0b10001, 0b10001, 0b01111, 0b00001, 0b01110], // y
-    [0b00000, 0b00000, 0b11111, 0b00010, 0b00100, 0b01000, 0b11111], // z
-    [0b00010, 0b00100, 0b00100, 0b01000, 0b00100, 0b00100, 0b00010], // {
-    [0b00100, 0b00100, 0b00100, 0b00100, 0b00100, 0b00100, 0b00100], // |
-    [0b01000, 0b00100, 0b00100, 0b00010, 0b00100, 0b00100, 0b01000], // }
-    [0b00000, 0b00000, 0b01000, 0b10101, 0b00010, 0b00000, 0b00000], // ~
-];
+/// One advance of the face, in ems.
+fn advance_em() -> f64 {
+    let face = face();
+    f64::from(face.h_advance_unscaled(face.glyph_id('0')) / units_per_em())
+}
+
+/// How wide `text` is at `scale`, pixels (whole, rounded up).
+pub fn width(text: &str, scale: u32) -> u32 {
+    let n = text.chars().count() as f64;
+    (n * advance_em() * EM * f64::from(scale.max(1))).ceil() as u32
+}
+
+/// How high capitals and digits stand above the baseline at `scale`, pixels (whole, rounded):
+/// the height a line of labels is laid out by.
+pub fn cap_height(scale: u32) -> u32 {
+    let face = face();
+    // 'H' stands on the baseline, so its outline's height is the capitals' height.
+    let cap = face
+        .outline(face.glyph_id('H'))
+        .map_or(0.73 * units_per_em(), |outline| (outline.bounds.max.y - outline.bounds.min.y).abs());
+    (f64::from(cap / units_per_em()) * EM * f64::from(scale.max(1))).round() as u32
+}
+
+/// How far descenders (g, p, y) reach below the baseline at `scale`, pixels, rounded up.
+pub fn descent(scale: u32) -> u32 {
+    let scaled = face().as_scaled(px_scale(scale));
+    (-scaled.descent()).max(0.0).ceil() as u32
+}
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
-    fn glyphs_stay_in_five_columns_and_differ() {
-        for (i, g) in GLYPHS.iter().enumerate() {
-            assert!(g.iter().all(|row| *row < 32), "glyph {i} is wider than five columns");
-            if i > 0 {
-                assert!(g.iter().any(|row| *row != 0), "glyph {i} is blank");
-            }
-        }
-        for (a, ga) in GLYPHS.iter().enumerate() {
-            for (b, gb) in GLYPHS.iter().enumerate().skip(a + 1) {
-                assert_ne!(ga, gb, "glyphs {} and {} look the same", a + 32, b + 32);
-            }
-        }
+    fn the_embedded_face_parses_and_is_monospaced() {
+        let face = FontRef::try_from_slice(BYTES).expect("the font parses");
+        let advance = |c| face.h_advance_unscaled(face.glyph_id(c));
+        assert_eq!(advance('i'), advance('W'));
+        assert_eq!(advance('é'), advance('0'));
+        assert_ne!(face.glyph_id('é'), face.glyph_id('\u{FFFF}'), "accented letters have glyphs");
     }
 
     #[test]
-    fn unknown_characters_are_question_marks() {
-        assert_eq!(glyph('ü'), glyph('u'));
-        assert_eq!(glyph('É'), glyph('E'));
-        assert_eq!(glyph('ç'), glyph('c'));
-        assert_eq!(glyph('好'), glyph('?'));
-        assert_eq!(glyph('–'), glyph('-'));
-        assert_eq!(width("ab"), 11);
-        assert_eq!(width(""), 0);
+    fn measures_grow_with_the_text_and_the_scale() {
+        // DejaVu Sans Mono advances 0.602 em and its capitals stand 0.729 em.
+        assert_eq!(width("", 1), 0);
+        assert_eq!(width("abc", 1), 19);
+        assert_eq!(width("abcdefghij", 2), 121);
+        assert_eq!(width("Zürich ×2", 1), width("Zurich x2", 1));
+        assert_eq!(cap_height(1), 7);
+        assert_eq!(cap_height(2), 15);
+        assert!(descent(2) >= 4 && descent(2) <= 5, "descent {}", descent(2));
     }
 }

@@ -3,8 +3,8 @@
 //! The SVG and the PNG are the same picture. [`scene`] lays it out once — map, grid, walls,
 //! places, paths, speech and contact events, legend — as a list of drawing items in pixel
 //! coordinates; [`svg`] writes those items as SVG elements and [`png`] rasterises them with
-//! tiny-skia, with the small bitmap font of [`font`] for the labels, since tiny-skia has no
-//! text. So a fix to the layout shows in both formats at once.
+//! tiny-skia, its labels in the embedded face of [`font`] rasterised by ab_glyph, since
+//! tiny-skia has no text. So a fix to the layout shows in both formats at once.
 //!
 //! Everything is a pure function of its inputs: items come out in the order of the world
 //! file and the recording, numbers are written with a fixed number of decimals, so the same
@@ -17,20 +17,11 @@ mod scene;
 mod svg;
 
 pub use ascii::{ascii, ascii_robots};
-pub use png::{picture_png, png, PngError};
-pub use scene::{pixel_of, Anchor, Cap, Item, Pen, Picture, Rgba};
+pub use png::{decode_png, picture_png, png, rgb_png, DecodedPng, PngError};
+pub use scene::{layout, pixel_of, Anchor, Cap, Item, Pen, Picture, Rgba};
 pub use svg::{picture_svg, svg};
 
-/// How wide `text` is drawn at `scale`, pixels: the bitmap font's measure, which the SVG
-/// keeps too, so that other pictures (charts) can lay text out.
-pub fn text_width(text: &str, scale: u32) -> u32 {
-    font::width(text) * scale
-}
-
-/// How high a line of text is drawn at `scale`, pixels.
-pub fn text_height(scale: u32) -> u32 {
-    font::HEIGHT * scale
-}
+pub use font::{BYTES as FONT_BYTES, FAMILY as FONT_FAMILY};
 
 /// How a picture is drawn.
 #[derive(Clone, Debug, PartialEq)]

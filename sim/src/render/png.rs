@@ -1,12 +1,15 @@
 //! The picture of a run as a PNG, drawn with tiny-skia.
 //!
-//! Shapes are anti-aliased; text is the bitmap font of [`super::font`], each font pixel a
-//! square snapped to whole device pixels and drawn without anti-aliasing, so labels stay
-//! crisp instead of smearing at small sizes.
+//! Shapes and text are anti-aliased; text is the embedded face of [`super::font`], each
+//! line's start and baseline snapped to whole pixels so that it stays crisp.
 
 use std::fmt;
 
-use tiny_skia::{Color, FillRule, LineCap, LineJoin, Paint, PathBuilder, Pixmap, Rect, Stroke, StrokeDash, Transform};
+use ab_glyph::{Font, ScaleFont};
+use tiny_skia::{
+    Color, ColorU8, FillRule, LineCap, LineJoin, Paint, PathBuilder, Pixmap, PixmapPaint, PremultipliedColorU8, Rect,
+    Stroke, StrokeDash, Transform,
+};
 
 use super::font;
 use super::scene::{self, Anchor, Cap, Item, Pen, Picture, Rgba};
@@ -48,6 +51,40 @@ pub fn picture_png(picture: &Picture) -> Result<Vec<u8>, PngError> {
         draw(&mut pixmap, item);
     }
     pixmap.encode_png().map_err(|err| PngError::Encode(err.to_string()))
+}
+
+/// Encodes an opaque picture given as rows of RGB bytes (a plotting library's buffer).
+pub fn rgb_png(width: u32, height: u32, rgb: &[u8]) -> Result<Vec<u8>, PngError> {
+    let mut pixmap = Pixmap::new(width, height).ok_or(PngError::Size { width, height })?;
+    if rgb.len() != pixmap.pixels().len() * 3 {
+        return Err(PngError::Encode(format!("{} bytes are not {width} × {height} RGB pixels", rgb.len())));
+    }
+    for (pixel, from) in pixmap.pixels_mut().iter_mut().zip(rgb.chunks_exact(3)) {
+        *pixel = ColorU8::from_rgba(from[0], from[1], from[2], 255).premultiply();
+    }
+    pixmap.encode_png().map_err(|err| PngError::Encode(err.to_string()))
+}
+
+/// A decoded PNG: its size and its pixels as RGBA rows, not premultiplied.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct DecodedPng {
+    pub width: u32,
+    pub height: u32,
+    pub rgba: Vec<u8>,
+}
+
+/// Reads PNG bytes back, for tests and tools that look at what was drawn.
+pub fn decode_png(bytes: &[u8]) -> Result<DecodedPng, PngError> {
+    let pixmap = Pixmap::decode_png(bytes).map_err(|err| PngError::Encode(err.to_string()))?;
+    let rgba = pixmap
+        .pixels()
+        .iter()
+        .flat_map(|p| {
+            let c = p.demultiply();
+            [c.red(), c.green(), c.blue(), c.alpha()]
+        })
+        .collect();
+    Ok(DecodedPng { width: pixmap.width(), height: pixmap.height(), rgba })
 }
 
 fn color(c: Rgba) -> Color {
@@ -114,38 +151,59 @@ fn fill_and_stroke(pixmap: &mut Pixmap, path: &tiny_skia::Path, fill: Option<Rgb
     }
 }
 
-/// Text in the bitmap font, baseline at `y`: each set font pixel a `scale`-sized square.
+/// Text in the embedded face, baseline at `y`, anti-aliased: the glyphs' coverage is
+/// painted into a pixmap as big as the text, which is then drawn over the picture.
 fn draw_text(pixmap: &mut Pixmap, x: f64, y: f64, text: &str, scale: u32, c: Rgba, anchor: Anchor) {
-    let s = scale.max(1) as f32;
-    let w = f64::from(font::width(text) * scale.max(1));
+    let face = font::face().as_scaled(font::px_scale(scale));
+    let w = f64::from(font::width(text, scale));
     let left = match anchor {
         Anchor::Start => x,
         Anchor::Middle => x - w / 2.0,
         Anchor::End => x - w,
     };
-    let left = left.round() as f32;
-    let top = (y.round() as f32) - font::HEIGHT as f32 * s;
-    let paint = paint(c, false);
-    for (i, ch) in text.chars().enumerate() {
-        let gx = left + (i as u32 * font::ADVANCE) as f32 * s;
-        for (row, bits) in font::glyph(ch).iter().enumerate() {
-            // One rectangle per run of set pixels in the row: fewer calls than per pixel.
-            let mut col = 0u32;
-            while col < 5 {
-                if bits & (0b10000 >> col) == 0 {
-                    col += 1;
-                    continue;
-                }
-                let start = col;
-                while col < 5 && bits & (0b10000 >> col) != 0 {
-                    col += 1;
-                }
-                let rx = gx + start as f32 * s;
-                let ry = top + row as f32 * s;
-                if let Some(rect) = Rect::from_xywh(rx, ry, (col - start) as f32 * s, s) {
-                    pixmap.fill_rect(rect, &paint, Transform::identity(), None);
-                }
+    // Whole pixels for the pen's start and the baseline, so the same text looks the same
+    // wherever it stands.
+    let (left, baseline) = (left.round() as f32, y.round() as f32);
+    let ascent = face.ascent().ceil();
+    let depth = (-face.descent()).ceil() + 1.0;
+    let (Some(tw), Some(th)) = (u32_of(w.ceil() + 4.0), u32_of(f64::from(ascent + depth))) else { return };
+    let Some(mut canvas) = Pixmap::new(tw, th) else { return };
+    let origin_x = 2.0;
+    let mut pen_x = origin_x;
+    let alpha = f32::from(c.a) / 255.0;
+    for ch in text.chars() {
+        let id = face.glyph_id(ch);
+        let glyph = id.with_scale_and_position(face.scale(), ab_glyph::point(pen_x, ascent));
+        pen_x += face.h_advance(id);
+        let Some(outlined) = font::face().outline_glyph(glyph) else { continue };
+        let bounds = outlined.px_bounds();
+        let pixels = canvas.pixels_mut();
+        outlined.draw(|gx, gy, coverage| {
+            let px = bounds.min.x as i64 + i64::from(gx);
+            let py = bounds.min.y as i64 + i64::from(gy);
+            if px < 0 || py < 0 || px >= i64::from(tw) || py >= i64::from(th) {
+                return;
             }
-        }
+            let index = (py as usize) * tw as usize + px as usize;
+            let a = (coverage.clamp(0.0, 1.0) * alpha).max(f32::from(pixels[index].alpha()) / 255.0);
+            let premultiply = |v: u8| (f32::from(v) * a).round() as u8;
+            let a8 = (a * 255.0).round() as u8;
+            if let Some(colour) = PremultipliedColorU8::from_rgba(
+                premultiply(c.r).min(a8),
+                premultiply(c.g).min(a8),
+                premultiply(c.b).min(a8),
+                a8,
+            ) {
+                pixels[index] = colour;
+            }
+        });
     }
+    let at_x = (left - origin_x) as i32;
+    let at_y = (baseline - ascent) as i32;
+    pixmap.draw_pixmap(at_x, at_y, canvas.as_ref(), &PixmapPaint::default(), Transform::identity(), None);
+}
+
+/// A size in whole pixels, or `None` when it is not a usable one.
+fn u32_of(v: f64) -> Option<u32> {
+    (1.0..1e5).contains(&v).then_some(v as u32)
 }

@@ -107,8 +107,7 @@ pub enum Item {
         fill: Option<Rgba>,
         pen: Option<Pen>,
     },
-    /// One line of text; `y` is its baseline, `scale` the size of one font pixel (a glyph
-    /// is 5 × 7 of them on a 6-wide cell).
+    /// One line of text; `y` is its baseline, `scale` its size (an em of ten pixels a unit).
     Text {
         x: f64,
         y: f64,
@@ -197,12 +196,18 @@ struct Sizes {
 }
 
 impl Sizes {
+    /// How high capitals stand above the baseline.
     fn char_h(&self, scale: u32) -> f64 {
-        f64::from(font::HEIGHT * scale)
+        f64::from(font::cap_height(scale))
+    }
+
+    /// How far descenders reach below it.
+    fn char_depth(&self, scale: u32) -> f64 {
+        f64::from(font::descent(scale))
     }
 
     fn text_w(&self, text: &str, scale: u32) -> f64 {
-        f64::from(font::width(text) * scale)
+        f64::from(font::width(text, scale))
     }
 }
 
@@ -275,7 +280,7 @@ pub fn layout(scenario: &Scenario, recording: &Recording, options: &RenderOption
         w: (size_x * k + 2.0 * border).min(w),
         h: map_bottom - map_top + 2.0 * border,
     };
-    let mut placer = Placer { taken: Vec::new(), area: placer_area };
+    let mut placer = Placer::new(placer_area);
 
     out.push(Item::Group("map"));
     out.push(Item::Rect {
@@ -328,7 +333,7 @@ pub fn layout(scenario: &Scenario, recording: &Recording, options: &RenderOption
     let row_base = below + sizes.char_h(text);
     scale_bar(&mut out, &frame, &sizes, row_base);
     let people_shown = scenario.people.len();
-    let counts = format!(
+    let mut counts = format!(
         "{} {}, {} said, {} {}, {} {}",
         people_shown,
         plural(people_shown, "person", "people"),
@@ -338,6 +343,10 @@ pub fn layout(scenario: &Scenario, recording: &Recording, options: &RenderOption
         tally.bumps,
         plural(tally.bumps, "bump", "bumps"),
     );
+    if placer.left_out > 0 {
+        // said, so that nobody looks for a label that is not there; a wider picture has room
+        counts.push_str(&format!(", {} {} left out", placer.left_out, plural(placer.left_out, "label", "labels")));
+    }
     out.push(Item::Text {
         x: w - sizes.margin,
         y: row_base,

@@ -7,6 +7,7 @@
 
 use std::fmt::Write as _;
 
+use super::font;
 use super::scene::{self, Anchor, Cap, Item, Pen, Picture, Rgba};
 use super::RenderOptions;
 use crate::record::Recording;
@@ -21,11 +22,12 @@ pub fn svg(scenario: &Scenario, recording: &Recording, options: &RenderOptions) 
 pub fn picture_svg(picture: &Picture) -> String {
     let mut out = String::with_capacity(64 * 1024);
     let (w, h) = (picture.width, picture.height);
+    let family = font::FAMILY;
     // `write!` into a String cannot fail; the results are ignored on purpose.
     let _ = writeln!(out, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
     let _ = writeln!(
         out,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="DejaVu Sans Mono, Menlo, Consolas, monospace">"#
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="{family}, Menlo, Consolas, monospace">"#
     );
     let _ = writeln!(out, r#"<rect width="{w}" height="{h}" fill="{}"/>"#, hex(picture.background));
     let mut depth = 0usize;
@@ -79,14 +81,13 @@ pub fn picture_svg(picture: &Picture) -> String {
                     Anchor::Middle => "middle",
                     Anchor::End => "end",
                 };
-                // A monospace font ten font pixels high advances about six: the bitmap
-                // font's cell, so the layout's measurements hold here too.
+                // The PNG's face at the PNG's size, so the layout's measurements hold here too.
                 let _ = writeln!(
                     out,
                     r#"<text x="{}" y="{}" font-size="{}" text-anchor="{anchor}"{}>{}</text>"#,
                     num(*x),
                     num(*y),
-                    10 * scale,
+                    font::EM * f64::from(*scale),
                     fill_attr("fill", *color),
                     escape(text)
                 );

@@ -2,10 +2,13 @@
 //!
 //! Each label is a line of text in a box near an anchor point (a marker, a place, the
 //! start of a path). The placer tries spots around the anchor in a fixed order — right
-//! and above first, then the other corners, then further out — and keeps the first that
-//! covers no earlier label, marker or body; failing that, the one that covers least. A
-//! label pushed away from its anchor gets a thin leader line. The order is fixed, so the
-//! same run places every label in the same spot.
+//! and above first, then the other corners, then stacked further up and down — and keeps
+//! the first that covers no earlier label, marker or body; failing that, the free spot
+//! nearest the anchor anywhere over the map; failing that, the spot that covers no label
+//! and the fewest markers. A label that would cover another label is left out and counted
+//! (the picture says how many, and a wider picture has room): labels never cover each
+//! other. A label pushed away from its anchor gets a thin leader line. The order is fixed,
+//! so the same run places every label in the same spot.
 
 use super::{Anchor, Cap, Item, Pen, Rgba, Sizes, WHITE};
 
@@ -47,17 +50,64 @@ pub(super) struct Label {
 
 /// Puts labels where they cover nothing placed before, trying spots around the anchor.
 pub(super) struct Placer {
+    /// Markers and bodies, which a label had better not cover.
     pub(super) taken: Vec<Bounds>,
+    /// Labels placed so far, which a label never covers.
+    placed: Vec<Bounds>,
     /// Labels stay inside this box (the map and a thin border).
-    pub(super) area: Bounds,
+    area: Bounds,
+    /// How many labels found no spot clear of the others.
+    pub(super) left_out: usize,
 }
 
 impl Placer {
+    pub(super) fn new(area: Bounds) -> Placer {
+        Placer { taken: Vec::new(), placed: Vec::new(), area, left_out: 0 }
+    }
+
+    fn inside(&self, b: &Bounds) -> bool {
+        b.x >= self.area.x
+            && b.y >= self.area.y
+            && b.x + b.w <= self.area.x + self.area.w
+            && b.y + b.h <= self.area.y + self.area.h
+    }
+
+    /// How much of `b` covers markers and labels placed before, and whether it covers a label.
+    fn cover(&self, b: &Bounds) -> (f64, bool) {
+        let labels: f64 = self.placed.iter().map(|t| t.overlap(b)).sum();
+        let markers: f64 = self.taken.iter().map(|t| t.overlap(b)).sum();
+        (labels + markers, labels > 0.0)
+    }
+
+    /// The free spot nearest the anchor on a grid over the whole area, if any.
+    fn nearest_free(&self, anchor: (f64, f64), w: f64, h: f64) -> Option<Bounds> {
+        let (ax, ay) = anchor;
+        let (dx, dy) = ((w / 4.0).max(1.0), (h / 2.0).max(1.0));
+        let columns = ((self.area.w - w) / dx).floor().max(-1.0) as i64 + 1;
+        let rows = ((self.area.h - h) / dy).floor().max(-1.0) as i64 + 1;
+        let mut best: Option<(f64, Bounds)> = None;
+        for row in 0..rows {
+            for column in 0..columns {
+                let b = Bounds { x: self.area.x + column as f64 * dx, y: self.area.y + row as f64 * dy, w, h };
+                // distance from the anchor to the box's nearest point
+                let nx = ax.clamp(b.x, b.x + w) - ax;
+                let ny = ay.clamp(b.y, b.y + h) - ay;
+                let distance = nx.hypot(ny);
+                if best.is_some_and(|(d, _)| d <= distance) || self.cover(&b).0 > 0.0 {
+                    continue;
+                }
+                best = Some((distance, b));
+            }
+        }
+        best.map(|(_, b)| b)
+    }
+
     pub(super) fn place(&mut self, out: &mut Vec<Item>, label: Label, sizes: &Sizes) {
         let s = sizes.text;
         let pad = f64::from(2 * s);
         let w = sizes.text_w(&label.text, s) + 2.0 * pad;
-        let h = sizes.char_h(s) + 2.0 * pad;
+        // room above the capitals, and below for the descenders and a little more
+        let h = pad + sizes.char_h(s) + sizes.char_depth(s) + f64::from(s);
         let (ax, ay) = label.anchor;
         let g = label.gap;
         let mut spots = vec![
@@ -78,28 +128,24 @@ impl Placer {
             spots.push((ax - g - w, ay - g - h - step));
             spots.push((ax - g - w, ay + g + step));
         }
-        let mut best: Option<(f64, usize, Bounds)> = None;
-        for (i, &(x, y)) in spots.iter().enumerate() {
-            let b = Bounds { x, y, w, h };
-            if b.x < self.area.x
-                || b.y < self.area.y
-                || b.x + w > self.area.x + self.area.w
-                || b.y + h > self.area.y + self.area.h
-            {
-                continue;
-            }
-            let cover: f64 = self.taken.iter().map(|t| t.overlap(&b)).sum();
-            if best.is_none_or(|(c, _, _)| cover < c) {
-                best = Some((cover, i, b));
-            }
-            if cover <= 0.0 {
-                break;
-            }
-        }
-        let (index, b) = match best {
-            Some((_, index, b)) => (index, b),
-            // Nothing fits inside the area (a tiny picture): keep the first spot anyway.
-            None => (0, Bounds { x: spots[0].0, y: spots[0].1, w, h }),
+        let candidates = spots.iter().enumerate().map(|(i, &(x, y))| (i, Bounds { x, y, w, h }));
+        let candidates: Vec<(usize, Bounds)> = candidates.filter(|(_, b)| self.inside(b)).collect();
+        let free = candidates.iter().find(|(_, b)| self.cover(b).0 <= 0.0).copied();
+        let chosen = free.or_else(|| self.nearest_free(label.anchor, w, h).map(|b| (near, b))).or_else(|| {
+            // Nothing is free: the spot that covers no label and the least of the markers.
+            let mut clear: Vec<(f64, usize, Bounds)> = candidates
+                .iter()
+                .filter_map(|&(i, b)| {
+                    let (cover, on_a_label) = self.cover(&b);
+                    (!on_a_label).then_some((cover, i, b))
+                })
+                .collect();
+            clear.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            clear.first().map(|&(_, i, b)| (i, b))
+        });
+        let Some((index, b)) = chosen else {
+            self.left_out += 1;
+            return;
         };
         if index >= near {
             // Pushed away from its anchor: a thin leader line says whose label it is.
@@ -129,6 +175,6 @@ impl Placer {
             color: label.color,
             anchor: Anchor::Start,
         });
-        self.taken.push(b);
+        self.placed.push(b);
     }
 }

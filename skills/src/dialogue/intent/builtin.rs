@@ -12,7 +12,7 @@ use std::sync::Arc;
 use super::classifier::{choose_threshold, Classifier, Training};
 use super::features::{features, BUCKETS};
 use super::word_vectors::WordVectors;
-use super::{Backend, IntentError, IntentModel};
+use super::{Backend, IntentError, IntentModel, Progress, Step, TO_MEASURE, TO_SHIP};
 use crate::dialogue::intent_data::{Example, INTENTS, UNKNOWN};
 
 /// The weights `arbor train intent` wrote last, compiled in.
@@ -84,9 +84,11 @@ impl BuiltinModel {
         validation: &[Example],
         training: &Training,
         vectors: Arc<WordVectors>,
+        progress: Progress<'_>,
     ) -> Result<BuiltinModel, IntentError> {
         let (rows, labels) = labelled_rows(&vectors, train)?;
-        let mut classifier = Classifier::train(&rows, &labels, INTENTS.len() + 1, training)?;
+        let report = |done, total| progress(Step { stage: TO_MEASURE.training, done, total });
+        let mut classifier = Classifier::train(&rows, &labels, INTENTS.len() + 1, training, &report)?;
         classifier.threshold = threshold_for(validation, |texts| {
             classifier.probabilities(&texts.iter().map(|t| row(&vectors, t)).collect::<Vec<_>>())
         })?;
@@ -102,11 +104,13 @@ impl BuiltinModel {
         validation: &[Example],
         training: &Training,
         vectors: Arc<WordVectors>,
+        progress: Progress<'_>,
     ) -> Result<(BuiltinModel, BuiltinModel), IntentError> {
-        let chosen = BuiltinModel::train(train, validation, training, Arc::clone(&vectors))?;
+        let chosen = BuiltinModel::train(train, validation, training, Arc::clone(&vectors), progress)?;
         let all: Vec<Example> = train.iter().chain(validation).cloned().collect();
         let (rows, labels) = labelled_rows(&vectors, &all)?;
-        let mut classifier = Classifier::train(&rows, &labels, INTENTS.len() + 1, training)?;
+        let report = |done, total| progress(Step { stage: TO_SHIP.training, done, total });
+        let mut classifier = Classifier::train(&rows, &labels, INTENTS.len() + 1, training, &report)?;
         classifier.threshold = chosen.classifier.threshold;
         Ok((chosen, BuiltinModel { classifier, vectors }))
     }

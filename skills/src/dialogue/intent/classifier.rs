@@ -46,12 +46,14 @@ pub struct Classifier {
 }
 
 impl Classifier {
-    /// Trains on `rows` (each `inputs` long) labelled by `labels` (each below `classes`).
+    /// Trains on `rows` (each `inputs` long) labelled by `labels` (each below `classes`),
+    /// telling `progress` of each step done (done, total).
     pub fn train(
         rows: &[Vec<f32>],
         labels: &[usize],
         classes: usize,
         training: &Training,
+        progress: &dyn Fn(usize, usize),
     ) -> Result<Classifier, IntentError> {
         let inputs = rows.first().map(Vec::len).ok_or_else(|| IntentError::new("no training sentences"))?;
         if rows.iter().any(|r| r.len() != inputs) || rows.len() != labels.len() || labels.iter().any(|&l| l >= classes)
@@ -83,7 +85,8 @@ impl Classifier {
         let x = Tensor::from_vec(rows.concat(), (rows.len(), inputs), &device)?;
         let targets = Tensor::from_vec(labels.iter().map(|&l| l as u32).collect::<Vec<_>>(), labels.len(), &device)?;
         let keep = 1.0 - training.input_dropout.clamp(0.0, 0.9);
-        for _ in 0..training.steps {
+        for step in 0..training.steps {
+            progress(step, training.steps);
             let x = if training.input_dropout > 0.0 {
                 let mask: Vec<f32> =
                     (0..rows.len() * inputs).map(|_| if rng.unit() < keep { 1.0 / keep } else { 0.0 }).collect();
@@ -95,6 +98,7 @@ impl Classifier {
             let loss = candle_nn::loss::cross_entropy(&model.logits(&x)?, &targets)?;
             optimiser.backward_step(&loss)?;
         }
+        progress(training.steps, training.steps);
         Ok(Classifier::from_vars(hidden.as_ref(), &output, inputs, classes))
     }
 
@@ -285,7 +289,7 @@ mod tests {
     fn it_learns_separable_classes_with_and_without_a_hidden_layer() {
         let (rows, labels) = blobs();
         for hidden in [0, 8] {
-            let model = Classifier::train(&rows, &labels, 3, &training(hidden)).expect("trains");
+            let model = Classifier::train(&rows, &labels, 3, &training(hidden), &|_, _| {}).expect("trains");
             let probabilities = model.probabilities(&rows).expect("runs");
             let right = probabilities.iter().zip(&labels).filter(|(p, &l)| argmax(p) == l).count();
             assert_eq!(right, rows.len(), "hidden {hidden}");
@@ -296,8 +300,8 @@ mod tests {
     #[test]
     fn the_same_seed_gives_the_same_weights_and_a_saved_model_loads_as_it_was() {
         let (rows, labels) = blobs();
-        let a = Classifier::train(&rows, &labels, 3, &training(4)).expect("trains");
-        let mut b = Classifier::train(&rows, &labels, 3, &training(4)).expect("trains");
+        let a = Classifier::train(&rows, &labels, 3, &training(4), &|_, _| {}).expect("trains");
+        let mut b = Classifier::train(&rows, &labels, 3, &training(4), &|_, _| {}).expect("trains");
         assert_eq!(a.probabilities(&rows).expect("runs"), b.probabilities(&rows).expect("runs"));
         b.threshold = 0.625;
         let dir = std::env::temp_dir().join(format!("arbor-classifier-{}", std::process::id()));

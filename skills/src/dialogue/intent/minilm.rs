@@ -30,7 +30,7 @@ use super::builtin::{class_of, threshold_for};
 use super::classifier::{Classifier, Training};
 use super::features::{features, BUCKETS};
 use super::tuning::{tune, Tuning};
-use super::{Backend, IntentError, IntentModel};
+use super::{quiet, Backend, IntentError, IntentModel, Progress, Stages, Step, TO_MEASURE, TO_SHIP};
 use crate::dialogue::intent_data::{Example, INTENTS};
 
 /// The files of an installed encoder, all in one folder.
@@ -317,13 +317,13 @@ impl MinilmModel {
         validation: &[Example],
         training: &Training,
     ) -> Result<MinilmModel, IntentError> {
-        MinilmModel::train_with_extra(encoder, train, &[], validation, training, &Tuning::NONE)
+        MinilmModel::train_with_extra(encoder, train, &[], validation, training, &Tuning::NONE, &quiet)
     }
 
     /// Fine-tunes the encoder as `tuning` says on `train` and `extra_train` together, then
     /// trains a head over the tuned embeddings and chooses its threshold on `validation`.
     /// `extra_train` is for sentences from elsewhere (the shipped head also learnt from
-    /// CLINC150's training split, which is not in the repository).
+    /// CLINC150's training split). Each stage's steps are reported to `progress`.
     pub fn train_with_extra(
         encoder: impl Into<Arc<Encoder>>,
         train: &[Example],
@@ -331,12 +331,15 @@ impl MinilmModel {
         validation: &[Example],
         training: &Training,
         tuning: &Tuning,
+        progress: Progress<'_>,
     ) -> Result<MinilmModel, IntentError> {
         let encoder = encoder.into();
         let all: Vec<&Example> = train.iter().chain(extra_train).collect();
-        let adapter = tune(&encoder, &all, tuning)?;
-        let mut head = train_head(&encoder, &adapter, &all, training)?;
-        head.threshold = threshold_for(validation, |texts| head.probabilities(&inputs(&encoder, &adapter, texts)?))?;
+        let report = |done, total| progress(Step { stage: TO_MEASURE.tuning, done, total });
+        let adapter = tune(&encoder, &all, tuning, &report)?;
+        let mut head = train_head(&encoder, &adapter, &all, training, progress, &TO_MEASURE)?;
+        head.threshold =
+            threshold_for(validation, |texts| head.probabilities(&inputs(&encoder, &adapter, texts, &|_, _| {})?))?;
         MinilmModel::new(encoder, adapter, head)
     }
 
@@ -351,13 +354,22 @@ impl MinilmModel {
         validation: &[Example],
         training: &Training,
         tuning: &Tuning,
+        progress: Progress<'_>,
     ) -> Result<(MinilmModel, MinilmModel), IntentError> {
         let encoder = encoder.into();
-        let measured =
-            MinilmModel::train_with_extra(Arc::clone(&encoder), train, extra_train, validation, training, tuning)?;
+        let measured = MinilmModel::train_with_extra(
+            Arc::clone(&encoder),
+            train,
+            extra_train,
+            validation,
+            training,
+            tuning,
+            progress,
+        )?;
         let all: Vec<&Example> = train.iter().chain(extra_train).chain(validation).collect();
-        let adapter = tune(&encoder, &all, tuning)?;
-        let mut head = train_head(&encoder, &adapter, &all, training)?;
+        let report = |done, total| progress(Step { stage: TO_SHIP.tuning, done, total });
+        let adapter = tune(&encoder, &all, tuning, &report)?;
+        let mut head = train_head(&encoder, &adapter, &all, training, progress, &TO_SHIP)?;
         head.threshold = measured.head.threshold;
         let shipped = MinilmModel::new(encoder, adapter, head)?;
         Ok((measured, shipped))
@@ -393,24 +405,45 @@ pub fn head_inputs(encoder: &Encoder) -> usize {
     encoder.dimensions() + BUCKETS
 }
 
-/// What the head reads for each text: its embedding, then its n-gram features.
-fn inputs(encoder: &Encoder, adapter: &Adapter, texts: &[&str]) -> Result<Vec<Vec<f32>>, IntentError> {
-    let mut rows = encoder.encode_with(texts, Some(adapter))?;
+/// Sentences encoded at once while training, so that the encoding can report its progress:
+/// whole batches, so the embeddings are those of one call.
+const ENCODING_CHUNK: usize = 4 * BATCH;
+
+/// What the head reads for each text: its embedding, then its n-gram features; `progress`
+/// hears of each chunk of texts encoded (done, total).
+fn inputs(
+    encoder: &Encoder,
+    adapter: &Adapter,
+    texts: &[&str],
+    progress: &dyn Fn(usize, usize),
+) -> Result<Vec<Vec<f32>>, IntentError> {
+    let mut rows = Vec::with_capacity(texts.len());
+    for chunk in texts.chunks(ENCODING_CHUNK) {
+        progress(rows.len(), texts.len());
+        rows.extend(encoder.encode_with(chunk, Some(adapter))?);
+    }
+    progress(rows.len(), texts.len());
     for (row, text) in rows.iter_mut().zip(texts) {
         row.extend(features(text));
     }
     Ok(rows)
 }
 
+/// Encodes `examples` and trains a head on them, reporting both under `stages`.
 fn train_head(
     encoder: &Encoder,
     adapter: &Adapter,
     examples: &[&Example],
     training: &Training,
+    progress: Progress<'_>,
+    stages: &Stages,
 ) -> Result<Classifier, IntentError> {
+    let (encoding, training_stage) = (stages.encoding, stages.training);
     let labels = examples.iter().map(|e| class_of(&e.label)).collect::<Result<Vec<_>, _>>()?;
-    let rows = inputs(encoder, adapter, &examples.iter().map(|e| e.text.as_str()).collect::<Vec<_>>())?;
-    Classifier::train(&rows, &labels, INTENTS.len() + 1, training)
+    let texts: Vec<&str> = examples.iter().map(|e| e.text.as_str()).collect();
+    let rows = inputs(encoder, adapter, &texts, &|done, total| progress(Step { stage: encoding, done, total }))?;
+    let report = |done, total| progress(Step { stage: training_stage, done, total });
+    Classifier::train(&rows, &labels, INTENTS.len() + 1, training, &report)
 }
 
 impl IntentModel for MinilmModel {
@@ -419,7 +452,7 @@ impl IntentModel for MinilmModel {
     }
 
     fn probabilities(&self, texts: &[&str]) -> Result<Vec<Vec<f32>>, IntentError> {
-        self.head.probabilities(&inputs(&self.encoder, &self.adapter, texts)?)
+        self.head.probabilities(&inputs(&self.encoder, &self.adapter, texts, &|_, _| {})?)
     }
 
     fn threshold(&self) -> f32 {

@@ -160,6 +160,41 @@ impl TrainedModel for minilm::MinilmModel {
     }
 }
 
+/// How far a training has come: `done` of `total` steps of `stage`, for a command to show.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Step {
+    pub stage: &'static str,
+    pub done: usize,
+    pub total: usize,
+}
+
+/// Where a training reports its steps; [`quiet`] for nowhere.
+pub type Progress<'a> = &'a dyn Fn(Step);
+
+/// Reports nothing.
+pub fn quiet(_: Step) {}
+
+/// The names of one model's stages, as they are reported.
+pub struct Stages {
+    pub tuning: &'static str,
+    pub encoding: &'static str,
+    pub training: &'static str,
+}
+
+/// The stages of the model that is measured on validation (and gives the threshold)...
+pub const TO_MEASURE: Stages = Stages {
+    tuning: "fine-tuning the model to measure",
+    encoding: "encoding the sentences of the model to measure",
+    training: "training the model to measure",
+};
+
+/// ...and of the model that is shipped, trained on validation too.
+pub const TO_SHIP: Stages = Stages {
+    tuning: "fine-tuning the model to ship",
+    encoding: "encoding the sentences of the model to ship",
+    training: "training the model to ship",
+};
+
 /// Trains `backend`'s model on `train` and `extra_train` (intents, and `unknown`
 /// sentences as a class of their own), choosing its `unknown` threshold on `validation`;
 /// the model to ship then learns from `validation` too, keeping that threshold.
@@ -167,6 +202,7 @@ impl TrainedModel for minilm::MinilmModel {
 /// CLINC150's training split). `tuning` fine-tunes the sentence encoder first
 /// ([`tuning::Tuning::NONE`] for none; the built-in model has no encoder to tune).
 /// `vectors` is the built-in model's word-vector table, the shipped one when `None`.
+/// Each stage's steps are reported to `progress`.
 pub fn train(
     backend: Backend,
     train: &[Example],
@@ -174,6 +210,7 @@ pub fn train(
     validation: &[Example],
     tuning: &tuning::Tuning,
     vectors: Option<Arc<word_vectors::WordVectors>>,
+    progress: Progress<'_>,
 ) -> Result<Trained, IntentError> {
     let (measured, final_model): (Box<dyn IntentModel>, Box<dyn TrainedModel>) = match backend {
         Backend::Builtin if tuning.rank > 0 => {
@@ -186,13 +223,20 @@ pub fn train(
                 None => word_vectors::WordVectors::shipped()?,
             };
             let (measured, final_model) =
-                builtin::BuiltinModel::train_final(&all, validation, &builtin::TRAINING, vectors)?;
+                builtin::BuiltinModel::train_final(&all, validation, &builtin::TRAINING, vectors, progress)?;
             (Box::new(measured), Box::new(final_model))
         }
         Backend::Minilm => {
             let encoder = minilm::Encoder::installed()?;
-            let (measured, final_model) =
-                minilm::MinilmModel::train_final(encoder, train, extra_train, validation, &minilm::TRAINING, tuning)?;
+            let (measured, final_model) = minilm::MinilmModel::train_final(
+                encoder,
+                train,
+                extra_train,
+                validation,
+                &minilm::TRAINING,
+                tuning,
+                progress,
+            )?;
             (Box::new(measured), Box::new(final_model))
         }
     };

@@ -53,8 +53,14 @@ struct Prepared {
     targets: Tensor,
 }
 
-/// Learns an adapter for `encoder` from `examples` (the six intents and `unknown`).
-pub fn tune(encoder: &Encoder, examples: &[&Example], tuning: &Tuning) -> Result<Adapter, IntentError> {
+/// Learns an adapter for `encoder` from `examples` (the six intents and `unknown`), telling
+/// `progress` of each batch done (done, total over all epochs).
+pub fn tune(
+    encoder: &Encoder,
+    examples: &[&Example],
+    tuning: &Tuning,
+    progress: &dyn Fn(usize, usize),
+) -> Result<Adapter, IntentError> {
     if tuning.rank == 0 || tuning.layers == 0 || tuning.epochs == 0 || examples.is_empty() {
         return Ok(Adapter::default());
     }
@@ -83,6 +89,7 @@ pub fn tune(encoder: &Encoder, examples: &[&Example], tuning: &Tuning) -> Result
     let params = ParamsAdamW { lr: tuning.learning_rate, weight_decay: 0.01, ..ParamsAdamW::default() };
     let mut optimiser = AdamW::new(vars, params)?;
     let mut visit: Vec<usize> = (0..prepared.len()).collect();
+    let (total, mut done) = (tuning.epochs * prepared.len(), 0);
     for _ in 0..tuning.epochs {
         // Fisher–Yates with the seeded generator
         for i in (1..visit.len()).rev() {
@@ -96,6 +103,8 @@ pub fn tune(encoder: &Encoder, examples: &[&Example], tuning: &Tuning) -> Result
             let logits = pooled.matmul(&weight.as_tensor().t()?)?.broadcast_add(bias.as_tensor())?;
             let loss = candle_nn::loss::cross_entropy(&logits, &batch.targets)?;
             optimiser.backward_step(&loss)?;
+            done += 1;
+            progress(done, total);
         }
     }
     Ok(adapter.detached())
