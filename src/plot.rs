@@ -10,7 +10,7 @@ use std::sync::Once;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use plotters::style::text_anchor::Pos;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::style::{FontStyle, RGBColor, TextStyle};
 use sim::render::{self, FONT_BYTES, FONT_FAMILY};
 
@@ -94,6 +94,40 @@ pub fn write(path: &Path, plot: &impl Plot, format: Format) -> Result<(), Pictur
         Format::Png => png(plot)?,
     };
     crate::picture::save(path, &bytes)
+}
+
+/// How a legend entry is marked: a stretch of line, or a filled box.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mark {
+    Line,
+    Box,
+}
+
+/// Height of a [`legend_row`], pixels.
+pub const LEGEND_HEIGHT: u32 = 40;
+
+/// A legend as one row across `area` from `left` pixels in: each entry's mark and name, in
+/// order, so that it covers none of the data.
+pub fn legend_row<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    left: i32,
+    entries: &[(&str, RGBColor, Mark)],
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let style = text_style(LABEL, INK).pos(Pos::new(HPos::Left, VPos::Center));
+    let y = (LEGEND_HEIGHT / 2) as i32;
+    let mut x = left;
+    for &(name, colour, mark) in entries {
+        match mark {
+            Mark::Line => area.draw(&PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(3)))?,
+            Mark::Box => {
+                area.draw(&Rectangle::new([(x + 2, y - 8), (x + 22, y + 8)], colour.filled()))?;
+                area.draw(&Rectangle::new([(x + 2, y - 8), (x + 22, y + 8)], RULE.stroke_width(1)))?;
+            }
+        }
+        area.draw(&Text::new(name, (x + 30, y), style.clone()))?;
+        x += 30 + text_width(&style, name) + 28;
+    }
+    Ok(())
 }
 
 /// Colour `share` of the way from `from` to `to`.

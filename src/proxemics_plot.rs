@@ -10,13 +10,19 @@ use skills::faces::profile::Profile;
 use skills::proxemics::features::{grid_distance, START, STEP};
 use skills::proxemics::network::{crossing, Curve, ProxemicsError, ProxemicsNet};
 
-use crate::plot::{text_style, Plot, INK, LABEL, MUTED, RULE, TITLE};
+use crate::plot::{legend_row, text_style, Mark, Plot, INK, LABEL, LEGEND_HEIGHT, MUTED, RULE, TITLE};
 use crate::proxemics_data::{approach_angle, ANGLES};
 
 /// The target, and the networks' colours (Okabe–Ito).
 const TARGET: RGBColor = BLACK;
 const MODELS: [RGBColor; 3] = [RGBColor(0xE6, 0x9F, 0x00), RGBColor(0x00, 0x72, 0xB2), RGBColor(0xD5, 0x5E, 0x00)];
 const PERSON: RGBColor = RGBColor(0xE6, 0x9F, 0x00);
+
+/// An axis label in metres, one decimal, without a minus on zero.
+fn metres(m: f64) -> String {
+    // adding zero turns −0 into 0
+    format!("{:.1} m", m + 0.0)
+}
 
 /// A curve on the grid as (distance, discomfort) points.
 fn points(values: &[f64]) -> Vec<(f64, f64)> {
@@ -57,7 +63,7 @@ impl CdfsPlot {
 
 impl Plot for CdfsPlot {
     fn size(&self) -> (u32, u32) {
-        (1260, 480)
+        (1260, 480 + LEGEND_HEIGHT)
     }
 
     fn draw<DB: DrawingBackend>(
@@ -66,7 +72,8 @@ impl Plot for CdfsPlot {
     ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
         let title = format!("held-out participant {}: discomfort against distance", self.participant);
         let root = root.margin(12, 12, 12, 12).titled(&title, text_style(TITLE, INK))?;
-        let panels = root.split_evenly((1, self.panels.len().max(1)));
+        let (panels, legend) = root.split_vertically(root.dim_in_pixel().1.saturating_sub(LEGEND_HEIGHT));
+        let panels = panels.split_evenly((1, self.panels.len().max(1)));
         for (k, (panel, area)) in self.panels.iter().zip(&panels).enumerate() {
             let mut chart = ChartBuilder::on(area)
                 .caption(format!("{:.0} degrees", panel.degrees), text_style(LABEL, INK))
@@ -89,30 +96,15 @@ impl Plot for CdfsPlot {
                 mesh.y_desc("discomfort");
             }
             mesh.draw()?;
-            let target = chart.draw_series(LineSeries::new(points(&panel.target), TARGET.stroke_width(3)))?;
-            if k == 0 {
-                target
-                    .label("smoothed hand raises (target)")
-                    .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], TARGET.stroke_width(3)));
-            }
-            for ((prediction, name), colour) in panel.predictions.iter().zip(&self.model_names).zip(MODELS) {
-                let line = chart.draw_series(LineSeries::new(points(prediction), colour.stroke_width(2)))?;
-                if k == 0 {
-                    line.label(name.as_str())
-                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(3)));
-                }
-            }
-            if k == 0 {
-                chart
-                    .configure_series_labels()
-                    .position(SeriesLabelPosition::UpperRight)
-                    .background_style(WHITE.mix(0.85))
-                    .border_style(RULE)
-                    .label_font(text_style(LABEL - 2.0, INK))
-                    .draw()?;
+            chart.draw_series(LineSeries::new(points(&panel.target), TARGET.stroke_width(3)))?;
+            for (prediction, colour) in panel.predictions.iter().zip(MODELS) {
+                chart.draw_series(LineSeries::new(points(prediction), colour.stroke_width(2)))?;
             }
         }
-        Ok(())
+        let models = self.model_names.iter().zip(MODELS).map(|(name, colour)| (name.as_str(), colour, Mark::Line));
+        let entries: Vec<_> =
+            std::iter::once(("smoothed hand raises (target)", TARGET, Mark::Line)).chain(models).collect();
+        legend_row(&legend, 80, &entries)
     }
 }
 
@@ -157,7 +149,9 @@ impl ComfortMapPlot {
 
 impl Plot for ComfortMapPlot {
     fn size(&self) -> (u32, u32) {
-        (760, 820)
+        // the plotting area square: 820 less the margins and the y labels' 90 across, less
+        // the margins, the title and the x labels' 50 down
+        (820, 820)
     }
 
     fn draw<DB: DrawingBackend>(
@@ -165,18 +159,20 @@ impl Plot for ComfortMapPlot {
         root: &DrawingArea<DB, Shift>,
     ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
         let half = MAP_METRES / 2.0;
-        let mut chart = ChartBuilder::on(&root.margin(16, 16, 16, 16))
+        let mut chart = ChartBuilder::on(&root.margin(16, 16, 16, 32))
             .caption("comfort map of a held-out participant, facing up", text_style(TITLE, INK))
             .x_label_area_size(50)
-            .y_label_area_size(60)
+            .y_label_area_size(90)
             .build_cartesian_2d(-half..half, -half..half)?;
         chart
             .configure_mesh()
             .disable_mesh()
             .axis_style(MUTED)
+            .x_labels(6)
+            .y_labels(6)
             .label_style(text_style(LABEL, MUTED))
-            .x_label_formatter(&|m| format!("{m:.0} m"))
-            .y_label_formatter(&|m| format!("{m:.0} m"))
+            .x_label_formatter(&|m| metres(*m))
+            .y_label_formatter(&|m| metres(*m))
             .x_desc("to the person's right")
             .y_desc("ahead of the person")
             .axis_desc_style(text_style(LABEL, MUTED))
@@ -234,6 +230,6 @@ mod tests {
         assert_eq!(map.discomfort(0.0, 3.5), 0.0, "farther than the grid");
         assert!((map.discomfort(0.0, 1.5) - 75.0 / 135.0).abs() < 1e-9);
         assert_eq!(map.discomfort(0.0, -1.5), 0.0, "behind");
-        assert_eq!(map.size(), (760, 820));
+        assert_eq!(map.size(), (820, 820));
     }
 }

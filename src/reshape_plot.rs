@@ -7,7 +7,7 @@ use plotters::prelude::*;
 
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use crate::plot::{text_style, text_width, Plot, INK, LABEL, MUTED, RULE, TITLE};
+use crate::plot::{legend_row, text_style, Mark, Plot, INK, LABEL, LEGEND_HEIGHT, MUTED, RULE, TITLE};
 
 /// The intentions' colours (Okabe–Ito), in [`INTENTIONS`]' order.
 const INTENTIONS: [(&str, RGBColor); 4] = [
@@ -22,7 +22,6 @@ const CONFIDENT: RGBColor = RGBColor(0x00, 0x9E, 0x73);
 /// Heights, pixels: a robot's panel, the mood band's.
 const PANEL: u32 = 200;
 const MOODS: u32 = 170;
-const LEGEND: u32 = 40;
 
 /// One robot's readings: (time, probability per intention of [`INTENTIONS`]).
 pub type Estimates = Vec<(f64, [f64; 4])>;
@@ -131,7 +130,7 @@ pub struct TimelinePlot<'a> {
 
 impl Plot for TimelinePlot<'_> {
     fn size(&self) -> (u32, u32) {
-        (1200, 60 + PANEL * self.timeline.estimates.len() as u32 + MOODS + LEGEND)
+        (1200, 60 + PANEL * self.timeline.estimates.len() as u32 + MOODS + LEGEND_HEIGHT)
     }
 
     fn draw<DB: DrawingBackend>(
@@ -209,22 +208,10 @@ impl Plot for TimelinePlot<'_> {
             chart.draw_series([Text::new(news.clone(), (*t, row), anchored)])?;
         }
         // the legend along the bottom, clear of the data: the intentions' lines, the moods' boxes
-        let style = text_style(LABEL, INK).pos(Pos::new(HPos::Left, VPos::Center));
-        let y = (LEGEND / 2) as i32;
-        let mut x = 150;
-        for (name, colour) in INTENTIONS {
-            legend.draw(&PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(3)))?;
-            legend.draw(&Text::new(name, (x + 30, y), style.clone()))?;
-            x += 30 + text_width(&style, name) + 24;
-        }
-        x += 24;
-        for (name, colour) in [("suspicious", SUSPICIOUS), ("curious", CURIOUS), ("confident", CONFIDENT)] {
-            legend.draw(&Rectangle::new([(x, y - 8), (x + 20, y + 8)], colour.filled()))?;
-            legend.draw(&Rectangle::new([(x, y - 8), (x + 20, y + 8)], RULE.stroke_width(1)))?;
-            legend.draw(&Text::new(name, (x + 26, y), style.clone()))?;
-            x += 26 + text_width(&style, name) + 24;
-        }
-        Ok(())
+        let intentions = INTENTIONS.iter().map(|&(name, colour)| (name, colour, Mark::Line));
+        let moods = [("suspicious", SUSPICIOUS), ("curious", CURIOUS), ("confident", CONFIDENT)];
+        let entries: Vec<_> = intentions.chain(moods.map(|(name, colour)| (name, colour, Mark::Box))).collect();
+        legend_row(&legend, 150, &entries)
     }
 }
 

@@ -46,7 +46,7 @@ fn measure(
     for examples in std::iter::once(validation).chain(others.iter().map(Vec::as_slice)) {
         let texts: Vec<&str> = examples.iter().map(|e| e.text.as_str()).collect();
         let rows = head.probabilities(&texts.iter().map(|t| row(t)).collect::<Vec<_>>()).map_err(|e| e.to_string())?;
-        let predicted: Vec<Intent> = rows.iter().map(|r| Intent::decide(r, threshold)).collect();
+        let predicted = Intent::decide_all(&rows, threshold);
         let e = Evaluation::new(examples, &predicted);
         out.push_str(&format!(
             " | accuracy {:.3}, in-scope {:.3}, unknown recall {:.3}",

@@ -348,7 +348,7 @@ fn run_intents(args: &IntentsArgs) -> ExitCode {
     }
     bar.finish_and_clear();
     let threshold = model.threshold();
-    let predicted: Vec<Intent> = probabilities.iter().map(|row| Intent::decide(row, threshold)).collect();
+    let predicted = Intent::decide_all(&probabilities, threshold);
     let evaluation = Evaluation::new(&examples, &predicted);
     let calibration = match args.calibration {
         true => format!("{}\n", Calibration::new(&examples, &probabilities, threshold).render()),

@@ -200,7 +200,7 @@ fn train_intent(args: &IntentArgs) -> Result<(), TrainError> {
     let texts: Vec<&str> = validation.iter().map(|e| e.text.as_str()).collect();
     let probabilities = trained.measured.probabilities(&texts).map_err(TrainError::Trained)?;
     let threshold = trained.measured.threshold();
-    let predicted: Vec<Intent> = probabilities.iter().map(|row| Intent::decide(row, threshold)).collect();
+    let predicted = Intent::decide_all(&probabilities, threshold);
     let evaluation = Evaluation::new(&validation, &predicted);
     let figure = |x: Option<f64>| x.map_or_else(|| "-".to_string(), |x| format!("{x:.3}"));
     print_str(&format!(

@@ -46,6 +46,11 @@ impl Intent {
             Some(_) | None => Intent { label: UNKNOWN, confidence: 1.0 - top },
         }
     }
+
+    /// [`decide`](Self::decide) for each row.
+    pub fn decide_all(rows: &[Vec<f32>], threshold: f32) -> Vec<Intent> {
+        rows.iter().map(|row| Intent::decide(row, threshold)).collect()
+    }
 }
 
 /// Which backend answers.
@@ -79,7 +84,7 @@ pub trait IntentModel: Send + Sync {
     /// The intents of `texts`, in order.
     fn classify(&self, texts: &[&str]) -> Result<Vec<Intent>, IntentError> {
         let threshold = self.threshold();
-        Ok(self.probabilities(texts)?.iter().map(|p| Intent::decide(p, threshold)).collect())
+        Ok(Intent::decide_all(&self.probabilities(texts)?, threshold))
     }
 }
 
