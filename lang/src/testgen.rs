@@ -259,7 +259,12 @@ impl Gen {
             frames: Vec::new(),
             counter: 0,
             skills: catalog.of_category(NodeCategory::Skill).collect(),
-            composites: catalog.of_category(NodeCategory::Composite).collect(),
+            // Nav2's composites are not drawn: the programs stay those that the benches'
+            // figures were measured on, and `recovery` takes exactly two children
+            composites: catalog
+                .of_category(NodeCategory::Composite)
+                .filter(|spec| !matches!(spec.name, "pipeline_sequence" | "recovery" | "round_robin"))
+                .collect(),
             decorators: catalog.of_category(NodeCategory::Decorator).collect(),
         }
     }

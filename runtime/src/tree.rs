@@ -32,6 +32,13 @@ pub(crate) enum Op {
         success: u32,
         failure: u32,
     },
+    PipelineSequence,
+    Recovery {
+        retries: u32,
+    },
+    RoundRobin {
+        wrap_around: u32,
+    },
     Invert,
     ForceSuccess,
     ForceFailure,
@@ -426,6 +433,9 @@ impl Tree {
             Op::Fallback => self.fallback(id, fresh),
             Op::ReactiveFallback => self.reactive_fallback(id),
             Op::Parallel { success, failure } => self.parallel(id, fresh, success, failure),
+            Op::PipelineSequence => self.pipeline_sequence(id),
+            Op::Recovery { retries } => self.recovery(id, fresh, retries),
+            Op::RoundRobin { wrap_around } => self.round_robin(id, fresh, wrap_around),
             Op::Invert => self.invert(id),
             Op::ForceSuccess => self.force(id, Status::Success),
             Op::ForceFailure => self.force(id, Status::Failure),
@@ -697,6 +707,15 @@ impl Tree {
         }
         let value = self.eval_arg(index)?;
         value.as_int().map_err(|found| EvalError::Runtime(format!("expected an int, found {found}")))
+    }
+
+    /// A boolean argument, or `default` when it is absent.
+    pub(crate) fn bool_arg(&mut self, index: u32, default: bool) -> Result<bool, EvalError> {
+        if index == NONE {
+            return Ok(default);
+        }
+        let value = self.eval_arg(index)?;
+        value.as_bool().map_err(|found| EvalError::Runtime(format!("expected a bool, found {found}")))
     }
 
     pub(crate) fn elapsed(&self, id: u32) -> i64 {

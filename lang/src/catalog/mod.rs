@@ -679,7 +679,10 @@ mod tests {
     fn shapes_match_categories() {
         for spec in fixture().specs() {
             match spec.category {
-                NodeCategory::Composite => assert_eq!(spec.children, Children::AtLeast(1)),
+                // `recovery` takes exactly its action and its recovery
+                NodeCategory::Composite => {
+                    assert!(matches!(spec.children, Children::AtLeast(1) | Children::Exactly(2)), "{}", spec.name);
+                }
                 NodeCategory::Decorator => assert_eq!(spec.children, Children::Exactly(1)),
                 NodeCategory::Leaf => {
                     assert_eq!(spec.children, Children::None);

@@ -25,6 +25,9 @@ pub enum Builtin {
     Fallback,
     ReactiveFallback,
     Parallel,
+    PipelineSequence,
+    Recovery,
+    RoundRobin,
     Invert,
     ForceSuccess,
     ForceFailure,
@@ -51,6 +54,9 @@ pub const ALL: &[&NodeSpec] = &[
     &FALLBACK,
     &REACTIVE_FALLBACK,
     &PARALLEL,
+    &PIPELINE_SEQUENCE,
+    &RECOVERY,
+    &ROUND_ROBIN,
     &INVERT,
     &FORCE_SUCCESS,
     &FORCE_FAILURE,
@@ -156,6 +162,59 @@ pub const PARALLEL: NodeSpec = NodeSpec {
         - child FAILURE: once `failure` children have failed, or `success` successes can no longer be reached, halt the running ones, FAILURE",
     example: r#"parallel(success: 1) { wait(2s) say(text: "Hello!") }"#,
     ..NodeSpec::composite("parallel", Builtin::Parallel)
+};
+
+/// `pipeline_sequence`: what it does is its `description`.
+pub const PIPELINE_SEQUENCE: NodeSpec = NodeSpec {
+    peer: "PipelineSequence",
+    ends_on: &[Always::Failure, Always::Running],
+    description: "Ticks its children in order on every tick, from the first, and goes past a child that still runs once a later child has been reached: each earlier step keeps being redone while the later ones run (Nav2's way to replan while following a path).\n\
+        - child SUCCESS: tick the next child; after the last, halt the running children, SUCCESS\n\
+        - child RUNNING: if no later child has been reached yet, RUNNING (the next tick starts again from the first child); otherwise tick the next child\n\
+        - child FAILURE: halt the running children, FAILURE",
+    example: r#"pipeline_sequence { wait(1s) say(text: "Still following.") }"#,
+    ..NodeSpec::composite("pipeline_sequence", Builtin::PipelineSequence)
+};
+
+/// `recovery`: what it does is its `description`.
+pub const RECOVERY: NodeSpec = NodeSpec {
+    peer: "RecoveryNode",
+    inputs: &[PortSpec::optional(
+        "retries",
+        PortType::Int,
+        "1",
+        "how many times the second child may run to make the first succeed",
+    )
+    .within(Range::NonNegative)],
+    positional: Some("retries"),
+    children: super::Children::Exactly(2),
+    ends_on: &[Always::Success, Always::Running],
+    description: "Runs its first child, and when that fails runs the second — a recovery — and then the first again, up to `retries` recoveries (Nav2's RecoveryNode).\n\
+        - first child SUCCESS: halt the second, SUCCESS, and the recoveries are counted from zero again\n\
+        - first child RUNNING or second child RUNNING: RUNNING\n\
+        - first child FAILURE: after `retries` recoveries, FAILURE; otherwise tick the second child in the same tick\n\
+        - second child SUCCESS: count a recovery and tick the first child again in the same tick\n\
+        - second child FAILURE: FAILURE",
+    example: r#"recovery(2) { navigate(to: "cafe") say(text: "Excuse me, please.") }"#,
+    ..NodeSpec::composite("recovery", Builtin::Recovery)
+};
+
+/// `round_robin`: what it does is its `description`.
+pub const ROUND_ROBIN: NodeSpec = NodeSpec {
+    peer: "RoundRobin",
+    inputs: &[PortSpec::optional(
+        "wrap_around",
+        PortType::Bool,
+        "false",
+        "after the last child fails, go on with the first in the same run",
+    )],
+    ends_on: &[Always::Running],
+    description: "Tries its children in turn, and the next run starts at the child after the one that last succeeded (Nav2's RoundRobin: each recovery in turn).\n\
+        - child SUCCESS: halt the running children, SUCCESS; the next run starts at the next child (at the first, after the last)\n\
+        - child RUNNING: RUNNING; the next tick resumes at this child\n\
+        - child FAILURE: tick the next child in the same tick; FAILURE once every child has failed in this run, or, without `wrap_around`, after the last child fails; the next run starts at the first child",
+    example: r#"round_robin { say(text: "Excuse me.") wait(2s) }"#,
+    ..NodeSpec::composite("round_robin", Builtin::RoundRobin)
 };
 
 // ---------------------------------------------------------------------------------------

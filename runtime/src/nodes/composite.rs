@@ -1,4 +1,5 @@
-//! Composites: sequences, fallbacks and `parallel`.
+//! Composites: sequences, fallbacks, `parallel`, and Nav2's `pipeline_sequence`, `recovery`
+//! and `round_robin`.
 
 use crate::status::Status;
 use crate::tree::Tree;
@@ -170,5 +171,120 @@ impl Tree {
             }
         }
         Status::Running
+    }
+
+    /// `pipeline_sequence`: what it does is the description of [`PIPELINE_SEQUENCE`](lang::catalog::nodes::PIPELINE_SEQUENCE).
+    /// `cursor` is the furthest child that has answered RUNNING in this run.
+    pub(crate) fn pipeline_sequence(&mut self, id: u32) -> Status {
+        let len = self.nodes[id as usize].len;
+        for i in 0..len {
+            let kid = self.kid(id, i);
+            match self.tick_node(kid) {
+                Status::Success => {}
+                Status::Running if i >= self.nodes[id as usize].cursor => {
+                    self.node_mut(id).cursor = i;
+                    return Status::Running;
+                }
+                // an earlier step still runs: the later ones go on meanwhile
+                Status::Running => {}
+                Status::Failure | Status::Idle => {
+                    self.halt_kids_except(id, None);
+                    self.node_mut(id).cursor = 0;
+                    return Status::Failure;
+                }
+            }
+        }
+        self.halt_kids_except(id, None);
+        self.node_mut(id).cursor = 0;
+        Status::Success
+    }
+
+    /// `recovery`: what it does is the description of [`RECOVERY`](lang::catalog::nodes::RECOVERY).
+    /// `cursor` is the child ticking (0 the action, 1 the recovery), `count` the recoveries
+    /// made in this run.
+    pub(crate) fn recovery(&mut self, id: u32, fresh: bool, retries: u32) -> Status {
+        let retries = match self.int_arg(retries, 1) {
+            Ok(n) => n,
+            Err(err) => return self.failed(id, err),
+        };
+        if fresh {
+            let node = self.node_mut(id);
+            node.cursor = 0;
+            node.count = 0;
+        }
+        let (action, recovery) = (self.kid(id, 0), self.kid(id, 1));
+        let end = |tree: &mut Tree, status: Status| {
+            tree.halt_kids_except(id, None);
+            let node = tree.node_mut(id);
+            node.cursor = 0;
+            node.count = 0;
+            status
+        };
+        // each pass ticks the action or a recovery; recoveries are bounded by `retries`
+        loop {
+            if self.nodes[id as usize].cursor == 0 {
+                match self.tick_node(action) {
+                    Status::Success => return end(self, Status::Success),
+                    Status::Running => return Status::Running,
+                    Status::Failure | Status::Idle if self.nodes[id as usize].count < retries => {
+                        self.node_mut(id).cursor = 1;
+                    }
+                    Status::Failure | Status::Idle => return end(self, Status::Failure),
+                }
+            } else {
+                match self.tick_node(recovery) {
+                    Status::Running => return Status::Running,
+                    Status::Success => {
+                        let node = self.node_mut(id);
+                        node.count += 1;
+                        node.cursor = 0;
+                    }
+                    Status::Failure | Status::Idle => return end(self, Status::Failure),
+                }
+            }
+        }
+    }
+
+    /// `round_robin`: what it does is the description of [`ROUND_ROBIN`](lang::catalog::nodes::ROUND_ROBIN).
+    /// `cursor` is the child to tick, kept after a SUCCESS for the next run; `count` the
+    /// children that failed in this run.
+    pub(crate) fn round_robin(&mut self, id: u32, fresh: bool, wrap_around: u32) -> Status {
+        let wrap_around = match self.bool_arg(wrap_around, false) {
+            Ok(wrap) => wrap,
+            Err(err) => return self.failed(id, err),
+        };
+        let len = self.nodes[id as usize].len;
+        if fresh {
+            self.node_mut(id).count = 0;
+        }
+        let end = |tree: &mut Tree, status: Status, next: u32| {
+            tree.halt_kids_except(id, None);
+            let node = tree.node_mut(id);
+            node.cursor = next;
+            node.count = 0;
+            status
+        };
+        while self.nodes[id as usize].count < i64::from(len) {
+            let at = self.nodes[id as usize].cursor.min(len.saturating_sub(1));
+            let status = self.tick_node(self.kid(id, at));
+            // the child after this one, and whether the run went past the last child
+            let (next, past_the_end) = if at + 1 >= len { (0, true) } else { (at + 1, false) };
+            match status {
+                Status::Running => {
+                    self.node_mut(id).cursor = at;
+                    return Status::Running;
+                }
+                Status::Success => return end(self, Status::Success, next),
+                Status::Failure | Status::Idle => {
+                    let node = self.node_mut(id);
+                    node.count += 1;
+                    node.cursor = next;
+                    if past_the_end && !wrap_around {
+                        break;
+                    }
+                }
+            }
+        }
+        end(self, Status::Failure, 0)
     }
 }
