@@ -263,7 +263,7 @@ impl Gen {
             // figures were measured on, and `recovery` takes exactly two children
             composites: catalog
                 .of_category(NodeCategory::Composite)
-                .filter(|spec| !matches!(spec.name, "pipeline_sequence" | "recovery" | "round_robin"))
+                .filter(|spec| !matches!(spec.name, "parallel_all" | "pipeline_sequence" | "recovery" | "round_robin"))
                 .collect(),
             decorators: catalog.of_category(NodeCategory::Decorator).collect(),
         }

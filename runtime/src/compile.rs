@@ -615,6 +615,7 @@ impl<'a> Compiler<'a> {
                 Builtin::Fallback => Op::Fallback,
                 Builtin::ReactiveFallback => Op::ReactiveFallback,
                 Builtin::Parallel => Op::Parallel { success: arg(self, "success"), failure: arg(self, "failure") },
+                Builtin::ParallelAll => Op::ParallelAll { max_failures: arg(self, "max_failures") },
                 Builtin::PipelineSequence => Op::PipelineSequence,
                 Builtin::Recovery => Op::Recovery { retries: arg(self, "retries") },
                 Builtin::RoundRobin => Op::RoundRobin { wrap_around: arg(self, "wrap_around") },

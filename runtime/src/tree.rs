@@ -32,6 +32,9 @@ pub(crate) enum Op {
         success: u32,
         failure: u32,
     },
+    ParallelAll {
+        max_failures: u32,
+    },
     PipelineSequence,
     Recovery {
         retries: u32,
@@ -433,6 +436,7 @@ impl Tree {
             Op::Fallback => self.fallback(id, fresh),
             Op::ReactiveFallback => self.reactive_fallback(id),
             Op::Parallel { success, failure } => self.parallel(id, fresh, success, failure),
+            Op::ParallelAll { max_failures } => self.parallel_all(id, fresh, max_failures),
             Op::PipelineSequence => self.pipeline_sequence(id),
             Op::Recovery { retries } => self.recovery(id, fresh, retries),
             Op::RoundRobin { wrap_around } => self.round_robin(id, fresh, wrap_around),

@@ -25,6 +25,7 @@ pub enum Builtin {
     Fallback,
     ReactiveFallback,
     Parallel,
+    ParallelAll,
     PipelineSequence,
     Recovery,
     RoundRobin,
@@ -54,6 +55,7 @@ pub const ALL: &[&NodeSpec] = &[
     &FALLBACK,
     &REACTIVE_FALLBACK,
     &PARALLEL,
+    &PARALLEL_ALL,
     &PIPELINE_SEQUENCE,
     &RECOVERY,
     &ROUND_ROBIN,
@@ -162,6 +164,22 @@ pub const PARALLEL: NodeSpec = NodeSpec {
         - child FAILURE: once `failure` children have failed, or `success` successes can no longer be reached, halt the running ones, FAILURE",
     example: r#"parallel(success: 1) { wait(2s) say(text: "Hello!") }"#,
     ..NodeSpec::composite("parallel", Builtin::Parallel)
+};
+
+/// `parallel_all`: what it does is its `description`.
+pub const PARALLEL_ALL: NodeSpec = NodeSpec {
+    peer: "ParallelAll",
+    inputs: &[PortSpec::optional(
+        "max_failures",
+        PortType::Int,
+        "1",
+        "how many children may fail before the whole is a FAILURE, counted when all are done; negative counts from the end: -1 = all of them",
+    )],
+    description: "Ticks all its children on every tick until every one has finished, then answers by how many failed; a child that finished is not ticked again in this run.\n\
+        - child SUCCESS or FAILURE: done for this run; when the last child finishes, FAILURE if at least `max_failures` failed, else SUCCESS\n\
+        - child RUNNING: ticked again next tick; RUNNING while any child runs",
+    example: r#"parallel_all { say(text: "Hello!") wait(1s) }"#,
+    ..NodeSpec::composite("parallel_all", Builtin::ParallelAll)
 };
 
 /// `pipeline_sequence`: what it does is its `description`.

@@ -1,4 +1,4 @@
-//! Composites: sequences, fallbacks, `parallel`, and Nav2's `pipeline_sequence`, `recovery`
+//! Composites: sequences, fallbacks, `parallel` and `parallel_all`, and Nav2's `pipeline_sequence`, `recovery`
 //! and `round_robin`.
 
 use crate::status::Status;
@@ -171,6 +171,48 @@ impl Tree {
             }
         }
         Status::Running
+    }
+
+    /// `parallel_all`: what it does is the description of [`PARALLEL_ALL`](lang::catalog::nodes::PARALLEL_ALL).
+    pub(crate) fn parallel_all(&mut self, id: u32, fresh: bool, max_failures: u32) -> Status {
+        let len = self.nodes[id as usize].len;
+        if fresh {
+            let max_failures = match self.int_arg(max_failures, 1) {
+                Ok(n) => n,
+                Err(err) => return self.failed(id, err),
+            };
+            // as BehaviorTree.CPP: a negative threshold counts from the end, -1 = all children
+            let all = i64::from(len);
+            let threshold = if max_failures < 0 { (all + max_failures + 1).max(0) } else { max_failures };
+            if threshold > all {
+                let why = format!("`max_failures` is {threshold}, more than its {all} children: it could never fail");
+                return self.failed(id, crate::expr::EvalError::Runtime(why));
+            }
+            self.node_mut(id).limit = threshold;
+            // children finished in an earlier run start again
+            for i in 0..len {
+                let kid = self.kid(id, i);
+                if self.status_of(kid).is_finished() {
+                    self.node_mut(kid).status = Status::Idle;
+                }
+            }
+        }
+        let mut running = false;
+        for i in 0..len {
+            let kid = self.kid(id, i);
+            if !self.status_of(kid).is_finished() && self.tick_node(kid) == Status::Running {
+                running = true;
+            }
+        }
+        if running {
+            return Status::Running;
+        }
+        let failures = (0..len).filter(|&i| self.status_of(self.kid(id, i)) != Status::Success).count();
+        if i64::try_from(failures).unwrap_or(i64::MAX) >= self.nodes[id as usize].limit {
+            Status::Failure
+        } else {
+            Status::Success
+        }
     }
 
     /// `pipeline_sequence`: what it does is the description of [`PIPELINE_SEQUENCE`](lang::catalog::nodes::PIPELINE_SEQUENCE).

@@ -1,7 +1,9 @@
-//! Nav2's control nodes, tick by tick: `pipeline_sequence`, `recovery` and `round_robin`,
-//! as `nav2_behavior_tree/plugins/control/` of Nav2 (rolling, August 2026) defines them, with
-//! the one deviation `docs/LANGUAGE.md` states. Each test says, tick by tick, which child
-//! runs (counted by `do` steps on the blackboard), what the node answers and what is halted.
+//! The field's node kinds that Arbor took from BehaviorTree.CPP 4 and Nav2, tick by tick:
+//! Nav2's `pipeline_sequence`, `recovery` and `round_robin`, as
+//! `nav2_behavior_tree/plugins/control/` of Nav2 (rolling, August 2026) defines them, with
+//! the one deviation `docs/LANGUAGE.md` states, and BehaviorTree.CPP 4.10's `ParallelAll`.
+//! Each test says, tick by tick, which child runs (counted by `do` steps on the
+//! blackboard), what the node answers and what is halted.
 
 mod support;
 
@@ -238,4 +240,78 @@ tree main {
     // the next run starts at the first child again
     ticks(&mut h, &[Running, Success]);
     assert!(h.halted().is_empty());
+}
+
+// ---------------------------------------------------------------------------------------
+// parallel_all (BehaviorTree.CPP's ParallelAll)
+// ---------------------------------------------------------------------------------------
+
+fn parallel_all(max_failures: i64) -> Harness {
+    Harness::new(&format!(
+        r#"
+tree main {{
+  parallel_all(max_failures: {max_failures}) {{
+    action(ticks: 2, name: "long")
+    sequence "checked" {{
+      do {{ global.checks = (global.checks ?? 0) + 1; }}
+      check global.ok ?? false
+    }}
+    succeed
+  }}
+}}"#
+    ))
+}
+
+#[test]
+fn parallel_all_waits_for_every_child_and_counts_the_failures() {
+    let mut h = parallel_all(1);
+    // the check fails at once and is not ticked again in this run; the action runs two ticks
+    ticks(&mut h, &[Running, Running, Failure]);
+    assert_eq!(global_int(&h, "checks"), Some(1));
+    h.set("ok", true);
+    // a new run ticks every child again
+    ticks(&mut h, &[Running, Running, Success]);
+    assert_eq!(global_int(&h, "checks"), Some(2));
+}
+
+#[test]
+fn parallel_all_thresholds_count_as_behaviortree_cpp_counts_them() {
+    // one failure of three: a threshold of 2, or -1 (all of them), lets it succeed
+    for max_failures in [2, -1] {
+        let mut h = parallel_all(max_failures);
+        ticks(&mut h, &[Running, Running, Success]);
+    }
+    // -3 is "one": all three children, less two
+    let mut h = parallel_all(-3);
+    ticks(&mut h, &[Running, Running, Failure]);
+    // a threshold above the children could never be reached: an error of the node
+    let mut h = parallel_all(4);
+    let (status, lines) = h.tick();
+    assert_eq!(status, Failure);
+    assert!(lines.iter().any(|l| l.contains("more than its 3 children")), "{lines:#?}");
+    assert_eq!(global_int(&h, "checks"), None, "no child was ticked");
+}
+
+#[test]
+fn a_halted_parallel_all_halts_its_running_children_and_starts_afresh() {
+    let mut h = Harness::new(
+        r#"
+tree main {
+  reactive_sequence {
+    check global.keep_on ?? true
+    parallel_all {
+      action(ticks: 5, name: "long")
+      do { global.runs = (global.runs ?? 0) + 1; }
+    }
+  }
+}"#,
+    );
+    ticks(&mut h, &[Running, Running]);
+    assert_eq!(global_int(&h, "runs"), Some(1), "a finished child is not ticked again");
+    h.set("keep_on", false);
+    ticks(&mut h, &[Failure]);
+    assert_eq!(h.halted(), ["long"]);
+    h.set("keep_on", true);
+    ticks(&mut h, &[Running]);
+    assert_eq!(global_int(&h, "runs"), Some(2));
 }
