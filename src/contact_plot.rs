@@ -11,7 +11,7 @@ use skills::contact::anticipation::HORIZON;
 
 use crate::contact_data::FRAME_HZ;
 use crate::contact_eval::{Trace, POSITIVE};
-use crate::plot::{mix, text_style, Plot, INK, LABEL, MUTED, RULE, TITLE};
+use crate::plot::{mix, series_legend, text_style, Plot, INK, LABEL, MUTED, RULE, TITLE};
 
 const CONTACT: RGBColor = RGBColor(0xFF, 0xE0, 0xB2);
 const LABELLED: RGBColor = RGBColor(0xD5, 0x5E, 0x00);
@@ -100,13 +100,7 @@ impl Plot for PredictorsPlot<'_> {
             .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())?
             .label("label")
             .legend(|(x, y)| PathElement::new(vec![(x + 12, y - 7), (x + 12, y + 7)], LABELLED.stroke_width(2)));
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .background_style(WHITE.mix(0.85))
-            .border_style(RULE)
-            .label_font(text_style(LABEL, INK))
-            .draw()
+        series_legend(&mut chart, SeriesLabelPosition::UpperLeft)
     }
 }
 

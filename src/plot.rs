@@ -8,7 +8,7 @@
 use std::path::Path;
 use std::sync::Once;
 
-use plotters::coord::Shift;
+use plotters::coord::{CoordTranslate, Shift};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::style::{FontStyle, RGBColor, TextStyle};
@@ -101,6 +101,20 @@ pub fn write(path: &Path, plot: &impl Plot, format: Format) -> Result<(), Pictur
 pub enum Mark {
     Line,
     Box,
+}
+
+/// Draws the series' labels of `chart` in a framed box at `position`, over the data.
+pub fn series_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    chart
+        .configure_series_labels()
+        .position(position)
+        .background_style(WHITE.mix(0.85))
+        .border_style(RULE)
+        .label_font(text_style(LABEL, INK))
+        .draw()
 }
 
 /// Height of a [`legend_row`], pixels.

@@ -10,7 +10,7 @@ use skills::faces::profile::Profile;
 use skills::proxemics::features::{grid_distance, START, STEP};
 use skills::proxemics::network::{crossing, Curve, ProxemicsError, ProxemicsNet};
 
-use crate::plot::{legend_row, text_style, Mark, Plot, INK, LABEL, LEGEND_HEIGHT, MUTED, RULE, TITLE};
+use crate::plot::{legend_row, series_legend, text_style, Mark, Plot, INK, LABEL, LEGEND_HEIGHT, MUTED, RULE, TITLE};
 use crate::proxemics_data::{approach_angle, ANGLES};
 
 /// The target, and the networks' colours (Okabe–Ito).
@@ -206,13 +206,7 @@ impl Plot for ComfortMapPlot {
         let pixels_per_metre = f64::from(across.end - across.start) / MAP_METRES;
         chart.draw_series([Circle::new((0.0, 0.0), 0.2 * pixels_per_metre, PERSON.filled())])?;
         chart.draw_series([PathElement::new(vec![(0.0, 0.0), (0.0, 0.35)], INK.stroke_width(2))])?;
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.85))
-            .border_style(RULE)
-            .label_font(text_style(LABEL, INK))
-            .draw()
+        series_legend(&mut chart, SeriesLabelPosition::UpperRight)
     }
 }
 

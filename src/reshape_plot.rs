@@ -19,6 +19,8 @@ const INTENTIONS: [(&str, RGBColor); 4] = [
 const SUSPICIOUS: RGBColor = RGBColor(0xEC, 0xEF, 0xF1);
 const CURIOUS: RGBColor = RGBColor(0xF0, 0xE4, 0x42);
 const CONFIDENT: RGBColor = RGBColor(0x00, 0x9E, 0x73);
+/// The moods' fills, for the band and its legend; a mood not named here is suspicious.
+const MOOD_FILLS: [(&str, RGBColor); 3] = [("suspicious", SUSPICIOUS), ("curious", CURIOUS), ("confident", CONFIDENT)];
 /// Heights, pixels: a robot's panel, the mood band's.
 const PANEL: u32 = 200;
 const MOODS: u32 = 170;
@@ -106,11 +108,7 @@ impl Timeline {
             .enumerate()
             .map(|(i, (t, mood))| {
                 let until = changes.get(i + 1).map_or(end, |(next, _)| *next);
-                let fill = match *mood {
-                    "curious" => CURIOUS,
-                    "confident" => CONFIDENT,
-                    _ => SUSPICIOUS,
-                };
+                let fill = MOOD_FILLS.iter().find(|(name, _)| name == mood).map_or(SUSPICIOUS, |(_, fill)| *fill);
                 (*t, until, fill)
             })
             .collect()
@@ -209,8 +207,8 @@ impl Plot for TimelinePlot<'_> {
         }
         // the legend along the bottom, clear of the data: the intentions' lines, the moods' boxes
         let intentions = INTENTIONS.iter().map(|&(name, colour)| (name, colour, Mark::Line));
-        let moods = [("suspicious", SUSPICIOUS), ("curious", CURIOUS), ("confident", CONFIDENT)];
-        let entries: Vec<_> = intentions.chain(moods.map(|(name, colour)| (name, colour, Mark::Box))).collect();
+        let moods = MOOD_FILLS.map(|(name, colour)| (name, colour, Mark::Box));
+        let entries: Vec<_> = intentions.chain(moods).collect();
         legend_row(&legend, 150, &entries)
     }
 }

@@ -118,19 +118,10 @@ impl Tree {
                 Ok(n) => n,
                 Err(err) => return self.failed(id, err),
             };
-            // as BehaviorTree.CPP: a negative threshold counts from the end, -1 = all children
-            let all = i64::from(len);
-            let threshold = |n: i64| if n < 0 { (all + n + 1).max(0) } else { n };
             let node = self.node_mut(id);
-            node.limit = threshold(need_success);
-            node.count = threshold(need_failure);
-            // children finished in an earlier run of the parallel start again
-            for i in 0..len {
-                let kid = self.kid(id, i);
-                if self.status_of(kid).is_finished() {
-                    self.node_mut(kid).status = Status::Idle;
-                }
-            }
+            node.limit = from_the_end(need_success, len);
+            node.count = from_the_end(need_failure, len);
+            self.restart_finished_kids(id);
         }
         let (need_success, need_failure) = (self.nodes[id as usize].limit, self.nodes[id as usize].count);
         let (mut successes, mut failures) = (0_i64, 0_i64);
@@ -173,6 +164,17 @@ impl Tree {
         Status::Running
     }
 
+    /// Children finished in an earlier run of `id` start again from IDLE (the parallels
+    /// skip a finished child within a run).
+    fn restart_finished_kids(&mut self, id: u32) {
+        for i in 0..self.nodes[id as usize].len {
+            let kid = self.kid(id, i);
+            if self.status_of(kid).is_finished() {
+                self.node_mut(kid).status = Status::Idle;
+            }
+        }
+    }
+
     /// `parallel_all`: what it does is the description of [`PARALLEL_ALL`](lang::catalog::nodes::PARALLEL_ALL).
     pub(crate) fn parallel_all(&mut self, id: u32, fresh: bool, max_failures: u32) -> Status {
         let len = self.nodes[id as usize].len;
@@ -181,21 +183,13 @@ impl Tree {
                 Ok(n) => n,
                 Err(err) => return self.failed(id, err),
             };
-            // as BehaviorTree.CPP: a negative threshold counts from the end, -1 = all children
-            let all = i64::from(len);
-            let threshold = if max_failures < 0 { (all + max_failures + 1).max(0) } else { max_failures };
+            let (threshold, all) = (from_the_end(max_failures, len), i64::from(len));
             if threshold > all {
                 let why = format!("`max_failures` is {threshold}, more than its {all} children: it could never fail");
                 return self.failed(id, crate::expr::EvalError::Runtime(why));
             }
             self.node_mut(id).limit = threshold;
-            // children finished in an earlier run start again
-            for i in 0..len {
-                let kid = self.kid(id, i);
-                if self.status_of(kid).is_finished() {
-                    self.node_mut(kid).status = Status::Idle;
-                }
-            }
+            self.restart_finished_kids(id);
         }
         let mut running = false;
         for i in 0..len {
@@ -328,5 +322,16 @@ impl Tree {
             }
         }
         end(self, Status::Failure, 0)
+    }
+}
+
+/// A parallel's threshold of `children`, as BehaviorTree.CPP counts it: a negative one counts
+/// from the end, -1 = all children.
+fn from_the_end(threshold: i64, children: u32) -> i64 {
+    let all = i64::from(children);
+    if threshold < 0 {
+        (all + threshold + 1).max(0)
+    } else {
+        threshold
     }
 }

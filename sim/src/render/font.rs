@@ -37,27 +37,37 @@ pub fn px_scale(scale: u32) -> PxScale {
     PxScale::from(em * face().height_unscaled() / units_per_em())
 }
 
-/// One advance of the face, in ems.
-fn advance_em() -> f64 {
-    let face = face();
-    f64::from(face.h_advance_unscaled(face.glyph_id('0')) / units_per_em())
+/// The face's measures in ems, read once: a layout asks for them for every label.
+struct Measures {
+    /// One advance (the face is monospaced).
+    advance: f64,
+    /// How high capitals stand above the baseline.
+    cap: f64,
+}
+
+fn measures() -> &'static Measures {
+    static MEASURES: OnceLock<Measures> = OnceLock::new();
+    MEASURES.get_or_init(|| {
+        let face = face();
+        let advance = face.h_advance_unscaled(face.glyph_id('0'));
+        // 'H' stands on the baseline, so its outline's height is the capitals' height.
+        let cap = face
+            .outline(face.glyph_id('H'))
+            .map_or(0.73 * units_per_em(), |outline| (outline.bounds.max.y - outline.bounds.min.y).abs());
+        Measures { advance: f64::from(advance / units_per_em()), cap: f64::from(cap / units_per_em()) }
+    })
 }
 
 /// How wide `text` is at `scale`, pixels (whole, rounded up).
 pub fn width(text: &str, scale: u32) -> u32 {
     let n = text.chars().count() as f64;
-    (n * advance_em() * EM * f64::from(scale.max(1))).ceil() as u32
+    (n * measures().advance * EM * f64::from(scale.max(1))).ceil() as u32
 }
 
 /// How high capitals and digits stand above the baseline at `scale`, pixels (whole, rounded):
 /// the height a line of labels is laid out by.
 pub fn cap_height(scale: u32) -> u32 {
-    let face = face();
-    // 'H' stands on the baseline, so its outline's height is the capitals' height.
-    let cap = face
-        .outline(face.glyph_id('H'))
-        .map_or(0.73 * units_per_em(), |outline| (outline.bounds.max.y - outline.bounds.min.y).abs());
-    (f64::from(cap / units_per_em()) * EM * f64::from(scale.max(1))).round() as u32
+    (measures().cap * EM * f64::from(scale.max(1))).round() as u32
 }
 
 /// How far descenders (g, p, y) reach below the baseline at `scale`, pixels, rounded up.

@@ -438,11 +438,10 @@ fn train_head(
     progress: Progress<'_>,
     stages: &Stages,
 ) -> Result<Classifier, IntentError> {
-    let (encoding, training_stage) = (stages.encoding, stages.training);
     let labels = examples.iter().map(|e| class_of(&e.label)).collect::<Result<Vec<_>, _>>()?;
     let texts: Vec<&str> = examples.iter().map(|e| e.text.as_str()).collect();
-    let rows = inputs(encoder, adapter, &texts, &|done, total| progress(Step { stage: encoding, done, total }))?;
-    let report = |done, total| progress(Step { stage: training_stage, done, total });
+    let rows = inputs(encoder, adapter, &texts, &|done, total| progress(Step { stage: stages.encoding, done, total }))?;
+    let report = |done, total| progress(Step { stage: stages.training, done, total });
     Classifier::train(&rows, &labels, INTENTS.len() + 1, training, &report)
 }
 
